@@ -1,0 +1,88 @@
+"""Point and segment validity in metres on an inflated grid.
+
+The robot is a ball of radius ``clearance``: the checker inflates the map once
+(:meth:`OccupancyGrid.inflate`) and then treats the robot as a point. Validity
+follows the contact rule of :mod:`pierguard.collision.traversal`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pierguard.collision import traversal
+from pierguard.world.grid import OccupancyGrid
+
+
+class CollisionChecker:
+    """Exact validity queries against ``grid`` inflated by ``clearance`` metres.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw map.
+    clearance : float
+        Robot radius plus safety margin in metres.
+
+    Attributes
+    ----------
+    inflated : OccupancyGrid
+        The map the queries run on.
+    """
+
+    def __init__(self, grid: OccupancyGrid, clearance: float) -> None:
+        self.grid = grid
+        self.clearance = float(clearance)
+        self.inflated = grid.inflate(self.clearance)
+        self.blocked = self.inflated.occupancy
+
+    @classmethod
+    def from_inflated(cls, inflated: OccupancyGrid, raw: OccupancyGrid | None = None) -> CollisionChecker:
+        """A checker over an already inflated grid (no second inflation)."""
+        checker = cls.__new__(cls)
+        checker.grid = raw if raw is not None else inflated
+        checker.clearance = float(inflated.metadata.get("inflation_radius", 0.0))
+        checker.inflated = inflated
+        checker.blocked = inflated.occupancy
+        return checker
+
+    def _voxel(self, points: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(self.inflated.world_to_voxel(points), dtype=np.float64)
+
+    def points_free(self, points: np.ndarray) -> np.ndarray:
+        """Validity of points, shape (n, 3) metres -> bool, shape (n,)."""
+        p = self._voxel(np.atleast_2d(points))
+        ok = np.all(np.isfinite(p), axis=1)
+        result = np.zeros(len(p), dtype=bool)
+        result[ok] = traversal.points_free(self.blocked, p[ok])
+        return result
+
+    def point_free(self, point: np.ndarray) -> bool:
+        """Validity of one point, shape (3,), metres."""
+        return bool(self.points_free(np.asarray(point, dtype=np.float64).reshape(1, 3))[0])
+
+    def segments_free(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Validity of segments ``starts[i] -> ends[i]``, shapes (n, 3) metres -> bool (n,)."""
+        a = self._voxel(np.atleast_2d(starts))
+        b = self._voxel(np.atleast_2d(ends))
+        ok = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1)
+        result = np.zeros(len(a), dtype=bool)
+        result[ok] = traversal.segments_free(self.blocked, a[ok], b[ok])
+        return result
+
+    def segment_free(self, start: np.ndarray, end: np.ndarray) -> bool:
+        """Validity of one segment between two points, shape (3,) each, metres."""
+        return bool(self.segments_free(np.reshape(start, (1, 3)), np.reshape(end, (1, 3)))[0])
+
+    def path_free(self, path: np.ndarray) -> bool:
+        """Whether every segment of a polyline, shape (k, 3) metres, is free."""
+        path = np.asarray(path, dtype=np.float64)
+        if len(path) == 1:
+            return self.point_free(path[0])
+        return bool(np.all(self.segments_free(path[:-1], path[1:])))
+
+    def segment_voxels(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Sorted unique indices, shape (m, 3), of the voxels the segment passes through."""
+        a, b = self._voxel(np.reshape(start, (1, 3)))[0], self._voxel(np.reshape(end, (1, 3)))[0]
+        out = np.empty((traversal.record_capacity(a, b), 3), dtype=np.int64)
+        count, _ = traversal.walk(self.blocked, a, b, out)
+        return np.unique(out[:count], axis=0)

@@ -1,0 +1,81 @@
+"""A planning problem: a map, a start, a goal and the robot's clearance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from pierguard.collision.checker import CollisionChecker
+from pierguard.errors import InvalidProblemError
+from pierguard.world.grid import OccupancyGrid
+
+DEFAULT_CLEARANCE = 0.5
+"""Default clearance in metres: a BlueROV2's half-length (0.23 m) plus a 0.27 m margin."""
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Join ``start`` to ``goal`` through ``grid`` keeping ``clearance`` metres of room.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The raw (uninflated) map.
+    start, goal : ndarray of float, shape (3,)
+        Positions in metres.
+    clearance : float
+        Robot radius plus safety margin in metres (see :data:`DEFAULT_CLEARANCE`).
+    name : str
+        A label for reports.
+    """
+
+    grid: OccupancyGrid
+    start: np.ndarray
+    goal: np.ndarray
+    clearance: float = DEFAULT_CLEARANCE
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        for label in ("start", "goal"):
+            point = np.array(getattr(self, label), dtype=np.float64).reshape(-1)
+            if point.shape != (3,):
+                raise InvalidProblemError(f"{label} must have three coordinates, got {point.size}")
+            point.flags.writeable = False
+            object.__setattr__(self, label, point)
+        object.__setattr__(self, "clearance", float(self.clearance))
+
+    @cached_property
+    def checker(self) -> CollisionChecker:
+        """Collision checker on the grid inflated by the clearance (built once)."""
+        return CollisionChecker(self.grid, self.clearance)
+
+    @property
+    def straight_line_distance(self) -> float:
+        """Euclidean distance from start to goal in metres."""
+        return float(np.linalg.norm(self.goal - self.start))
+
+    def validate(self) -> Problem:
+        """Check both end points; return ``self`` or raise :class:`InvalidProblemError`."""
+        if not np.isfinite(self.clearance) or self.clearance < 0:
+            raise InvalidProblemError(f"clearance must be a non-negative number of metres, got {self.clearance}")
+        for label in ("start", "goal"):
+            self._validate_point(label, getattr(self, label))
+        return self
+
+    def _validate_point(self, label: str, point: np.ndarray) -> None:
+        where = "(" + ", ".join(f"{c:.3f}" for c in point) + ") m"
+        if not np.all(np.isfinite(point)):
+            raise InvalidProblemError(f"{label} has non-finite coordinates {point.tolist()}")
+        lo, hi = self.grid.bounds
+        if not self.grid.contains(point):
+            box = f"[{', '.join(f'{v:g}' for v in lo)}] - [{', '.join(f'{v:g}' for v in hi)}]"
+            raise InvalidProblemError(f"{label} {where} lies outside the map {box}")
+        index = np.minimum(self.grid.world_to_index(point), np.array(self.grid.shape) - 1)
+        if self.grid.occupancy[tuple(index)]:
+            raise InvalidProblemError(f"{label} {where} lies inside an obstacle (voxel {tuple(int(i) for i in index)})")
+        if not self.checker.point_free(point):
+            raise InvalidProblemError(
+                f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle or the map's edge"
+            )
