@@ -22,7 +22,6 @@ import numpy as np
 from numba import njit
 
 EPS = 1e-9
-_NO_RECORD = np.empty((0, 3), dtype=np.int64)
 
 
 @njit(cache=True, inline="always")
@@ -67,24 +66,23 @@ def _event_cells(moving, cell, step, t_max, t_event, tol, lo, hi):
 def _box(occ, i0, i1, j0, j1, k0, k1, out, n):
     """Visit the voxel box ``[i0..i1] x [j0..j1] x [k0..k1]``.
 
-    Records visited indices into ``out[n:]`` when ``out`` has rows; otherwise stops at
-    the first blocked one. Returns the new record count and whether a blocked voxel
+    Records visited indices into ``out[n:]``; with ``out`` None it stops at the first
+    blocked voxel instead. Returns the new record count and whether a blocked voxel
     (or one outside the grid) was met.
     """
     nx, ny, nz = occ.shape
-    record = out.shape[0] > 0
     blocked = False
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
             for k in range(k0, k1 + 1):
-                if record:
+                if out is not None:
                     out[n, 0] = i
                     out[n, 1] = j
                     out[n, 2] = k
                     n += 1
                 if i < 0 or j < 0 or k < 0 or i >= nx or j >= ny or k >= nz or occ[i, j, k]:
                     blocked = True
-                    if not record:
+                    if out is None:
                         return n, True
     return n, blocked
 
@@ -99,10 +97,9 @@ def walk(occ, a, b, out):
         Blocked voxels.
     a, b : ndarray of float64, shape (3,)
         Segment end points in voxel coordinates.
-    out : ndarray of int64, shape (m, 3)
-        Receives every visited voxel (with repeats) when ``m > 0``; ``m`` must be at
-        least :func:`record_capacity`. With ``m == 0`` the walk stops at the first
-        blocked voxel.
+    out : ndarray of int64, shape (m, 3), or None
+        Receives every visited voxel (with repeats); ``m`` must be at least
+        :func:`record_capacity`. With None the walk stops at the first blocked voxel.
 
     Returns
     -------
@@ -115,7 +112,7 @@ def walk(occ, a, b, out):
     my, cy, sy, ty, dy, ly, hy = _axis_setup(a[1], b[1])
     mz, cz, sz, tz, dz, lz, hz = _axis_setup(a[2], b[2])
     n, blocked = _box(occ, lx, hx, ly, hy, lz, hz, out, 0)
-    if blocked and out.shape[0] == 0:
+    if blocked and out is None:
         return n, True
     length = np.sqrt((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 + (b[2] - a[2]) ** 2)
     tol = EPS / max(length, EPS)
@@ -129,7 +126,7 @@ def walk(occ, a, b, out):
         n, hit = _box(occ, i0, i1, j0, j1, k0, k1, out, n)
         if hit:
             blocked = True
-            if out.shape[0] == 0:
+            if out is None:
                 return n, True
         if kx:
             cx += sx
@@ -159,7 +156,7 @@ def record_capacity(a: np.ndarray, b: np.ndarray) -> int:
 @njit(cache=True)
 def segment_free(occ, a, b):
     """Whether the segment ``a -> b`` (voxel coordinates, shape (3,)) is free."""
-    return not walk(occ, a, b, _NO_RECORD)[1]
+    return not walk(occ, a, b, None)[1]
 
 
 @njit(cache=True)
@@ -168,7 +165,7 @@ def segments_free(occ, a, b):
     n = a.shape[0]
     result = np.empty(n, dtype=np.bool_)
     for s in range(n):
-        result[s] = not walk(occ, a[s], b[s], _NO_RECORD)[1]
+        result[s] = not walk(occ, a[s], b[s], None)[1]
     return result
 
 
@@ -181,5 +178,5 @@ def points_free(occ, p):
         lx, hx = _axis_cells(p[s, 0])
         ly, hy = _axis_cells(p[s, 1])
         lz, hz = _axis_cells(p[s, 2])
-        result[s] = not _box(occ, lx, hx, ly, hy, lz, hz, _NO_RECORD, 0)[1]
+        result[s] = not _box(occ, lx, hx, ly, hy, lz, hz, None, 0)[1]
     return result

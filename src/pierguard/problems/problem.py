@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -29,6 +29,8 @@ class Problem:
         Robot radius plus safety margin in metres (see :data:`DEFAULT_CLEARANCE`).
     name : str
         A label for reports.
+    metadata : dict
+        JSON-compatible facts about the problem (e.g. its hardness figures).
     """
 
     grid: OccupancyGrid
@@ -36,6 +38,7 @@ class Problem:
     goal: np.ndarray
     clearance: float = DEFAULT_CLEARANCE
     name: str = ""
+    metadata: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for label in ("start", "goal"):
@@ -50,6 +53,12 @@ class Problem:
     def checker(self) -> CollisionChecker:
         """Collision checker on the grid inflated by the clearance (built once)."""
         return CollisionChecker(self.grid, self.clearance)
+
+    def with_endpoints(self, start: np.ndarray, goal: np.ndarray, name: str = "", metadata: dict | None = None) -> Problem:
+        """The same map and clearance with other end points, sharing the inflated grid."""
+        problem = Problem(self.grid, start, goal, self.clearance, name, dict(metadata or {}))
+        problem.__dict__["checker"] = self.checker
+        return problem
 
     @property
     def straight_line_distance(self) -> float:
@@ -77,5 +86,5 @@ class Problem:
             raise InvalidProblemError(f"{label} {where} lies inside an obstacle (voxel {tuple(int(i) for i in index)})")
         if not self.checker.point_free(point):
             raise InvalidProblemError(
-                f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle or the map's edge"
+                f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle"
             )

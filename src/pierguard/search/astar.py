@@ -229,8 +229,11 @@ class AStarResult:
         return tuple(int(np.count_nonzero(kinds == n)) for n in (1, 2, 3))
 
 
-def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray) -> AStarResult:
+def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capacity: int = 1 << 16) -> AStarResult:
     """Shortest 26-connected voxel path without corner cutting.
+
+    Memory is about 14 bytes per voxel (cost, parent move, heap slot and state), so
+    Moving AI's largest maps (~9e7 voxels) need about 1.3 GB.
 
     Parameters
     ----------
@@ -238,6 +241,8 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray) -> AStarResu
         Blocked voxels (an inflated occupancy for a robot with clearance).
     start, goal : array_like of int, shape (3,)
         Free voxel indices.
+    heap_capacity : int
+        Initial open-list capacity; it doubles as needed.
 
     Returns
     -------
@@ -262,7 +267,7 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray) -> AStarResu
     g = np.full(state.size, np.inf)
     parent = np.full(state.size, -1, np.int8)
     where = np.full(state.size, -1, np.int64 if state.size >= 2**31 else np.int32)
-    heap = np.empty((1 << 16, 3))
+    heap = np.empty((max(32, int(heap_capacity)), 3))
     h0 = float(_octile(*ends[0], *ends[1]))
     heap[0] = (h0, h0, s_flat)
     g[s_flat], where[s_flat] = 0.0, 0

@@ -73,6 +73,8 @@ def load_grid(path: str | os.PathLike) -> OccupancyGrid:
     path = Path(path)
     if not path.is_file():
         raise MapFormatError(f"map file not found: {path}")
+    if not zipfile.is_zipfile(path):
+        raise MapFormatError(f"{path}: truncated or not an .npz archive")
     try:
         with np.load(path, allow_pickle=False) as archive:
             missing = {"occupancy_bits", "shape", "meta_json"} - set(archive.files)

@@ -1,0 +1,286 @@
+"""Seeded generators of cluttered pier-bottom scenes and of the scalability maps.
+
+Scaling from the paper's units
+------------------------------
+The paper (Sec. V.B) gives obstacle sizes in map units: cylinders of radius 0.4-2.5
+and height 0.5-7.5 (map 1), plus piles of height 5.5-10.5 (map 2). Its path costs
+(about 90-107 between far corners) fit a map 64 units wide. We read a scene as a box
+64 units wide and 12 units deep (piles up to 10.5 units meet a deck slab from 10.5
+to 12 units) and scale it to the map's extent in metres:
+
+* one horizontal unit is ``min(extent_x, extent_y) / 64`` metres;
+* one vertical unit is ``extent_z / 12`` metres.
+
+The default 64 x 64 x 64 voxels at 0.5 m (a 32 m cube) thus has 0.5 m horizontal and
+2.67 m vertical units; the demo pier (64 x 64 x 24 voxels at 0.5 m, 32 m x 32 m x 12 m)
+has 0.5 m and 1 m, so its piles stand 5.5-10.5 m tall under a deck at 10.5 m. The
+geometry depends on the seed and the extent only, not on the resolution.
+Obstacle counts scale with the map's area in square units.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy import ndimage
+
+from pierguard.world.grid import OccupancyGrid
+
+PAPER_WIDTH_UNITS = 64.0
+PAPER_DEPTH_UNITS = 12.0
+DECK_UNDERSIDE_UNITS = 10.5
+DEFAULT_SHAPE = (64, 64, 64)
+DEFAULT_RESOLUTION = 0.5
+CYLINDERS_PER_UNIT2 = 48 / 64**2
+
+
+class _Canvas:
+    """A boolean voxel array with metric rasterisers (positions relative to the origin)."""
+
+    def __init__(self, shape: tuple[int, int, int], resolution: float) -> None:
+        self.occupancy = np.zeros(shape, dtype=bool)
+        self.resolution = resolution
+        self.centres = [(np.arange(n) + 0.5) * resolution for n in shape]
+        extent = np.array(shape) * resolution
+        self.unit_h = float(min(extent[0], extent[1])) / PAPER_WIDTH_UNITS
+        self.unit_v = float(extent[2]) / PAPER_DEPTH_UNITS
+        self.extent = extent
+
+    def _range(self, axis: int, lo: float, hi: float) -> slice:
+        c = self.centres[axis]
+        return slice(int(np.searchsorted(c, lo, "left")), int(np.searchsorted(c, hi, "right")))
+
+    def box(self, x0: float, x1: float, y0: float, y1: float, z0: float, z1: float) -> None:
+        """Block voxels whose centres lie in the closed box (metres)."""
+        self.occupancy[self._range(0, x0, x1), self._range(1, y0, y1), self._range(2, z0, z1)] = True
+
+    def cylinder(self, cx: float, cy: float, radius: float, z0: float, z1: float) -> None:
+        """Block voxels whose centres lie in a vertical cylinder (metres)."""
+        sx, sy, sz = self._range(0, cx - radius, cx + radius), self._range(1, cy - radius, cy + radius), self._range(2, z0, z1)
+        dx = self.centres[0][sx] - cx
+        dy = self.centres[1][sy] - cy
+        disc = dx[:, None] ** 2 + dy[None, :] ** 2 <= radius**2
+        self.occupancy[sx, sy, sz] |= disc[:, :, None]
+
+    def heightfield(self, height: np.ndarray) -> None:
+        """Block voxels whose centres lie below ``height`` (metres, shape (nx, ny))."""
+        self.occupancy |= self.centres[2][None, None, :] < height[:, :, None]
+
+    def grid(self, metadata: dict) -> OccupancyGrid:
+        return OccupancyGrid(self.occupancy, self.resolution, (0.0, 0.0, 0.0), metadata)
+
+
+def _unit_field(canvas: _Canvas, rng: np.random.Generator, sigma_units: float, values: np.ndarray | None = None) -> np.ndarray:
+    """A smooth field on a one-sample-per-unit lattice, read at the voxel centres.
+
+    Random noise scaled to [0, 1] by default; with ``values`` (an array on the unit
+    lattice) that array smoothed instead. Working on the unit lattice keeps a scene
+    independent of the resolution. Returns shape (nx, ny).
+    """
+    lattice = (int(np.ceil(canvas.extent[0] / canvas.unit_h)) + 1, int(np.ceil(canvas.extent[1] / canvas.unit_h)) + 1)
+    raw = rng.standard_normal(lattice) if values is None else values
+    field = ndimage.gaussian_filter(raw, sigma=sigma_units, mode="wrap" if values is None else "constant")
+    if values is None:
+        span = field.max() - field.min()
+        field = (field - field.min()) / span if span > 0 else np.zeros(lattice)
+    u, v = np.meshgrid(canvas.centres[0] / canvas.unit_h, canvas.centres[1] / canvas.unit_h, indexing="ij")
+    return ndimage.map_coordinates(field, [u, v], order=1, mode="nearest")
+
+
+def _check_shape(shape: tuple[int, int, int], resolution: float) -> tuple[tuple[int, int, int], float]:
+    shape = tuple(int(n) for n in shape)
+    if len(shape) != 3 or min(shape) < 4:
+        raise ValueError(f"a scene needs at least 4 voxels along each axis, got {shape}")
+    if not np.isfinite(resolution) or resolution <= 0:
+        raise ValueError(f"resolution must be a positive number of metres, got {resolution}")
+    return shape, float(resolution)  # type: ignore[return-value]
+
+
+def _seabed(canvas: _Canvas) -> np.ndarray:
+    """Flat seabed height (metres, shape (nx, ny)): half a vertical unit, at least one voxel."""
+    nx, ny, _ = canvas.occupancy.shape
+    return np.full((nx, ny), max(0.5 * canvas.unit_v, canvas.resolution))
+
+
+def _clutter(canvas: _Canvas, rng: np.random.Generator, seabed: np.ndarray, count: int) -> None:
+    """Map 1's cylinders: radius 0.4-2.5 and height 0.5-7.5 units, standing on the seabed."""
+    ex, ey = canvas.extent[0], canvas.extent[1]
+    for _ in range(count):
+        cx, cy = rng.uniform(0, ex), rng.uniform(0, ey)
+        radius = rng.uniform(0.4, 2.5) * canvas.unit_h
+        height = rng.uniform(0.5, 7.5) * canvas.unit_v
+        i = min(int(cx / canvas.resolution), seabed.shape[0] - 1)
+        j = min(int(cy / canvas.resolution), seabed.shape[1] - 1)
+        canvas.cylinder(cx, cy, radius, 0.0, seabed[i, j] + height)
+
+
+def _cylinder_count(canvas: _Canvas, scale: float) -> int:
+    area_units = (canvas.extent[0] / canvas.unit_h) * (canvas.extent[1] / canvas.unit_h)
+    return int(round(scale * CYLINDERS_PER_UNIT2 * area_units))
+
+
+def map1(
+    rng: int | np.random.Generator | None = None,
+    *,
+    shape: tuple[int, int, int] = DEFAULT_SHAPE,
+    resolution: float = DEFAULT_RESOLUTION,
+) -> OccupancyGrid:
+    """The paper's first scenario: cylinders on a flat seabed (Sec. V.B, map 1).
+
+    Parameters
+    ----------
+    rng : int or Generator, optional
+        Seed; the same seed and extent give the same scene.
+    shape : tuple of int
+        Voxels along x, y, z.
+    resolution : float
+        Voxel edge in metres.
+
+    Returns
+    -------
+    OccupancyGrid
+        About 48 cylinders per 64 x 64 square units, radius 0.4-2.5 and height
+        0.5-7.5 units (see the module notes for the scaling).
+    """
+    shape, resolution = _check_shape(shape, resolution)
+    seed = rng if isinstance(rng, (int, np.integer)) else None
+    rng = np.random.default_rng(rng)
+    canvas = _Canvas(shape, resolution)
+    seabed = _seabed(canvas)
+    canvas.heightfield(seabed)
+    _clutter(canvas, rng, seabed, _cylinder_count(canvas, 1.0))
+    return canvas.grid({"generator": "map1", "seed": seed})
+
+
+def map2(
+    rng: int | np.random.Generator | None = None,
+    *,
+    shape: tuple[int, int, int] = DEFAULT_SHAPE,
+    resolution: float = DEFAULT_RESOLUTION,
+    pile_spacing: float = 8.0,
+    hollow_base: bool = True,
+    seagrass: bool = True,
+) -> OccupancyGrid:
+    """The paper's second scenario: map 1's clutter under a piled pier (Sec. V.B, map 2).
+
+    A deck slab (10.5-12 units) covers the middle 80 % of the map along x and y. Under
+    it stand rows and bays of piles every ``pile_spacing`` units (jittered; one in
+    five a square column, one in ten missing) from the seabed to the deck, 5.5-10.5
+    units tall where the base rises to 5 units. Thin seagrass stalks grow in patches.
+
+    Parameters
+    ----------
+    rng : int or Generator, optional
+        Seed.
+    shape, resolution
+        As in :func:`map1`.
+    pile_spacing : float
+        Distance between pile rows and bays in horizontal units.
+    hollow_base : bool
+        Raise an irregular foundation with hollows (0-5 units, mostly low) under the deck.
+    seagrass : bool
+        Add seagrass stalks one voxel thick.
+    """
+    shape, resolution = _check_shape(shape, resolution)
+    seed = rng if isinstance(rng, (int, np.integer)) else None
+    rng = np.random.default_rng(rng)
+    canvas = _Canvas(shape, resolution)
+    ex, ey, ez = canvas.extent
+    x0, x1, y0, y1 = 0.1 * ex, 0.9 * ex, 0.1 * ey, 0.9 * ey
+    seabed = _seabed(canvas)
+    if hollow_base:
+        lattice_x = np.arange(int(np.ceil(ex / canvas.unit_h)) + 1) * canvas.unit_h
+        lattice_y = np.arange(int(np.ceil(ey / canvas.unit_h)) + 1) * canvas.unit_h
+        inside = np.outer((lattice_x >= x0) & (lattice_x <= x1), (lattice_y >= y0) & (lattice_y <= y1)).astype(float)
+        footprint = _unit_field(canvas, rng, 2.0, values=inside)
+        relief = _unit_field(canvas, rng, 5.0)
+        seabed = seabed + 5.0 * canvas.unit_v * footprint * relief**2
+    canvas.heightfield(seabed)
+    _clutter(canvas, rng, seabed, _cylinder_count(canvas, 0.6))
+
+    deck = DECK_UNDERSIDE_UNITS * canvas.unit_v
+    spacing = pile_spacing * canvas.unit_h
+    for px in np.arange(x0 + spacing / 2, x1, spacing):
+        for py in np.arange(y0 + spacing / 2, y1, spacing):
+            kind = rng.random()
+            jx, jy = rng.uniform(-0.5, 0.5, size=2) * canvas.unit_h
+            size = rng.uniform(0.8, 1.4) * canvas.unit_h
+            if kind < 0.1:
+                continue
+            if kind < 0.3:
+                canvas.box(px + jx - size, px + jx + size, py + jy - size, py + jy + size, 0.0, deck)
+            else:
+                canvas.cylinder(px + jx, py + jy, size, 0.0, deck)
+    canvas.box(x0, x1, y0, y1, deck, ez)
+
+    if seagrass:
+        for _ in range(max(1, _cylinder_count(canvas, 0.125))):
+            patch = rng.uniform((0, 0), (ex, ey))
+            for _ in range(8):
+                sx, sy = patch + rng.normal(0, 1.5 * canvas.unit_h, size=2)
+                i, j = int(np.floor(sx / resolution)), int(np.floor(sy / resolution))
+                if 0 <= i < shape[0] and 0 <= j < shape[1]:
+                    top = seabed[i, j] + rng.uniform(1.0, 4.0) * canvas.unit_v
+                    canvas.occupancy[i, j, : int(np.searchsorted(canvas.centres[2], top, "right"))] = True
+    return canvas.grid({"generator": "map2", "seed": seed})
+
+
+def random_map(
+    rng: int | np.random.Generator | None = None,
+    *,
+    size: int = 64,
+    density: float = 0.1,
+    resolution: float = 1.0,
+) -> OccupancyGrid:
+    """The scalability study's maps (Table III): random boxes in a ``size``-voxel cube.
+
+    Axis-aligned boxes with edges of 1 to ``max(2, size // 8)`` voxels are dropped at
+    random until at least ``density`` of the voxels are blocked (the last box may
+    overshoot by one box's volume).
+
+    Parameters
+    ----------
+    rng : int or Generator, optional
+        Seed.
+    size : int
+        Voxels along each axis (the paper uses 32, 64 and 128).
+    density : float
+        Target blocked fraction in [0, 0.6] (the paper uses 0.1 and 0.3).
+    resolution : float
+        Voxel edge in metres; 1 m keeps the default clearance inside one voxel.
+    """
+    if int(size) < 4:
+        raise ValueError(f"size must be at least 4 voxels, got {size}")
+    if not 0.0 <= float(density) <= 0.6:
+        raise ValueError(f"density must lie in [0, 0.6], got {density}")
+    _check_shape((size, size, size), resolution)
+    seed = rng if isinstance(rng, (int, np.integer)) else None
+    rng = np.random.default_rng(rng)
+    size = int(size)
+    occupancy = np.zeros((size, size, size), dtype=bool)
+    target = int(np.ceil(density * occupancy.size))
+    blocked = 0
+    longest = max(2, size // 8)
+    while blocked < target:
+        edges = rng.integers(1, longest + 1, size=3)
+        corner = rng.integers(0, size - edges + 1)
+        block = occupancy[tuple(slice(c, c + e) for c, e in zip(corner, edges))]
+        blocked += block.size - int(np.count_nonzero(block))
+        block[...] = True
+    meta = {"generator": "random", "seed": seed, "density": float(density)}
+    return OccupancyGrid(occupancy, resolution, (0.0, 0.0, 0.0), meta)
+
+
+DEMO_SEED = 7
+DEMO_SHAPE = (64, 64, 24)
+
+
+def demo_pier() -> OccupancyGrid:
+    """The built-in demo: :func:`map2` with seed 7, 64 x 64 x 24 voxels at 0.5 m (32 x 32 x 12 m)."""
+    grid = map2(DEMO_SEED, shape=DEMO_SHAPE, resolution=DEFAULT_RESOLUTION)
+    return OccupancyGrid(grid.occupancy, grid.resolution, grid.origin, {**grid.metadata, "name": "demo_pier"})
+
+
+SCENES: dict[str, Callable[..., OccupancyGrid]] = {"map1": map1, "map2": map2, "random": random_map}
+"""Seeded scene generators by name; each takes the seed as its first argument."""

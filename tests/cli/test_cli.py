@@ -1,0 +1,136 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pierguard.cli import main
+from pierguard.world.grid import OccupancyGrid
+from pierguard.world.io import load_map, save_grid
+
+
+def run(monkeypatch, capsys, *args):
+    """Run the CLI in-process through its real entry point; return (code, stdout, stderr)."""
+    monkeypatch.setattr(sys, "argv", ["pierguard", *map(str, args)])
+    with pytest.raises(SystemExit) as stop:
+        main()
+    captured = capsys.readouterr()
+    return stop.value.code or 0, captured.out, captured.err
+
+
+@pytest.fixture
+def room(tmp_path):
+    """A 10 m cube at 1 m with a wall across x = 5 and a 2 x 2 window at the top corner."""
+    occ = np.zeros((10, 10, 10), bool)
+    occ[5, :, :] = True
+    occ[5, 7:9, 7:9] = False
+    return save_grid(OccupancyGrid(occ, 1.0, (0, 0, 0), {"name": "room"}), tmp_path / "room.npz")
+
+
+def test_generate_then_info(monkeypatch, capsys, tmp_path):
+    target = tmp_path / "m.npz"
+    code, out, _ = run(monkeypatch, capsys, "generate", "random", "--size", 32, "--density", 0.3, "--seed", 4, "-o", target)
+    assert code == 0 and "wrote" in out
+    grid = load_map(target)
+    assert grid.shape == (32, 32, 32) and grid.metadata["seed"] == 4
+    code, out, _ = run(monkeypatch, capsys, "info", target, "--json", "--clearance", 0.5)
+    facts = json.loads(out)
+    assert facts["shape"] == [32, 32, 32] and facts["occupied_fraction"] == round(grid.occupied_fraction, 6)
+    assert facts["free_volume_m3"] == grid.free_volume and facts["inflated_free_volume_m3"] == grid.free_volume
+
+
+def test_generate_3dmap_then_astar_by_voxel(monkeypatch, capsys, tmp_path):
+    target = tmp_path / "m.3dmap"
+    assert run(monkeypatch, capsys, "generate", "random", "--size", 16, "--seed", 1, "-o", target)[0] == 0
+    grid = load_map(target)
+    assert grid.resolution == 1.0 and grid.shape == (16, 16, 16)
+    start, goal = np.argwhere(~grid.inflate(0.5).occupancy)[[0, -1]]
+    code, out, _ = run(monkeypatch, capsys, "astar", target, "--start", *start, "--goal", *goal, "--voxel", "--json")
+    report = json.loads(out)
+    assert code == 0 and report["path"][0] == (start + 0.5).tolist() and report["path"][-1] == (goal + 0.5).tolist()
+    assert report["cost"] >= np.linalg.norm(goal - start)
+
+
+def test_astar_json_is_exact_through_the_window(monkeypatch, capsys, room):
+    code, out, _ = run(monkeypatch, capsys, "astar", room, "--start", 1.5, 7.5, 7.5, "--goal", 8.5, 7.5, 7.5, "--json", "--clearance", 0)
+    report = json.loads(out)
+    assert code == 0 and report["status"] == "solved"
+    assert report["cost"] == 7.0 and len(report["path"]) == 10
+    assert report["path"][0] == [1.5, 7.5, 7.5] and report["path"][-1] == [8.5, 7.5, 7.5]
+
+
+def test_plan_writes_csv_and_json(monkeypatch, capsys, room, tmp_path):
+    csv_path, json_path = tmp_path / "p.csv", tmp_path / "p.json"
+    args = ["plan", room, "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5, "--clearance", 0]
+    assert run(monkeypatch, capsys, *args, "-o", csv_path)[0] == 0
+    assert run(monkeypatch, capsys, *args, "-o", json_path, "--json")[0] == 0
+    report = json.loads(json_path.read_text())
+    rows = np.loadtxt(csv_path, delimiter=",", skiprows=1)
+    assert np.allclose(rows, report["path"])
+    assert report["cost"] > 7.0 and report["metrics"]["expansions"] > 0
+    assert csv_path.read_text().splitlines()[0] == "x,y,z"
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--start", -1, 1, 1], "outside the map"),
+        (["--start", "nan", 1, 1], "non-finite"),
+        (["--start", "inf", 1, 1], "non-finite"),
+        (["--start", 5.5, 1.5, 1.5], "inside an obstacle"),
+        (["--start", 4.5, 1.5, 1.5, "--clearance", 1.0], "clearance"),
+        (["--start", 1.5, 1.5, 1.5, "-o", "plan.txt"], "unknown output type"),
+        (["--start", 1, 1, 1.5, "--goal", 8, 1, 1, "--voxel"], "whole voxel"),
+        (["--start", 10, 1, 1, "--goal", 8, 1, 1, "--voxel"], "outside"),
+    ],
+)
+def test_bad_start_is_one_line_and_exit_2(monkeypatch, capsys, room, args, message):
+    code, out, err = run(monkeypatch, capsys, "plan", room, "--goal", 8.5, 1.5, 1.5, *args)
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and message in err and "Traceback" not in err
+
+
+def test_unreachable_goal_exits_1_with_no_solution(monkeypatch, capsys, tmp_path):
+    occ = np.zeros((6, 6, 6), bool)
+    occ[3, :, :] = True
+    sealed = save_grid(OccupancyGrid(occ), tmp_path / "sealed.npz")
+    code, out, err = run(monkeypatch, capsys, "plan", sealed, "--start", 1.5, 1.5, 1.5, "--goal", 4.5, 4.5, 4.5, "--json", "--clearance", 0, "-o", tmp_path / "p.json")
+    assert code == 1 and json.loads(out)["status"] == "no_solution"
+    assert "no collision-free path" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "p.json").exists()
+
+
+@pytest.mark.parametrize("content, message", [(None, "not found"), (b"PK\x03\x04junk", "truncated"), (b"\x80\x04K\x01.", "not an .npz")])
+def test_bad_map_files(monkeypatch, capsys, tmp_path, content, message):
+    path = tmp_path / "m.npz"
+    if content is not None:
+        path.write_bytes(content)
+    code, _, err = run(monkeypatch, capsys, "info", path)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_problems_lists_seeded_pairs(monkeypatch, capsys, tmp_path):
+    target = tmp_path / "m.npz"
+    run(monkeypatch, capsys, "generate", "map1", "--shape", 32, 32, 16, "-o", target)
+    first = json.loads(run(monkeypatch, capsys, "problems", target, "-n", 2, "--seed", 3, "--json")[1])
+    second = json.loads(run(monkeypatch, capsys, "problems", target, "-n", 2, "--seed", 3, "--json")[1])
+    assert first == second and len(first) == 2
+
+
+def test_demo_writes_map_plan_and_path(monkeypatch, capsys, tmp_path):
+    code, out, _ = run(monkeypatch, capsys, "demo", "--out", tmp_path / "demo")
+    assert code == 0
+    report = json.loads((tmp_path / "demo" / "plan.json").read_text())
+    assert report["status"] == "solved" and report["planner"] == "astar+shortcut"
+    assert load_map(tmp_path / "demo" / "demo_pier.npz").metadata["name"] == "demo_pier"
+    assert "grid A* plus shortcutting" in out
+
+
+def test_module_entry_point_and_help():
+    done = subprocess.run([sys.executable, "-m", "pierguard", "--help"], capture_output=True, text=True)
+    assert done.returncode == 0
+    for command in ("generate", "info", "astar", "plan", "problems", "demo"):
+        assert command in done.stdout
+    bad = subprocess.run([sys.executable, "-m", "pierguard", "generate", "map9", "-o", "x.npz"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr and "map9" in bad.stderr

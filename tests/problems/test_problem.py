@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+
+from pierguard.errors import InvalidProblemError, PierGuardError
+from pierguard.problems.generate import sample_problems
+from pierguard.problems.problem import Problem
+from pierguard.world import scenes
+from pierguard.world.grid import OccupancyGrid
+
+
+@pytest.fixture
+def room():
+    occ = np.zeros((10, 10, 10), bool)
+    occ[5, 5, 5] = True
+    return OccupancyGrid(occ, 0.5)
+
+
+def test_points_near_the_map_edge_are_valid(room):
+    Problem(room, (0.01, 0.01, 0.01), (4.99, 4.99, 4.99), clearance=0.5).validate()
+
+
+def test_valid_problem(room):
+    problem = Problem(room, (0.75, 0.75, 0.75), (4.25, 4.25, 4.25), clearance=0.5).validate()
+    assert problem.straight_line_distance == pytest.approx(np.sqrt(3) * 3.5)
+
+
+@pytest.mark.parametrize(
+    "start, message",
+    [
+        ((np.nan, 1, 1), "non-finite"),
+        ((np.inf, 1, 1), "non-finite"),
+        ((-0.1, 1, 1), "outside"),
+        ((1, 1, 5.01), "outside"),
+        ((2.75, 2.75, 2.75), "inside an obstacle"),
+        ((2.25, 2.75, 2.75), "clearance"),
+        ((2.75, 2.75, 2.25), "clearance"),
+    ],
+)
+def test_invalid_start(room, start, message):
+    with pytest.raises(InvalidProblemError, match=f"start.*{message}|{message}"):
+        Problem(room, start, (4.25, 4.25, 4.25), clearance=0.5).validate()
+
+
+def test_invalid_goal_is_named(room):
+    with pytest.raises(InvalidProblemError, match="^goal"):
+        Problem(room, (0.75, 0.75, 0.75), (2.75, 2.75, 2.75)).validate()
+
+
+def test_wrong_number_of_coordinates(room):
+    with pytest.raises(InvalidProblemError, match="three coordinates"):
+        Problem(room, (1, 1), (2, 2, 2))
+
+
+def test_with_endpoints_shares_the_inflated_grid(room):
+    base = Problem(room, (0.75, 0.75, 0.75), (4.25, 4.25, 4.25))
+    other = base.with_endpoints((1.25, 0.75, 0.75), (3.75, 4.25, 4.25), name="b")
+    assert other.checker is base.checker and other.name == "b"
+
+
+def test_sampled_problems_are_deterministic_and_valid():
+    grid = scenes.map2(0, shape=(48, 48, 24))
+    first = sample_problems(grid, 4, rng=11, clearance=0.5)
+    second = sample_problems(grid, 4, rng=11, clearance=0.5)
+    diagonal = np.linalg.norm(grid.bounds[1] - grid.bounds[0])
+    for a, b in zip(first, second):
+        assert np.array_equal(a.start, b.start) and np.array_equal(a.goal, b.goal)
+        a.validate()
+        assert a.straight_line_distance >= 0.5 * diagonal
+    assert [p.name for p in first] == ["map2-0", "map2-1", "map2-2", "map2-3"]
+
+
+@pytest.mark.parametrize("make", [lambda: scenes.map1(1), lambda: scenes.map2(1), lambda: scenes.random_map(1, size=32, density=0.3)])
+def test_hard_problems_are_blocked_and_detour(make):
+    grid = make()
+    for problem in sample_problems(grid, 3, rng=0, hard=True):
+        meta = problem.metadata
+        assert meta["line_blocked"] is True
+        assert not problem.checker.segment_free(problem.start, problem.goal)
+        assert meta["shortcut_cost"] >= 1.02 * meta["straight_line"]
+        assert meta["astar_cost"] >= meta["shortcut_cost"] - 1e-9
+
+
+def test_no_room_for_a_problem_is_an_error():
+    grid = OccupancyGrid(np.ones((4, 4, 4), bool))
+    with pytest.raises(PierGuardError, match="too little free space"):
+        sample_problems(grid, 1, rng=0)

@@ -1,0 +1,157 @@
+import numpy as np
+import pytest
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from pierguard.search.astar import MOVE_COSTS, MOVES, astar
+
+SQRT2, SQRT3 = np.sqrt(2), np.sqrt(3)
+
+
+def move_graph(blocked):
+    """The A* graph built independently: a move is an edge iff its bounding box is free."""
+    free = ~blocked
+    shape = np.array(blocked.shape)
+    rows, cols, weights = [], [], []
+    for delta, cost in zip(MOVES, MOVE_COSTS):
+        ok = np.ones(blocked.shape, bool)
+        for corner in np.ndindex(*(abs(d) + 1 for d in delta)):
+            offset = np.sign(delta) * np.array(corner)
+            shifted = np.zeros(blocked.shape, bool)
+            dst = tuple(slice(max(0, -o), n - max(0, o)) for o, n in zip(offset, shape))
+            src = tuple(slice(max(0, o), n - max(0, -o)) for o, n in zip(offset, shape))
+            shifted[dst] = free[src]
+            ok &= shifted
+        source = np.flatnonzero(ok)
+        target = np.ravel_multi_index((np.array(np.unravel_index(source, blocked.shape)).T + delta).T, blocked.shape)
+        rows.append(source)
+        cols.append(target)
+        weights.append(np.full(len(source), cost))
+    n = blocked.size
+    return csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+
+
+def move_counts_of(path):
+    kinds = np.abs(np.diff(path, axis=0)).sum(axis=1)
+    return tuple(int(np.count_nonzero(kinds == n)) for n in (1, 2, 3))
+
+
+def test_costs_equal_dijkstra_exactly_on_random_maps():
+    rng = np.random.default_rng(2024)
+    checked = 0
+    for _ in range(300):
+        shape = tuple(int(n) for n in rng.integers(2, 10, size=3))
+        blocked = rng.random(shape) < rng.uniform(0.0, 0.45)
+        free = np.argwhere(~blocked)
+        if len(free) < 2:
+            continue
+        start, goal = free[rng.choice(len(free), 2, replace=False)]
+        result = astar(blocked, start, goal)
+        graph = move_graph(blocked)
+        dist, pred = dijkstra(graph, indices=np.ravel_multi_index(start, shape), return_predecessors=True)
+        target = np.ravel_multi_index(goal, shape)
+        assert result.found == np.isfinite(dist[target])
+        if result.found:
+            node, chain = target, [target]
+            while node != np.ravel_multi_index(start, shape):
+                node = pred[node]
+                chain.append(node)
+            reference = np.array(np.unravel_index(np.array(chain[::-1]), shape)).T
+            # 1, sqrt2 and sqrt3 are independent over the rationals: equal costs mean equal move counts.
+            assert result.move_counts == move_counts_of(reference)
+            a, b, c = result.move_counts
+            assert result.cost == pytest.approx(a + b * SQRT2 + c * SQRT3, abs=1e-12)
+            assert abs(result.cost - dist[target]) < 1e-9
+            assert result.path[0].tolist() == list(start) and result.path[-1].tolist() == list(goal)
+            steps = np.abs(np.diff(result.path, axis=0))
+            assert steps.max() <= 1 and steps.sum(axis=1).min() >= 1
+            assert not blocked[tuple(result.path.T)].any()
+            checked += 1
+        else:
+            assert result.path.shape == (0, 3) and result.cost == np.inf
+    assert checked > 150
+
+
+def test_no_corner_cutting_in_a_plane():
+    blocked = np.zeros((2, 2, 1), bool)
+    blocked[1, 0, 0] = True
+    result = astar(blocked, (0, 0, 0), (1, 1, 0))
+    assert result.path.tolist() == [[0, 0, 0], [0, 1, 0], [1, 1, 0]]
+    assert result.cost == 2.0
+
+
+def test_no_corner_cutting_through_a_cube_corner():
+    blocked = np.zeros((2, 2, 2), bool)
+    blocked[1, 1, 0] = True
+    result = astar(blocked, (0, 0, 0), (1, 1, 1))
+    assert result.cost == pytest.approx(1 + SQRT2)
+    open_cube = astar(np.zeros((2, 2, 2), bool), (0, 0, 0), (1, 1, 1))
+    assert open_cube.cost == pytest.approx(SQRT3) and len(open_cube.path) == 2
+
+
+def test_open_grid_cost_is_the_octile_distance():
+    result = astar(np.zeros((10, 8, 6), bool), (0, 0, 0), (9, 7, 3))
+    assert result.cost == pytest.approx(3 * SQRT3 + 4 * SQRT2 + 2)
+    assert result.move_counts == (2, 4, 3)
+
+
+def test_wall_with_a_gap_forces_the_detour():
+    blocked = np.zeros((5, 5, 1), bool)
+    blocked[2, :4, 0] = True
+    result = astar(blocked, (0, 0, 0), (4, 0, 0))
+    assert [2, 4, 0] in result.path.tolist()
+    assert result.cost == pytest.approx(8 + 2 * SQRT2)
+
+
+def test_unreachable_goal_reports_not_found():
+    blocked = np.zeros((5, 5, 5), bool)
+    blocked[2, :, :] = True
+    result = astar(blocked, (0, 0, 0), (4, 4, 4))
+    assert not result.found and result.expansions == 50
+
+
+def test_start_equals_goal():
+    result = astar(np.zeros((3, 3, 3), bool), (1, 1, 1), (1, 1, 1))
+    assert result.found and result.cost == 0.0 and result.path.tolist() == [[1, 1, 1]]
+
+
+@pytest.mark.parametrize("start", [(0, 0, 5), (-1, 0, 0), (1, 1, 1)])
+def test_bad_start_is_rejected(start):
+    blocked = np.zeros((3, 3, 3), bool)
+    blocked[1, 1, 1] = True
+    with pytest.raises(ValueError, match="start"):
+        astar(blocked, start, (0, 0, 0))
+
+
+def test_open_list_growth_resumes_exactly():
+    rng = np.random.default_rng(1)
+    blocked = rng.random((24, 24, 24)) < 0.3
+    blocked[0, 0, 0] = blocked[-1, -1, -1] = False
+    roomy = astar(blocked, (0, 0, 0), (23, 23, 23))
+    tight = astar(blocked, (0, 0, 0), (23, 23, 23), heap_capacity=32)
+    assert roomy.found
+    assert tight.cost == roomy.cost and tight.expansions == roomy.expansions
+    assert np.array_equal(tight.path, roomy.path)
+
+
+def test_deterministic_paths():
+    rng = np.random.default_rng(4)
+    blocked = rng.random((16, 16, 16)) < 0.2
+    blocked[0, 0, 0] = blocked[-1, -1, -1] = False
+    first = astar(blocked, (0, 0, 0), (15, 15, 15))
+    second = astar(blocked.copy(), (0, 0, 0), (15, 15, 15))
+    assert np.array_equal(first.path, second.path) and first.expansions == second.expansions
+
+
+def test_move_rule_equals_segment_rule_between_centres():
+    """A move is allowed iff the straight segment between the voxel centres is free."""
+    from pierguard.collision.traversal import segment_free
+
+    rng = np.random.default_rng(0)
+    centre = np.array([1.5, 1.5, 1.5])
+    for _ in range(400):
+        blocked = rng.random((3, 3, 3)) < 0.25
+        blocked[1, 1, 1] = False
+        for delta in MOVES:
+            box = blocked[tuple(slice(min(1, 1 + d), max(1, 1 + d) + 1) for d in delta)]
+            assert segment_free(blocked, centre, centre + delta) == (not box.any())

@@ -1,0 +1,83 @@
+import numpy as np
+import pytest
+
+from pierguard.world.grid import OccupancyGrid
+
+
+def make(shape=(4, 3, 2), resolution=0.5, origin=(1.0, -2.0, 0.0)):
+    return OccupancyGrid(np.zeros(shape, bool), resolution, origin)
+
+
+def test_world_index_round_trip_uses_voxel_centres():
+    grid = make()
+    assert grid.index_to_world([0, 0, 0]).tolist() == [1.25, -1.75, 0.25]
+    assert grid.index_to_world([3, 2, 1]).tolist() == [2.75, -0.75, 0.75]
+    idx = np.array([[0, 0, 0], [3, 2, 1], [1, 2, 0]])
+    assert np.array_equal(grid.world_to_index(grid.index_to_world(idx)), idx)
+
+
+def test_points_on_faces_belong_to_the_upper_voxel():
+    grid = make()
+    assert grid.world_to_index([1.5, -2.0, 0.5]).tolist() == [1, 0, 1]
+    assert grid.world_to_index([0.99, -2.0, 0.0]).tolist() == [-1, 0, 0]
+
+
+def test_bounds_contains_and_volume():
+    occ = np.zeros((4, 3, 2), bool)
+    occ[0, 0, 0] = occ[3, 2, 1] = True
+    grid = OccupancyGrid(occ, 0.5, (1.0, -2.0, 0.0))
+    lo, hi = grid.bounds
+    assert lo.tolist() == [1.0, -2.0, 0.0] and hi.tolist() == [3.0, -0.5, 1.0]
+    assert grid.contains(np.array([[1.0, -2.0, 0.0], [3.0, -0.5, 1.0], [3.01, -1, 0.5]])).tolist() == [True, True, False]
+    assert grid.free_volume == 22 * 0.125
+    assert grid.occupied_fraction == 2 / 24
+
+
+def test_occupancy_is_read_only_and_validated():
+    grid = make()
+    with pytest.raises(ValueError):
+        grid.occupancy[0, 0, 0] = True
+    with pytest.raises(ValueError, match="boolean"):
+        OccupancyGrid(np.zeros((2, 2, 2), np.uint8))
+    with pytest.raises(ValueError, match="3-D"):
+        OccupancyGrid(np.zeros((2, 2), bool))
+    with pytest.raises(ValueError, match="resolution"):
+        OccupancyGrid(np.zeros((2, 2, 2), bool), resolution=0.0)
+    with pytest.raises(ValueError, match="origin"):
+        OccupancyGrid(np.zeros((2, 2, 2), bool), origin=(0, np.nan, 0))
+
+
+def test_clearance_field_is_centre_to_centre_distance_in_metres():
+    occ = np.zeros((5, 1, 1), bool)
+    occ[0, 0, 0] = True
+    field = OccupancyGrid(occ, 0.5).clearance_field()
+    assert field.dtype == np.float32
+    assert field[:, 0, 0].tolist() == [0.0, 0.5, 1.0, 1.5, 2.0]
+    assert np.all(np.isinf(OccupancyGrid(np.zeros((2, 2, 2), bool)).clearance_field()))
+
+
+def test_inflation_blocks_centres_within_the_radius():
+    occ = np.zeros((7, 7, 7), bool)
+    occ[3, 3, 3] = True
+    grid = OccupancyGrid(occ, 1.0)
+    assert np.count_nonzero(grid.inflate(0.9).occupancy) == 1
+    assert np.count_nonzero(grid.inflate(1.0).occupancy) == 7
+    assert np.count_nonzero(grid.inflate(np.sqrt(2)).occupancy) == 19
+    assert np.count_nonzero(grid.inflate(np.sqrt(3)).occupancy) == 27
+    assert np.count_nonzero(grid.inflate(2.0).occupancy) == 33
+    inflated = grid.inflate(1.0)
+    assert inflated.metadata["inflation_radius"] == 1.0
+    assert inflated.resolution == grid.resolution and np.array_equal(inflated.origin, grid.origin)
+
+
+def test_inflation_scales_with_resolution():
+    occ = np.zeros((9, 1, 1), bool)
+    occ[4, 0, 0] = True
+    inflated = OccupancyGrid(occ, 0.25).inflate(0.5)
+    assert np.flatnonzero(inflated.occupancy[:, 0, 0]).tolist() == [2, 3, 4, 5, 6]
+
+
+@pytest.mark.parametrize("radius", [-0.1, np.nan, np.inf])
+def test_inflation_rejects_bad_radius(radius):
+    with pytest.raises(ValueError, match="clearance"):
+        make().inflate(radius)
