@@ -67,6 +67,7 @@ def _before(f1, h1, n1, f2, h2, n2):
 
 _BLOCKED = np.uint8(1)
 _CLOSED = np.uint8(2)
+_SEEN = np.uint8(4)
 _FOUND, _EXHAUSTED, _HEAP_FULL = 0, 1, 2
 
 
@@ -109,9 +110,10 @@ def _sift_down(heap, where, count, f, h, node):
 def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, counters):
     """Resumable A* over a padded grid flattened in C order.
 
-    ``state`` holds ``_BLOCKED`` and ``_CLOSED`` bits per voxel; ``g``, ``parent`` (move
-    index, -1 for none) and ``where`` (heap slot, -1 for none) are per voxel. The
-    indexed binary heap ``heap`` has rows ``(f, h, node)``, with
+    ``state`` holds ``_BLOCKED``, ``_CLOSED`` and ``_SEEN`` bits per voxel; ``g``,
+    ``parent`` (move index) and ``where`` (heap slot) are per voxel and meaningful only
+    where ``_SEEN`` is set, so they need no initialisation. A seen voxel that is not
+    closed is in the indexed binary heap ``heap``, whose rows are ``(f, h, node)``;
     ``counters = [heap_count, expansions]``. Returns ``_FOUND``, ``_EXHAUSTED`` or
     ``_HEAP_FULL``; after the last, grow ``heap`` and call again.
     """
@@ -140,7 +142,6 @@ def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, cou
         count -= 1
         if count > 0:
             _sift_down(heap, where, count, heap[count, 0], heap[count, 1], np.int64(heap[count, 2]))
-        where[node] = -1
         state[node] |= _CLOSED
         expansions += 1
         if node == t:
@@ -158,18 +159,22 @@ def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, cou
             if free & masks[m] != masks[m]:
                 continue
             nb = node + offsets[m]
-            if state[nb] & _CLOSED:
+            seen = state[nb]
+            if seen & _CLOSED:
                 continue
             cand = gn + costs[m]
-            if cand < g[nb]:
-                g[nb] = cand
-                parent[nb] = m
-                h = _octile(ni + moves[m, 0], nj + moves[m, 1], nk + moves[m, 2], gi, gj, gk)
-                slot = where[nb]
-                if slot < 0:
-                    slot = count
-                    count += 1
-                _sift_up(heap, where, slot, cand + h, h, nb)
+            if seen & _SEEN:
+                if cand >= g[nb]:
+                    continue
+                slot = np.int64(where[nb])
+            else:
+                state[nb] = seen | _SEEN
+                slot = count
+                count += 1
+            g[nb] = cand
+            parent[nb] = m
+            h = _octile(ni + moves[m, 0], nj + moves[m, 1], nk + moves[m, 2], gi, gj, gk)
+            _sift_up(heap, where, slot, cand + h, h, nb)
     counters[0] = count
     counters[1] = expansions
     return status
@@ -264,13 +269,14 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
     shape = tuple(n + 2 for n in blocked.shape)
     sx, sy = shape[1] * shape[2], shape[2]
     s_flat = int(ends[0] @ (sx, sy, 1))
-    g = np.full(state.size, np.inf)
-    parent = np.full(state.size, -1, np.int8)
-    where = np.full(state.size, -1, np.int64 if state.size >= 2**31 else np.int32)
+    g = np.empty(state.size)
+    parent = np.empty(state.size, np.int8)
+    where = np.empty(state.size, np.int64 if state.size >= 2**31 else np.int32)
     heap = np.empty((max(32, int(heap_capacity)), 3))
     h0 = float(_octile(*ends[0], *ends[1]))
     heap[0] = (h0, h0, s_flat)
-    g[s_flat], where[s_flat] = 0.0, 0
+    g[s_flat], parent[s_flat], where[s_flat] = 0.0, -1, 0
+    state[s_flat] |= _SEEN
     counters = np.array([1, 0], np.int64)
     while True:
         status = _search(state, shape, ends[1], MOVES, MOVE_COSTS, MOVE_MASKS, g, parent, where, heap, counters)
