@@ -1,0 +1,74 @@
+"""One call to plan: ``plan(problem, "pierguard", budget=..., rng=...)``."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from pierguard.planners.postprocess import shortcut_path, smooth_path
+from pierguard.planners.registry import PLANNERS, build
+from pierguard.planners.result import Budget, PlanResult, Status
+from pierguard.planners.strategies import CostModel
+from pierguard.problems.problem import Problem
+
+POSTPROCESS = ("none", "shortcut", "smooth")
+
+
+def plan(
+    problem: Problem,
+    planner: str = "rrt_star_connect",
+    *,
+    budget: Budget = Budget(),
+    rng: int | np.random.Generator | None = None,
+    heuristic: np.ndarray | None = None,
+    postprocess: str = "none",
+    step: float | None = None,
+    k_nearest: bool = False,
+    cost: CostModel = CostModel(),
+) -> PlanResult:
+    """Plan on ``problem`` with a registered planner.
+
+    Parameters
+    ----------
+    problem : Problem
+    planner : str
+        A name from :data:`pierguard.planners.registry.PLANNERS`.
+    budget : Budget
+        Iteration, time and target-cost limits.
+    rng : int or Generator, optional
+        Seed; the same seed gives the same tree and path.
+    heuristic : ndarray, shape (nx, ny, nz), optional
+        Probability volume for the region-based planners.
+    postprocess : {"none", "shortcut", "smooth"}
+        Applied to the solution after the method's own refinement; ``smooth``
+        shortcuts first. The paper's metrics always describe the tree's solution.
+    step, k_nearest, cost
+        Passed to the tree strategy.
+
+    Returns
+    -------
+    PlanResult
+        ``path`` is re-checked exactly; a path that fails the check is never returned.
+    """
+    if postprocess not in POSTPROCESS:
+        raise ValueError(f"postprocess must be one of {', '.join(POSTPROCESS)}, got {postprocess!r}")
+    result = build(planner, problem, heuristic, step=step, k_nearest=k_nearest, cost=cost).solve(problem, budget, rng)
+    if not result.solved:
+        return result
+    checker = problem.checker
+    path = result.path
+    notes = []
+    refine = PLANNERS[planner].refine
+    if refine is not None:
+        refined = refine(checker, path)
+        notes.append("refined by the dynamic window" if refined is not path else "dynamic window failed; tree path kept")
+        path = refined
+    if postprocess in ("shortcut", "smooth"):
+        path = shortcut_path(checker, path)
+    if postprocess == "smooth":
+        path = smooth_path(checker, path)
+    if not checker.path_free(path):
+        return dataclasses.replace(result, status=Status.NO_SOLUTION, path=np.empty((0, 3)), cost=np.inf,
+                                   message="the solution failed the exact re-check and was withheld")
+    return dataclasses.replace(result, path=path, cost=cost.path_cost(path), message="; ".join(notes))

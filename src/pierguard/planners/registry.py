@@ -1,0 +1,101 @@
+"""The named planners of the paper's comparison, each a short recipe over one core.
+
+Every recipe is a tree strategy (:class:`RRTStar` or :class:`BiRRTStar`) with a
+sampler and, where the method calls for it, pruning, path reconstruction or a local
+refinement. Region-based planners take a heuristic probability volume of the map's
+shape (from the network, or any array the caller supplies).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pierguard.planners.postprocess import dwa_refine
+from pierguard.planners.strategies import BiRRTStar, CostModel, RRTStar, TreePlanner
+from pierguard.problems.problem import Problem
+from pierguard.sampling.samplers import (
+    CylinderSampler,
+    GuildSampler,
+    InformedSampler,
+    MixtureSampler,
+    RegionSampler,
+    Sampler,
+    UniformSampler,
+)
+
+MU = 0.1
+"""Share of uniform samples in the region-based planners (PierGuard Alg. 2, l. 1).
+
+The paper leaves ``mu`` open; 0.1 keeps nine samples in ten inside the heuristic
+region and probabilistic completeness through the tenth. Neural RRT* uses the same
+mixture so the two differ only in their tree strategy.
+"""
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """A named recipe: strategy, sampler factory, options, and what to cite."""
+
+    name: str
+    description: str
+    citation: str
+    strategy: type[TreePlanner]
+    sampler: Callable[[Problem, np.ndarray | None], Sampler]
+    prune: bool = True
+    reconstruct: bool = False
+    refine: Callable | None = None
+    needs_heuristic: bool = False
+
+
+def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+    return MixtureSampler(RegionSampler(problem, heuristic), MU)
+
+
+PLANNERS: dict[str, PlannerSpec] = {
+    spec.name: spec
+    for spec in (
+        PlannerSpec("rrt_star", "RRT*: uniform sampling, one tree, no pruning",
+                    "Karaman & Frazzoli, IJRR 2011", RRTStar, lambda p, h: UniformSampler(p), prune=False),
+        PlannerSpec("informed_rrt_star", "Informed RRT*: prolate-hyperspheroid sampling and pruning after the first solution",
+                    "Gammell, Barfoot & Srinivasa, IEEE T-RO 2018", RRTStar, lambda p, h: InformedSampler(p)),
+        PlannerSpec("guild_rrt_star", "GuILD RRT*: local informed subsets around beacons on the solution",
+                    "Scalise, Li, Srinivasa & Seth, IROS 2023", RRTStar, lambda p, h: GuildSampler(p)),
+        PlannerSpec("rrt_star_connect", "RRT*-Connect / B-RRT*: two trees, connection and branch and bound",
+                    "Kuffner & LaValle, ICRA 2000; Jordan & Perez, 2013", BiRRTStar, lambda p, h: UniformSampler(p)),
+        PlannerSpec("brrt_star_dwa", "BRRT*-DWA: B-RRT* whose path a dynamic-window local planner flies",
+                    "Ayalew et al., 2024", BiRRTStar, lambda p, h: UniformSampler(p), refine=dwa_refine),
+        PlannerSpec("cyl_irrt_star", "Cyl-iRRT*: sampling in a tube around the solution that shrinks with its cost",
+                    "Yu et al., 2023", RRTStar, lambda p, h: CylinderSampler(p)),
+        PlannerSpec("rbi_rrt_star", "RBI-RRT*: two trees, informed sampling and path reconstruction",
+                    "Chen et al., 2024", BiRRTStar, lambda p, h: InformedSampler(p), reconstruct=True),
+        PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
+                    "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
+        PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region (mu uniform), branch and bound",
+                    "Wang et al., PierGuard", BiRRTStar, _region, needs_heuristic=True),
+    )
+}
+"""The nine planners, in the column order of the paper's Table I."""
+
+
+def build(name: str, problem: Problem, heuristic: np.ndarray | None = None, *, step: float | None = None,
+          k_nearest: bool = False, cost: CostModel = CostModel()) -> TreePlanner:
+    """The planner ``name`` set up for ``problem``.
+
+    Raises
+    ------
+    KeyError
+        For an unknown name.
+    ValueError
+        When a region-based planner gets no heuristic, or a bad one.
+    """
+    if name not in PLANNERS:
+        raise KeyError(f"unknown planner {name!r}; known: {', '.join(PLANNERS)}")
+    spec = PLANNERS[name]
+    if spec.needs_heuristic and heuristic is None:
+        raise ValueError(f"planner {name} samples a heuristic region and needs one")
+    sampler = spec.sampler(problem, heuristic)
+    return spec.strategy(sampler, step=step, prune=spec.prune, reconstruct=spec.reconstruct,
+                         k_nearest=k_nearest, cost=cost, name=name)

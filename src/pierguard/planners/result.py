@@ -1,0 +1,120 @@
+"""What a planner returns: a status, a path in metres, its cost and the paper's metrics."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+
+import numpy as np
+
+
+class Status(str, Enum):
+    """How a planning run ended."""
+
+    SOLVED = "solved"
+    NO_SOLUTION = "no_solution"
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+
+
+@dataclass(frozen=True)
+class Budget:
+    """When a run stops: whichever limit comes first.
+
+    Parameters
+    ----------
+    max_iterations : int or None
+        Main-loop iterations (the paper's "iteration").
+    max_time_s : float or None
+        Wall time in seconds.
+    target_cost : float or None
+        Stop once the best cost is at most this (metres); its first reach is the
+        "optimal" phase of the paper's metrics.
+    """
+
+    max_iterations: int | None = 5000
+    max_time_s: float | None = None
+    target_cost: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.max_iterations is None and self.max_time_s is None and self.target_cost is None:
+            raise ValueError("a budget needs at least one limit")
+        if self.max_iterations is not None and self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be at least 1, got {self.max_iterations}")
+        if self.max_time_s is not None and not self.max_time_s > 0:
+            raise ValueError(f"max_time_s must be positive, got {self.max_time_s}")
+        if self.target_cost is not None and not np.isfinite(self.target_cost):
+            raise ValueError(f"target_cost must be finite, got {self.target_cost}")
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """The paper's seven metrics (Table I) and the run's totals.
+
+    "Initial" is the first solution; "optimal" the first time the best cost reached
+    the budget's target cost (``None`` where not reached). Iterations count main-loop
+    cycles, nodes the tree nodes added (pruned ones included), times are seconds since
+    the planner started, and cost is in metres.
+    """
+
+    initial_iteration: int | None = None
+    initial_nodes: int | None = None
+    initial_time_s: float | None = None
+    initial_cost: float | None = None
+    optimal_iteration: int | None = None
+    optimal_nodes: int | None = None
+    optimal_time_s: float | None = None
+    iterations: int = 0
+    nodes: int = 0
+    time_s: float = 0.0
+    collision_checks: int = 0
+    rewires: int = 0
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one planning run.
+
+    Attributes
+    ----------
+    status : Status
+    path : ndarray of float, shape (k, 3)
+        Metres, start to goal; empty unless solved. Always collision-free.
+    cost : float
+        Cost of ``path`` (``inf`` unless solved).
+    planner : str
+        Registered name of the planner.
+    metrics : Metrics
+    trace : ndarray of float, shape (m, 4)
+        One row per improvement: iteration, nodes, time (s), best tree cost.
+    message : str
+        Why a run failed, or notes on post-processing.
+    seed : int or None
+        The seed the run used, when given as an int.
+    """
+
+    status: Status
+    path: np.ndarray
+    cost: float
+    planner: str
+    metrics: Metrics
+    trace: np.ndarray = field(default_factory=lambda: np.empty((0, 4)))
+    message: str = ""
+    seed: int | None = None
+
+    @property
+    def solved(self) -> bool:
+        return self.status is Status.SOLVED
+
+    def to_dict(self) -> dict:
+        """A JSON-compatible summary (path as ``[[x, y, z], ...]``)."""
+        return {
+            "status": self.status.value,
+            "planner": self.planner,
+            "cost": float(self.cost) if np.isfinite(self.cost) else None,
+            "path": np.round(self.path, 6).tolist(),
+            "metrics": {k: (round(v, 6) if isinstance(v, float) else v) for k, v in asdict(self.metrics).items()},
+            "trace": np.round(self.trace, 6).tolist(),
+            "message": self.message,
+            "seed": self.seed,
+        }

@@ -1,0 +1,243 @@
+"""Tree strategies: unidirectional RRT* and bidirectional B-RRT* over one compiled core.
+
+A planner is a strategy combined with a sampler (see :mod:`pierguard.sampling`); the
+named planners in :mod:`pierguard.planners.registry` are short recipes of the two.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from pierguard.errors import InvalidProblemError
+from pierguard.planners import core
+from pierguard.planners.result import Budget, Metrics, PlanResult, Status
+from pierguard.planners.tree import Trees, add_node
+from pierguard.problems.problem import Problem
+from pierguard.sampling.rng import seed_state
+from pierguard.sampling.samplers import Sampler
+
+UNIT_BALL_VOLUME = 4.0 / 3.0 * np.pi
+K_RRT = 2.0 ** 4 * np.e * (1.0 + 1.0 / 3.0)
+"""Karaman & Frazzoli's k-nearest constant 2^(d+1) e (1 + 1/d) for d = 3."""
+_CHUNK = 256
+
+
+@dataclass(frozen=True)
+class CostModel:
+    """Edge cost of the paper's Eq. 2: ``beta1 * length + beta2 * turning angle`` (metres, radians).
+
+    The default is path length. The informed samplers bound the length by
+    ``c_best / beta1``, valid because the turning term is non-negative.
+    """
+
+    beta1: float = 1.0
+    beta2: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.beta1 > 0 or not self.beta2 >= 0:
+            raise ValueError(f"need beta1 > 0 and beta2 >= 0, got {self.beta1}, {self.beta2}")
+
+    def path_cost(self, path: np.ndarray) -> float:
+        """Cost of a polyline, shape (k, 3) metres."""
+        path = np.asarray(path, dtype=np.float64)
+        if len(path) < 2:
+            return 0.0
+        d = np.diff(path, axis=0)
+        length = np.linalg.norm(d, axis=1)
+        cost = self.beta1 * float(length.sum())
+        if self.beta2 > 0 and len(d) > 1:
+            u, v = d[:-1], d[1:]
+            norms = np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
+            cos = np.divide((u * v).sum(axis=1), norms, out=np.ones(len(u)), where=norms > 0)
+            cost += self.beta2 * float(np.arccos(np.clip(cos, -1.0, 1.0)).sum())
+        return cost
+
+
+def default_step(problem: Problem) -> float:
+    """Default steering step in metres: 5 % of the map's diagonal, at least two voxels."""
+    grid = problem.grid
+    diagonal = float(np.linalg.norm(np.array(grid.shape))) * grid.resolution
+    return max(2.0 * grid.resolution, 0.05 * diagonal)
+
+
+def rrt_star_gamma(free_voxels: int) -> float:
+    """RRT* radius constant in voxels, 10 % above the bound of PierGuard Lemma 2.
+
+    ``gamma > (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)`` with d = 3, the free
+    measure ``mu`` in voxels and ``zeta_d`` the unit ball's volume.
+    """
+    return 1.1 * (2.0 * (1.0 + 1.0 / 3.0)) ** (1.0 / 3.0) * (max(free_voxels, 1) / UNIT_BALL_VOLUME) ** (1.0 / 3.0)
+
+
+class TreePlanner:
+    """A tree strategy driving a sampler; see :mod:`pierguard.planners.core` for the details.
+
+    Parameters
+    ----------
+    sampler : Sampler
+        Where to sample; bound to the problem being solved.
+    step : float, optional
+        Steering step in metres (default :func:`default_step`).
+    prune : bool
+        Branch-and-bound pruning of nodes that cannot beat the best cost.
+    reconstruct : bool
+        Shortcut every new solution (RBI-RRT*'s path reconstruction).
+    k_nearest : bool
+        Near set of ``k_rrt log n`` nearest nodes instead of the RRT* ball.
+    cost : CostModel
+        Edge cost (path length by default).
+    name : str
+        Name reported in results.
+    """
+
+    bidirectional = False
+
+    def __init__(
+        self,
+        sampler: Sampler,
+        *,
+        step: float | None = None,
+        prune: bool = False,
+        reconstruct: bool = False,
+        k_nearest: bool = False,
+        cost: CostModel = CostModel(),
+        name: str = "",
+    ) -> None:
+        self.sampler = sampler
+        self.step = step
+        self.prune = prune
+        self.reconstruct = reconstruct
+        self.k_nearest = k_nearest
+        self.cost = cost
+        self.name = name or type(self).__name__
+
+    def solve(self, problem: Problem, budget: Budget = Budget(), rng: int | np.random.Generator | None = None) -> PlanResult:
+        """Plan on ``problem`` within ``budget``; the same ``rng`` seed gives the same result."""
+        seed = int(rng) if isinstance(rng, (int, np.integer)) else None
+        try:
+            problem.validate()
+        except InvalidProblemError as exc:
+            status = Status.INVALID_GOAL if str(exc).startswith("goal") else Status.INVALID_START
+            return PlanResult(status, np.empty((0, 3)), np.inf, self.name, Metrics(), message=str(exc), seed=seed)
+        run = _Run(self, problem, budget, seed_state(rng))
+        return run.execute(seed)
+
+
+class RRTStar(TreePlanner):
+    """Unidirectional RRT* (Karaman & Frazzoli 2011) with a pluggable sampler."""
+
+    bidirectional = False
+
+
+class BiRRTStar(TreePlanner):
+    """Bidirectional RRT* (B-RRT*, Jordan & Perez 2013; PierGuard Alg. 4) with a pluggable sampler."""
+
+    bidirectional = True
+
+
+class _Run:
+    """The state of one solve: arrays for the compiled core and the bookkeeping around it."""
+
+    def __init__(self, planner: TreePlanner, problem: Problem, budget: Budget, rng_state: np.ndarray) -> None:
+        grid = problem.grid
+        self.planner, self.problem, self.budget, self.rng = planner, problem, budget, rng_state
+        self.blocked = problem.checker.blocked
+        self.start = grid.world_to_voxel(problem.start)
+        self.goal = grid.world_to_voxel(problem.goal)
+        step = (planner.step if planner.step is not None else default_step(problem)) / grid.resolution
+        if not step > 0:
+            raise ValueError(f"step must be positive, got {planner.step}")
+        spec = planner.sampler.spec()
+        self.spec = spec
+        free = int(self.blocked.size - np.count_nonzero(self.blocked))
+        self.P = np.zeros(10)
+        self.P[[core.STEP, core.RES, core.BETA1, core.BETA2, core.GAMMA, core.CELL]] = [
+            step, grid.resolution, planner.cost.beta1, planner.cost.beta2, rrt_star_gamma(free), step,
+        ]
+        self.P[core.K_RRT] = K_RRT if planner.k_nearest else 0.0
+        self.P[core.PRUNE] = float(planner.prune)
+        self.P[core.RECONSTRUCT] = float(planner.reconstruct)
+        self.P[core.TUBE] = spec.tube_scale
+        self.C = np.zeros(10, np.int64)
+        self.C[[core.GOAL_NODE, core.PAIR0, core.PAIR1]] = -1
+        self.S = np.array([np.inf, np.inf])
+        limit = budget.max_iterations
+        self.trees = Trees.empty(limit + 8 if limit is not None else 1 << 15, grid.shape, step)
+        add_node(self.trees.arrays(), 0, self.start, -1, 0.0, step)
+        self.C[core.LIVE0] = 1
+        if planner.bidirectional:
+            add_node(self.trees.arrays(), 1, self.goal, -1, 0.0, step)
+            self.C[core.LIVE1] = 1
+        self._buffers()
+        self.lo, self.hi = np.zeros(3), np.array(grid.shape, dtype=np.float64)
+        self.shape = np.array(grid.shape, dtype=np.int64)
+
+    def _buffers(self) -> None:
+        cap = self.trees.capacity
+        old = getattr(self, "path", None)
+        self.path = np.zeros((2 * cap + 2, 3))
+        if old is not None:
+            self.path[: len(old)] = old
+        self.idx = np.zeros(cap, np.int64)
+        self.keys = np.zeros(cap)
+        self.flags = np.zeros(cap, np.int8)
+        self.stack = np.zeros(cap, np.int64)
+
+    def _grow(self, n_iters: int) -> int:
+        return core.grow(
+            self.blocked, self.trees.arrays(), self.planner.bidirectional, self.spec.kind, self.spec.mu,
+            self.spec.cdf, self.shape, self.rng, self.P, self.C, self.S, self.start, self.goal, self.lo, self.hi,
+            self.path, self.idx, self.keys, self.flags, self.stack, n_iters,
+        )
+
+    def execute(self, seed: int | None) -> PlanResult:
+        budget = self.budget
+        trace: list[tuple[int, int, float, float]] = []
+        optimal: tuple[int, int, float] | None = None
+        began = time.perf_counter()
+        while True:
+            iterations = int(self.C[core.ITER])
+            if budget.max_iterations is not None and iterations >= budget.max_iterations:
+                break
+            if budget.max_time_s is not None and time.perf_counter() - began >= budget.max_time_s:
+                break
+            chunk = _CHUNK if budget.max_iterations is None else min(_CHUNK, budget.max_iterations - iterations)
+            code = self._grow(chunk)
+            if code == core.FULL:
+                self.trees = self.trees.grown()
+                self._buffers()
+                continue
+            if code == core.IMPROVED:
+                now = time.perf_counter() - began
+                best = float(self.S[core.BEST])
+                trace.append((int(self.C[core.ITER]), int(self.C[core.NODES]), now, best))
+                if budget.target_cost is not None and best <= budget.target_cost and optimal is None:
+                    optimal = (int(self.C[core.ITER]), int(self.C[core.NODES]), now)
+                    break
+        elapsed = time.perf_counter() - began
+        metrics = Metrics(
+            initial_iteration=trace[0][0] if trace else None,
+            initial_nodes=trace[0][1] if trace else None,
+            initial_time_s=trace[0][2] if trace else None,
+            initial_cost=trace[0][3] if trace else None,
+            optimal_iteration=optimal[0] if optimal else None,
+            optimal_nodes=optimal[1] if optimal else None,
+            optimal_time_s=optimal[2] if optimal else None,
+            iterations=int(self.C[core.ITER]),
+            nodes=int(self.C[core.NODES]),
+            time_s=elapsed,
+            collision_checks=int(self.C[core.CHECKS]),
+            rewires=int(self.C[core.REWIRES]),
+        )
+        trace_array = np.array(trace, dtype=np.float64).reshape(-1, 4)
+        if not trace:
+            return PlanResult(Status.NO_SOLUTION, np.empty((0, 3)), np.inf, self.planner.name, metrics, trace_array,
+                              f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)", seed)
+        grid = self.problem.grid
+        voxel_path = self.path[: int(self.C[core.NPATH])]
+        path = grid.origin + grid.resolution * voxel_path
+        path[0], path[-1] = self.problem.start, self.problem.goal
+        return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array, "", seed)

@@ -1,0 +1,225 @@
+"""Struct-of-arrays search trees with a spatial hash, compiled.
+
+Two trees share one set of arrays indexed ``[tree, node]`` (a unidirectional planner
+uses tree 0 only). Positions are voxel coordinates, costs metres. A uniform spatial
+hash with cells of ``cell`` voxels answers nearest and radius queries; pruned nodes
+are marked dead and skipped, and :func:`rebuild_hash` drops them from the lists.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+
+@dataclass
+class Trees:
+    """The arrays of two trees; see the module notes.
+
+    Attributes
+    ----------
+    pos : ndarray of float64, shape (2, cap, 3)
+    parent, first_child, next_sibling, next_in_cell : ndarray of int64, shape (2, cap)
+    cost : ndarray of float64, shape (2, cap)
+    alive : ndarray of bool, shape (2, cap)
+    count : ndarray of int64, shape (2,)
+        Nodes ever added to each tree (dead ones included).
+    head : ndarray of int64, shape (2, n_cells)
+        First node of each hash cell, -1 when empty.
+    cells : ndarray of int64, shape (3,)
+        Hash grid dimensions.
+    """
+
+    pos: np.ndarray
+    parent: np.ndarray
+    first_child: np.ndarray
+    next_sibling: np.ndarray
+    next_in_cell: np.ndarray
+    cost: np.ndarray
+    alive: np.ndarray
+    count: np.ndarray
+    head: np.ndarray
+    cells: np.ndarray
+    cell: float
+
+    @classmethod
+    def empty(cls, capacity: int, shape: tuple[int, int, int], cell: float) -> Trees:
+        """Two empty trees for ``capacity`` nodes each over a grid of ``shape`` voxels."""
+        cells = np.maximum(1, np.ceil(np.array(shape) / cell).astype(np.int64) + 1)
+        minus = lambda: np.full((2, capacity), -1, np.int64)
+        return cls(
+            pos=np.zeros((2, capacity, 3)),
+            parent=minus(),
+            first_child=minus(),
+            next_sibling=minus(),
+            next_in_cell=minus(),
+            cost=np.full((2, capacity), np.inf),
+            alive=np.zeros((2, capacity), np.bool_),
+            count=np.zeros(2, np.int64),
+            head=np.full((2, int(np.prod(cells))), -1, np.int64),
+            cells=cells,
+            cell=float(cell),
+        )
+
+    @property
+    def capacity(self) -> int:
+        return self.pos.shape[1]
+
+    def grown(self) -> Trees:
+        """A copy with twice the capacity (hash lists carried over unchanged)."""
+        cap = self.capacity
+        def pad(a, fill):
+            out = np.full((2, 2 * cap) + a.shape[2:], fill, a.dtype)
+            out[:, :cap] = a
+            return out
+        return Trees(
+            pad(self.pos, 0.0), pad(self.parent, -1), pad(self.first_child, -1), pad(self.next_sibling, -1),
+            pad(self.next_in_cell, -1), pad(self.cost, np.inf), pad(self.alive, False), self.count.copy(),
+            self.head.copy(), self.cells, self.cell,
+        )
+
+    def arrays(self) -> tuple:
+        """The arrays in the order the compiled kernels take them."""
+        return (self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell,
+                self.cost, self.alive, self.count, self.head, self.cells)
+
+
+@njit(cache=True, inline="always")
+def cell_of(p, cell, cells):
+    """Flat hash cell of point ``p`` (clamped to the hash grid)."""
+    i = min(max(int(p[0] / cell), 0), cells[0] - 1)
+    j = min(max(int(p[1] / cell), 0), cells[1] - 1)
+    k = min(max(int(p[2] / cell), 0), cells[2] - 1)
+    return (i * cells[1] + j) * cells[2] + k
+
+
+@njit(cache=True)
+def add_node(T, t, p, parent, cost, cell):
+    """Append a node to tree ``t`` under ``parent`` (-1 for a root); return its index."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    n = count[t]
+    count[t] += 1
+    pos[t, n, 0], pos[t, n, 1], pos[t, n, 2] = p[0], p[1], p[2]
+    par[t, n] = parent
+    cst[t, n] = cost
+    alive[t, n] = True
+    first[t, n] = -1
+    if parent >= 0:
+        sib[t, n] = first[t, parent]
+        first[t, parent] = n
+    c = cell_of(p, cell, cells)
+    nxt[t, n] = head[t, c]
+    head[t, c] = n
+    return n
+
+
+@njit(cache=True)
+def rebuild_hash(T, t, cell):
+    """Relink tree ``t``'s hash lists over its live nodes only."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    head[t, :] = -1
+    for n in range(count[t]):
+        if alive[t, n]:
+            c = cell_of(pos[t, n], cell, cells)
+            nxt[t, n] = head[t, c]
+            head[t, c] = n
+
+
+@njit(cache=True)
+def _dist2(pos, t, n, p):
+    dx = pos[t, n, 0] - p[0]
+    dy = pos[t, n, 1] - p[1]
+    dz = pos[t, n, 2] - p[2]
+    return dx * dx + dy * dy + dz * dz
+
+
+@njit(cache=True)
+def nearest(T, t, p, cell, live):
+    """Index of tree ``t``'s live node nearest to ``p`` (shell search, linear fallback)."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    ci = min(max(int(p[0] / cell), 0), cells[0] - 1)
+    cj = min(max(int(p[1] / cell), 0), cells[1] - 1)
+    ck = min(max(int(p[2] / cell), 0), cells[2] - 1)
+    best = -1
+    best_d2 = np.inf
+    visited = 0
+    limit = max(cells[0], max(cells[1], cells[2]))
+    for r in range(limit + 1):
+        for i in range(max(ci - r, 0), min(ci + r, cells[0] - 1) + 1):
+            for j in range(max(cj - r, 0), min(cj + r, cells[1] - 1) + 1):
+                for k in range(max(ck - r, 0), min(ck + r, cells[2] - 1) + 1):
+                    if max(abs(i - ci), max(abs(j - cj), abs(k - ck))) != r:
+                        continue
+                    visited += 1
+                    n = head[t, (i * cells[1] + j) * cells[2] + k]
+                    while n >= 0:
+                        if alive[t, n]:
+                            d2 = _dist2(pos, t, n, p)
+                            if d2 < best_d2 or (d2 == best_d2 and n < best):
+                                best_d2 = d2
+                                best = n
+                        n = nxt[t, n]
+        if best >= 0 and best_d2 <= (r * cell) ** 2:
+            return best
+        if visited > 4 * live:
+            break
+    for n in range(count[t]):
+        if alive[t, n]:
+            d2 = _dist2(pos, t, n, p)
+            if d2 < best_d2 or (d2 == best_d2 and n < best):
+                best_d2 = d2
+                best = n
+    return best
+
+
+@njit(cache=True)
+def near(T, t, p, radius, cell, out):
+    """Write the live nodes of tree ``t`` within ``radius`` of ``p`` into ``out``; return their count."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    lo_i = min(max(int((p[0] - radius) / cell), 0), cells[0] - 1)
+    hi_i = min(max(int((p[0] + radius) / cell), 0), cells[0] - 1)
+    lo_j = min(max(int((p[1] - radius) / cell), 0), cells[1] - 1)
+    hi_j = min(max(int((p[1] + radius) / cell), 0), cells[1] - 1)
+    lo_k = min(max(int((p[2] - radius) / cell), 0), cells[2] - 1)
+    hi_k = min(max(int((p[2] + radius) / cell), 0), cells[2] - 1)
+    r2 = radius * radius
+    m = 0
+    for i in range(lo_i, hi_i + 1):
+        for j in range(lo_j, hi_j + 1):
+            for k in range(lo_k, hi_k + 1):
+                n = head[t, (i * cells[1] + j) * cells[2] + k]
+                while n >= 0:
+                    if alive[t, n] and _dist2(pos, t, n, p) <= r2 and m < out.shape[0]:
+                        out[m] = n
+                        m += 1
+                    n = nxt[t, n]
+    return m
+
+
+@njit(cache=True)
+def detach(T, t, n):
+    """Unlink node ``n`` from its parent's child list."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    p = par[t, n]
+    if p < 0:
+        return
+    c = first[t, p]
+    if c == n:
+        first[t, p] = sib[t, n]
+        return
+    while c >= 0:
+        if sib[t, c] == n:
+            sib[t, c] = sib[t, n]
+            return
+        c = sib[t, c]
+
+
+@njit(cache=True)
+def attach(T, t, n, parent):
+    """Make ``parent`` the parent of node ``n`` (which must be detached)."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    par[t, n] = parent
+    sib[t, n] = first[t, parent]
+    first[t, parent] = n
