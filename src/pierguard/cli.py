@@ -20,7 +20,11 @@ from rich.markup import escape
 from rich.table import Table
 
 from pierguard.errors import NoPathError, PierGuardError
+from pierguard.heuristic.labels import corridor
 from pierguard.plan_io import write_plan
+from pierguard.planners.api import POSTPROCESS, plan as run_planner
+from pierguard.planners.registry import PLANNERS
+from pierguard.planners.result import Budget, PlanResult
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
 from pierguard.search.grid_planner import GridPath, solve_grid
@@ -57,8 +61,10 @@ class SceneKind(str, Enum):
     demo = "demo"
 
 
-class PlannerName(str, Enum):
-    astar = "astar"
+PlannerName = Enum("PlannerName", {name: name for name in PLANNERS}, type=str)
+PostProcess = Enum("PostProcess", {name: name for name in POSTPROCESS}, type=str)
+DEFAULT_PLANNER = "rrt_star_connect"
+"""The best planner that needs no heuristic model (used until a model is installed)."""
 
 
 def _error(message: str) -> None:
@@ -85,19 +91,31 @@ def _problem(grid: OccupancyGrid, start: Point, goal: Point, clearance: float, v
     return Problem(grid, points[0], points[1], clearance).validate()
 
 
-def _report(problem: Problem, found: GridPath, planner: str, elapsed: float, source: str) -> dict:
+def _context(problem: Problem, source: str) -> dict:
     return {
-        "status": "solved",
-        "planner": planner,
         "map": source,
         "start": _round(problem.start),
         "goal": _round(problem.goal),
         "clearance": problem.clearance,
-        "cost": round(found.cost, 6),
         "straight_line": round(problem.straight_line_distance, 6),
+    }
+
+
+def _grid_report(problem: Problem, found: GridPath, planner: str, elapsed: float, source: str) -> dict:
+    return {
+        "status": "solved",
+        "planner": planner,
+        "cost": round(found.cost, 6),
         "path": _round(found.path),
+        **_context(problem, source),
         "metrics": {"grid_cost": round(found.grid_cost, 6), "expansions": found.expansions, "time_s": round(elapsed, 6)},
     }
+
+
+def _plan_report(problem: Problem, result: PlanResult, source: str) -> dict:
+    report = result.to_dict()
+    report.update(_context(problem, source))
+    return report
 
 
 def _print_plan(report: dict, as_json: bool) -> None:
@@ -110,25 +128,42 @@ def _print_plan(report: dict, as_json: bool) -> None:
     table.add_row("waypoints", str(len(report["path"])))
     for key, value in report["metrics"].items():
         table.add_row(key, str(value))
+    if report.get("message"):
+        table.add_row("note", report["message"])
     out.print(table)
 
 
-def _solve(map_path: Path, start: Point, goal: Point, clearance: float, voxel: bool, shortcut: bool, as_json: bool, output: Path | None, planner: str) -> None:
+def _check_output(output: Path | None) -> None:
     if output is not None and output.suffix.lower() not in (".json", ".csv"):
         raise PierGuardError(f"{output}: unknown output type {output.suffix or '(none)'}; use .json or .csv")
-    grid = load_map(map_path)
-    problem = _problem(grid, start, goal, clearance, voxel)
-    began = time.perf_counter()
-    try:
-        found = solve_grid(problem, shortcut_path=shortcut)
-    except NoPathError as exc:
+
+
+def _emit(report: dict, as_json: bool, output: Path | None) -> None:
+    if report["status"] != "solved":
         if as_json:
-            print(json.dumps({"status": "no_solution", "planner": planner, "map": str(map_path), "cost": None, "path": []}))
-        _fail(str(exc), code=1)
-    report = _report(problem, found, planner, time.perf_counter() - began, str(map_path))
+            print(json.dumps(report))
+        _fail(report.get("message") or report["status"], code=1)
     if output is not None:
         write_plan(report, output)
     _print_plan(report, as_json)
+
+
+def _heuristic(spec: str | None, problem: Problem) -> np.ndarray | None:
+    """A heuristic volume: None, ``corridor`` (the problem's dilated A* path) or an .npy file."""
+    if spec is None:
+        return None
+    if spec == "corridor":
+        return corridor(problem)
+    path = Path(spec)
+    if not path.is_file():
+        raise PierGuardError(f"heuristic file not found: {path}")
+    try:
+        volume = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise PierGuardError(f"{path}: not a .npy probability volume ({exc})") from None
+    if volume.shape != problem.grid.shape:
+        raise PierGuardError(f"{path}: heuristic shape {volume.shape} differs from the map's {problem.grid.shape}")
+    return volume
 
 
 @app.command()
@@ -206,7 +241,15 @@ def astar(
     output: OutputOpt = None,
 ) -> None:
     """Grid A* (26-connected, no corner cutting): the voxel path, exact to the grid."""
-    _solve(map_path, start, goal, clearance, voxel, False, as_json, output, "astar")
+    _check_output(output)
+    problem = _problem(load_map(map_path), start, goal, clearance, voxel)
+    began = time.perf_counter()
+    try:
+        found = solve_grid(problem, shortcut_path=False)
+    except NoPathError as exc:
+        _emit({"status": "no_solution", "planner": "astar", "cost": None, "path": [], "message": str(exc)}, as_json, output)
+        return
+    _emit(_grid_report(problem, found, "astar", time.perf_counter() - began, str(map_path)), as_json, output)
 
 
 @app.command()
@@ -214,14 +257,38 @@ def plan(
     map_path: MapArg,
     start: StartOpt,
     goal: GoalOpt,
-    planner: Annotated[PlannerName, typer.Option(help="Planner to use.")] = PlannerName.astar,
+    planner: Annotated[PlannerName, typer.Option(help="Planner (see 'pierguard planners').")] = PlannerName(DEFAULT_PLANNER),
+    max_iter: Annotated[Optional[int], typer.Option("--max-iter", min=1, help="Iteration budget.")] = 20000,
+    time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds.")] = None,
+    target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
+    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
+    heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region: 'corridor' (dilated A* path) or a .npy volume.")] = None,
+    postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
     voxel: Annotated[bool, typer.Option("--voxel", help="Read --start and --goal as voxel indices.")] = False,
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
     as_json: JsonOpt = False,
     output: OutputOpt = None,
 ) -> None:
-    """Plan a collision-free path (A* then shortcutting into an any-angle path)."""
-    _solve(map_path, start, goal, clearance, voxel, True, as_json, output, planner.value + "+shortcut")
+    """Plan a collision-free path with a sampling planner."""
+    _check_output(output)
+    if time_s is not None and not time_s > 0:
+        raise PierGuardError(f"--time must be positive, got {time_s}")
+    name = planner.value
+    if PLANNERS[name].needs_heuristic and heuristic is None:
+        raise PierGuardError(f"planner {name} samples a heuristic region: pass --heuristic corridor or a .npy volume")
+    problem = _problem(load_map(map_path), start, goal, clearance, voxel)
+    budget = Budget(max_iterations=max_iter, max_time_s=time_s, target_cost=target_cost)
+    result = run_planner(problem, name, budget=budget, rng=seed, heuristic=_heuristic(heuristic, problem), postprocess=postprocess.value)
+    _emit(_plan_report(problem, result, str(map_path)), as_json, output)
+
+
+@app.command()
+def planners() -> None:
+    """List the planners with a one-line description and citation each."""
+    table = Table("name", "description", "citation")
+    for spec in PLANNERS.values():
+        table.add_row(spec.name, spec.description, spec.citation)
+    out.print(table)
 
 
 @app.command()
@@ -249,21 +316,20 @@ def problems(
 def demo(
     out_dir: Annotated[Path, typer.Option("--out", help="Folder for the demo's files.")] = Path("pierguard-demo"),
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
+    seed: Annotated[int, typer.Option(help="Random seed of the planner.")] = 0,
 ) -> None:
     """The main job: build the demo pier, plan across it, write the path and a summary."""
     grid = scenes.demo_pier()
     map_path = save_grid(grid, out_dir / "demo_pier.npz")
     problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance, hard=True, min_separation=0.6)[0]
-    began = time.perf_counter()
-    found = solve_grid(problem)
-    report = _report(problem, found, "astar+shortcut", time.perf_counter() - began, str(map_path))
-    write_plan(report, out_dir / "plan.json")
-    write_plan(report, out_dir / "path.csv")
+    result = run_planner(problem, DEFAULT_PLANNER, budget=Budget(max_iterations=20000), rng=seed, postprocess="shortcut")
+    report = _plan_report(problem, result, str(map_path))
     out.print(
-        "No sampling planner is installed yet: planned with grid A* plus shortcutting, "
-        "the best planner available."
+        f"No heuristic model is installed yet, so the PierGuard planner cannot run: planned with "
+        f"{DEFAULT_PLANNER} (B-RRT*), the best planner that needs none."
     )
-    _print_plan(report, as_json=False)
+    _emit(report, False, out_dir / "plan.json")
+    write_plan(report, out_dir / "path.csv")
     out.print(f"wrote {map_path}, {out_dir / 'plan.json'} and {out_dir / 'path.csv'}")
 
 

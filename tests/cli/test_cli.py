@@ -68,8 +68,43 @@ def test_plan_writes_csv_and_json(monkeypatch, capsys, room, tmp_path):
     report = json.loads(json_path.read_text())
     rows = np.loadtxt(csv_path, delimiter=",", skiprows=1)
     assert np.allclose(rows, report["path"])
-    assert report["cost"] > 7.0 and report["metrics"]["expansions"] > 0
+    assert report["cost"] > 7.0 and report["planner"] == "rrt_star_connect"
+    metrics = report["metrics"]
+    for key in ("initial_iteration", "initial_nodes", "initial_time_s", "initial_cost", "optimal_iteration", "optimal_nodes", "optimal_time_s"):
+        assert key in metrics
+    assert metrics["optimal_iteration"] is None and metrics["initial_iteration"] >= 1
     assert csv_path.read_text().splitlines()[0] == "x,y,z"
+
+
+@pytest.mark.parametrize("name", ["rrt_star", "informed_rrt_star", "guild_rrt_star", "rrt_star_connect", "brrt_star_dwa", "cyl_irrt_star", "rbi_rrt_star"])
+def test_plan_runs_every_geometric_planner(monkeypatch, capsys, room, name):
+    args = ["plan", room, "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5, "--clearance", 0, "--planner", name, "--json", "--seed", 2]
+    code, out, _ = run(monkeypatch, capsys, *args)
+    first = json.loads(out)
+    assert code == 0 and first["planner"] == name and first["status"] == "solved"
+    assert json.loads(run(monkeypatch, capsys, *args)[1])["path"] == first["path"]
+
+
+def test_region_planners_need_a_heuristic(monkeypatch, capsys, room, tmp_path):
+    base = ["plan", room, "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5, "--clearance", 0, "--json"]
+    code, _, err = run(monkeypatch, capsys, *base, "--planner", "pierguard")
+    assert code == 2 and "--heuristic" in err
+    code, out, _ = run(monkeypatch, capsys, *base, "--planner", "pierguard", "--heuristic", "corridor")
+    assert code == 0 and json.loads(out)["planner"] == "pierguard"
+    volume = tmp_path / "h.npy"
+    np.save(volume, np.ones((10, 10, 10)))
+    code, out, _ = run(monkeypatch, capsys, *base, "--planner", "neural_rrt_star", "--heuristic", volume)
+    assert code == 0 and json.loads(out)["status"] == "solved"
+    np.save(volume, np.ones((3, 3, 3)))
+    code, _, err = run(monkeypatch, capsys, *base, "--planner", "neural_rrt_star", "--heuristic", volume)
+    assert code == 2 and "shape" in err
+
+
+def test_planners_lists_all_nine(monkeypatch, capsys):
+    code, out, _ = run(monkeypatch, capsys, "planners")
+    assert code == 0
+    for name in ("rrt_star", "informed_rrt_star", "guild_rrt_star", "rrt_star_connect", "brrt_star_dwa", "cyl_irrt_star", "rbi_rrt_star", "neural_rrt_star", "pierguard"):
+        assert name in out
 
 
 @pytest.mark.parametrize(
@@ -97,8 +132,10 @@ def test_unreachable_goal_exits_1_with_no_solution(monkeypatch, capsys, tmp_path
     sealed = save_grid(OccupancyGrid(occ), tmp_path / "sealed.npz")
     code, out, err = run(monkeypatch, capsys, "plan", sealed, "--start", 1.5, 1.5, 1.5, "--goal", 4.5, 4.5, 4.5, "--json", "--clearance", 0, "-o", tmp_path / "p.json")
     assert code == 1 and json.loads(out)["status"] == "no_solution"
-    assert "no collision-free path" in err and len(err.strip().splitlines()) == 1
+    assert "no solution within the budget" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "p.json").exists()
+    code, out, err = run(monkeypatch, capsys, "astar", sealed, "--start", 1.5, 1.5, 1.5, "--goal", 4.5, 4.5, 4.5, "--json", "--clearance", 0)
+    assert code == 1 and json.loads(out)["status"] == "no_solution" and "no collision-free path" in err
 
 
 @pytest.mark.parametrize("content, message", [(None, "not found"), (b"PK\x03\x04junk", "truncated"), (b"\x80\x04K\x01.", "not an .npz")])
@@ -122,9 +159,9 @@ def test_demo_writes_map_plan_and_path(monkeypatch, capsys, tmp_path):
     code, out, _ = run(monkeypatch, capsys, "demo", "--out", tmp_path / "demo")
     assert code == 0
     report = json.loads((tmp_path / "demo" / "plan.json").read_text())
-    assert report["status"] == "solved" and report["planner"] == "astar+shortcut"
+    assert report["status"] == "solved" and report["planner"] == "rrt_star_connect"
     assert load_map(tmp_path / "demo" / "demo_pier.npz").metadata["name"] == "demo_pier"
-    assert "grid A* plus shortcutting" in out
+    assert "planned with rrt_star_connect" in " ".join(out.split())
 
 
 def test_module_entry_point_and_help():

@@ -10,12 +10,6 @@ import numpy as np
 from numba import njit, uint64
 
 
-def seed_state(rng: int | np.random.Generator | None) -> np.ndarray:
-    """A fresh xoshiro256+ state, shape (4,) uint64, drawn from ``np.random.default_rng(rng)``."""
-    state = np.random.default_rng(rng).integers(1, 2**63, size=4, dtype=np.uint64)
-    return state
-
-
 @njit(cache=True, inline="always")
 def _rotl(x, k):
     return (x << uint64(k)) | (x >> uint64(64 - k))
@@ -52,3 +46,18 @@ def unit_ball(state):
         z = 2.0 * uniform(state) - 1.0
         if x * x + y * y + z * z <= 1.0:
             return np.array([x, y, z])
+
+
+def seed_state(rng: int | np.random.Generator | None) -> np.ndarray:
+    """A fresh xoshiro256+ state, shape (4,) uint64, drawn from ``np.random.default_rng(rng)``.
+
+    The words are full 64-bit values (never all zero) and the first 16 outputs are
+    discarded, so the first draws are as uniform as the rest.
+    """
+    generator = np.random.default_rng(rng)
+    state = generator.integers(0, 2**64, size=4, dtype=np.uint64, endpoint=False)
+    while not state.any():
+        state = generator.integers(0, 2**64, size=4, dtype=np.uint64, endpoint=False)
+    for _ in range(16):
+        next_u64(state)
+    return state

@@ -1,0 +1,169 @@
+"""One harness for every registered planner (OMPL's style of planner tests)."""
+
+import numpy as np
+import pytest
+
+from pierguard.collision.checker import CollisionChecker
+from pierguard.planners.api import plan
+from pierguard.planners.registry import PLANNERS
+from pierguard.planners.result import Budget, Status
+from pierguard.problems.generate import sample_problems
+from pierguard.problems.problem import Problem
+from pierguard.world import scenes
+from pierguard.world.grid import OccupancyGrid
+
+
+def independently_free(problem, path):
+    """Re-check with a fresh checker and with dense sampling on a fresh inflation."""
+    fresh = CollisionChecker(problem.grid, problem.clearance)
+    if not fresh.path_free(path):
+        return False
+    blocked = problem.grid.inflate(problem.clearance).occupancy
+    t = np.linspace(0.0, 1.0, 400)[:, None]
+    for a, b in zip(path[:-1], path[1:]):
+        idx = problem.grid.world_to_index(a + t * (b - a))
+        idx = np.minimum(idx, np.array(problem.grid.shape) - 1)
+        if blocked[tuple(idx.T)].any():
+            return False
+    return True
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_planner_solves_hard_problems_with_free_paths(name, hard_problems, region):
+    solved = 0
+    for problem in hard_problems:
+        heuristic = region(name, problem)
+        result = plan(problem, name, budget=Budget(max_iterations=4000), rng=3, heuristic=heuristic)
+        assert result.planner == name
+        if not result.solved:
+            assert result.path.shape == (0, 3) and result.cost == np.inf
+            continue
+        solved += 1
+        assert np.array_equal(result.path[0], problem.start) and np.array_equal(result.path[-1], problem.goal)
+        assert independently_free(problem, result.path)
+        assert result.cost >= problem.straight_line_distance - 1e-9
+        m = result.metrics
+        assert 1 <= m.initial_iteration <= m.iterations <= 4000
+        assert 1 <= m.initial_nodes <= m.nodes
+        assert m.initial_cost == result.trace[0, 3] and m.initial_time_s <= m.time_s
+        assert np.all(np.diff(result.trace[:, 3]) < 0)
+        if PLANNERS[name].refine is None:
+            assert result.cost == pytest.approx(result.trace[-1, 3], rel=1e-9)
+    assert solved >= 8
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_same_seed_same_result(name, hard_problems, region):
+    problem = hard_problems[4]
+    heuristic = region(name, problem)
+    a = plan(problem, name, budget=Budget(max_iterations=1500), rng=11, heuristic=heuristic)
+    b = plan(problem, name, budget=Budget(max_iterations=1500), rng=11, heuristic=heuristic)
+    assert np.array_equal(a.path, b.path) and a.cost == b.cost
+    assert a.metrics.nodes == b.metrics.nodes and a.metrics.collision_checks == b.metrics.collision_checks
+    assert np.array_equal(a.trace[:, [0, 1, 3]], b.trace[:, [0, 1, 3]])
+
+
+def random_problems():
+    """More than 1,000 (problem, planner) pairs across the map families, easy and hard."""
+    grids = [
+        scenes.map1(5, shape=(24, 24, 12)),
+        scenes.map2(5, shape=(24, 24, 12)),
+        scenes.random_map(5, size=16, density=0.1),
+        scenes.random_map(6, size=16, density=0.3),
+    ]
+    problems = [p for g in grids for p in sample_problems(g, 28, rng=2, min_separation=0.3)]
+    return [(p, name) for p in problems for name in PLANNERS]
+
+
+def test_property_no_colliding_path_and_monotone_traces(region):
+    cases = random_problems()
+    assert len(cases) >= 1000
+    solved = 0
+    for index, (problem, name) in enumerate(cases):
+        heuristic = region(name, problem)
+        result = plan(problem, name, budget=Budget(max_iterations=300), rng=index, heuristic=heuristic)
+        if result.solved:
+            solved += 1
+            assert problem.checker.path_free(result.path)
+            assert result.cost >= problem.straight_line_distance - 1e-9
+            assert np.all(np.diff(result.trace[:, 3]) < 0)
+        else:
+            assert result.status is Status.NO_SOLUTION
+    assert solved >= 0.8 * len(cases)
+
+
+def window_optimum(problem):
+    """Shortest continuous path through the wall's window: a convex problem in (y1, z1, y2, z2)."""
+    from scipy.optimize import minimize
+
+    s, g = problem.start, problem.goal
+
+    def length(v):
+        a, b = np.array([15.0, v[0], v[1]]), np.array([16.0, v[2], v[3]])
+        return np.linalg.norm(a - s) + np.linalg.norm(b - a) + np.linalg.norm(g - b)
+
+    best = minimize(length, x0=np.full(4, 10.0), bounds=[(8.0, 12.0)] * 4, method="L-BFGS-B", options={"ftol": 1e-14})
+    return float(best.fun)
+
+
+@pytest.mark.parametrize("name, budgets, within", [("rrt_star", (1000, 10_000, 100_000), 0.03), ("pierguard", (500, 4000, 30_000), 0.02)])
+def test_costs_approach_the_known_optimum(name, budgets, within, window, region):
+    optimum = window_optimum(window)
+    assert optimum > window.straight_line_distance * 1.1
+    heuristic = region(name, window)
+    medians = []
+    for budget in budgets:
+        costs = [plan(window, name, budget=Budget(max_iterations=budget), rng=s, heuristic=heuristic).cost for s in range(3)]
+        assert min(costs) >= optimum - 1e-9
+        medians.append(float(np.median(costs)))
+    assert medians[0] >= medians[1] >= medians[2]
+    assert medians[2] <= (1 + within) * optimum
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_bad_input_gives_a_status_not_an_exception(name, window, region):
+    heuristic = region(name, window)
+    budget = Budget(max_iterations=200)
+    inside = plan(window.with_endpoints((15.5, 1.5, 1.5), window.goal), name, budget=budget, rng=0, heuristic=heuristic)
+    assert inside.status is Status.INVALID_START and "inside an obstacle" in inside.message
+    outside = plan(window.with_endpoints(window.start, (40.0, 1.0, 1.0)), name, budget=budget, rng=0, heuristic=heuristic)
+    assert outside.status is Status.INVALID_GOAL and "outside the map" in outside.message
+    nan = plan(window.with_endpoints((np.nan, 1.0, 1.0), window.goal), name, budget=budget, rng=0, heuristic=heuristic)
+    assert nan.status is Status.INVALID_START
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_unreachable_goal_ends_at_the_budget(name):
+    occ = np.zeros((20, 10, 10), bool)
+    occ[10, :, :] = True
+    problem = Problem(OccupancyGrid(occ), (2.5, 5.5, 5.5), (17.5, 5.5, 5.5), clearance=0.0)
+    heuristic = np.ones(occ.shape) if PLANNERS[name].needs_heuristic else None
+    result = plan(problem, name, budget=Budget(max_iterations=3000, max_time_s=20.0), rng=0, heuristic=heuristic)
+    assert result.status is Status.NO_SOLUTION and result.metrics.iterations == 3000
+    assert result.metrics.initial_iteration is None and "no solution" in result.message
+
+
+def test_time_budget_stops_the_run(window):
+    result = plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0)
+    assert 0.3 <= result.metrics.time_s < 1.5 and result.metrics.iterations > 1000
+
+
+def test_target_cost_marks_the_optimal_phase(window):
+    optimum = window_optimum(window)
+    result = plan(window, "rbi_rrt_star", budget=Budget(max_iterations=200_000, target_cost=1.01 * optimum), rng=0)
+    m = result.metrics
+    assert result.cost <= 1.01 * optimum and m.optimal_iteration == m.iterations
+    assert m.optimal_nodes == m.nodes and m.initial_iteration <= m.optimal_iteration
+
+
+@pytest.mark.parametrize("name", ["rrt_star", "rrt_star_connect", "rbi_rrt_star"])
+def test_turning_cost_is_used_consistently(name, hard_problems):
+    from pierguard.planners.strategies import CostModel
+
+    model = CostModel(beta1=1.0, beta2=2.0)
+    problem = hard_problems[1]
+    result = plan(problem, name, budget=Budget(max_iterations=4000), rng=0, cost=model)
+    assert result.solved
+    assert result.cost == pytest.approx(model.path_cost(result.path), rel=1e-12)
+    assert result.trace[-1, 3] == pytest.approx(result.cost, rel=1e-9)
+    assert result.cost > CostModel().path_cost(result.path)
