@@ -56,7 +56,7 @@ def test_astar_json_is_exact_through_the_window(monkeypatch, capsys, room):
     code, out, _ = run(monkeypatch, capsys, "astar", room, "--start", 1.5, 7.5, 7.5, "--goal", 8.5, 7.5, 7.5, "--json", "--clearance", 0)
     report = json.loads(out)
     assert code == 0 and report["status"] == "solved"
-    assert report["cost"] == 7.0 and len(report["path"]) == 10
+    assert report["cost"] == 7.0 and len(report["path"]) == 8
     assert report["path"][0] == [1.5, 7.5, 7.5] and report["path"][-1] == [8.5, 7.5, 7.5]
 
 

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 
 from pierguard.planners.postprocess import shortcut_path, smooth_path
-from pierguard.planners.registry import PLANNERS, build
+from pierguard.planners.registry import PlannerSpec, build, resolve
 from pierguard.planners.result import Budget, PlanResult, Status
 from pierguard.planners.strategies import CostModel
 from pierguard.problems.problem import Problem
@@ -17,7 +17,7 @@ POSTPROCESS = ("none", "shortcut", "smooth")
 
 def plan(
     problem: Problem,
-    planner: str = "rrt_star_connect",
+    planner: str | PlannerSpec = "rrt_star_connect",
     *,
     budget: Budget = Budget(),
     rng: int | np.random.Generator | None = None,
@@ -32,8 +32,8 @@ def plan(
     Parameters
     ----------
     problem : Problem
-    planner : str
-        A name from :data:`pierguard.planners.registry.PLANNERS`.
+    planner : str or PlannerSpec
+        A name from :data:`pierguard.planners.registry.PLANNERS`, or a custom recipe.
     budget : Budget
         Iteration, time and target-cost limits.
     rng : int or Generator, optional
@@ -59,7 +59,7 @@ def plan(
     checker = problem.checker
     path = result.path
     notes = []
-    refine = PLANNERS[planner].refine
+    refine = resolve(planner).refine
     if refine is not None:
         refined = refine(checker, path)
         notes.append("refined by the dynamic window" if refined is not path else "dynamic window failed; tree path kept")

@@ -80,9 +80,18 @@ PLANNERS: dict[str, PlannerSpec] = {
 """The nine planners, in the column order of the paper's Table I."""
 
 
-def build(name: str, problem: Problem, heuristic: np.ndarray | None = None, *, step: float | None = None,
+def resolve(planner: str | PlannerSpec) -> PlannerSpec:
+    """The spec of a registered name, or ``planner`` itself when it already is one."""
+    if isinstance(planner, PlannerSpec):
+        return planner
+    if planner not in PLANNERS:
+        raise KeyError(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
+    return PLANNERS[planner]
+
+
+def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | None = None, *, step: float | None = None,
           k_nearest: bool = False, cost: CostModel = CostModel()) -> TreePlanner:
-    """The planner ``name`` set up for ``problem``.
+    """The planner (a registered name or a custom :class:`PlannerSpec`) set up for ``problem``.
 
     Raises
     ------
@@ -91,9 +100,8 @@ def build(name: str, problem: Problem, heuristic: np.ndarray | None = None, *, s
     ValueError
         When a region-based planner gets no heuristic, or a bad one.
     """
-    if name not in PLANNERS:
-        raise KeyError(f"unknown planner {name!r}; known: {', '.join(PLANNERS)}")
-    spec = PLANNERS[name]
+    spec = resolve(planner)
+    name = spec.name
     if spec.needs_heuristic and heuristic is None:
         raise ValueError(f"planner {name} samples a heuristic region and needs one")
     sampler = spec.sampler(problem, heuristic)

@@ -67,6 +67,8 @@ def solve_grid(problem: Problem, *, shortcut_path: bool = True) -> GridPath:
         result.path + 0.5,
         inflated.world_to_voxel(problem.goal),
     ])
+    keep = np.concatenate([[True], np.any(np.diff(points, axis=0) != 0, axis=1)])
+    points = points[keep]
     if shortcut_path:
         points = shortcut(inflated.occupancy, points)
     path = inflated.origin + inflated.resolution * points
