@@ -14,7 +14,12 @@ Choices where the papers leave details open (used by every planner alike):
 
 * the near set is the RRT* ball of radius ``min(step, gamma (log n / n)^(1/3))``
   (Karaman & Frazzoli 2011, Thm. 38; PierGuard Lemma 2), or ``k = k_rrt log n``
-  nearest neighbours, always including the nearest node;
+  nearest neighbours, always including the nearest node. ``gamma`` is computed from
+  the measure of the set the samples come from: the free space, a heuristic region's
+  support, and, once pruning is on, the informed set when smaller (as Informed RRT*
+  does, Gammell et al. 2018, Sec. IV);
+* the spatial hash's cells shrink with the near radius (down to ``MIN_CELL``), so a
+  query meets a bounded number of nodes however dense the tree;
 * choose-parent walks the near set sorted by cost-to-come and takes the first
   collision-free parent with ``c_near + CostToGo(x_new) < c_best`` (Alg. 3, l. 1-17),
   ``CostToGo`` being ``beta1`` times the distance to the other tree's root (or goal);
@@ -23,9 +28,9 @@ Choices where the papers leave details open (used by every planner alike):
 * unidirectional trees add the goal as a node once a node within one step sees it,
   after which rewiring improves it like any other node;
 * bidirectional trees (B-RRT*, Jordan & Perez 2013; Alg. 4) alternate which tree
-  extends; after each extension the other tree's near set (plus its nearest node
-  within one step) is tried in order of total cost, and the best connection found so
-  far is re-costed every iteration;
+  extends; after each extension the other tree's nodes within its near radius of
+  ``x_new`` are tried in order of total cost, and the best connection found so far
+  is re-costed every iteration;
 * branch-and-bound pruning (when enabled) kills nodes whose cost-to-come plus
   ``beta1`` times the distance to the other root exceeds ``c_best``, after every
   0.5 % improvement;
@@ -40,16 +45,16 @@ from numba import njit
 
 from pierguard.collision.traversal import segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
-from pierguard.sampling.kernels import draw
+from pierguard.sampling.kernels import draw, spheroid_volume
 
 # Float parameters P[...]
-STEP, RES, BETA1, BETA2, GAMMA, CELL, K_RRT, PRUNE, RECONSTRUCT, TUBE = range(10)
+STEP, RES, BETA1, BETA2, GAMMA, CELL, K_RRT, PRUNE, RECONSTRUCT, TUBE, MEASURE, MIN_CELL, NEXT_CELL = range(13)
 # Integer counters C[...]
 ITER, NODES, CHECKS, NPATH, GOAL_NODE, PAIR0, PAIR1, LIVE0, LIVE1, REWIRES = range(10)
 # Float state S[...]
 BEST, PRUNED_AT = range(2)
 # Return codes of grow()
-CHUNK_DONE, IMPROVED, FULL = 0, 1, 2
+CHUNK_DONE, IMPROVED, FULL, REHASH = 0, 1, 2, 3
 
 
 @njit(cache=True, inline="always")
@@ -118,6 +123,19 @@ def _sort_by(keys, items, m):
 
 
 @njit(cache=True)
+def near_radius(live, P):
+    """The RRT* ball radius for a tree of ``live`` nodes (voxels)."""
+    n = max(live, 2)
+    return min(P[STEP], P[GAMMA] * (np.log(n) / n) ** (1.0 / 3.0))
+
+
+@njit(cache=True)
+def gamma_for(measure):
+    """RRT* constant (voxels) 10 % above PierGuard Lemma 2's bound for a set of ``measure`` voxels^3."""
+    return 1.1 * (2.0 * (1.0 + 1.0 / 3.0)) ** (1.0 / 3.0) * (max(measure, 1.0) / (4.0 / 3.0 * np.pi)) ** (1.0 / 3.0)
+
+
+@njit(cache=True)
 def _near_set(T, t, p, nn, live, P, idx, out_n):
     """Near set of ``p`` in tree ``t`` (ball or k-nearest) with ``nn`` included; returns its size."""
     n = max(live, 2)
@@ -136,8 +154,7 @@ def _near_set(T, t, p, nn, live, P, idx, out_n):
             _sort_by(out_n, idx, m)
             m = k
     else:
-        radius = min(P[STEP], P[GAMMA] * (np.log(n) / n) ** (1.0 / 3.0))
-        m = near(T, t, p, radius, P[CELL], idx)
+        m = near(T, t, p, near_radius(live, P), P[CELL], idx)
     for a in range(m):
         if idx[a] == nn:
             return m
@@ -233,6 +250,8 @@ def _prune(T, C, S, bidirectional, start, goal, P):
                 detach(T, t, n)
         rebuild_hash(T, t, P[CELL])
     S[PRUNED_AT] = S[BEST]
+    informed = spheroid_volume(start, goal, S[BEST] / (P[BETA1] * P[RES]))
+    P[GAMMA] = gamma_for(min(P[MEASURE], informed))
 
 
 @njit(cache=True)
@@ -268,6 +287,10 @@ def grow(blocked, T, bidirectional, kind, mu, cdf, shape, rng, P, C, S, start, g
     for _ in range(n_iters):
         if count[0] >= cap - 2 or count[1] >= cap - 2:
             return FULL
+        wanted = max(P[MIN_CELL], near_radius(max(C[LIVE0], C[LIVE1]), P))
+        if P[K_RRT] == 0.0 and wanted < 0.5 * P[CELL]:
+            P[NEXT_CELL] = wanted
+            return REHASH
         ta = C[ITER] % 2 if bidirectional else 0
         tb = 1 - ta
         C[ITER] += 1
@@ -335,7 +358,7 @@ def grow(blocked, T, bidirectional, kind, mu, cdf, shape, rng, P, C, S, start, g
                             cst[0, g] = via
                             _propagate(T, 0, g, P, stack)
         else:
-            m = near(T, tb, x_new, step, P[CELL], idx)
+            m = near(T, tb, x_new, near_radius(C[LIVE0 + tb], P), P[CELL], idx)
             for a in range(m):
                 pa, pb = (new, idx[a]) if ta == 0 else (idx[a], new)
                 keys[a] = _pair_cost(T, pa, pb, P)

@@ -16,10 +16,10 @@ from pierguard.planners import core
 from pierguard.planners.result import Budget, Metrics, PlanResult, Status
 from pierguard.planners.tree import Trees, add_node
 from pierguard.problems.problem import Problem
+from pierguard.sampling.kernels import REGION
 from pierguard.sampling.rng import seed_state
 from pierguard.sampling.samplers import Sampler
 
-UNIT_BALL_VOLUME = 4.0 / 3.0 * np.pi
 K_RRT = 2.0 ** 4 * np.e * (1.0 + 1.0 / 3.0)
 """Karaman & Frazzoli's k-nearest constant 2^(d+1) e (1 + 1/d) for d = 3."""
 _CHUNK = 256
@@ -63,13 +63,8 @@ def default_step(problem: Problem) -> float:
     return max(2.0 * grid.resolution, 0.05 * diagonal)
 
 
-def rrt_star_gamma(free_voxels: int) -> float:
-    """RRT* radius constant in voxels, 10 % above the bound of PierGuard Lemma 2.
-
-    ``gamma > (2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)`` with d = 3, the free
-    measure ``mu`` in voxels and ``zeta_d`` the unit ball's volume.
-    """
-    return 1.1 * (2.0 * (1.0 + 1.0 / 3.0)) ** (1.0 / 3.0) * (max(free_voxels, 1) / UNIT_BALL_VOLUME) ** (1.0 / 3.0)
+MAX_HASH_CELLS = 1 << 22
+"""Upper bound on spatial-hash cells per tree, which sets the smallest cell on huge maps."""
 
 
 class TreePlanner:
@@ -152,10 +147,13 @@ class _Run:
             raise ValueError(f"step must be positive, got {planner.step}")
         spec = planner.sampler.spec()
         self.spec = spec
-        free = int(self.blocked.size - np.count_nonzero(self.blocked))
-        self.P = np.zeros(10)
-        self.P[[core.STEP, core.RES, core.BETA1, core.BETA2, core.GAMMA, core.CELL]] = [
-            step, grid.resolution, planner.cost.beta1, planner.cost.beta2, rrt_star_gamma(free), step,
+        measure = float(self.blocked.size - np.count_nonzero(self.blocked))
+        if spec.kind == REGION:
+            measure = min(measure, float(np.count_nonzero(np.diff(spec.cdf, prepend=0.0) > 0)))
+        min_cell = max(1.0, (self.blocked.size / MAX_HASH_CELLS) ** (1.0 / 3.0))
+        self.P = np.zeros(13)
+        self.P[[core.STEP, core.RES, core.BETA1, core.BETA2, core.GAMMA, core.CELL, core.MEASURE, core.MIN_CELL]] = [
+            step, grid.resolution, planner.cost.beta1, planner.cost.beta2, core.gamma_for(measure), step, measure, min_cell,
         ]
         self.P[core.K_RRT] = K_RRT if planner.k_nearest else 0.0
         self.P[core.PRUNE] = float(planner.prune)
@@ -209,6 +207,10 @@ class _Run:
             if code == core.FULL:
                 self.trees = self.trees.grown()
                 self._buffers()
+                continue
+            if code == core.REHASH:
+                self.P[core.CELL] = self.P[core.NEXT_CELL]
+                self.trees = self.trees.rehashed(self.P[core.CELL], self.problem.grid.shape)
                 continue
             if code == core.IMPROVED:
                 now = time.perf_counter() - began

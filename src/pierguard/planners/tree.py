@@ -80,6 +80,15 @@ class Trees:
             self.head.copy(), self.cells, self.cell,
         )
 
+    def rehashed(self, cell: float, shape: tuple[int, int, int]) -> Trees:
+        """The same trees indexed by a hash with cells of ``cell`` voxels."""
+        cells = np.maximum(1, np.ceil(np.array(shape) / cell).astype(np.int64) + 1)
+        trees = Trees(self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell, self.cost,
+                      self.alive, self.count, np.full((2, int(np.prod(cells))), -1, np.int64), cells, float(cell))
+        for t in range(2):
+            rebuild_hash(trees.arrays(), t, trees.cell)
+        return trees
+
     def arrays(self) -> tuple:
         """The arrays in the order the compiled kernels take them."""
         return (self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell,
