@@ -6,12 +6,16 @@ OMPL columns need ``pip install -e ".[bench]"``).
 Per planner, over several seeds: iterations per second, median time to the first
 solution and median time to 1 % of a reference optimum (the best cost of long
 informed runs, never worse than shortcut A*). The region-based planners sample the
-problem's dilated A* corridor here, an oracle stand-in until a trained heuristic is
+problem's A* corridor dilated by 4 voxels here, an oracle stand-in until a trained heuristic is
 shipped, so their figures are an upper bound on what a network gives.
 
 OMPL runs the same problem in voxel coordinates, with validity on the same inflated
 grid (a Python callback, as OMPL's Python bindings require) and a motion-check
 resolution of 0.1 voxel; its paths are re-checked with PierGuard's exact checker.
+Each OMPL run is one ``solve`` whose termination condition reads the planner's best
+cost (``bestCost``, or the problem's solution path for planners without it) and the
+clock, so it records the first solution and the 1 % target as they happen.
+RRTConnect does not optimise and stops at its first solution.
 Finally the wall time of ``pierguard plan`` on the demo is measured with a cold and
 a warm numba cache.
 """
@@ -48,7 +52,7 @@ def reference_optimum(problem, seeds: int) -> float:
 
 def ours(problem, target, seeds, time_limit):
     rows = {}
-    heuristic = corridor(problem, dilation=2)
+    heuristic = corridor(problem)
     for name, spec in PLANNERS.items():
         h = heuristic if spec.needs_heuristic else None
         rates, firsts, optimals = [], [], []
@@ -91,41 +95,56 @@ def ompl_rows(problem, target, seeds, time_limit):
     for axis, (s, g) in enumerate(zip(grid.world_to_voxel(problem.start), grid.world_to_voxel(problem.goal))):
         start[axis], goal[axis] = float(s), float(g)
     step = default_step(problem) / grid.resolution
+
     target_vox = target / grid.resolution
+
+    def run(name: str):
+        """One OMPL solve, stopped by a condition that watches the best cost and the clock."""
+        pdef = ob.ProblemDefinition(si)
+        pdef.setStartAndGoalStates(start, goal)
+        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+        planner = getattr(og, name)(si)
+        if hasattr(planner, "setRange"):
+            planner.setRange(step)
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+        seen = {}
+        began = time.perf_counter()
+
+        def best() -> float:
+            if hasattr(planner, "bestCost"):
+                return float(planner.bestCost().value())
+            return float(pdef.getSolutionPath().length()) if pdef.hasExactSolution() else np.inf
+
+        def stop() -> bool:
+            now = time.perf_counter() - began
+            cost = best()
+            if np.isfinite(cost):
+                seen.setdefault("first", now)
+                if cost <= target_vox:
+                    seen["optimal"] = now
+                    return True
+            return now > time_limit or (name == "RRTConnect" and "first" in seen)
+
+        planner.solve(ob.PlannerTerminationCondition(stop))
+        elapsed = time.perf_counter() - began
+        iterations = planner.numIterations() if hasattr(planner, "numIterations") else None
+        vox = None
+        if pdef.hasExactSolution():
+            vox = np.array([[q[0], q[1], q[2]] for q in pdef.getSolutionPath().getStates()])
+        return seen.get("first", np.inf), seen.get("optimal", np.inf), (iterations / elapsed if iterations else None), vox
+
+    ou.RNG.setSeed(1)
     rows = {}
     for name in ("RRTstar", "InformedRRTstar", "RRTConnect", "AORRTC", "BITstar"):
         rates, firsts, optimals, colliding, paths = [], [], [], 0, 0
-        for seed in range(seeds):
-            ou.RNG.setSeed(seed + 1)
-            pdef = ob.ProblemDefinition(si)
-            pdef.setStartAndGoalStates(start, goal)
-            pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-            planner = getattr(og, name)(si)
-            if hasattr(planner, "setRange"):
-                planner.setRange(step)
-            planner.setProblemDefinition(pdef)
-            planner.setup()
-            began = time.perf_counter()
-            first = optimal = np.inf
-            while time.perf_counter() - began < time_limit:
-                planner.solve(0.005)
-                if pdef.hasExactSolution():
-                    length = pdef.getSolutionPath().length()
-                    now = time.perf_counter() - began
-                    first = min(first, now)
-                    if length <= target_vox:
-                        optimal = now
-                        break
-                    if name == "RRTConnect":
-                        break
-            elapsed = time.perf_counter() - began
-            if hasattr(planner, "numIterations"):
-                rates.append(planner.numIterations() / elapsed)
+        for _ in range(seeds):
+            first, optimal, rate, vox = run(name)
             firsts.append(first)
             optimals.append(optimal)
-            if pdef.hasExactSolution():
-                states = pdef.getSolutionPath().getStates()
-                vox = np.array([[s[0], s[1], s[2]] for s in states])
+            if rate is not None:
+                rates.append(rate)
+            if vox is not None:
                 paths += 1
                 colliding += int(not traversal.segments_free(blocked, vox[:-1].copy(), vox[1:].copy()).all())
         rows[name] = (float(np.median(rates)) if rates else np.nan, float(np.median(firsts)), float(np.median(optimals)),

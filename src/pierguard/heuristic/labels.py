@@ -29,7 +29,7 @@ def path_mask(shape: tuple[int, int, int], voxels: np.ndarray, dilation: int, bl
     return mask
 
 
-def corridor(problem: Problem, dilation: int = 2) -> np.ndarray:
+def corridor(problem: Problem, dilation: int = 4) -> np.ndarray:
     """Oracle heuristic: the problem's own A* path dilated by ``dilation`` voxels, float (nx, ny, nz)."""
     found = solve_grid(problem, shortcut_path=False)
     return path_mask(problem.grid.shape, found.voxels, dilation, problem.checker.blocked).astype(np.float64)
