@@ -128,6 +128,8 @@ def ompl_rows(problem, target, seeds, time_limit):
 
         planner.solve(ob.PlannerTerminationCondition(stop))
         elapsed = time.perf_counter() - began
+        if pdef.hasExactSolution():
+            seen.setdefault("first", elapsed)
         iterations = planner.numIterations() if hasattr(planner, "numIterations") else None
         vox = None
         if pdef.hasExactSolution():

@@ -51,6 +51,7 @@ ClearanceOpt = Annotated[
     float, typer.Option("--clearance", help="Robot radius plus safety margin in metres (BlueROV2 default).")
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object instead of a table.")]
+VoxelOpt = Annotated[bool, typer.Option("--voxel", help="Read --start and --goal as voxel indices.")]
 OutputOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the plan: .json (all) or .csv (path).")]
 
 
@@ -235,7 +236,7 @@ def astar(
     map_path: MapArg,
     start: StartOpt,
     goal: GoalOpt,
-    voxel: Annotated[bool, typer.Option("--voxel", help="Read --start and --goal as voxel indices.")] = False,
+    voxel: VoxelOpt = False,
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
     as_json: JsonOpt = False,
     output: OutputOpt = None,
@@ -264,7 +265,7 @@ def plan(
     seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
     heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region: 'corridor' (dilated A* path) or a .npy volume.")] = None,
     postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
-    voxel: Annotated[bool, typer.Option("--voxel", help="Read --start and --goal as voxel indices.")] = False,
+    voxel: VoxelOpt = False,
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
     as_json: JsonOpt = False,
     output: OutputOpt = None,

@@ -14,10 +14,10 @@ Choices where the papers leave details open (used by every planner alike):
 
 * the near set is the RRT* ball of radius ``min(step, gamma (log n / n)^(1/3))``
   (Karaman & Frazzoli 2011, Thm. 38; PierGuard Lemma 2), or ``k = k_rrt log n``
-  nearest neighbours, always including the nearest node. ``gamma`` is computed from
-  the measure of the set the samples come from: the free space, a heuristic region's
-  support, and, once pruning is on, the informed set when smaller (as Informed RRT*
-  does, Gammell et al. 2018, Sec. IV);
+  nearest neighbours, always including the nearest node. ``gamma`` comes from the
+  free space's measure for every planner; shrinking it to the informed set's or a
+  heuristic region's measure (as Informed RRT* allows) measured 2-12 times slower
+  to 1 % of the optimum here, so it is not done;
 * the spatial hash's cells shrink with the near radius (down to ``MIN_CELL``), so a
   query meets a bounded number of nodes however dense the tree;
 * choose-parent walks the near set sorted by cost-to-come and takes the first
@@ -45,10 +45,10 @@ from numba import njit
 
 from pierguard.collision.traversal import segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
-from pierguard.sampling.kernels import draw, spheroid_volume
+from pierguard.sampling.kernels import draw
 
 # Float parameters P[...]
-STEP, RES, BETA1, BETA2, GAMMA, CELL, K_RRT, PRUNE, RECONSTRUCT, TUBE, MEASURE, MIN_CELL, NEXT_CELL = range(13)
+STEP, RES, BETA1, BETA2, GAMMA, CELL, K_RRT, PRUNE, RECONSTRUCT, TUBE, MIN_CELL, NEXT_CELL = range(12)
 # Integer counters C[...]
 ITER, NODES, CHECKS, NPATH, GOAL_NODE, PAIR0, PAIR1, LIVE0, LIVE1, REWIRES = range(10)
 # Float state S[...]
@@ -250,8 +250,6 @@ def _prune(T, C, S, bidirectional, start, goal, P):
                 detach(T, t, n)
         rebuild_hash(T, t, P[CELL])
     S[PRUNED_AT] = S[BEST]
-    informed = spheroid_volume(start, goal, S[BEST] / (P[BETA1] * P[RES]))
-    P[GAMMA] = gamma_for(min(P[MEASURE], informed))
 
 
 @njit(cache=True)

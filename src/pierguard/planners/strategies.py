@@ -16,7 +16,6 @@ from pierguard.planners import core
 from pierguard.planners.result import Budget, Metrics, PlanResult, Status
 from pierguard.planners.tree import Trees, add_node
 from pierguard.problems.problem import Problem
-from pierguard.sampling.kernels import REGION
 from pierguard.sampling.rng import seed_state
 from pierguard.sampling.samplers import Sampler
 
@@ -148,12 +147,10 @@ class _Run:
         spec = planner.sampler.spec()
         self.spec = spec
         measure = float(self.blocked.size - np.count_nonzero(self.blocked))
-        if spec.kind == REGION:
-            measure = min(measure, float(np.count_nonzero(np.diff(spec.cdf, prepend=0.0) > 0)))
         min_cell = max(1.0, (self.blocked.size / MAX_HASH_CELLS) ** (1.0 / 3.0))
-        self.P = np.zeros(13)
-        self.P[[core.STEP, core.RES, core.BETA1, core.BETA2, core.GAMMA, core.CELL, core.MEASURE, core.MIN_CELL]] = [
-            step, grid.resolution, planner.cost.beta1, planner.cost.beta2, core.gamma_for(measure), step, measure, min_cell,
+        self.P = np.zeros(12)
+        self.P[[core.STEP, core.RES, core.BETA1, core.BETA2, core.GAMMA, core.CELL, core.MIN_CELL]] = [
+            step, grid.resolution, planner.cost.beta1, planner.cost.beta2, core.gamma_for(measure), step, min_cell,
         ]
         self.P[core.K_RRT] = K_RRT if planner.k_nearest else 0.0
         self.P[core.PRUNE] = float(planner.prune)
