@@ -34,9 +34,3 @@ def test_path_free_and_segment_voxels():
     assert checker.path_free(path[:1])
     voxels = checker.segment_voxels([10.25, 20.25, -1.75], [11.75, 20.25, -1.75])
     assert voxels.tolist() == [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]
-
-
-def test_from_inflated_skips_a_second_inflation():
-    inflated = make().inflate(0.5)
-    checker = CollisionChecker.from_inflated(inflated)
-    assert checker.clearance == 0.5 and checker.blocked is inflated.occupancy

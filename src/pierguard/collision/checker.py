@@ -35,16 +35,6 @@ class CollisionChecker:
         self.inflated = grid.inflate(self.clearance)
         self.blocked = self.inflated.occupancy
 
-    @classmethod
-    def from_inflated(cls, inflated: OccupancyGrid, raw: OccupancyGrid | None = None) -> CollisionChecker:
-        """A checker over an already inflated grid (no second inflation)."""
-        checker = cls.__new__(cls)
-        checker.grid = raw if raw is not None else inflated
-        checker.clearance = float(inflated.metadata.get("inflation_radius", 0.0))
-        checker.inflated = inflated
-        checker.blocked = inflated.occupancy
-        return checker
-
     def _voxel(self, points: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(self.inflated.world_to_voxel(points), dtype=np.float64)
 
