@@ -167,3 +167,30 @@ def test_turning_cost_is_used_consistently(name, hard_problems):
     assert result.cost == pytest.approx(model.path_cost(result.path), rel=1e-12)
     assert result.trace[-1, 3] == pytest.approx(result.cost, rel=1e-9)
     assert result.cost > CostModel().path_cost(result.path)
+
+
+@pytest.mark.slow
+def test_metrics_time_excludes_compilation(tmp_path):
+    """A run in a fresh process with an empty numba cache still reports planning time only."""
+    import os
+    import subprocess
+    import sys
+    import textwrap
+
+    script = textwrap.dedent(
+        """
+        import time
+        from pierguard.planners.api import plan
+        from pierguard.planners.result import Budget
+        from pierguard.problems.problem import Problem
+        from pierguard.world.grid import OccupancyGrid
+        import numpy as np
+        occ = np.zeros((30, 20, 20), bool)
+        began = time.perf_counter()
+        result = plan(Problem(OccupancyGrid(occ), (2.5, 2.5, 2.5), (27.5, 17.5, 17.5), 0.0), "rrt_star", budget=Budget(max_iterations=2000), rng=0)
+        print(result.metrics.time_s, time.perf_counter() - began)
+        """
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    planning, total = map(float, subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True).stdout.split())
+    assert total > 1.0 and planning < 0.5

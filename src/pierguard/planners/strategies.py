@@ -192,6 +192,7 @@ class _Run:
         budget = self.budget
         trace: list[tuple[int, int, float, float]] = []
         optimal: tuple[int, int, float] | None = None
+        self._grow(0)
         began = time.perf_counter()
         while True:
             iterations = int(self.C[core.ITER])
