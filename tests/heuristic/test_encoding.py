@@ -1,0 +1,47 @@
+import numpy as np
+import pytest
+
+from pierguard.heuristic.encoding import BLOB_SIGMA, encode, endpoint_blobs, pool_max, resample_nearest, to_network_coords
+
+
+def test_pool_max_halves_by_blocks():
+    volume = np.zeros((4, 4, 4), bool)
+    volume[3, 0, 1] = True
+    pooled = pool_max(volume, (2, 2, 2))
+    assert pooled.shape == (2, 2, 2)
+    assert np.argwhere(pooled).tolist() == [[1, 0, 0]]
+
+
+def test_pool_max_upsamples_by_nearest_copy():
+    volume = np.arange(3, dtype=float).reshape(3, 1, 1)
+    assert pool_max(volume, (6, 2, 1))[:, 0, 0].tolist() == [0, 0, 1, 1, 2, 2]
+
+
+@pytest.mark.parametrize("shape", [(64, 64, 24), (32, 32, 32), (20, 40, 8)])
+def test_resample_inverts_pool_on_single_voxels(shape):
+    rng = np.random.default_rng(0)
+    for voxel in rng.integers(0, shape, size=(20, 3)):
+        volume = np.zeros(shape, bool)
+        volume[tuple(voxel)] = True
+        back = resample_nearest(pool_max(volume, (32, 32, 32)), shape)
+        assert back[tuple(voxel)]
+
+
+def test_network_coords_of_centres():
+    assert to_network_coords(np.array([0, 63, 1]), (64, 64, 2), 32).tolist() == [-0.25, 31.25, 23.5]
+
+
+def test_blobs_peak_at_endpoints_and_fall_off():
+    e1 = endpoint_blobs(np.array([2.0, 3.0, 4.0]), np.array([10.0, 10.0, 10.0]), 16)
+    assert e1.dtype == np.float32 and e1.shape == (16, 16, 16)
+    assert e1[2, 3, 4] == pytest.approx(1.0) and e1[10, 10, 10] == pytest.approx(1.0)
+    assert e1[3, 3, 4] == pytest.approx(np.exp(-1 / (2 * BLOB_SIGMA**2)), rel=1e-6)
+    assert e1[15, 0, 15] < 1e-6
+
+
+def test_encode_shapes_and_obstacles():
+    blocked = np.zeros((8, 8, 4), bool)
+    blocked[:, :, 0] = True
+    e1, e2 = encode(blocked, np.array([0, 0, 1]), np.array([7, 7, 3]), 8)
+    assert e1.shape == e2.shape == (1, 8, 8, 8)
+    assert e2[0, :, :, :2].all() and not e2[0, :, :, 2:].any()
