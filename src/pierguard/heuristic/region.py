@@ -1,0 +1,53 @@
+"""From a predicted probability volume to the region a planner samples, and its quality.
+
+The network's probability ``p`` is resampled to the map (see
+:mod:`pierguard.heuristic.encoding`). The heuristic region is ``p >= threshold``
+within the inflated free space, plus the start and goal voxels; the region planners
+sample it in proportion to ``p`` (:class:`pierguard.sampling.samplers.RegionSampler`),
+and their share ``mu`` of uniform samples covers what it misses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+DEFAULT_THRESHOLD = 0.5
+"""Probability from which a voxel belongs to the heuristic region."""
+
+_CUBE = np.ones((3, 3, 3), dtype=bool)
+
+
+def region_mask(probability: np.ndarray, blocked: np.ndarray, start: np.ndarray, goal: np.ndarray,
+                threshold: float = DEFAULT_THRESHOLD) -> np.ndarray:
+    """Boolean region (nx, ny, nz): ``probability >= threshold`` and free, with voxels ``start`` and ``goal``."""
+    mask = (probability >= threshold) & ~blocked
+    mask[tuple(np.asarray(start, dtype=np.int64))] = True
+    mask[tuple(np.asarray(goal, dtype=np.int64))] = True
+    return mask
+
+
+def region_volume(probability: np.ndarray, blocked: np.ndarray, start: np.ndarray, goal: np.ndarray,
+                  threshold: float = DEFAULT_THRESHOLD) -> np.ndarray:
+    """Sampling weights (nx, ny, nz) float64: ``probability`` inside :func:`region_mask`, else 0."""
+    mask = region_mask(probability, blocked, start, goal, threshold)
+    return np.where(mask, np.maximum(probability, threshold), 0.0)
+
+
+def connected(mask: np.ndarray, start: np.ndarray, goal: np.ndarray) -> bool:
+    """Whether ``mask`` holds a 26-connected voxel path from ``start`` to ``goal`` (the paper's connectivity)."""
+    labels, _ = ndimage.label(mask, structure=_CUBE)
+    a = labels[tuple(np.asarray(start, dtype=np.int64))]
+    return bool(a) and a == labels[tuple(np.asarray(goal, dtype=np.int64))]
+
+
+def iou(mask: np.ndarray, truth: np.ndarray) -> float:
+    """Intersection over union of two boolean volumes (1 when both are empty)."""
+    union = np.count_nonzero(mask | truth)
+    return 1.0 if union == 0 else np.count_nonzero(mask & truth) / union
+
+
+def recall(mask: np.ndarray, path: np.ndarray) -> float:
+    """Share of the voxels of ``path`` (k, 3) inside ``mask``."""
+    path = np.asarray(path, dtype=np.int64)
+    return float(mask[tuple(path.T)].mean()) if len(path) else 1.0
