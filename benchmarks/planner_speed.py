@@ -34,21 +34,12 @@ import numpy as np
 from pierguard.collision import traversal
 from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
+from pierguard.planners.reference import reference_optimum
 from pierguard.planners.registry import PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.planners.strategies import default_step
 from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes
-
-
-def reference_optimum(problem, seeds: int, seconds: float) -> float:
-    """Best cost of long informed runs and shortcut A*: the target the 1 % is measured against."""
-    best = problem.metadata["shortcut_cost"]
-    for name in ("rbi_rrt_star", "informed_rrt_star"):
-        for seed in range(seeds):
-            budget = Budget(max_iterations=None, max_time_s=seconds)
-            best = min(best, plan(problem, name, budget=budget, rng=1000 + seed).cost)
-    return best
 
 
 def ours(problem, target, seeds, time_limit):
@@ -179,7 +170,7 @@ def main() -> None:
     grid = scenes.map2(1, shape=(64, 64, 64))
     problem = sample_problems(grid, 1, rng=3, hard=True)[0]
     plan(problem, "rrt_star", budget=Budget(max_iterations=100), rng=0)
-    reference = reference_optimum(problem, 2 if args.quick else 4, 5.0 if args.quick else 20.0)
+    reference = reference_optimum(problem, seeds=2 if args.quick else 4, seconds=5.0 if args.quick else 20.0)
     target = 1.01 * reference
     print(f"problem: map2 64^3 at 0.5 m, straight line {problem.straight_line_distance:.3f} m, shortcut A* "
           f"{problem.metadata['shortcut_cost']:.3f} m, reference optimum {reference:.3f} m, target (1 %) {target:.3f} m")

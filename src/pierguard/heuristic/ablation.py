@@ -1,0 +1,110 @@
+"""The loss ablation of PierGuard (Sec. V.C, Table II): four losses, one budget, the same problems.
+
+Each of ``bce``, ``path``, ``haus`` and ``total`` is trained with the same
+configuration but its loss (runs in ``out/<loss>``, each resumable), then measured by
+
+* connectivity on the held-out split (see :mod:`pierguard.heuristic.train`), and
+* PierGuard's initial and optimal iteration with that model's region on the first
+  ``problems`` test problems of the map-1 family (the paper's Map 1), ``seeds`` runs
+  each. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
+  one 30,000-iteration run each of ``rbi_rrt_star`` and ``informed_rrt_star``, shortcut
+  (:func:`pierguard.planners.reference.reference_optimum`). Runs that miss it within
+  ``max_iterations`` count in ``optimal_reached``, not in the mean.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from pierguard.fileio import atomic_write_text
+from pierguard.heuristic import dataset as ds
+from pierguard.heuristic.losses import LOSSES
+from pierguard.heuristic.runtime import HeuristicModel
+from pierguard.heuristic.train import TrainConfig, train
+from pierguard.planners.api import plan
+from pierguard.planners.reference import reference_optimum
+from pierguard.planners.result import Budget
+from pierguard.problems.problem import Problem
+from pierguard.world.grid import OccupancyGrid
+
+OPTIMAL_FACTOR = 1.01
+REFERENCE_ITERATIONS = 30000
+LABELS = {"bce": "L_BCE", "path": "L_path", "haus": "L_haus", "total": "L_total"}
+
+
+def held_out_problems(folder: str | os.PathLike, count: int, family: str | None = "map1") -> list[Problem]:
+    """The first ``count`` test problems of ``family`` (None: any) as problems on the stored inflated maps."""
+    spec = ds.read_manifest(folder)["spec"]
+    found = []
+    for sample in ds.iter_samples(folder, "test"):
+        if family is not None and sample.family != family:
+            continue
+        grid = OccupancyGrid(sample.blocked, spec["resolution"])
+        start, goal = grid.index_to_world(sample.start), grid.index_to_world(sample.goal)
+        found.append(Problem(grid, start, goal, 0.0, f"{sample.family}-{sample.map_index}"))
+        if len(found) == count:
+            break
+    return found
+
+
+def reference_cost(problem: Problem) -> float:
+    """The reference optimum of one ablation problem (see the module notes)."""
+    return reference_optimum(problem, seeds=1, seconds=None, max_iterations=REFERENCE_ITERATIONS)
+
+
+def planning_metrics(model: HeuristicModel, problems: list[Problem], targets: list[float], seeds: int,
+                     max_iterations: int) -> dict:
+    """Mean initial and optimal iteration of ``pierguard`` with ``model``'s region."""
+    initial, optimal, runs = [], [], 0
+    for problem, target in zip(problems, targets):
+        volume = model.heuristic(problem)
+        for seed in range(seeds):
+            result = plan(problem, "pierguard", budget=Budget(max_iterations=max_iterations, target_cost=target),
+                          rng=seed, heuristic=volume)
+            runs += 1
+            if result.metrics.initial_iteration is not None:
+                initial.append(result.metrics.initial_iteration)
+            if result.metrics.optimal_iteration is not None:
+                optimal.append(result.metrics.optimal_iteration)
+    mean = lambda values: float(np.mean(values)) if values else None
+    return {"initial_iteration": mean(initial), "optimal_iteration": mean(optimal),
+            "solved": len(initial) / runs, "optimal_reached": len(optimal) / runs, "runs": runs}
+
+
+def run_ablation(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, problems: int = 10,
+                 seeds: int = 5, max_iterations: int = 20000, family: str | None = "map1",
+                 progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
+    """Train the four variants (or resume them) and measure them; write ``ablation.json`` and ``ablation.md``."""
+    out = Path(out)
+    rows = []
+    chosen = held_out_problems(data, problems, family)
+    targets = [OPTIMAL_FACTOR * reference_cost(p) for p in chosen]
+    for kind in LOSSES:
+        variant = dataclasses.replace(config, loss=dataclasses.replace(config.loss, kind=kind))
+        history = train(data, variant, out / kind, resume=True, progress=progress)
+        model = HeuristicModel(out / kind / "model.onnx")
+        rows.append({"loss": kind, "connectivity": history[-1]["connectivity"], "iou": history[-1]["iou"],
+                     "epochs": history[-1]["epoch"],
+                     **planning_metrics(model, chosen, targets, seeds, max_iterations)})
+    report = {"problems": [p.name for p in chosen], "targets": targets, "seeds": seeds,
+              "max_iterations": max_iterations, "config": config.to_dict(), "rows": rows}
+    atomic_write_text(out / "ablation.json", json.dumps(report, indent=1))
+    atomic_write_text(out / "ablation.md", ablation_table(rows))
+    return rows
+
+
+def ablation_table(rows: list[dict]) -> str:
+    """The paper's ablation table as Markdown."""
+    fmt = lambda v, spec: "not reached" if v is None else format(v, spec)
+    lines = ["| Method | Connectivity | Initial Iteration | Optimal Iteration | optimum reached |",
+             "|---|---|---|---|---|"]
+    for row in rows:
+        lines.append(f"| {LABELS[row['loss']]} | {100 * row['connectivity']:.1f} % | {fmt(row['initial_iteration'], '.1f')} | "
+                     f"{fmt(row['optimal_iteration'], '.1f')} | {100 * row['optimal_reached']:.0f} % |")
+    return "\n".join(lines) + "\n"

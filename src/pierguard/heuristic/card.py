@@ -1,0 +1,114 @@
+"""Install a training run as the shipped model, with its model card.
+
+Run: ``python -m pierguard.heuristic.card RUN_DIR DATA_DIR [--wall-time SECONDS]``.
+
+Copies ``RUN_DIR/model.onnx`` to ``pierguard/heuristic/models/`` and writes the card
+twice: ``pierguard-g32.json`` (read by :func:`pierguard.heuristic.runtime.shipped_model`,
+with the checksum it checks) and ``MODEL_CARD.md`` for people.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+from pathlib import Path
+
+from pierguard.fileio import atomic_write, atomic_write_text
+from pierguard.heuristic import dataset as ds
+from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicModel
+
+MODELS = Path(__file__).parent / "models"
+
+
+def card(run: Path, data: Path, wall_time_s: float | None) -> dict:
+    """The model card of training run ``run`` on dataset ``data``."""
+    config = json.loads((run / "config.json").read_text(encoding="utf-8"))
+    history = [json.loads(line) for line in (run / "metrics.jsonl").read_text(encoding="utf-8").splitlines()]
+    manifest = ds.read_manifest(data)
+    model = HeuristicModel(run / "model.onnx")
+    return {
+        "model": SHIPPED_MODEL,
+        "sha256": hashlib.sha256((run / "model.onnx").read_bytes()).hexdigest(),
+        "network": config["model"],
+        "loss": config["loss"],
+        "train": config["train"],
+        "threshold": model.threshold,
+        "data": {"spec": manifest["spec"], "samples": manifest["samples"], "train": manifest["train"],
+                 "test": manifest["test"], "generator_version": manifest["generator_version"]},
+        "commands": [
+            f"pierguard dataset build --out DATA --samples {manifest['spec']['samples']} --size {manifest['spec']['size']} "
+            f"--seed {manifest['spec']['seed']}",
+            "pierguard train --data DATA --config configs/pierguard-g32.toml --out RUN",
+        ],
+        "epochs": history[-1]["epoch"],
+        "train_seconds": round(sum(m["train_seconds"] for m in history), 1),
+        "wall_time_s": wall_time_s,
+        "metrics": history,
+    }
+
+
+def markdown(info: dict) -> str:
+    """The card as Markdown."""
+    last = info["metrics"][-1]
+    net = info["network"]
+    rows = "\n".join(
+        f"| {m['epoch']} | {m['train_loss']:.4f} | {m['test_loss']:.4f} | {m['iou']:.3f} | {m['recall']:.3f} | "
+        f"{100 * m['connectivity']:.1f} % | {m['train_seconds']:.0f} |" for m in info["metrics"])
+    wall = f"{info['wall_time_s'] / 60:.1f} min" if info["wall_time_s"] else "not recorded"
+    return f"""# Model card: {info['model']}
+
+The heuristic-region network shipped with PierGuard and used by `pierguard plan
+--planner pierguard` and `--planner neural_rrt_star` unless `--heuristic` says otherwise.
+
+* **Network**: PierGuard Sec. IV.A (two encoders, ASPP, deconvolution decoder with
+  self-attention at strides {net['attention_strides']}), grid {net['grid']}^3,
+  {net['base_channels']} base channels. Maps of any shape are pooled to the grid and
+  the prediction resampled back (`pierguard.heuristic.encoding`); the region is
+  probability >= {info['threshold']} in free space.
+* **Loss**: `{info['loss']['kind']}` (lambda {info['loss']['lam']}, alpha1 {info['loss']['alpha1']},
+  alpha2 {info['loss']['alpha2']}).
+* **Data**: {info['data']['samples']} samples at {info['data']['spec']['size']}^3
+  (seed {info['data']['spec']['seed']}, dilation {info['data']['spec']['dilation']} voxels),
+  {info['data']['train']} train / {info['data']['test']} test on unseen maps; trained on the
+  first {info['train']['max_train'] or info['data']['train']} training samples, measured on the first
+  {last['test_samples']} test samples.
+* **Training**: {info['epochs']} epochs, batch {info['train']['batch_size']}, Adam at
+  {info['train']['learning_rate']}, seed {info['train']['seed']}, {info['train']['threads']} CPU threads;
+  {info['train_seconds'] / 60:.1f} min in the batch loops, {wall} wall time in all.
+* **Commands**:
+
+```bash
+{chr(10).join(info['commands'])}
+```
+
+| epoch | train loss | test loss | IoU | path recall | connectivity | seconds |
+|---|---|---|---|---|---|---|
+{rows}
+
+SHA-256 of the model file: `{info['sha256']}`.
+"""
+
+
+def install(run: Path, data: Path, wall_time_s: float | None = None) -> dict:
+    """Copy the run's model into the package and write both cards; return the card."""
+    info = card(run, data, wall_time_s)
+    model = (run / "model.onnx").read_bytes()
+    atomic_write(MODELS / SHIPPED_MODEL, lambda handle: handle.write(model))
+    atomic_write_text(MODELS / SHIPPED_CARD, json.dumps(info, indent=1, sort_keys=True))
+    atomic_write_text(MODELS / "MODEL_CARD.md", markdown(info))
+    return info
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description="Install a training run as the shipped heuristic model.")
+    parser.add_argument("run", type=Path)
+    parser.add_argument("data", type=Path)
+    parser.add_argument("--wall-time", type=float, default=None, help="Wall time of the training command, seconds.")
+    args = parser.parse_args()
+    info = install(args.run, args.data, args.wall_time)
+    print(f"installed {SHIPPED_MODEL} ({info['epochs']} epochs, connectivity {100 * info['metrics'][-1]['connectivity']:.1f} %)")
+
+
+if __name__ == "__main__":
+    main()

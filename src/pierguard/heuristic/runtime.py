@@ -1,0 +1,127 @@
+"""Heuristic inference without torch: the exported ONNX model under onnxruntime.
+
+:class:`HeuristicModel` refuses, with one-line :class:`ModelError` messages, a file
+that is missing, truncated or corrupt, not PierGuard's format, of another version,
+or whose inputs do not match its declared grid. The shipped model's checksum is also
+checked against its model card (:func:`shipped_model`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from pierguard.errors import PierGuardError
+from pierguard.heuristic.encoding import encode, resample_nearest
+from pierguard.heuristic.region import DEFAULT_THRESHOLD, region_volume
+from pierguard.problems.problem import Problem
+
+MODEL_FORMAT = "pierguard-heuristic"
+MODEL_VERSION = 1
+SHIPPED_MODEL = "pierguard-g32.onnx"
+SHIPPED_CARD = "pierguard-g32.json"
+
+
+class ModelError(PierGuardError):
+    """A heuristic model file cannot be used."""
+
+
+class HeuristicModel:
+    """A loaded heuristic network.
+
+    Parameters
+    ----------
+    path : path-like
+        ONNX file written by :func:`pierguard.heuristic.export.export_onnx`.
+    threads : int
+        onnxruntime intra-op threads.
+    """
+
+    def __init__(self, path: str | os.PathLike, threads: int = 2) -> None:
+        path = Path(path)
+        try:
+            data = path.read_bytes()
+        except OSError as exc:
+            raise ModelError(f"{path}: cannot read the heuristic model ({exc.strerror or exc})") from None
+        self._load(data, str(path), threads)
+
+    @classmethod
+    def from_bytes(cls, data: bytes, label: str = "model", threads: int = 2) -> HeuristicModel:
+        """A model from the bytes of an ONNX file."""
+        model = cls.__new__(cls)
+        model._load(data, label, threads)
+        return model
+
+    def _load(self, data: bytes, label: str, threads: int) -> None:
+        import onnxruntime as ort
+
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = threads
+        options.inter_op_num_threads = 1
+        options.log_severity_level = 4
+        try:
+            session = ort.InferenceSession(data, options, providers=["CPUExecutionProvider"])
+        except Exception as exc:  # onnxruntime raises several private exception types
+            raise ModelError(f"{label}: not a readable ONNX model (truncated or corrupt): {str(exc).splitlines()[0][:120]}") from None
+        meta = session.get_modelmeta().custom_metadata_map
+        if meta.get("format") != MODEL_FORMAT:
+            raise ModelError(f"{label}: not a PierGuard heuristic model (no '{MODEL_FORMAT}' metadata)")
+        if meta.get("version") != str(MODEL_VERSION):
+            raise ModelError(f"{label}: model format version {meta.get('version')}, this PierGuard reads {MODEL_VERSION}")
+        try:
+            grid = int(meta["grid"])
+        except (KeyError, ValueError):
+            raise ModelError(f"{label}: model metadata lacks its grid size") from None
+        inputs = {i.name: i.shape for i in session.get_inputs()}
+        if set(inputs) != {"e1", "e2"} or any(list(s[1:]) != [1, grid, grid, grid] for s in inputs.values()):
+            raise ModelError(f"{label}: model inputs {inputs} do not match its declared {grid}^3 grid")
+        self.session = session
+        self.grid = grid
+        self.metadata = dict(meta)
+        self.threshold = float(meta.get("threshold", DEFAULT_THRESHOLD))
+
+    def run(self, e1: np.ndarray, e2: np.ndarray) -> np.ndarray:
+        """Probabilities (N, 1, g, g, g) of encoded inputs ``e1``, ``e2`` (N, 1, g, g, g)."""
+        return self.session.run(None, {"e1": e1.astype(np.float32), "e2": e2.astype(np.float32)})[0]
+
+    def probability(self, blocked: np.ndarray, start_voxel: np.ndarray, goal_voxel: np.ndarray) -> np.ndarray:
+        """Predicted probability at each voxel of the inflated map ``blocked`` (nx, ny, nz), float32."""
+        e1, e2 = encode(blocked, start_voxel, goal_voxel, self.grid)
+        return resample_nearest(self.run(e1[None], e2[None])[0, 0], blocked.shape)
+
+    def heuristic(self, problem: Problem) -> np.ndarray:
+        """The sampling volume (nx, ny, nz) of ``problem`` for the region planners."""
+        blocked = problem.checker.blocked
+        inflated = problem.checker.inflated
+        top = np.array(inflated.shape) - 1
+        start = np.minimum(inflated.world_to_index(problem.start), top)
+        goal = np.minimum(inflated.world_to_index(problem.goal), top)
+        return region_volume(self.probability(blocked, start, goal), blocked, start, goal, self.threshold)
+
+
+def _shipped_bytes(name: str) -> bytes:
+    try:
+        return resources.files("pierguard.heuristic.models").joinpath(name).read_bytes()
+    except OSError:
+        raise ModelError(f"the shipped heuristic model is missing ({name}); reinstall PierGuard") from None
+
+
+def shipped_card() -> dict:
+    """The model card of the shipped model."""
+    try:
+        return json.loads(_shipped_bytes(SHIPPED_CARD))
+    except ValueError:
+        raise ModelError(f"the shipped model card {SHIPPED_CARD} is unreadable; reinstall PierGuard") from None
+
+
+def shipped_model(threads: int = 2) -> HeuristicModel:
+    """The model inside the package, checked against the checksum in its card."""
+    data = _shipped_bytes(SHIPPED_MODEL)
+    if hashlib.sha256(data).hexdigest() != shipped_card().get("sha256"):
+        raise ModelError(f"the shipped model {SHIPPED_MODEL} does not match its card's checksum; reinstall PierGuard")
+    return HeuristicModel.from_bytes(data, SHIPPED_MODEL, threads)

@@ -1,0 +1,270 @@
+"""Training the heuristic network on a dataset folder (``train`` extra).
+
+A run folder holds ``config.json``, ``checkpoint.pt`` (after every epoch: weights,
+optimiser, epoch, metrics; read back with ``torch.load(weights_only=True)``),
+``metrics.jsonl`` (one line per epoch) and ``model.onnx`` (the latest epoch's export).
+A run killed at any moment resumes from its last finished epoch with ``resume=True``
+and, on the same machine and thread count, ends where an uninterrupted run ends:
+batch order is drawn from ``SeedSequence([seed, epoch])`` and nothing else is random.
+A resumed run may raise ``epochs`` (to extend a finished run); nothing else may change.
+
+Held-out metrics, on up to ``max_test`` test samples (maps never seen in training),
+at map resolution after resampling the prediction back (see
+:mod:`pierguard.heuristic.region`): the loss, IoU of the region with the label mask,
+recall of the A* path's voxels, and connectivity (the share of problems whose region
+joins start and goal by a 26-connected voxel path; PierGuard Sec. V.C ablation).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+import os
+import time
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from scipy import ndimage
+
+from pierguard.errors import PierGuardError
+from pierguard.fileio import atomic_write, atomic_write_text
+from pierguard.heuristic import dataset as ds
+from pierguard.heuristic.encoding import BLOB_SIGMA, endpoint_blobs, network_index, pool_max, resample_nearest, to_network_coords
+from pierguard.heuristic.export import export_onnx
+from pierguard.heuristic.losses import LossConfig, loss
+from pierguard.heuristic.network import NetworkConfig, build_network
+from pierguard.heuristic.region import DEFAULT_THRESHOLD, connected, iou, recall, region_mask
+
+
+class TrainError(PierGuardError):
+    """A training configuration or run folder cannot be used."""
+
+
+@dataclass(frozen=True)
+class OptimConfig:
+    """Optimisation settings; ``max_train`` 0 uses the whole training split."""
+
+    epochs: int = 4
+    batch_size: int = 8
+    learning_rate: float = 1e-3
+    seed: int = 0
+    max_train: int = 0
+    max_test: int = 256
+    threads: int = 2
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """A whole training configuration, read from TOML sections ``[model]``, ``[loss]``, ``[train]``."""
+
+    model: NetworkConfig = field(default_factory=NetworkConfig)
+    loss: LossConfig = field(default_factory=LossConfig)
+    train: OptimConfig = field(default_factory=OptimConfig)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        unknown = set(data) - {"model", "loss", "train"}
+        if unknown:
+            raise TrainError(f"unknown config section(s): {', '.join(sorted(unknown))}")
+        try:
+            model = dict(data.get("model", {}))
+            if "attention_strides" in model:
+                model["attention_strides"] = tuple(model["attention_strides"])
+            return cls(NetworkConfig(**model), LossConfig(**data.get("loss", {})), OptimConfig(**data.get("train", {})))
+        except (TypeError, ValueError) as exc:
+            raise TrainError(f"bad training config: {exc}") from None
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> TrainConfig:
+        try:
+            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise TrainError(f"config file not found: {path}") from None
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise TrainError(f"{path}: not a TOML file ({exc})") from None
+        return cls.from_dict(data)
+
+
+@dataclass
+class Prepared:
+    """Samples on the network grid: inputs, labels and path distances as compact arrays."""
+
+    obstacles: np.ndarray
+    label: np.ndarray
+    distance: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    full: list[ds.Sample]
+
+    def __len__(self) -> int:
+        return len(self.label)
+
+    def batch(self, rows: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Tensors e1, e2, label, distance (B, 1, g, g, g) of ``rows``."""
+        grid = self.label.shape[-1]
+        e1 = np.stack([endpoint_blobs(self.start[r], self.goal[r], grid) for r in rows])[:, None]
+        as_tensor = lambda a: torch.from_numpy(np.ascontiguousarray(a[rows][:, None], dtype=np.float32))
+        return torch.from_numpy(e1), as_tensor(self.obstacles), as_tensor(self.label), as_tensor(self.distance)
+
+
+def _network_voxels(path: np.ndarray, map_shape: tuple[int, ...], grid: int) -> np.ndarray:
+    return np.stack([network_index(path[:, a], map_shape[a], grid) for a in range(3)], axis=1)
+
+
+def prepare(folder: str | os.PathLike, split: str, grid: int, limit: int | None = None, keep_full: bool = False,
+            progress: Callable[[int], None] | None = None) -> Prepared:
+    """Pool the samples of ``split`` onto the network grid (see :mod:`pierguard.heuristic.encoding`)."""
+    cube = (grid,) * 3
+    obstacles, labels, distances, starts, goals, full = [], [], [], [], [], []
+    last_map, pooled = None, None
+    for sample in ds.iter_samples(folder, split, limit):
+        if sample.map_index != last_map:
+            last_map, pooled = sample.map_index, pool_max(sample.blocked, cube)
+        shape = sample.blocked.shape
+        on_path = np.ones(cube, dtype=bool)
+        on_path[tuple(_network_voxels(sample.path, shape, grid).T)] = False
+        obstacles.append(pooled)
+        labels.append(pool_max(sample.mask, cube))
+        distances.append(ndimage.distance_transform_edt(on_path).astype(np.float16))
+        starts.append(to_network_coords(sample.start, shape, grid))
+        goals.append(to_network_coords(sample.goal, shape, grid))
+        if keep_full:
+            full.append(sample)
+        if progress is not None:
+            progress(1)
+    if not labels:
+        raise TrainError(f"{folder}: the {split} split is empty")
+    return Prepared(np.stack(obstacles), np.stack(labels), np.stack(distances), np.array(starts, np.float32),
+                    np.array(goals, np.float32), full)
+
+
+def predict(net: torch.nn.Module, data: Prepared, batch_size: int = 16) -> np.ndarray:
+    """Probabilities (N, g, g, g) of every sample of ``data``."""
+    net.eval()
+    out = []
+    with torch.no_grad():
+        for first in range(0, len(data), batch_size):
+            e1, e2, _, _ = data.batch(np.arange(first, min(first + batch_size, len(data))))
+            out.append(torch.sigmoid(net(e1, e2))[:, 0].numpy())
+    return np.concatenate(out)
+
+
+def evaluate(net: torch.nn.Module, data: Prepared, config: TrainConfig, threshold: float = DEFAULT_THRESHOLD) -> dict:
+    """Held-out loss, IoU, path recall and connectivity (see the module notes)."""
+    net.eval()
+    losses = []
+    with torch.no_grad():
+        for first in range(0, len(data), 16):
+            e1, e2, y, d = data.batch(np.arange(first, min(first + 16, len(data))))
+            losses.append(float(loss(net(e1, e2), y, d, config.loss)) * len(y))
+    probability = predict(net, data)
+    ious, recalls, joined = [], [], []
+    for p, sample in zip(probability, data.full):
+        mask = region_mask(resample_nearest(p, sample.blocked.shape), sample.blocked, sample.start, sample.goal, threshold)
+        ious.append(iou(mask, sample.mask))
+        recalls.append(recall(mask, sample.path))
+        joined.append(connected(mask, sample.start, sample.goal))
+    return {"test_loss": sum(losses) / len(data), "iou": float(np.mean(ious)), "recall": float(np.mean(recalls)),
+            "connectivity": float(np.mean(joined)), "test_samples": len(data)}
+
+
+def _save_checkpoint(path: Path, net, optimiser, epoch: int, history: list[dict]) -> None:
+    buffer = io.BytesIO()
+    torch.save({"model": net.state_dict(), "optimiser": optimiser.state_dict(), "epoch": epoch,
+                "history": json.dumps(history)}, buffer)
+    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+
+
+def _counter(progress: Callable[[str, int, int], None] | None, stage: str, total: int) -> Callable[[int], None] | None:
+    if progress is None:
+        return None
+    done = [0]
+
+    def advance(n: int) -> None:
+        done[0] += n
+        progress(stage, done[0], total)
+
+    return advance
+
+
+def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, resume: bool = False,
+          progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
+    """Train, evaluate and export after every epoch; return the per-epoch metrics.
+
+    Parameters
+    ----------
+    data : path-like
+        Dataset folder (:mod:`pierguard.heuristic.dataset`).
+    config : TrainConfig
+    out : path-like
+        Run folder.
+    resume : bool
+        Continue the run found in ``out``; without it an existing run is an error.
+    progress : callable, optional
+        ``progress(stage, done, total)`` for the preparation and batch loops.
+    """
+    out = Path(out)
+    checkpoint = out / "checkpoint.pt"
+    if checkpoint.exists() and not resume:
+        raise TrainError(f"{out} holds a run; pass --resume to continue it or choose another --out")
+    if resume and (out / "config.json").exists():
+        held = json.loads((out / "config.json").read_text(encoding="utf-8"))
+        wanted = json.loads(json.dumps(config.to_dict()))
+        held["train"]["epochs"] = wanted["train"]["epochs"]
+        if held != wanted:
+            raise TrainError(f"{out} was trained with another config; resume it with that config (only epochs may grow)")
+    manifest = ds.read_manifest(data)
+    opt = config.train
+    torch.manual_seed(opt.seed)
+    torch.set_num_threads(opt.threads)
+    torch.use_deterministic_algorithms(True)
+    grid = config.model.grid
+    train_n = min(manifest["train"], opt.max_train or manifest["train"])
+    test_n = min(manifest["test"], opt.max_test)
+    train_set = prepare(data, "train", grid, train_n, progress=_counter(progress, "prepare train", train_n))
+    test_set = prepare(data, "test", grid, test_n, keep_full=True, progress=_counter(progress, "prepare test", test_n))
+    net = build_network(grid=grid, base_channels=config.model.base_channels, attention_strides=config.model.attention_strides)
+    optimiser = torch.optim.Adam(net.parameters(), lr=opt.learning_rate)
+    history: list[dict] = []
+    first_epoch = 0
+    if resume and checkpoint.exists():
+        state = torch.load(checkpoint, weights_only=True)
+        net.load_state_dict(state["model"])
+        optimiser.load_state_dict(state["optimiser"])
+        first_epoch = int(state["epoch"])
+        history = json.loads(state["history"])
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "config.json", json.dumps(config.to_dict(), indent=1, sort_keys=True))
+    batches = -(-len(train_set) // opt.batch_size)
+    for epoch in range(first_epoch, opt.epochs):
+        started = time.perf_counter()
+        order = np.random.default_rng(np.random.SeedSequence([opt.seed, epoch])).permutation(len(train_set))
+        net.train()
+        total = 0.0
+        for b in range(batches):
+            e1, e2, y, d = train_set.batch(order[b * opt.batch_size:(b + 1) * opt.batch_size])
+            value = loss(net(e1, e2), y, d, config.loss)
+            optimiser.zero_grad()
+            value.backward()
+            optimiser.step()
+            total += value.item() * len(y)
+            if progress is not None:
+                progress(f"epoch {epoch + 1}/{opt.epochs}", b + 1, batches)
+        seconds = time.perf_counter() - started
+        metrics = {"epoch": epoch + 1, "train_loss": total / len(train_set), "train_samples": len(train_set),
+                   "train_seconds": round(seconds, 1), **evaluate(net, test_set, config)}
+        history.append(metrics)
+        export_onnx(net, out / "model.onnx", {"threshold": DEFAULT_THRESHOLD, "dilation": manifest["spec"]["dilation"],
+                                              "loss": config.loss.kind, "epochs": epoch + 1,
+                                              "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"]})
+        _save_checkpoint(checkpoint, net, optimiser, epoch + 1, history)
+        atomic_write_text(out / "metrics.jsonl", "".join(json.dumps(m, sort_keys=True) + "\n" for m in history))
+    return history

@@ -1,0 +1,30 @@
+"""Reference optima: the cost a benchmark's "optimal" is measured against."""
+
+from __future__ import annotations
+
+from pierguard.planners.api import plan
+from pierguard.planners.result import Budget
+from pierguard.problems.problem import Problem
+from pierguard.search.grid_planner import solve_grid
+
+REFERENCE_PLANNERS = ("rbi_rrt_star", "informed_rrt_star")
+
+
+def reference_optimum(problem: Problem, *, seeds: int = 2, seconds: float | None = 3.0,
+                      max_iterations: int | None = None, first_seed: int = 1000) -> float:
+    """Best cost of the shortcut A* path and of long :data:`REFERENCE_PLANNERS` runs, each shortcut.
+
+    Parameters
+    ----------
+    problem : Problem
+    seeds : int
+        Runs per planner, seeds ``first_seed ...``, kept apart from the seeds benchmarks use.
+    seconds, max_iterations : float or int, optional
+        Budget of each run.
+    """
+    best = solve_grid(problem).cost
+    budget = Budget(max_iterations=max_iterations, max_time_s=seconds)
+    for name in REFERENCE_PLANNERS:
+        for seed in range(seeds):
+            best = min(best, plan(problem, name, budget=budget, rng=first_seed + seed, postprocess="shortcut").cost)
+    return best

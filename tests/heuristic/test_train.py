@@ -1,0 +1,71 @@
+import json
+
+import pytest
+import torch
+
+from pierguard.heuristic import dataset as ds
+from pierguard.heuristic.train import TrainConfig, TrainError, train
+
+CONFIG = {"model": {"grid": 8, "base_channels": 2, "attention_strides": [8]},
+          "train": {"epochs": 2, "batch_size": 4, "max_train": 12, "max_test": 4, "threads": 1}}
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("data")
+    ds.build(ds.DatasetSpec(samples=20, size=16, seed=2, problems_per_map=2, maps_per_shard=5), folder, jobs=1)
+    return folder
+
+
+def _weights(run):
+    return torch.load(run / "checkpoint.pt", weights_only=True)["model"]
+
+
+def test_run_writes_metrics_checkpoint_and_model(data, tmp_path):
+    history = train(data, TrainConfig.from_dict(CONFIG), tmp_path / "run")
+    assert [m["epoch"] for m in history] == [1, 2]
+    lines = (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()
+    assert [json.loads(line) for line in lines] == history
+    assert set(history[0]) >= {"train_loss", "test_loss", "iou", "recall", "connectivity"}
+    assert 0.0 <= history[-1]["connectivity"] <= 1.0 and history[-1]["test_samples"] == 4
+    assert (tmp_path / "run" / "model.onnx").stat().st_size > 1000
+
+
+def test_resume_equals_an_uninterrupted_run(data, tmp_path):
+    whole = tmp_path / "whole"
+    train(data, TrainConfig.from_dict(CONFIG), whole)
+    split = tmp_path / "split"
+    one = json.loads(json.dumps(CONFIG))
+    one["train"]["epochs"] = 1
+    train(data, TrainConfig.from_dict(one), split)
+    history = train(data, TrainConfig.from_dict(CONFIG), split, resume=True)
+    assert [m["epoch"] for m in history] == [1, 2]
+    a, b = _weights(whole), _weights(split)
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_existing_run_needs_resume_and_the_same_config(data, tmp_path):
+    one = json.loads(json.dumps(CONFIG))
+    one["train"]["epochs"] = 1
+    train(data, TrainConfig.from_dict(one), tmp_path / "run")
+    with pytest.raises(TrainError, match="pass --resume"):
+        train(data, TrainConfig.from_dict(one), tmp_path / "run")
+    other = json.loads(json.dumps(one))
+    other["train"]["learning_rate"] = 0.5
+    with pytest.raises(TrainError, match="another config"):
+        train(data, TrainConfig.from_dict(other), tmp_path / "run", resume=True)
+
+
+def test_config_errors(tmp_path):
+    with pytest.raises(TrainError, match="unknown config section"):
+        TrainConfig.from_dict({"optimizer": {}})
+    with pytest.raises(TrainError, match="bad training config"):
+        TrainConfig.from_dict({"train": {"epoch": 3}})
+    with pytest.raises(TrainError, match="bad training config"):
+        TrainConfig.from_dict({"loss": {"kind": "dice"}})
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[model\n")
+    with pytest.raises(TrainError, match="not a TOML file"):
+        TrainConfig.load(bad)
+    with pytest.raises(TrainError, match="not found"):
+        TrainConfig.load(tmp_path / "none.toml")
