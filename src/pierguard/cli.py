@@ -19,8 +19,10 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from pierguard.cli_learn import ablation, dataset_app, train
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.heuristic.labels import corridor
+from pierguard.heuristic.runtime import HeuristicModel, ModelError, shipped_model
 from pierguard.plan_io import write_plan
 from pierguard.planners.api import POSTPROCESS, plan as run_planner
 from pierguard.planners.registry import PLANNERS
@@ -40,6 +42,9 @@ app = typer.Typer(
     rich_markup_mode=None,
     add_completion=False,
 )
+app.add_typer(dataset_app, name="dataset")
+app.command()(train)
+app.command()(ablation)
 out = Console()
 err = Console(stderr=True)
 
@@ -149,22 +154,37 @@ def _emit(report: dict, as_json: bool, output: Path | None) -> None:
     _print_plan(report, as_json)
 
 
-def _heuristic(spec: str | None, problem: Problem) -> np.ndarray | None:
-    """A heuristic volume: None, ``corridor`` (the problem's dilated A* path) or an .npy file."""
+def _heuristic(spec: str | None, problem: Problem) -> tuple[np.ndarray | None, float]:
+    """A heuristic volume and the seconds it took.
+
+    ``spec``: None, ``model`` (the shipped network), ``corridor`` (the problem's dilated
+    A* path), an ``.onnx`` model file or an ``.npy`` probability volume.
+    """
+    began = time.perf_counter()
     if spec is None:
-        return None
+        return None, 0.0
+    if spec == "model":
+        return shipped_model().heuristic(problem), time.perf_counter() - began
     if spec == "corridor":
-        return corridor(problem)
+        return corridor(problem), time.perf_counter() - began
     path = Path(spec)
     if not path.is_file():
         raise PierGuardError(f"heuristic file not found: {path}")
+    if path.suffix.lower() == ".onnx":
+        return HeuristicModel(path).heuristic(problem), time.perf_counter() - began
     try:
         volume = np.load(path, allow_pickle=False)
     except (ValueError, OSError) as exc:
         raise PierGuardError(f"{path}: not a .npy probability volume ({exc})") from None
     if volume.shape != problem.grid.shape:
         raise PierGuardError(f"{path}: heuristic shape {volume.shape} differs from the map's {problem.grid.shape}")
-    return volume
+    return volume, time.perf_counter() - began
+
+
+def _with_heuristic_time(report: dict, seconds: float) -> dict:
+    if seconds:
+        report["metrics"]["heuristic_time_s"] = round(seconds, 6)
+    return report
 
 
 @app.command()
@@ -263,7 +283,7 @@ def plan(
     time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds.")] = None,
     target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
     seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
-    heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region: 'corridor' (dilated A* path) or a .npy volume.")] = None,
+    heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region for neural_rrt_star and pierguard: 'model' (the shipped network, default), 'corridor' (dilated A* path), an .onnx model or an .npy volume.")] = None,
     postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
     voxel: VoxelOpt = False,
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
@@ -276,11 +296,12 @@ def plan(
         raise PierGuardError(f"--time must be positive, got {time_s}")
     name = planner.value
     if PLANNERS[name].needs_heuristic and heuristic is None:
-        raise PierGuardError(f"planner {name} samples a heuristic region: pass --heuristic corridor or a .npy volume")
+        heuristic = "model"
     problem = _problem(load_map(map_path), start, goal, clearance, voxel)
     budget = Budget(max_iterations=max_iter, max_time_s=time_s, target_cost=target_cost)
-    result = run_planner(problem, name, budget=budget, rng=seed, heuristic=_heuristic(heuristic, problem), postprocess=postprocess.value)
-    _emit(_plan_report(problem, result, str(map_path)), as_json, output)
+    volume, seconds = _heuristic(heuristic, problem) if PLANNERS[name].needs_heuristic else (None, 0.0)
+    result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value)
+    _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path)), seconds), as_json, output)
 
 
 @app.command()
@@ -323,12 +344,14 @@ def demo(
     grid = scenes.demo_pier()
     map_path = save_grid(grid, out_dir / "demo_pier.npz")
     problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance, hard=True, min_separation=0.6)[0]
-    result = run_planner(problem, DEFAULT_PLANNER, budget=Budget(max_iterations=20000), rng=seed, postprocess="shortcut")
-    report = _plan_report(problem, result, str(map_path))
-    out.print(
-        f"No heuristic model is installed yet, so the PierGuard planner cannot run: planned with "
-        f"{DEFAULT_PLANNER} (B-RRT*), the best planner that needs none."
-    )
+    try:
+        volume, seconds = _heuristic("model", problem)
+        name = "pierguard"
+    except ModelError as exc:
+        volume, seconds, name = None, 0.0, DEFAULT_PLANNER
+        out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (B-RRT*), the best planner that needs none.")
+    result = run_planner(problem, name, budget=Budget(max_iterations=20000), rng=seed, heuristic=volume, postprocess="shortcut")
+    report = _with_heuristic_time(_plan_report(problem, result, str(map_path)), seconds)
     _emit(report, False, out_dir / "plan.json")
     write_plan(report, out_dir / "path.csv")
     out.print(f"wrote {map_path}, {out_dir / 'plan.json'} and {out_dir / 'path.csv'}")

@@ -12,7 +12,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from pierguard.heuristic import dataset as ds
 
-out = Console()
+out = Console(soft_wrap=True)
 dataset_app = typer.Typer(help="Build and check labelled datasets.", no_args_is_help=True, rich_markup_mode=None)
 
 

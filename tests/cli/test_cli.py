@@ -5,18 +5,9 @@ import sys
 import numpy as np
 import pytest
 
-from pierguard.cli import main
+from cli_helpers import run
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
-
-
-def run(monkeypatch, capsys, *args):
-    """Run the CLI in-process through its real entry point; return (code, stdout, stderr)."""
-    monkeypatch.setattr(sys, "argv", ["pierguard", *map(str, args)])
-    with pytest.raises(SystemExit) as stop:
-        main()
-    captured = capsys.readouterr()
-    return stop.value.code or 0, captured.out, captured.err
 
 
 @pytest.fixture
@@ -85,10 +76,17 @@ def test_plan_runs_every_geometric_planner(monkeypatch, capsys, room, name):
     assert json.loads(run(monkeypatch, capsys, *args)[1])["path"] == first["path"]
 
 
-def test_region_planners_need_a_heuristic(monkeypatch, capsys, room, tmp_path):
+def test_region_planners_use_the_shipped_model_or_a_given_heuristic(monkeypatch, capsys, room, tmp_path):
     base = ["plan", room, "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5, "--clearance", 0, "--json"]
-    code, _, err = run(monkeypatch, capsys, *base, "--planner", "pierguard")
-    assert code == 2 and "--heuristic" in err
+    code, out, _ = run(monkeypatch, capsys, *base, "--planner", "pierguard")
+    report = json.loads(out)
+    assert code == 0 and report["status"] == "solved" and report["metrics"]["heuristic_time_s"] > 0
+    code, _, err = run(monkeypatch, capsys, *base, "--planner", "pierguard", "--heuristic", tmp_path / "none.onnx")
+    assert code == 2 and "heuristic file not found" in err
+    broken = tmp_path / "broken.onnx"
+    broken.write_bytes(b"\x08\x07garbage")
+    code, _, err = run(monkeypatch, capsys, *base, "--planner", "pierguard", "--heuristic", broken)
+    assert code == 2 and "truncated or corrupt" in err and len(err.strip().splitlines()) == 1
     code, out, _ = run(monkeypatch, capsys, *base, "--planner", "pierguard", "--heuristic", "corridor")
     assert code == 0 and json.loads(out)["planner"] == "pierguard"
     volume = tmp_path / "h.npy"
@@ -159,15 +157,25 @@ def test_demo_writes_map_plan_and_path(monkeypatch, capsys, tmp_path):
     code, out, _ = run(monkeypatch, capsys, "demo", "--out", tmp_path / "demo")
     assert code == 0
     report = json.loads((tmp_path / "demo" / "plan.json").read_text())
-    assert report["status"] == "solved" and report["planner"] == "rrt_star_connect"
+    assert report["status"] == "solved" and report["planner"] == "pierguard"
+    assert report["metrics"]["heuristic_time_s"] > 0
     assert load_map(tmp_path / "demo" / "demo_pier.npz").metadata["name"] == "demo_pier"
+    assert "rrt_star_connect" not in out
+
+
+def test_demo_falls_back_without_a_usable_model(monkeypatch, capsys, tmp_path):
+    from pierguard.heuristic import runtime
+
+    monkeypatch.setattr(runtime, "SHIPPED_MODEL", "absent.onnx")
+    code, out, _ = run(monkeypatch, capsys, "demo", "--out", tmp_path / "demo")
+    assert code == 0 and json.loads((tmp_path / "demo" / "plan.json").read_text())["planner"] == "rrt_star_connect"
     assert "planned with rrt_star_connect" in " ".join(out.split())
 
 
 def test_module_entry_point_and_help():
     done = subprocess.run([sys.executable, "-m", "pierguard", "--help"], capture_output=True, text=True)
     assert done.returncode == 0
-    for command in ("generate", "info", "astar", "plan", "problems", "demo"):
+    for command in ("generate", "info", "astar", "plan", "problems", "demo", "dataset", "train", "ablation"):
         assert command in done.stdout
     bad = subprocess.run([sys.executable, "-m", "pierguard", "generate", "map9", "-o", "x.npz"], capture_output=True, text=True)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "map9" in bad.stderr

@@ -1,0 +1,85 @@
+"""What the shipped heuristic model costs and what it buys, on hard 64^3 map2 problems.
+
+Run: ``python benchmarks/heuristic_gain.py`` (``--quick``: fewer problems and seeds).
+
+1. Inference: median wall time of the shipped model's region for a 64^3 map
+   (encoding, onnxruntime, resampling and masking), against the dilated A* corridor
+   built for the same problem in the same process.
+2. Gain: iterations and time (inference included) to 1 % of a reference optimum
+   (:func:`pierguard.planners.reference.reference_optimum`) for ``pierguard`` with the
+   shipped model and ``rrt_star_connect`` (the same B-RRT* with uniform sampling), with
+   ``neural_rrt_star`` and the A* corridor oracle for context; medians over problems
+   and seeds. The map2 layouts come from integer seeds the dataset builder never uses.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from pierguard.heuristic.labels import corridor
+from pierguard.heuristic.runtime import shipped_model
+from pierguard.planners.api import plan
+from pierguard.planners.reference import reference_optimum
+from pierguard.planners.result import Budget
+from pierguard.problems.generate import sample_problems
+from pierguard.world import scenes
+
+
+def median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - began)
+    return float(np.median(times))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    n_problems, seeds, limit = (2, 3, 5.0) if args.quick else (5, 10, 10.0)
+    model = shipped_model()
+    problems = [sample_problems(scenes.map2(m), 1, rng=3, hard=True)[0] for m in range(1, 1 + n_problems)]
+
+    model.heuristic(problems[0])
+    t_model = median_time(lambda: model.heuristic(problems[0]), 20)
+    t_astar = median_time(lambda: corridor(problems[0]), 20)
+    print(f"inference on 64^3 (grid {model.grid}^3): model region {1e3 * t_model:.1f} ms, "
+          f"A* corridor {1e3 * t_astar:.1f} ms, ratio corridor/model {t_astar / t_model:.2f}")
+
+    rows: dict[str, dict[str, list]] = {}
+    for problem in problems:
+        target = 1.01 * reference_optimum(problem, seeds=2, seconds=3.0)
+        began = time.perf_counter()
+        learned = model.heuristic(problem)
+        infer = time.perf_counter() - began
+        oracle = corridor(problem)
+        runs = [("rrt_star_connect", None, 0.0), ("pierguard", learned, infer),
+                ("neural_rrt_star", learned, infer), ("pierguard+oracle", oracle, 0.0)]
+        for label, volume, extra in runs:
+            name = label.split("+")[0]
+            row = rows.setdefault(label, {"iterations": [], "time": [], "reached": []})
+            for seed in range(seeds):
+                result = plan(problem, name, budget=Budget(max_iterations=None, max_time_s=limit, target_cost=target),
+                              rng=seed, heuristic=volume)
+                reached = result.metrics.optimal_iteration is not None
+                row["reached"].append(reached)
+                if reached:
+                    row["iterations"].append(result.metrics.optimal_iteration)
+                    row["time"].append(result.metrics.optimal_time_s + extra)
+    print(f"{len(problems)} hard map2 problems x {seeds} seeds, {limit:.0f} s budget, target 1.01 x reference")
+    print(f"{'planner':<20}{'reached':>10}{'iter to 1%':>14}{'time to 1% s':>15}")
+    med = lambda v: float(np.median(v)) if v else float("nan")
+    for label, row in rows.items():
+        print(f"{label:<20}{sum(row['reached']):>5}/{len(row['reached']):<4}{med(row['iterations']):>14.0f}{med(row['time']):>15.3f}")
+    base, ours = rows["rrt_star_connect"], rows["pierguard"]
+    print(f"ratio rrt_star_connect/pierguard: iterations to 1% {med(base['iterations']) / med(ours['iterations']):.1f}x, "
+          f"time to 1% {med(base['time']) / med(ours['time']):.1f}x")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,16 @@
+"""Running the command line in-process for the CLI tests."""
+
+import sys
+
+import pytest
+
+from pierguard.cli import main
+
+
+def run(monkeypatch, capsys, *args):
+    """Run the CLI in-process through its real entry point; return (code, stdout, stderr)."""
+    monkeypatch.setattr(sys, "argv", ["pierguard", *map(str, args)])
+    with pytest.raises(SystemExit) as stop:
+        main()
+    captured = capsys.readouterr()
+    return stop.value.code or 0, captured.out, captured.err
