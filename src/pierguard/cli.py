@@ -20,6 +20,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from pierguard.cli_learn import ablation, dataset_app, train
+from pierguard.cli_mission import export, georef
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.runtime import HeuristicModel, ModelError, shipped_model
@@ -45,6 +46,8 @@ app = typer.Typer(
 app.add_typer(dataset_app, name="dataset")
 app.command()(train)
 app.command()(ablation)
+app.command()(export)
+app.command()(georef)
 out = Console()
 err = Console(stderr=True)
 
@@ -104,6 +107,8 @@ def _context(problem: Problem, source: str) -> dict:
         "goal": _round(problem.goal),
         "clearance": problem.clearance,
         "straight_line": round(problem.straight_line_distance, 6),
+        "map_top_z": round(float(problem.grid.bounds[1][2]), 6),
+        **({"geo_origin": problem.grid.metadata["geo_origin"]} if "geo_origin" in problem.grid.metadata else {}),
     }
 
 
@@ -347,6 +352,8 @@ def demo(
     try:
         volume, seconds = _heuristic("model", problem)
         name = "pierguard"
+        out.print(f"Planned with pierguard (B-RRT* sampling the region of the shipped heuristic model, "
+                  f"predicted in {1e3 * seconds:.0f} ms).")
     except ModelError as exc:
         volume, seconds, name = None, 0.0, DEFAULT_PLANNER
         out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (B-RRT*), the best planner that needs none.")
@@ -357,10 +364,21 @@ def demo(
     out.print(f"wrote {map_path}, {out_dir / 'plan.json'} and {out_dir / 'path.csv'}")
 
 
+EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io",
+          "plotly": "viz", "matplotlib": "viz", "ompl": "bench"}
+"""Optional dependencies and the extra that installs each."""
+
+
 def main() -> None:
     """Entry point: run the app and turn library errors into one-line messages."""
     try:
         app()
+    except ModuleNotFoundError as exc:
+        extra = EXTRAS.get((exc.name or "").split(".")[0])
+        if extra is None:
+            raise
+        _error(f"this command needs {exc.name}: pip install 'pierguard[{extra}]'")
+        sys.exit(2)
     except (PierGuardError, ValueError, OSError) as exc:
         _error(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         sys.exit(2)

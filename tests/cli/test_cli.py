@@ -160,7 +160,7 @@ def test_demo_writes_map_plan_and_path(monkeypatch, capsys, tmp_path):
     assert report["status"] == "solved" and report["planner"] == "pierguard"
     assert report["metrics"]["heuristic_time_s"] > 0
     assert load_map(tmp_path / "demo" / "demo_pier.npz").metadata["name"] == "demo_pier"
-    assert "rrt_star_connect" not in out
+    assert "rrt_star_connect" not in out and "Planned with pierguard" in out
 
 
 def test_demo_falls_back_without_a_usable_model(monkeypatch, capsys, tmp_path):

@@ -1,0 +1,1 @@
+"""Missions a vehicle can fly: geo-referencing and export of planned paths."""

@@ -1,0 +1,161 @@
+"""Mission formats: CSV, JSON, QGC WPL 110, QGroundControl ``.plan``, ROS ``nav_msgs/Path``.
+
+QGC WPL 110 (plain-text missions, read by ArduSub and QGroundControl)
+    Tab-separated items ``index current frame command p1 p2 p3 p4 lat lon alt
+    autocontinue``. Item 0 is home at the first waypoint's position on the surface
+    (frame 0, altitude 0); every waypoint is MAV_CMD_NAV_WAYPOINT (16) in frame 3
+    (global, altitude relative to home) with ``alt = -depth``, ``p2`` the acceptance
+    radius; latitude and longitude carry 8 decimals (about 1 mm).
+QGroundControl ``.plan``
+    JSON with ``fileType`` "Plan", a mission of version 2 with ``vehicleType`` 12
+    (MAV_TYPE_SUBMARINE), ``firmwareType`` 3 (ArduPilot), the home position and one
+    ``SimpleItem`` per waypoint (command 16, frame 3, ``params`` [hold, acceptance, pass,
+    yaw, lat, lon, alt]; yaw ``null`` keeps the vehicle's heading logic).
+ROS ``nav_msgs/Path``
+    As YAML in the layout ``ros2 topic echo`` prints, and as a ROS 2 bag (rosbags, no
+    ROS install) with one message on :data:`ROS_TOPIC`. Poses face the next waypoint;
+    pose stamps advance at the mission's speed from 0.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from pierguard.fileio import atomic_write_text
+from pierguard.mission.mission import Mission, MissionError
+from pierguard.plan_io import path_csv
+
+FORMATS = ("csv", "json", "wpl", "plan", "ros-yaml", "rosbag")
+MAV_CMD_NAV_WAYPOINT = 16
+MAV_FRAME_GLOBAL = 0
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+MAV_TYPE_SUBMARINE = 12
+MAV_AUTOPILOT_ARDUPILOTMEGA = 3
+ROS_TOPIC = "/pierguard/path"
+
+
+def to_json(mission: Mission) -> str:
+    """The mission as JSON: waypoints in metres, and geodetic ones when it has an origin."""
+    data = {"name": mission.name, "frame_id": mission.frame_id, "speed": mission.speed,
+            "acceptance_radius": mission.acceptance_radius, "waypoints": mission.waypoints.tolist(),
+            "times_s": mission.times().tolist()}
+    if mission.origin is not None:
+        data["geo_origin"] = mission.origin.to_dict()
+        data["geodetic"] = mission.geodetic().tolist()
+    return json.dumps(data, indent=1) + "\n"
+
+
+def to_wpl(mission: Mission) -> str:
+    """The mission as QGC WPL 110 text (see the module notes)."""
+    geo = mission.geodetic()
+    rows = [(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, geo[0, 0], geo[0, 1], 0.0, 1)]
+    for i, (lat, lon, alt) in enumerate(geo, start=1):
+        rows.append((i, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_WAYPOINT, 0, mission.acceptance_radius, 0, 0,
+                     lat, lon, alt, 1))
+    lines = ["QGC WPL 110"]
+    for r in rows:
+        lines.append("\t".join([*(str(v) for v in r[:4]), *(f"{v:.6f}" for v in r[4:8]), f"{r[8]:.8f}", f"{r[9]:.8f}",
+                                f"{r[10]:.6f}", str(r[11])]))
+    return "\n".join(lines) + "\n"
+
+
+def to_qgc_plan(mission: Mission) -> dict:
+    """The mission as a QGroundControl ``.plan`` object (see the module notes)."""
+    geo = mission.geodetic()
+    items = [{"type": "SimpleItem", "autoContinue": True, "command": MAV_CMD_NAV_WAYPOINT, "doJumpId": i,
+              "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT, "AMSLAltAboveTerrain": None, "Altitude": round(float(alt), 6),
+              "AltitudeMode": 1, "params": [0, mission.acceptance_radius, 0, None, round(float(lat), 9),
+                                            round(float(lon), 9), round(float(alt), 6)]}
+             for i, (lat, lon, alt) in enumerate(geo, start=1)]
+    return {
+        "fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "rallyPoints": {"points": [], "version": 2},
+        "mission": {"version": 2, "firmwareType": MAV_AUTOPILOT_ARDUPILOTMEGA, "vehicleType": MAV_TYPE_SUBMARINE,
+                    "cruiseSpeed": mission.speed, "hoverSpeed": mission.speed, "globalPlanAltitudeMode": 1,
+                    "plannedHomePosition": [round(float(geo[0, 0]), 9), round(float(geo[0, 1]), 9), 0],
+                    "items": items},
+    }
+
+
+def _quaternions(mission: Mission) -> np.ndarray:
+    half = mission.headings() / 2.0
+    return np.column_stack([np.zeros_like(half), np.zeros_like(half), np.sin(half), np.cos(half)])
+
+
+def _stamp(seconds: float) -> tuple[int, int]:
+    whole = int(np.floor(seconds))
+    return whole, int(round((seconds - whole) * 1e9))
+
+
+def to_ros_yaml(mission: Mission) -> str:
+    """The mission as a ``nav_msgs/Path`` message in YAML."""
+    frame = json.dumps(mission.frame_id)
+    lines = ["header:", "  stamp:", "    sec: 0", "    nanosec: 0", f"  frame_id: {frame}", "poses:"]
+    for (x, y, z), (qx, qy, qz, qw), t in zip(mission.waypoints.tolist(), _quaternions(mission).tolist(), mission.times()):
+        sec, nanosec = _stamp(t)
+        lines += ["- header:", "    stamp:", f"      sec: {sec}", f"      nanosec: {nanosec}", f"    frame_id: {frame}",
+                  "  pose:", "    position:", f"      x: {x!r}", f"      y: {y!r}", f"      z: {z!r}",
+                  "    orientation:", f"      x: {qx!r}", f"      y: {qy!r}", f"      z: {qz!r}", f"      w: {qw!r}"]
+    return "\n".join(lines) + "\n"
+
+
+def ros_path_message(mission: Mission, typestore):
+    """The mission as a ``nav_msgs/msg/Path`` object of a rosbags ``typestore``."""
+    types = typestore.types
+    Header, Time = types["std_msgs/msg/Header"], types["builtin_interfaces/msg/Time"]
+    Pose, PoseStamped = types["geometry_msgs/msg/Pose"], types["geometry_msgs/msg/PoseStamped"]
+    Point, Quaternion = types["geometry_msgs/msg/Point"], types["geometry_msgs/msg/Quaternion"]
+    poses = [PoseStamped(header=Header(stamp=Time(*_stamp(t)), frame_id=mission.frame_id),
+                         pose=Pose(position=Point(*map(float, p)), orientation=Quaternion(*map(float, q))))
+             for p, q, t in zip(mission.waypoints, _quaternions(mission), mission.times())]
+    return types["nav_msgs/msg/Path"](header=Header(stamp=Time(0, 0), frame_id=mission.frame_id), poses=poses)
+
+
+def write_rosbag(mission: Mission, destination: str | os.PathLike) -> Path:
+    """Write a ROS 2 bag folder holding the mission's ``nav_msgs/Path`` on :data:`ROS_TOPIC`.
+
+    The bag is built in a temporary sibling folder and renamed into place, so a
+    failure leaves no half-written bag.
+    """
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    destination = Path(destination)
+    if destination.exists():
+        raise MissionError(f"{destination} exists; a bag is a folder and is never overwritten")
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    typestore = get_typestore(Stores.ROS2_HUMBLE)
+    message = ros_path_message(mission, typestore)
+    staging = Path(tempfile.mkdtemp(prefix=f".{destination.name}.", dir=destination.parent))
+    try:
+        bag = staging / destination.name
+        with Writer(bag, version=8) as writer:
+            connection = writer.add_connection(ROS_TOPIC, "nav_msgs/msg/Path", typestore=typestore)
+            writer.write(connection, 0, typestore.serialize_cdr(message, "nav_msgs/msg/Path"))
+        os.replace(bag, destination)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return destination
+
+
+def export(mission: Mission, fmt: str, destination: str | os.PathLike) -> Path:
+    """Write ``mission`` as ``fmt`` (one of :data:`FORMATS`) to ``destination`` atomically."""
+    if fmt not in FORMATS:
+        raise MissionError(f"unknown format {fmt!r}; choose one of {', '.join(FORMATS)}")
+    if fmt == "rosbag":
+        return write_rosbag(mission, destination)
+    text = {
+        "csv": lambda: path_csv(mission.waypoints),
+        "json": lambda: to_json(mission),
+        "wpl": lambda: to_wpl(mission),
+        "plan": lambda: json.dumps(to_qgc_plan(mission), indent=2) + "\n",
+        "ros-yaml": lambda: to_ros_yaml(mission),
+    }[fmt]()
+    return atomic_write_text(destination, text)

@@ -1,0 +1,87 @@
+"""A mission: the waypoints of a planned path with what a vehicle needs to fly them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pierguard.errors import PierGuardError
+from pierguard.mission.geo import GeoError, GeoOrigin, to_geodetic
+
+DEFAULT_SPEED = 0.5
+"""Cruise speed in m/s: a cautious BlueROV2 speed among piles."""
+DEFAULT_ACCEPTANCE = 0.5
+"""Waypoint acceptance radius in metres (the default clearance)."""
+
+
+class MissionError(PierGuardError):
+    """A plan cannot become a mission."""
+
+
+@dataclass(frozen=True)
+class Mission:
+    """Waypoints in map metres, optionally geo-referenced.
+
+    Parameters
+    ----------
+    waypoints : ndarray, shape (k, 3)
+        Map frame (x east, y north, z up), metres; ``k >= 2``.
+    origin : GeoOrigin, optional
+        Needed by the formats that carry latitude and longitude.
+    speed : float
+        Cruise speed, m/s.
+    acceptance_radius : float
+        Metres within which a waypoint counts as reached.
+    frame_id : str
+        ROS frame of the waypoints.
+    name : str
+    """
+
+    waypoints: np.ndarray
+    origin: GeoOrigin | None = None
+    speed: float = DEFAULT_SPEED
+    acceptance_radius: float = DEFAULT_ACCEPTANCE
+    frame_id: str = "map"
+    name: str = "pierguard"
+
+    def __post_init__(self) -> None:
+        points = np.array(self.waypoints, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
+            raise MissionError(f"a mission needs at least two 3D waypoints, got shape {points.shape}")
+        if not np.all(np.isfinite(points)):
+            raise MissionError("mission waypoints must be finite")
+        if not self.speed > 0 or not self.acceptance_radius > 0:
+            raise MissionError("speed and acceptance radius must be positive")
+        points.flags.writeable = False
+        object.__setattr__(self, "waypoints", points)
+
+    @classmethod
+    def from_plan(cls, plan: dict, origin: GeoOrigin | None = None, **options) -> Mission:
+        """The mission of a plan written by ``pierguard plan -o PLAN.json``.
+
+        ``origin`` overrides the plan's own ``geo_origin``.
+        """
+        if plan.get("status") != "solved" or not plan.get("path"):
+            raise MissionError(f"the plan holds no solved path (status {plan.get('status')!r})")
+        if origin is None and plan.get("geo_origin") is not None:
+            origin = GeoOrigin.from_dict(plan["geo_origin"])
+        return cls(np.array(plan["path"], dtype=np.float64), origin, name=plan.get("planner", "pierguard"), **options)
+
+    def geodetic(self) -> np.ndarray:
+        """(k, 3) latitude, longitude (degrees) and altitude relative to the surface (metres)."""
+        if self.origin is None:
+            raise GeoError("this format needs a geo origin: pass --lat and --lon (and --surface-z), "
+                           "or plan on a geo-referenced map")
+        return to_geodetic(self.waypoints, self.origin)
+
+    def headings(self) -> np.ndarray:
+        """Yaw (k,) in radians from +x (east), anticlockwise: towards the next waypoint; the last keeps the previous."""
+        step = np.diff(self.waypoints, axis=0)
+        yaw = np.arctan2(step[:, 1], step[:, 0])
+        return np.append(yaw, yaw[-1])
+
+    def times(self) -> np.ndarray:
+        """Seconds (k,) at which each waypoint is reached at :attr:`speed`."""
+        legs = np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)
+        return np.concatenate([[0.0], np.cumsum(legs) / self.speed])

@@ -1,0 +1,68 @@
+import json
+
+import numpy as np
+import pytest
+from cli_helpers import run
+
+from pierguard.world.grid import OccupancyGrid
+from pierguard.world.io import load_map, save_grid
+
+
+@pytest.fixture
+def planned(monkeypatch, capsys, tmp_path):
+    occ = np.zeros((10, 10, 10), bool)
+    occ[5, :, :7] = True
+    raw = save_grid(OccupancyGrid(occ, 1.0), tmp_path / "pier.npz")
+    code, _, _ = run(monkeypatch, capsys, "georef", raw, "--lat", 48.3904, "--lon", -4.4861, "-o", tmp_path / "geo.npz")
+    assert code == 0 and load_map(tmp_path / "geo.npz").metadata["geo_origin"]["surface_z"] == 10.0
+    code, _, _ = run(monkeypatch, capsys, "plan", tmp_path / "geo.npz", "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5,
+                     "--clearance", 0, "-o", tmp_path / "plan.json")
+    assert code == 0
+    return tmp_path
+
+
+@pytest.mark.parametrize("fmt, name", [("csv", "m.csv"), ("json", "m.json"), ("wpl", "m.waypoints"), ("plan", "m.plan"),
+                                       ("ros-yaml", "m.yaml"), ("rosbag", "bag")])
+def test_export_every_format(monkeypatch, capsys, planned, fmt, name):
+    code, out, _ = run(monkeypatch, capsys, "export", planned / "plan.json", "--format", fmt, "-o", planned / name)
+    assert code == 0 and "wrote" in out and (planned / name).exists()
+
+
+def test_wpl_depths_follow_the_map_surface(monkeypatch, capsys, planned):
+    run(monkeypatch, capsys, "export", planned / "plan.json", "--format", "wpl", "-o", planned / "m.waypoints")
+    plan = json.loads((planned / "plan.json").read_text())
+    rows = [line.split("\t") for line in (planned / "m.waypoints").read_text().splitlines()[1:]]
+    assert [float(r[10]) for r in rows[1:]] == pytest.approx([z - 10.0 for _, _, z in plan["path"]])
+    assert float(rows[1][8]) == pytest.approx(48.3904 + 1.5 / 111_200, abs=1e-6)
+
+
+def test_export_errors_are_one_line(monkeypatch, capsys, tmp_path, planned):
+    code, _, err = run(monkeypatch, capsys, "export", tmp_path / "none.json", "--format", "csv", "-o", tmp_path / "x.csv")
+    assert code == 2 and "plan file not found" in err
+    (tmp_path / "bad.json").write_text("{not json")
+    code, _, err = run(monkeypatch, capsys, "export", tmp_path / "bad.json", "--format", "csv", "-o", tmp_path / "x.csv")
+    assert code == 2 and "not a plan JSON" in err and len(err.strip().splitlines()) == 1
+    local = json.loads((planned / "plan.json").read_text())
+    local.pop("geo_origin")
+    (tmp_path / "local.json").write_text(json.dumps(local))
+    code, _, err = run(monkeypatch, capsys, "export", tmp_path / "local.json", "--format", "wpl", "-o", tmp_path / "x.wpl")
+    assert code == 2 and "needs a geo origin" in err and not (tmp_path / "x.wpl").exists()
+    code, _, err = run(monkeypatch, capsys, "export", tmp_path / "local.json", "--format", "wpl", "-o", tmp_path / "x.wpl", "--lat", 91, "--lon", 0)
+    assert code == 2 and "latitude" in err
+    code, _, _ = run(monkeypatch, capsys, "export", tmp_path / "local.json", "--format", "wpl", "-o", tmp_path / "x.wpl", "--lat", 10, "--lon", 20)
+    assert code == 0 and (tmp_path / "x.wpl").exists()
+
+
+def test_missing_extra_is_named(monkeypatch, capsys, planned):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_pymap3d(name, *args, **kwargs):
+        if name == "pymap3d":
+            raise ModuleNotFoundError("No module named 'pymap3d'", name="pymap3d")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pymap3d)
+    code, _, err = run(monkeypatch, capsys, "export", planned / "plan.json", "--format", "wpl", "-o", planned / "m.wpl")
+    assert code == 2 and "pip install 'pierguard[io]'" in err and "Traceback" not in err
