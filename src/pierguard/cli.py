@@ -19,7 +19,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from pierguard.cli_learn import ablation, dataset_app, train
+from pierguard.cli_learn import ablation, calibrate, dataset_app, train
 from pierguard.cli_mission import export, georef
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.heuristic.labels import corridor
@@ -46,6 +46,7 @@ app = typer.Typer(
 app.add_typer(dataset_app, name="dataset")
 app.command()(train)
 app.command()(ablation)
+app.command()(calibrate)
 app.command()(export)
 app.command()(georef)
 out = Console()

@@ -95,3 +95,21 @@ def ablation(
         rows = run_ablation(data, settings, out_dir, problems=problems, seeds=seeds, max_iterations=max_iter,
                             progress=_bar_callback(bar))
     out.print(ablation_table(rows))
+
+
+def calibrate(
+    data: Annotated[Path, typer.Option("--data", help="Dataset folder the run was trained on.")],
+    run_dir: Annotated[Path, typer.Option("--run", help="Run folder from 'pierguard train'.")],
+    validation: Annotated[int, typer.Option(min=1, help="Validation problems (training-split samples the run skipped).")] = 500,
+    test: Annotated[int, typer.Option(min=1, help="Test problems measured at the chosen threshold.")] = 1000,
+    target: Annotated[float, typer.Option(help="Validation connectivity the threshold must reach.")] = 0.99,
+) -> None:
+    """Choose the region threshold on validation problems, write it into the model, measure the test split."""
+    from pierguard.heuristic.calibrate import calibrate as run_calibration
+
+    with progress_bar() as bar:
+        report = run_calibration(data, run_dir, validation=validation, test=test, target=target, progress=_bar_callback(bar))
+    measured = report["test"]
+    out.print(f"{run_dir}: threshold {report['threshold']}; test connectivity {100 * measured['connectivity']:.1f} % "
+              f"on {measured['samples']} problems, IoU {measured['iou']:.3f}, recall {measured['recall']:.3f}, "
+              f"region {measured['region_voxels']:.0f} voxels")

@@ -69,3 +69,25 @@ def test_config_errors(tmp_path):
         TrainConfig.load(bad)
     with pytest.raises(TrainError, match="not found"):
         TrainConfig.load(tmp_path / "none.toml")
+
+
+def test_calibration_picks_the_highest_connected_threshold(data, tmp_path):
+    from pierguard.heuristic.calibrate import THRESHOLDS, calibrate
+    from pierguard.heuristic.region import connected, region_mask
+    from pierguard.heuristic.runtime import HeuristicModel
+
+    one = json.loads(json.dumps(CONFIG))
+    one["train"].update(epochs=1, max_train=8)
+    run = tmp_path / "run"
+    train(data, TrainConfig.from_dict(one), run)
+    report = calibrate(data, run, validation=4, test=4, target=0.75)
+    passing = [t for t in THRESHOLDS if report["validation"][str(t)]["connectivity"] >= 0.75]
+    assert report["threshold"] == (max(passing) if passing else min(THRESHOLDS))
+    model = HeuristicModel(run / "model.onnx")
+    assert model.threshold == report["threshold"]
+    joined = [connected(region_mask(model.probability(s.blocked, s.start, s.goal), s.blocked, s.start, s.goal,
+                                    model.threshold), s.start, s.goal) for s in ds.iter_samples(data, "test", 4)]
+    assert report["test"]["connectivity"] == sum(joined) / 4 and report["test"]["samples"] == 4
+    assert json.loads((run / "calibration.json").read_text()) == json.loads(json.dumps(report))
+    with pytest.raises(TrainError, match="fewer than 100 for validation"):
+        calibrate(data, run, validation=100)

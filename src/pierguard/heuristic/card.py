@@ -27,6 +27,8 @@ def card(run: Path, data: Path, wall_time_s: float | None) -> dict:
     history = [json.loads(line) for line in (run / "metrics.jsonl").read_text(encoding="utf-8").splitlines()]
     manifest = ds.read_manifest(data)
     model = HeuristicModel(run / "model.onnx")
+    calibration_file = run / "calibration.json"
+    calibration = json.loads(calibration_file.read_text(encoding="utf-8")) if calibration_file.exists() else None
     return {
         "model": SHIPPED_MODEL,
         "sha256": hashlib.sha256((run / "model.onnx").read_bytes()).hexdigest(),
@@ -40,7 +42,9 @@ def card(run: Path, data: Path, wall_time_s: float | None) -> dict:
             f"pierguard dataset build --out DATA --samples {manifest['spec']['samples']} --size {manifest['spec']['size']} "
             f"--seed {manifest['spec']['seed']}",
             "pierguard train --data DATA --config configs/pierguard-g32.toml --out RUN",
+            "pierguard calibrate --data DATA --run RUN",
         ],
+        "calibration": calibration,
         "epochs": history[-1]["epoch"],
         "train_seconds": round(sum(m["train_seconds"] for m in history), 1),
         "wall_time_s": wall_time_s,
@@ -86,7 +90,30 @@ The heuristic-region network shipped with PierGuard and used by `pierguard plan
 |---|---|---|---|---|---|---|
 {rows}
 
+{_calibration_text(info)}
 SHA-256 of the model file: `{info['sha256']}`.
+"""
+
+
+def _calibration_text(info: dict) -> str:
+    found = info.get("calibration")
+    if not found:
+        return "The threshold was not calibrated; the epoch metrics above are at it.\n"
+    test = found["test"]
+    rows = "\n".join(f"| {t} | {100 * v['connectivity']:.1f} % | {v['region_voxels']:.0f} | {v['recall']:.3f} |"
+                     for t, v in sorted(found["validation"].items(), key=lambda kv: -float(kv[0])))
+    return f"""The epoch metrics above are at threshold 0.5. `pierguard calibrate` then chose the
+threshold **{found['threshold']}**, the highest whose region joins start and goal on at least
+{100 * found['target']:.0f} % of validation problems (training-split samples not trained on, on
+their own maps):
+
+| threshold | validation connectivity | region voxels | path recall |
+|---|---|---|---|
+{rows}
+
+At {found['threshold']} on {test['samples']} test problems (unseen maps): connectivity
+**{100 * test['connectivity']:.1f} %**, IoU {test['iou']:.3f}, path recall {test['recall']:.3f},
+{test['region_voxels']:.0f} region voxels on average (of {info['data']['spec']['size']}^3).
 """
 
 

@@ -183,7 +183,7 @@ def _save_checkpoint(path: Path, net, optimiser, epoch: int, history: list[dict]
     atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
 
 
-def _counter(progress: Callable[[str, int, int], None] | None, stage: str, total: int) -> Callable[[int], None] | None:
+def stage_counter(progress: Callable[[str, int, int], None] | None, stage: str, total: int) -> Callable[[int], None] | None:
     if progress is None:
         return None
     done = [0]
@@ -229,8 +229,8 @@ def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, 
     grid = config.model.grid
     train_n = min(manifest["train"], opt.max_train or manifest["train"])
     test_n = min(manifest["test"], opt.max_test)
-    train_set = prepare(data, "train", grid, train_n, progress=_counter(progress, "prepare train", train_n))
-    test_set = prepare(data, "test", grid, test_n, keep_full=True, progress=_counter(progress, "prepare test", test_n))
+    train_set = prepare(data, "train", grid, train_n, progress=stage_counter(progress, "prepare train", train_n))
+    test_set = prepare(data, "test", grid, test_n, keep_full=True, progress=stage_counter(progress, "prepare test", test_n))
     net = build_network(grid=grid, base_channels=config.model.base_channels, attention_strides=config.model.attention_strides)
     optimiser = torch.optim.Adam(net.parameters(), lr=opt.learning_rate)
     history: list[dict] = []
