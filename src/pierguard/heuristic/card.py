@@ -134,7 +134,9 @@ def main() -> None:
     parser.add_argument("--wall-time", type=float, default=None, help="Wall time of the training command, seconds.")
     args = parser.parse_args()
     info = install(args.run, args.data, args.wall_time)
-    print(f"installed {SHIPPED_MODEL} ({info['epochs']} epochs, connectivity {100 * info['metrics'][-1]['connectivity']:.1f} %)")
+    measured = info["calibration"]["test"] if info["calibration"] else info["metrics"][-1]
+    print(f"installed {SHIPPED_MODEL} ({info['epochs']} epochs, threshold {info['threshold']}, "
+          f"test connectivity {100 * measured['connectivity']:.1f} %)")
 
 
 if __name__ == "__main__":
