@@ -21,6 +21,7 @@ from rich.table import Table
 
 from pierguard.cli_learn import ablation, calibrate, dataset_app, train
 from pierguard.cli_mission import export, georef
+from pierguard.cli_view import view, write_views
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.runtime import HeuristicModel, ModelError, shipped_model
@@ -49,6 +50,7 @@ app.command()(ablation)
 app.command()(calibrate)
 app.command()(export)
 app.command()(georef)
+app.command()(view)
 out = Console()
 err = Console(stderr=True)
 
@@ -124,8 +126,8 @@ def _grid_report(problem: Problem, found: GridPath, planner: str, elapsed: float
     }
 
 
-def _plan_report(problem: Problem, result: PlanResult, source: str) -> dict:
-    report = result.to_dict()
+def _plan_report(problem: Problem, result: PlanResult, source: str, trees: bool = False) -> dict:
+    report = result.to_dict(trees=trees)
     report.update(_context(problem, source))
     return report
 
@@ -295,6 +297,7 @@ def plan(
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
     as_json: JsonOpt = False,
     output: OutputOpt = None,
+    trees: Annotated[bool, typer.Option("--trees", help="Keep the final trees' edges in the plan (for 'pierguard view').")] = False,
 ) -> None:
     """Plan a collision-free path with a sampling planner."""
     _check_output(output)
@@ -307,7 +310,7 @@ def plan(
     budget = Budget(max_iterations=max_iter, max_time_s=time_s, target_cost=target_cost)
     volume, seconds = _heuristic(heuristic, problem) if PLANNERS[name].needs_heuristic else (None, 0.0)
     result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value)
-    _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path)), seconds), as_json, output)
+    _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path), trees), seconds), as_json, output)
 
 
 @app.command()
@@ -346,7 +349,7 @@ def demo(
     clearance: ClearanceOpt = DEFAULT_CLEARANCE,
     seed: Annotated[int, typer.Option(help="Random seed of the planner.")] = 0,
 ) -> None:
-    """The main job: build the demo pier, plan across it, write the path and a summary."""
+    """The main job: build the demo pier, plan across it, write the path, a summary and a 3D view."""
     grid = scenes.demo_pier()
     map_path = save_grid(grid, out_dir / "demo_pier.npz")
     problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance, hard=True, min_separation=0.6)[0]
@@ -359,10 +362,12 @@ def demo(
         volume, seconds, name = None, 0.0, DEFAULT_PLANNER
         out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (B-RRT*), the best planner that needs none.")
     result = run_planner(problem, name, budget=Budget(max_iterations=20000), rng=seed, heuristic=volume, postprocess="shortcut")
-    report = _with_heuristic_time(_plan_report(problem, result, str(map_path)), seconds)
+    report = _with_heuristic_time(_plan_report(problem, result, str(map_path), trees=True), seconds)
     _emit(report, False, out_dir / "plan.json")
     write_plan(report, out_dir / "path.csv")
-    out.print(f"wrote {map_path}, {out_dir / 'plan.json'} and {out_dir / 'path.csv'}")
+    write_views(grid, report, out_dir / "view.html", heuristic=volume is not None, png=None, clearance=clearance,
+                title="PierGuard demo pier")
+    out.print(f"wrote {map_path}, {out_dir / 'plan.json'}, {out_dir / 'path.csv'} and {out_dir / 'view.html'}")
 
 
 EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io",

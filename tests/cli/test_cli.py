@@ -161,6 +161,7 @@ def test_demo_writes_map_plan_and_path(monkeypatch, capsys, tmp_path):
     assert report["metrics"]["heuristic_time_s"] > 0
     assert load_map(tmp_path / "demo" / "demo_pier.npz").metadata["name"] == "demo_pier"
     assert "rrt_star_connect" not in out and "Planned with pierguard" in out
+    assert len(report["trees"]) == 2 and '"name":"heuristic region"' in (tmp_path / "demo" / "view.html").read_text()
 
 
 def test_demo_falls_back_without_a_usable_model(monkeypatch, capsys, tmp_path):

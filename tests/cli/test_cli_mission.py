@@ -66,3 +66,19 @@ def test_missing_extra_is_named(monkeypatch, capsys, planned):
     monkeypatch.setattr(builtins, "__import__", no_pymap3d)
     code, _, err = run(monkeypatch, capsys, "export", planned / "plan.json", "--format", "wpl", "-o", planned / "m.wpl")
     assert code == 2 and "pip install 'pierguard[io]'" in err and "Traceback" not in err
+
+
+def test_view_writes_html_and_png(monkeypatch, capsys, planned):
+    code, _, _ = run(monkeypatch, capsys, "plan", planned / "geo.npz", "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5,
+                     "--clearance", 0, "--trees", "-o", planned / "treed.json")
+    assert code == 0 and len(json.loads((planned / "treed.json").read_text())["trees"]) == 2
+    code, out, _ = run(monkeypatch, capsys, "view", planned / "geo.npz", "--plan", planned / "treed.json", "--heuristic",
+                       "-o", planned / "view.html", "--png", planned / "view.png")
+    assert code == 0 and "wrote" in out
+    html = (planned / "view.html").read_text()
+    assert all(f'"name":"{n}"' in html for n in ("obstacles", "heuristic region", "tree 1", "tree 2", "path"))
+    assert (planned / "view.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, _, err = run(monkeypatch, capsys, "view", planned / "geo.npz", "--heuristic", "-o", planned / "v.html")
+    assert code == 2 and "--heuristic needs --plan" in err
+    code, _, err = run(monkeypatch, capsys, "view", planned / "geo.npz", "-o", planned / "v.txt")
+    assert code == 2 and ".html" in err and not (planned / "v.txt").exists()

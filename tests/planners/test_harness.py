@@ -194,3 +194,16 @@ def test_metrics_time_excludes_compilation(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     planning, total = map(float, subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True).stdout.split())
     assert total > 1.0 and planning < 0.5
+
+
+def test_results_carry_both_trees_in_metres():
+    problem = sample_problems(scenes.map1(2, shape=(24, 24, 12)), 1, rng=0)[0]
+    one = plan(problem, "rrt_star", budget=Budget(max_iterations=300), rng=0)
+    two = plan(problem, "rrt_star_connect", budget=Budget(max_iterations=300), rng=0)
+    assert len(one.trees) == 1 and len(two.trees) == 2
+    lo, hi = problem.grid.bounds
+    for edges in one.trees + two.trees:
+        assert edges.ndim == 3 and edges.shape[1:] == (2, 3) and len(edges) > 10
+        assert (edges >= lo).all() and (edges <= hi).all()
+    assert np.allclose(one.trees[0][0, 0], problem.start)
+    assert "trees" not in one.to_dict() and len(one.to_dict(trees=True)["trees"][0]) == len(one.trees[0])

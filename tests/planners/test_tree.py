@@ -78,3 +78,14 @@ def test_growing_keeps_nodes_and_queries():
     assert bigger.capacity == 2 * trees.capacity
     q = np.array([10.0, 10.0, 10.0])
     assert nearest(bigger.arrays(), 0, q, bigger.cell, 50) == int(np.argmin(np.linalg.norm(points - q, axis=1)))
+
+
+def test_edges_join_each_live_child_to_its_parent():
+    trees, points = filled(30, seed=6)
+    trees.alive[0, [3, 7]] = False
+    edges = trees.edges(0)
+    live_children = [n for n in range(1, 30) if n not in (3, 7)]
+    assert edges.shape == (27, 2, 3)
+    np.testing.assert_array_equal(edges[:, 1], points[live_children])
+    np.testing.assert_array_equal(edges[:, 0], points[trees.parent[0, live_children]])
+    assert trees.edges(1).shape == (0, 2, 3)

@@ -91,6 +91,8 @@ class PlanResult:
         Why a run failed, or notes on post-processing.
     seed : int or None
         The seed the run used, when given as an int.
+    trees : tuple of ndarray, each shape (m, 2, 3)
+        Parent-to-child edges of each tree at the end of the run, metres.
     """
 
     status: Status
@@ -101,13 +103,15 @@ class PlanResult:
     trace: np.ndarray = field(default_factory=lambda: np.empty((0, 4)))
     message: str = ""
     seed: int | None = None
+    trees: tuple[np.ndarray, ...] = ()
 
     @property
     def solved(self) -> bool:
         return self.status is Status.SOLVED
 
-    def to_dict(self) -> dict:
-        """A JSON-compatible summary (path as ``[[x, y, z], ...]``)."""
+    def to_dict(self, trees: bool = False) -> dict:
+        """A JSON-compatible summary (path as ``[[x, y, z], ...]``); ``trees`` adds the tree edges."""
+        extra = {"trees": [np.round(e, 4).tolist() for e in self.trees]} if trees else {}
         return {
             "status": self.status.value,
             "planner": self.planner,
@@ -117,4 +121,4 @@ class PlanResult:
             "trace": np.round(self.trace, 6).tolist(),
             "message": self.message,
             "seed": self.seed,
-        }
+        } | extra

@@ -233,11 +233,14 @@ class _Run:
             rewires=int(self.C[core.REWIRES]),
         )
         trace_array = np.array(trace, dtype=np.float64).reshape(-1, 4)
+        grid = self.problem.grid
+        trees = tuple(grid.origin + grid.resolution * self.trees.edges(t) for t in range(1 + self.planner.bidirectional))
         if not trace:
             return PlanResult(Status.NO_SOLUTION, np.empty((0, 3)), np.inf, self.planner.name, metrics, trace_array,
-                              f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)", seed)
-        grid = self.problem.grid
+                              f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)", seed,
+                              trees)
         voxel_path = self.path[: int(self.C[core.NPATH])]
         path = grid.origin + grid.resolution * voxel_path
         path[0], path[-1] = self.problem.start, self.problem.goal
-        return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array, "", seed)
+        return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array, "",
+                          seed, trees)

@@ -44,6 +44,12 @@ class Trees:
     cells: np.ndarray
     cell: float
 
+    def edges(self, t: int) -> np.ndarray:
+        """Edges (m, 2, 3) from parent to child of the live nodes of tree ``t``, in voxel units."""
+        n = int(self.count[t])
+        child = np.flatnonzero(self.alive[t, :n] & (self.parent[t, :n] >= 0))
+        return np.stack([self.pos[t, self.parent[t, child]], self.pos[t, child]], axis=1)
+
     @classmethod
     def empty(cls, capacity: int, shape: tuple[int, int, int], cell: float) -> Trees:
         """Two empty trees for ``capacity`` nodes each over a grid of ``shape`` voxels."""

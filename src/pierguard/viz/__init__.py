@@ -1,0 +1,1 @@
+"""Views a person can look at: interactive 3D HTML and static report figures."""

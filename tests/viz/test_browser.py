@@ -1,0 +1,74 @@
+"""The HTML view in headless Chromium: no console errors, and a picture that is not blank."""
+
+import html as html_module
+import json
+import os
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from test_html import demo_view
+
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--window-size=1000,800", "--virtual-time-budget=10000"]
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    """Debian's Chromium, installed with apt-get where it is missing and this user may."""
+    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    if found is None and shutil.which("apt-get") and os.geteuid() == 0:
+        env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+        subprocess.run(["apt-get", "update", "-q"], env=env, capture_output=True)
+        subprocess.run(["apt-get", "install", "-y", "-q", "chromium"], env=env, capture_output=True)
+        found = shutil.which("chromium")
+    assert found, "these tests need Chromium: apt-get install chromium"
+    return found
+
+
+RECORDER = """<script>
+window.__errors = [];
+const __error = console.error;
+console.error = function (...args) { window.__errors.push(args.join(" ")); __error.apply(console, args); };
+window.addEventListener("error", e => window.__errors.push(e.message || ("failed to load " + (e.target.src || e.target.href))), true);
+window.addEventListener("unhandledrejection", e => window.__errors.push(String(e.reason)));
+</script>"""
+REPORT = """<script>setTimeout(() => document.body.setAttribute("data-errors", JSON.stringify(window.__errors)), 3000);</script>"""
+
+
+def run_chromium(chromium, page, tmp_path, *extra):
+    return subprocess.run([chromium, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", *extra, page.as_uri()],
+                          capture_output=True, text=True, timeout=120)
+
+
+def console_errors(chromium, page, tmp_path):
+    """Errors the page raised or logged with console.error, read back from the rendered DOM."""
+    html = page.read_text()
+    probe = tmp_path / f"probe-{page.name}"
+    probe.write_text(html.replace("<head>", "<head>" + RECORDER, 1).replace("</body>", REPORT + "</body>", 1))
+    dom = run_chromium(chromium, probe, tmp_path, "--dump-dom").stdout
+    found = re.search(r'data-errors="([^"]*)"', dom)
+    assert found, "the page never reported back"
+    return json.loads(html_module.unescape(found.group(1)))
+
+
+def test_view_renders_without_console_errors(chromium, tmp_path):
+    import matplotlib.image
+
+    _, _, _, page = demo_view(tmp_path)
+    assert console_errors(chromium, page, tmp_path) == []
+    shot = tmp_path / "shot.png"
+    run_chromium(chromium, page, tmp_path, f"--screenshot={shot}")
+    image = matplotlib.image.imread(shot)[..., :3]
+    drawn = np.mean(np.abs(image - 1.0).sum(axis=-1) > 0.1)
+    assert drawn > 0.2
+
+
+def test_console_errors_are_caught(chromium, tmp_path):
+    page = tmp_path / "bad.html"
+    page.write_text("<html><head></head><body><script>console.error('boom'); undefinedCall();</script></body></html>")
+    errors = console_errors(chromium, page, tmp_path)
+    assert errors[0] == "boom" and "undefinedCall" in errors[1] and len(errors) == 2
