@@ -20,7 +20,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from pierguard.cli_learn import ablation, calibrate, dataset_app, train
-from pierguard.cli_mission import export, georef
+from pierguard.cli_mission import export, georef, import_source
 from pierguard.cli_view import view, write_views
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.heuristic.labels import corridor
@@ -50,6 +50,7 @@ app.command()(ablation)
 app.command()(calibrate)
 app.command()(export)
 app.command()(georef)
+app.command("import")(import_source)
 app.command()(view)
 out = Console()
 err = Console(stderr=True)

@@ -82,3 +82,22 @@ def test_view_writes_html_and_png(monkeypatch, capsys, planned):
     assert code == 2 and "--heuristic needs --plan" in err
     code, _, err = run(monkeypatch, capsys, "view", planned / "geo.npz", "-o", planned / "v.txt")
     assert code == 2 and ".html" in err and not (planned / "v.txt").exists()
+
+
+def test_import_a_scan_then_plan_on_it(monkeypatch, capsys, tmp_path):
+    rng = np.random.default_rng(3)
+    piles = [rng.normal([x, 0.0, 0.0], [0.15, 0.15, 1.5], size=(400, 3)) for x in (2.0, 4.0)]
+    seabed = np.column_stack([rng.uniform(0, 6, 800), rng.uniform(-2, 2, 800), np.full(800, -4.0)])
+    noise = rng.uniform([0, -2, -4], [6, 2, 4], size=(5, 3))
+    cloud = tmp_path / "scan.xyz"
+    np.savetxt(cloud, np.vstack(piles + [seabed, noise]))
+    code, out, _ = run(monkeypatch, capsys, "import", cloud, "-o", tmp_path / "scan.npz", "--resolution", 0.25,
+                       "--min-points", 2)
+    grid = load_map(tmp_path / "scan.npz")
+    assert code == 0 and "wrote" in out and grid.metadata["min_points"] == 2 and grid.resolution == 0.25
+    code, out, _ = run(monkeypatch, capsys, "plan", tmp_path / "scan.npz", "--start", 0.5, 0.0, 0.0, "--goal", 5.5, 0.0, 0.0,
+                       "--clearance", 0.3, "--json")
+    assert code == 0 and json.loads(out)["status"] == "solved"
+    (tmp_path / "bad.pcd").write_text("not a point cloud")
+    code, _, err = run(monkeypatch, capsys, "import", tmp_path / "bad.pcd", "-o", tmp_path / "bad.npz")
+    assert code == 2 and "bad.pcd" in err and not (tmp_path / "bad.npz").exists()
