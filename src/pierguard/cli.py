@@ -371,7 +371,7 @@ def demo(
     out.print(f"wrote {map_path}, {out_dir / 'plan.json'}, {out_dir / 'path.csv'} and {out_dir / 'view.html'}")
 
 
-EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io",
+EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io", "pyoctomap": "io",
           "plotly": "viz", "matplotlib": "viz", "ompl": "bench"}
 """Optional dependencies and the extra that installs each."""
 

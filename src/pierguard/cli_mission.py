@@ -74,19 +74,20 @@ def georef(
 
 
 def import_source(
-    source: Annotated[Path, typer.Argument(help="Mesh (.stl .obj .ply .dae), point cloud (.ply .pcd .xyz .csv) or .3dmap.")],
+    source: Annotated[Path, typer.Argument(help="Mesh (.stl .obj .ply .dae), point cloud (.ply .pcd .xyz .csv), OctoMap (.bt .ot) or .3dmap.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="PierGuard .npz map to write.")],
     resolution: Annotated[float, typer.Option(help="Voxel edge in metres.")] = 0.25,
     clearance: Annotated[float, typer.Option(help="Robot radius plus margin (m): pads the map and is recorded in it.")] = 0.5,
     min_points: Annotated[int, typer.Option("--min-points", help="Points a voxel needs to count as blocked (sonar noise filter).")] = 1,
     max_memory_mb: Annotated[float, typer.Option("--max-memory-mb", help="Refuse grids that would need more memory.")] = 4096,
+    unknown: Annotated[str, typer.Option(help="OctoMap space no leaf covers: 'occupied' (safe) or 'free'.")] = "occupied",
 ) -> None:
-    """Import a scan of a pier into a voxel map."""
+    """Import a scan of a pier (mesh, point cloud, OctoMap or .3dmap) into a voxel map."""
     from pierguard.world.importers import import_map
     from pierguard.world.io import save_grid
 
     if output.suffix.lower() != ".npz":
         raise PierGuardError(f"{output}: imported maps are written as .npz")
-    grid = import_map(source, resolution, clearance, min_points=min_points, max_memory_mb=max_memory_mb)
+    grid = import_map(source, resolution, clearance, min_points=min_points, max_memory_mb=max_memory_mb, unknown=unknown)
     save_grid(grid, output)
     out.print(f"wrote {output}: {grid.shape} voxels at {grid.resolution} m, {100 * grid.occupied_fraction:.1f} % blocked")

@@ -84,3 +84,51 @@ def test_bad_inputs(tmp_path):
         bin_points(np.array([[0.0, 0.0, 0.0], [100.0, 100.0, 100.0]]), 0.01, 0.5, max_memory_mb=100)
     with pytest.raises(MapFormatError, match="resolution"):
         bin_points(np.zeros((2, 3)), 0.0, 0.5)
+
+
+def _octree(tmp_path):
+    import pyoctomap
+
+    tree = pyoctomap.OcTree(0.5)
+    for point in [(0.1, 0.1, 0.1), (1.2, 0.3, 0.3)]:
+        tree.updateNode(np.array(point), True)
+    tree.updateNode(np.array((0.6, 0.1, 0.1)), False)
+    assert tree.writeBinary(str(tmp_path / "t.bt")) and tree.write(str(tmp_path / "t.ot"))
+    return tmp_path / "t.bt", tmp_path / "t.ot"
+
+
+@pytest.mark.parametrize("which", [0, 1])
+def test_octomap_leaves_and_unknown_space(tmp_path, which):
+    path = _octree(tmp_path)[which]
+    safe = import_map(path, 0.25, 0.0)
+    assert safe.shape == (8, 4, 4) and safe.origin.tolist() == [-0.25, -0.25, -0.25]
+    column = safe.occupancy[:, 1, 1]
+    assert column.tolist() == [True, True, True, False, False, True, True, True]
+    assert safe.occupancy[:, 3, 3].all() and safe.metadata["unknown"] == "occupied"
+    open_water = import_map(path, 0.25, 0.0, unknown="free")
+    assert open_water.occupancy[:, 1, 1].tolist() == [False, True, True, False, False, True, True, False]
+    assert not open_water.occupancy[:, 3, 3].any()
+
+
+def test_bad_octomaps(tmp_path):
+    fake = tmp_path / "fake.bt"
+    fake.write_text("garbage")
+    with pytest.raises(MapFormatError, match="not a readable OctoMap"):
+        import_map(fake, 0.5, 0.5)
+    with pytest.raises(MapFormatError, match="--unknown"):
+        import_map(_octree(tmp_path)[0], 0.5, 0.5, unknown="maybe")
+
+
+def test_collada_and_moving_ai_import(tmp_path):
+    trimesh.creation.box(extents=(1.0, 1.0, 1.0)).export(tmp_path / "box.dae")
+    box = import_map(tmp_path / "box.dae", 0.25, 0.0)
+    assert box.metadata["filled"] is True and box.occupancy.sum() == 125
+    (tmp_path / "m.3dmap").write_text("voxel 4 3 2\n1 2 0\n")
+    grid = import_map(tmp_path / "m.3dmap", 0.5, 0.5)
+    assert grid.shape == (4, 3, 2) and grid.resolution == 1.0 and np.argwhere(grid.occupancy).tolist() == [[1, 2, 0]]
+
+
+def test_mesh_without_faces_is_refused(tmp_path):
+    (tmp_path / "empty.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    with pytest.raises(MapFormatError, match="empty.obj"):
+        import_map(tmp_path / "empty.obj", 0.5, 0.5)

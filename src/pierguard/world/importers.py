@@ -16,6 +16,10 @@ Meshes (``.stl``, ``.obj``, ``.dae``, and ``.ply`` holding faces)
     is solid); an open shell (a hull scanned from one side) is kept as its surface.
     Empty meshes and non-manifold ones (an edge shared by more than two faces) are
     refused.
+OctoMap ``.bt`` / ``.ot`` (pyoctomap)
+    Each leaf is a cube: an occupied leaf blocks every voxel it overlaps, a free leaf
+    frees the voxels whose centres it holds, and space no leaf covers (and the padding)
+    is ``unknown``: blocked by default (the safe choice underwater) or free.
 Moving AI ``.3dmap``
     Read as in :mod:`pierguard.world.movingai` (the resolution is fixed at 1 m).
 
@@ -25,7 +29,9 @@ distance transform that inflation needs) is refused before anything is allocated
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +41,7 @@ from pierguard.world.grid import OccupancyGrid
 from pierguard.world.movingai import read_3dmap
 
 POINT_FORMATS = (".pcd", ".xyz", ".csv")
+OCTOMAP_FORMATS = (".bt", ".ot")
 MESH_FORMATS = (".stl", ".obj", ".dae")
 BYTES_PER_VOXEL = 16
 DEFAULT_MAX_MEMORY_MB = 4096
@@ -186,8 +193,60 @@ def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *,
                       metadata={"source": path.name, "filled": watertight})
 
 
+@contextlib.contextmanager
+def _quiet_stderr():
+    """Silence what a C++ library prints on file descriptor 2 (OctoMap reports bad files there)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "wb") as null:
+        os.dup2(null.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
+def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *, unknown: str = "occupied",
+                 max_memory_mb: float = DEFAULT_MAX_MEMORY_MB) -> OccupancyGrid:
+    """An OctoMap file's leaves on a grid of ``resolution``; see the module notes."""
+    import pyoctomap
+
+    path = Path(path)
+    if unknown not in ("occupied", "free"):
+        raise MapFormatError(f"--unknown must be 'occupied' or 'free', got {unknown!r}")
+    if not resolution > 0 or not np.isfinite(resolution):
+        raise MapFormatError(f"--resolution must be a positive number of metres, got {resolution}")
+    tree = pyoctomap.OcTree(0.1)
+    with _quiet_stderr():
+        loaded = tree.readBinary(str(path)) if path.suffix.lower() == ".bt" else tree.read(str(path))
+    if loaded is False or loaded is None:
+        raise MapFormatError(f"{path}: not a readable OctoMap {path.suffix} file")
+    if not isinstance(loaded, bool):
+        tree = loaded
+    leaves = [(leaf.getCoordinate(), leaf.getSize(), tree.isNodeOccupied(leaf.current_node)) for leaf in tree.begin_leafs()]
+    if not leaves:
+        raise MapFormatError(f"{path}: the OctoMap holds no known space")
+    centres = np.array([c for c, _, _ in leaves], dtype=np.float64)
+    half = np.array([s for _, s, _ in leaves], dtype=np.float64)[:, None] / 2.0
+    occupied = np.array([o for _, _, o in leaves], dtype=bool)
+    origin, shape = _frame((centres - half).min(axis=0), (centres + half).max(axis=0), resolution, clearance, max_memory_mb)
+    grid = np.full(shape, unknown == "occupied", dtype=bool)
+    top = np.array(shape)
+    for blocked in (False, True):
+        for centre, h in zip(centres[occupied == blocked], half[occupied == blocked]):
+            lo_edge, hi_edge = (centre - h - origin) / resolution, (centre + h - origin) / resolution
+            if blocked:
+                lo, hi = np.floor(lo_edge).astype(np.int64), np.ceil(hi_edge).astype(np.int64)
+            else:
+                lo, hi = np.ceil(lo_edge - 0.5).astype(np.int64), np.floor(hi_edge - 0.5).astype(np.int64) + 1
+            lo, hi = np.clip(lo, 0, top), np.clip(hi, 0, top)
+            grid[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] = blocked
+    return OccupancyGrid(grid, resolution, origin, {"clearance": clearance, "source": path.name, "unknown": unknown})
+
+
 def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, min_points: int = 1,
-               max_memory_mb: float = DEFAULT_MAX_MEMORY_MB) -> OccupancyGrid:
+               max_memory_mb: float = DEFAULT_MAX_MEMORY_MB, unknown: str = "occupied") -> OccupancyGrid:
     """Any supported file as an occupancy grid; a ``.ply`` with faces is a mesh, without them a cloud."""
     path = Path(path)
     if not path.is_file():
@@ -195,6 +254,8 @@ def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, 
     suffix = path.suffix.lower()
     if suffix == ".3dmap":
         return read_3dmap(path)
+    if suffix in OCTOMAP_FORMATS:
+        return octomap_grid(path, resolution, clearance, unknown=unknown, max_memory_mb=max_memory_mb)
     if suffix in MESH_FORMATS or (suffix == ".ply" and len(getattr(_trimesh_load(path), "faces", ())) > 0):
         return mesh_grid(path, resolution, clearance, max_memory_mb=max_memory_mb)
     points = read_points(path)
