@@ -19,7 +19,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from pierguard.cli_learn import ablation, calibrate, dataset_app, train
+from pierguard.cli_learn import ablation, bench, calibrate, dataset_app, train
 from pierguard.cli_mission import export, georef, import_source
 from pierguard.cli_view import view, write_views
 from pierguard.errors import NoPathError, PierGuardError
@@ -48,6 +48,7 @@ app.add_typer(dataset_app, name="dataset")
 app.command()(train)
 app.command()(ablation)
 app.command()(calibrate)
+app.command()(bench)
 app.command()(export)
 app.command()(georef)
 app.command("import")(import_source)

@@ -113,3 +113,20 @@ def calibrate(
     out.print(f"{run_dir}: threshold {report['threshold']}; test connectivity {100 * measured['connectivity']:.1f} % "
               f"on {measured['samples']} problems, IoU {measured['iou']:.3f}, recall {measured['recall']:.3f}, "
               f"region {measured['region_voxels']:.0f} voxels")
+
+
+def bench(
+    suite_path: Annotated[Path, typer.Argument(help="Suite TOML (see pierguard.bench.suite).")],
+    out_dir: Annotated[Path, typer.Option("--out", help="Results folder; runs already in it are kept.")],
+    jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
+) -> None:
+    """Run problems x planners x seeds of a suite (resumable) and write Table I."""
+    from pierguard.bench.runner import run_suite
+    from pierguard.bench.suite import Suite
+    from pierguard.bench.tables import write_tables
+
+    suite = Suite.load(suite_path)
+    with progress_bar() as bar:
+        runs = run_suite(suite, out_dir, jobs=jobs or None, progress=_bar_callback(bar))
+    md, tex = write_tables(runs, out_dir)
+    out.print(f"wrote {runs}, {md} and {tex}")

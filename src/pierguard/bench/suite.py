@@ -1,0 +1,139 @@
+"""Benchmark suites: which problems, planners, seeds and budget, read from TOML.
+
+.. code-block:: toml
+
+    name = "paper"
+    seeds = 10                      # seeds 0 .. 9 for every (problem, planner)
+    eps = 0.01                      # "optimal" = within (1 + eps) x the reference optimum
+    planners = ["rrt_star", "pierguard"]   # default: all nine
+    [budget]
+    max_iterations = 20000          # and/or max_time_s
+    [[problems]]                    # a scene with sampled problems ...
+    name = "map1"
+    scene = "map1"                  # map1, map2, random, demo
+    scene_seed = 1
+    count = 2                       # problems sampled on it (seeded by problem_seed)
+    problem_seed = 3
+    hard = true
+    [[problems]]                    # ... or a map file with explicit end points (metres) ...
+    name = "harbour"
+    map = "maps/harbour.npz"
+    start = [1.0, 2.0, 3.0]
+    goal = [20.0, 5.0, 3.0]
+    [[problems]]                    # ... or a Moving AI scenario file (voxel end points)
+    name = "A1"
+    scen = "maps/A1.3dmap.3dscen"
+    lines = [0, 10]                 # scenario rows first .. last (exclusive)
+
+Relative paths are read from the suite file's folder. Every problem gets a name
+``<entry>-<index>`` that keys its runs and its cached reference.
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pierguard.errors import PierGuardError
+from pierguard.planners.registry import PLANNERS
+from pierguard.planners.result import Budget
+from pierguard.problems.generate import sample_problems
+from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
+from pierguard.world import scenes
+from pierguard.world.io import load_map
+from pierguard.world.movingai import read_3dscen
+
+SCENES = {"map1": scenes.map1, "map2": scenes.map2, "random": scenes.random_map}
+
+
+class SuiteError(PierGuardError):
+    """A suite file cannot be used."""
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A parsed suite; :meth:`problems` builds its problems."""
+
+    name: str
+    entries: tuple[dict, ...]
+    planners: tuple[str, ...]
+    seeds: int = 10
+    eps: float = 0.01
+    budget: Budget = field(default_factory=Budget)
+    folder: Path = Path(".")
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Suite:
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise SuiteError(f"suite file not found: {path}") from None
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise SuiteError(f"{path}: not a TOML suite ({exc})") from None
+        return cls.from_dict(data, path.parent)
+
+    @classmethod
+    def from_dict(cls, data: dict, folder: Path = Path(".")) -> Suite:
+        unknown = set(data) - {"name", "seeds", "eps", "planners", "budget", "problems"}
+        if unknown:
+            raise SuiteError(f"unknown suite key(s): {', '.join(sorted(unknown))}")
+        planners = tuple(data.get("planners", list(PLANNERS)))
+        bad = [p for p in planners if p not in PLANNERS]
+        if bad:
+            raise SuiteError(f"unknown planner(s) {', '.join(bad)}; see 'pierguard planners'")
+        entries = tuple(data.get("problems", ()))
+        if not entries:
+            raise SuiteError("a suite needs at least one [[problems]] entry")
+        names = [e.get("name") for e in entries]
+        if None in names or len(set(names)) != len(names):
+            raise SuiteError("every [[problems]] entry needs a unique name")
+        try:
+            budget = Budget(**data.get("budget", {"max_iterations": 20000}))
+            seeds, eps = int(data.get("seeds", 10)), float(data.get("eps", 0.01))
+        except (TypeError, ValueError) as exc:
+            raise SuiteError(f"bad suite settings: {exc}") from None
+        if seeds < 1 or not 0 < eps < 1:
+            raise SuiteError("seeds must be at least 1 and eps between 0 and 1")
+        return cls(str(data.get("name", "suite")), entries, planners, seeds, eps, budget, folder)
+
+    def problems(self) -> list[Problem]:
+        """Every problem of the suite, named ``<entry>-<index>``."""
+        found: list[Problem] = []
+        for entry in self.entries:
+            try:
+                found += [p.with_endpoints(p.start, p.goal, f"{entry['name']}-{i}", p.metadata)
+                          for i, p in enumerate(self._entry(entry))]
+            except KeyError as exc:
+                raise SuiteError(f"problem {entry['name']}: missing key {exc}") from None
+        return found
+
+    def _entry(self, entry: dict) -> list[Problem]:
+        clearance = float(entry.get("clearance", DEFAULT_CLEARANCE))
+        if "scene" in entry:
+            make = SCENES.get(entry["scene"])
+            if entry["scene"] == "demo":
+                grid = scenes.demo_pier()
+            elif make is None:
+                raise SuiteError(f"problem {entry['name']}: unknown scene {entry['scene']!r}")
+            else:
+                options = {k: entry[k] for k in ("size", "density") if k in entry}
+                if "shape" in entry:
+                    options["shape"] = tuple(entry["shape"])
+                grid = make(int(entry.get("scene_seed", 0)), **options)
+            return sample_problems(grid, int(entry.get("count", 1)), int(entry.get("problem_seed", 0)),
+                                   clearance=clearance, hard=bool(entry.get("hard", False)))
+        if "scen" in entry:
+            scen = self.folder / entry["scen"]
+            map_name, scenarios = read_3dscen(scen)
+            grid = load_map(scen.parent / (entry.get("map") or map_name))
+            first, last = entry.get("lines", [0, len(scenarios)])
+            centre = lambda v: grid.index_to_world(np.array(v, dtype=np.float64))
+            return [Problem(grid, centre(s.start), centre(s.goal), clearance, metadata={"scen_optimal": s.optimal_length})
+                    for s in scenarios[first:last]]
+        grid = load_map(self.folder / entry["map"])
+        return [Problem(grid, entry["start"], entry["goal"], clearance)]

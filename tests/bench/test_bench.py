@@ -1,0 +1,63 @@
+import csv
+
+import numpy as np
+import pytest
+
+from pierguard.bench.runner import COLUMNS, run_suite
+from pierguard.bench.suite import Suite, SuiteError
+from pierguard.bench.tables import latex, markdown, read_runs, table_one
+
+SUITE = {"name": "mini", "seeds": 2, "planners": ["rrt_star", "rrt_star_connect"], "budget": {"max_iterations": 1500},
+         "problems": [{"name": "m1", "scene": "map1", "scene_seed": 1, "shape": [24, 24, 12], "count": 2, "problem_seed": 3}]}
+
+
+def test_suite_errors():
+    with pytest.raises(SuiteError, match="unknown planner"):
+        Suite.from_dict({**SUITE, "planners": ["rrt_star", "magic"]})
+    with pytest.raises(SuiteError, match="at least one"):
+        Suite.from_dict({**SUITE, "problems": []})
+    with pytest.raises(SuiteError, match="unique name"):
+        Suite.from_dict({**SUITE, "problems": SUITE["problems"] * 2})
+    with pytest.raises(SuiteError, match="unknown suite key"):
+        Suite.from_dict({**SUITE, "speed": 3})
+    with pytest.raises(SuiteError, match="unknown scene"):
+        Suite.from_dict({**SUITE, "problems": [{"name": "x", "scene": "atlantis"}]}).problems()
+
+
+def test_scenario_and_map_problems(tmp_path):
+    (tmp_path / "room.3dmap").write_text("voxel 8 8 8\n4 4 4\n")
+    (tmp_path / "room.3dscen").write_text("version 1\nroom.3dmap\n0 0 0 7 7 7 12.12 1.0\n1 1 1 6 6 6 8.66 1.0\n")
+    suite = Suite.from_dict({**SUITE, "problems": [{"name": "scen", "scen": "room.3dscen", "clearance": 0.0}]}, tmp_path)
+    problems = suite.problems()
+    assert [p.name for p in problems] == ["scen-0", "scen-1"]
+    assert problems[1].start.tolist() == [1.5, 1.5, 1.5] and problems[0].metadata["scen_optimal"] == 12.12
+
+
+def test_runs_resume_and_table(tmp_path):
+    suite = Suite.from_dict(SUITE)
+    runs = run_suite(suite, tmp_path, jobs=1)
+    rows = read_runs(runs)
+    assert len(rows) == 2 * 2 * 2 and list(rows[0]) == list(COLUMNS)
+    assert all(r["path_valid"] == "True" and r["status"] == "solved" for r in rows)
+    assert len(list((tmp_path / "traces").iterdir())) == 8
+    text = runs.read_text()
+    lines = text.splitlines(keepends=True)
+    runs.write_text("".join(lines[:4]) + lines[4][:20])
+    run_suite(suite, tmp_path, jobs=1)
+    again = read_runs(runs)
+    key = lambda r: (r["problem"], r["planner"], r["seed"])
+    assert sorted(map(key, again)) == sorted(map(key, rows))
+    assert [r["cost"] for r in sorted(again, key=key)] == [r["cost"] for r in sorted(rows, key=key)]
+
+
+def test_table_means_over_reached_runs():
+    row = dict.fromkeys(COLUMNS, "")
+    rows = [{**row, "problem": "m1-0", "planner": "pierguard", "initial_iteration": "10", "optimal_iteration": "100"},
+            {**row, "problem": "m1-1", "planner": "pierguard", "initial_iteration": "20", "optimal_iteration": ""},
+            {**row, "problem": "m1-0", "planner": "rrt_star", "initial_iteration": "30", "optimal_iteration": ""}]
+    summary = table_one(rows)
+    assert [(s["planner"], s["initial_iteration"], s["optimal_iteration"], s["reached"], s["runs"]) for s in summary] == [
+        ("rrt_star", 30.0, None, 0, 1), ("pierguard", 15.0, 100.0, 1, 2)]
+    md = markdown(summary, 0.01)
+    assert "within 1 % of the reference" in md and "| m1 | pierguard | 15.0 |" in md and "| 1/2 |" in md
+    assert r"pierguard & 15.0" in latex(summary, 0.01)
