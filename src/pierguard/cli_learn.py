@@ -120,7 +120,7 @@ def bench(
     out_dir: Annotated[Path, typer.Option("--out", help="Results folder; runs already in it are kept.")],
     jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
 ) -> None:
-    """Run problems x planners x seeds of a suite (resumable) and write Table I."""
+    """Run problems x planners x seeds of a suite (resumable); write Table I, boxplots and convergence curves."""
     from pierguard.bench.runner import run_suite
     from pierguard.bench.suite import Suite
     from pierguard.bench.tables import write_tables
@@ -129,4 +129,7 @@ def bench(
     with progress_bar() as bar:
         runs = run_suite(suite, out_dir, jobs=jobs or None, progress=_bar_callback(bar))
     md, tex = write_tables(runs, out_dir)
-    out.print(f"wrote {runs}, {md} and {tex}")
+    from pierguard.bench.figures import write_figures
+
+    figures = write_figures(out_dir)
+    out.print(f"wrote {runs}, {md}, {tex} and {len(figures)} figures")

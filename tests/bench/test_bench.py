@@ -3,6 +3,7 @@ import csv
 import numpy as np
 import pytest
 
+from pierguard.bench.figures import best_cost_at, write_figures
 from pierguard.bench.runner import COLUMNS, run_suite
 from pierguard.bench.suite import Suite, SuiteError
 from pierguard.bench.tables import latex, markdown, read_runs, table_one
@@ -20,6 +21,9 @@ def test_suite_errors():
         Suite.from_dict({**SUITE, "problems": SUITE["problems"] * 2})
     with pytest.raises(SuiteError, match="unknown suite key"):
         Suite.from_dict({**SUITE, "speed": 3})
+    assert Suite.from_dict({**SUITE, "budget": {"max_time_s": 2.0}}).budget.max_iterations is None
+    with pytest.raises(SuiteError, match="unknown budget key"):
+        Suite.from_dict({**SUITE, "budget": {"max_iter": 5}})
     with pytest.raises(SuiteError, match="unknown scene"):
         Suite.from_dict({**SUITE, "problems": [{"name": "x", "scene": "atlantis"}]}).problems()
 
@@ -48,6 +52,16 @@ def test_runs_resume_and_table(tmp_path):
     key = lambda r: (r["problem"], r["planner"], r["seed"])
     assert sorted(map(key, again)) == sorted(map(key, rows))
     assert [r["cost"] for r in sorted(again, key=key)] == [r["cost"] for r in sorted(rows, key=key)]
+    written = write_figures(tmp_path)
+    assert [p.name for p in written] == ["boxplots-m1.png", "convergence-m1.png"]
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in written)
+
+
+def test_best_cost_at_times():
+    trace = np.array([[10, 5, 0.5, 30.0], [20, 9, 1.5, 25.0], [40, 12, 3.0, 24.0]])
+    got = best_cost_at(trace, np.array([0.1, 0.5, 1.0, 2.0, 5.0]))
+    assert got.tolist() == [np.inf, 30.0, 30.0, 25.0, 24.0]
+    assert best_cost_at(np.empty((0, 4)), np.array([1.0])).tolist() == [np.inf]
 
 
 def test_table_means_over_reached_runs():

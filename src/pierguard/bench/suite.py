@@ -6,7 +6,7 @@
     seeds = 10                      # seeds 0 .. 9 for every (problem, planner)
     eps = 0.01                      # "optimal" = within (1 + eps) x the reference optimum
     planners = ["rrt_star", "pierguard"]   # default: all nine
-    [budget]
+    [budget]                        # the limits given, and only those (default: 20000 iterations)
     max_iterations = 20000          # and/or max_time_s
     [[problems]]                    # a scene with sampled problems ...
     name = "map1"
@@ -93,7 +93,11 @@ class Suite:
         if None in names or len(set(names)) != len(names):
             raise SuiteError("every [[problems]] entry needs a unique name")
         try:
-            budget = Budget(**data.get("budget", {"max_iterations": 20000}))
+            limits = data.get("budget", {"max_iterations": 20000})
+            unknown_limits = set(limits) - {"max_iterations", "max_time_s"}
+            if unknown_limits:
+                raise SuiteError(f"unknown budget key(s): {', '.join(sorted(unknown_limits))}")
+            budget = Budget(max_iterations=limits.get("max_iterations"), max_time_s=limits.get("max_time_s"))
             seeds, eps = int(data.get("seeds", 10)), float(data.get("eps", 0.01))
         except (TypeError, ValueError) as exc:
             raise SuiteError(f"bad suite settings: {exc}") from None
