@@ -19,13 +19,10 @@ out = Console(soft_wrap=True)
 
 def region_of(grid: OccupancyGrid, plan: dict, clearance: float) -> np.ndarray:
     """The shipped model's heuristic region (nx, ny, nz) for the plan's start and goal."""
-    from pierguard.heuristic.region import region_mask
     from pierguard.heuristic.runtime import shipped_model
 
     problem = Problem(grid, plan["start"], plan["goal"], plan.get("clearance", clearance)).validate()
-    model = shipped_model()
-    return region_mask(model.heuristic(problem) > 0, problem.checker.blocked,
-                       grid.world_to_index(problem.start), grid.world_to_index(problem.goal), 0.5)
+    return shipped_model().heuristic(problem) > 0
 
 
 def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heuristic: bool, png: Path | None,

@@ -1,20 +1,19 @@
 import json
 
 import pytest
+from tiny import TINY_MODEL
 import torch
 
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.train import TrainConfig, TrainError, train
 
-CONFIG = {"model": {"grid": 8, "base_channels": 2, "attention_strides": [8]},
+CONFIG = {"model": TINY_MODEL,
           "train": {"epochs": 2, "batch_size": 4, "max_train": 12, "max_test": 4, "threads": 1}}
 
 
 @pytest.fixture(scope="module")
-def data(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("data")
-    ds.build(ds.DatasetSpec(samples=20, size=16, seed=2, problems_per_map=2, maps_per_shard=5), folder, jobs=1)
-    return folder
+def data(tiny_dataset):
+    return tiny_dataset(2)
 
 
 def _weights(run):

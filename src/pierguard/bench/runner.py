@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import datetime
+import functools
 import io
 import json
 import os
@@ -39,6 +40,7 @@ from pierguard.planners.reference import REFERENCE_PLANNERS, reference_optimum
 from pierguard.planners.registry import PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
+from pierguard.progress import stage_counter
 
 COLUMNS = ("problem", "planner", "seed", "status", "cost", "initial_iteration", "initial_nodes", "initial_time_s",
            "initial_cost", "optimal_iteration", "optimal_nodes", "optimal_time_s", "iterations", "nodes", "time_s",
@@ -68,6 +70,14 @@ def references(suite: Suite, problems: list[Problem], out: Path, progress: Calla
     return held
 
 
+@functools.cache
+def _model():
+    """The shipped heuristic model, loaded once per worker process."""
+    from pierguard.heuristic.runtime import shipped_model
+
+    return shipped_model(threads=1)
+
+
 def _done(path: Path) -> set[tuple[str, str, int]]:
     if not path.exists():
         return set()
@@ -84,10 +94,8 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
     """One run as a :data:`COLUMNS` row; its trace is written to ``traces``."""
     heuristic, infer = None, 0.0
     if PLANNERS[planner].needs_heuristic:
-        from pierguard.heuristic.runtime import shipped_model
-
         began = time.perf_counter()
-        heuristic = shipped_model(threads=1).heuristic(problem)
+        heuristic = _model().heuristic(problem)
         infer = time.perf_counter() - began
     target = (1.0 + eps) * reference
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)
@@ -119,23 +127,13 @@ def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
     out = Path(out)
     (out / "traces").mkdir(parents=True, exist_ok=True)
     problems = suite.problems()
-    count = [0]
-
-    def tick(stage: str, total: int):
-        def advance(n: int) -> None:
-            count[0] += n
-            if progress is not None:
-                progress(stage, count[0], total)
-        return advance
-
-    refs = references(suite, problems, out, tick("references", len(problems)))
+    refs = references(suite, problems, out, stage_counter(progress, "references", len(problems)))
     runs = out / "runs.csv"
     done = _done(runs)
     todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, out / "traces")
             for p in problems for name in suite.planners for seed in range(suite.seeds)
             if (p.name, name, seed) not in done]
-    count[0] = 0
-    advance = tick("runs", len(todo))
+    advance = stage_counter(progress, "runs", len(todo)) or (lambda n: None)
     new_file = not runs.exists()
     with open(runs, "a", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=COLUMNS)

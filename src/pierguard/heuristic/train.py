@@ -39,6 +39,7 @@ from pierguard.heuristic.export import export_onnx
 from pierguard.heuristic.losses import LossConfig, loss
 from pierguard.heuristic.network import NetworkConfig, build_network
 from pierguard.heuristic.region import DEFAULT_THRESHOLD, connected, iou, recall, region_mask
+from pierguard.progress import stage_counter
 
 
 class TrainError(PierGuardError):
@@ -146,33 +147,25 @@ def prepare(folder: str | os.PathLike, split: str, grid: int, limit: int | None 
                     np.array(goals, np.float32), full)
 
 
-def predict(net: torch.nn.Module, data: Prepared, batch_size: int = 16) -> np.ndarray:
-    """Probabilities (N, g, g, g) of every sample of ``data``."""
+def evaluate(net: torch.nn.Module, data: Prepared, config: TrainConfig, threshold: float = DEFAULT_THRESHOLD,
+             batch_size: int = 16) -> dict:
+    """Held-out loss, IoU, path recall and connectivity (see the module notes), in one pass."""
     net.eval()
-    out = []
+    total, ious, recalls, joined = 0.0, [], [], []
     with torch.no_grad():
         for first in range(0, len(data), batch_size):
-            e1, e2, _, _ = data.batch(np.arange(first, min(first + batch_size, len(data))))
-            out.append(torch.sigmoid(net(e1, e2))[:, 0].numpy())
-    return np.concatenate(out)
-
-
-def evaluate(net: torch.nn.Module, data: Prepared, config: TrainConfig, threshold: float = DEFAULT_THRESHOLD) -> dict:
-    """Held-out loss, IoU, path recall and connectivity (see the module notes)."""
-    net.eval()
-    losses = []
-    with torch.no_grad():
-        for first in range(0, len(data), 16):
-            e1, e2, y, d = data.batch(np.arange(first, min(first + 16, len(data))))
-            losses.append(float(loss(net(e1, e2), y, d, config.loss)) * len(y))
-    probability = predict(net, data)
-    ious, recalls, joined = [], [], []
-    for p, sample in zip(probability, data.full):
-        mask = region_mask(resample_nearest(p, sample.blocked.shape), sample.blocked, sample.start, sample.goal, threshold)
-        ious.append(iou(mask, sample.mask))
-        recalls.append(recall(mask, sample.path))
-        joined.append(connected(mask, sample.start, sample.goal))
-    return {"test_loss": sum(losses) / len(data), "iou": float(np.mean(ious)), "recall": float(np.mean(recalls)),
+            rows = np.arange(first, min(first + batch_size, len(data)))
+            e1, e2, y, d = data.batch(rows)
+            z = net(e1, e2)
+            total += float(loss(z, y, d, config.loss)) * len(y)
+            for p, row in zip(torch.sigmoid(z)[:, 0].numpy(), rows):
+                sample = data.full[row]
+                mask = region_mask(resample_nearest(p, sample.blocked.shape), sample.blocked, sample.start, sample.goal,
+                                   threshold)
+                ious.append(iou(mask, sample.mask))
+                recalls.append(recall(mask, sample.path))
+                joined.append(connected(mask, sample.start, sample.goal))
+    return {"test_loss": total / len(data), "iou": float(np.mean(ious)), "recall": float(np.mean(recalls)),
             "connectivity": float(np.mean(joined)), "test_samples": len(data)}
 
 
@@ -181,18 +174,6 @@ def _save_checkpoint(path: Path, net, optimiser, epoch: int, history: list[dict]
     torch.save({"model": net.state_dict(), "optimiser": optimiser.state_dict(), "epoch": epoch,
                 "history": json.dumps(history)}, buffer)
     atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
-
-
-def stage_counter(progress: Callable[[str, int, int], None] | None, stage: str, total: int) -> Callable[[int], None] | None:
-    if progress is None:
-        return None
-    done = [0]
-
-    def advance(n: int) -> None:
-        done[0] += n
-        progress(stage, done[0], total)
-
-    return advance
 
 
 def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, resume: bool = False,
