@@ -27,7 +27,7 @@ from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.runtime import HeuristicModel, ModelError, shipped_model
 from pierguard.plan_io import write_plan
 from pierguard.planners.api import POSTPROCESS, plan as run_planner
-from pierguard.planners.registry import PLANNERS
+from pierguard.planners.registry import ALL_PLANNERS
 from pierguard.planners.result import Budget, PlanResult
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
@@ -75,7 +75,7 @@ class SceneKind(str, Enum):
     demo = "demo"
 
 
-PlannerName = Enum("PlannerName", {name: name for name in PLANNERS}, type=str)
+PlannerName = Enum("PlannerName", {name: name for name in ALL_PLANNERS}, type=str)
 PostProcess = Enum("PostProcess", {name: name for name in POSTPROCESS}, type=str)
 DEFAULT_PLANNER = "rrt_star_connect"
 """The best planner that needs no heuristic model (used until a model is installed)."""
@@ -306,11 +306,11 @@ def plan(
     if time_s is not None and not time_s > 0:
         raise PierGuardError(f"--time must be positive, got {time_s}")
     name = planner.value
-    if PLANNERS[name].needs_heuristic and heuristic is None:
+    if ALL_PLANNERS[name].needs_heuristic and heuristic is None:
         heuristic = "model"
     problem = _problem(load_map(map_path), start, goal, clearance, voxel)
     budget = Budget(max_iterations=max_iter, max_time_s=time_s, target_cost=target_cost)
-    volume, seconds = _heuristic(heuristic, problem) if PLANNERS[name].needs_heuristic else (None, 0.0)
+    volume, seconds = _heuristic(heuristic, problem) if ALL_PLANNERS[name].needs_heuristic else (None, 0.0)
     result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value)
     _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path), trees), seconds), as_json, output)
 
@@ -319,7 +319,7 @@ def plan(
 def planners() -> None:
     """List the planners with a one-line description and citation each."""
     table = Table("name", "description", "citation")
-    for spec in PLANNERS.values():
+    for spec in ALL_PLANNERS.values():
         table.add_row(spec.name, spec.description, spec.citation)
     out.print(table)
 

@@ -109,6 +109,40 @@ def test_mixture_mixes_in_uniform_samples(problem):
     assert outside.mean() == pytest.approx(0.2 * (1 - 1 / 8000), abs=0.02)
 
 
+def _in_spheroid(problem, pts, c):
+    return np.linalg.norm(pts - problem.start, axis=1) + np.linalg.norm(pts - problem.goal, axis=1) <= c + 1e-9
+
+
+def test_informed_region_keeps_region_samples_inside_the_informed_set(problem):
+    volume = np.zeros(problem.grid.shape)
+    volume[:, 10, 10] = 1.0
+    sampler = RegionSampler(problem, volume, informed=True)
+    before = draws(sampler, 3000)
+    assert np.all(problem.grid.world_to_index(before)[:, 1:] == [10, 10])
+    assert not np.all(_in_spheroid(problem, before, 17.0))
+    after = draws(sampler, 3000, best=17.0)
+    idx = problem.grid.world_to_index(after)
+    assert np.all(_in_spheroid(problem, after, 17.0)) and np.all(idx[:, 1:] == [10, 10])
+    assert idx[:, 0].min() == 3 and idx[:, 0].max() == 36
+
+
+def test_informed_region_mixture_draws_its_uniform_share_from_the_informed_set(problem):
+    volume = np.zeros(problem.grid.shape)
+    volume[:, 10, 10] = 1.0
+    pts = draws(MixtureSampler(RegionSampler(problem, volume, informed=True), mu=0.3), 5000, best=17.0)
+    assert np.all(_in_spheroid(problem, pts, 17.0))
+    outside = ~np.all(problem.grid.world_to_index(pts)[:, 1:] == [10, 10], axis=1)
+    assert outside.mean() == pytest.approx(0.3, abs=0.02)
+
+
+def test_informed_region_falls_back_to_the_informed_set_when_they_do_not_meet(problem):
+    volume = np.zeros(problem.grid.shape)
+    volume[0, 0, 19] = 1.0
+    pts = draws(RegionSampler(problem, volume, informed=True), 500, best=16.0)
+    assert np.all(_in_spheroid(problem, pts, 16.0))
+    assert not np.any(np.all(problem.grid.world_to_index(pts) == [0, 0, 19], axis=1))
+
+
 @pytest.mark.parametrize(
     "make, message",
     [

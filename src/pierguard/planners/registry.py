@@ -54,6 +54,10 @@ def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     return MixtureSampler(RegionSampler(problem, heuristic), MU)
 
 
+def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+    return MixtureSampler(RegionSampler(problem, heuristic, informed=True), MU)
+
+
 PLANNERS: dict[str, PlannerSpec] = {
     spec.name: spec
     for spec in (
@@ -73,20 +77,47 @@ PLANNERS: dict[str, PlannerSpec] = {
                     "Chen et al., 2024", BiRRTStar, lambda p, h: InformedSampler(p), reconstruct=True),
         PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
                     "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
-        PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region (mu uniform), branch and bound",
-                    "Wang et al., PierGuard", BiRRTStar, _region, needs_heuristic=True),
+        PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region (mu uniform) inside the informed "
+                    "set, branch and bound, path reconstruction",
+                    "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024", BiRRTStar, _informed_region,
+                    reconstruct=True, needs_heuristic=True),
     )
 }
-"""The nine planners, in the column order of the paper's Table I."""
+"""The nine planners, in the column order of the paper's Table I.
+
+``pierguard`` is the paper's Alg. 1-4 with two published devices added: once a
+solution exists its samples (region and uniform share alike) are kept inside the
+informed set, and every new solution is shortcut (RBI-RRT*'s reconstruction). On
+hard map1/map2 problems the two together cut the mean optimal iteration by about
+2.5x; ``benchmarks/RESULTS.md`` measures them against :data:`VARIANTS`.
+"""
+
+VARIANTS: dict[str, PlannerSpec] = {
+    spec.name: spec
+    for spec in (
+        PlannerSpec("pierguard_paper", "PierGuard exactly as the paper's Alg. 1-4: two trees sampling the heuristic "
+                    "region (mu uniform over the map), branch and bound", "Wang et al., PierGuard",
+                    BiRRTStar, _region, needs_heuristic=True),
+        PlannerSpec("pierguard_informed", "pierguard_paper with samples kept inside the informed set",
+                    "Wang et al., PierGuard; Gammell et al. 2018", BiRRTStar, _informed_region, needs_heuristic=True),
+        PlannerSpec("pierguard_reconstruct", "pierguard_paper with path reconstruction",
+                    "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
+                    needs_heuristic=True),
+    )
+}
+"""Named recipes outside Table I: PierGuard with each of its devices switched off."""
+
+ALL_PLANNERS: dict[str, PlannerSpec] = {**PLANNERS, **VARIANTS}
+"""Every named recipe: the nine of Table I, then the variants."""
 
 
 def resolve(planner: str | PlannerSpec) -> PlannerSpec:
     """The spec of a registered name, or ``planner`` itself when it already is one."""
     if isinstance(planner, PlannerSpec):
         return planner
-    if planner not in PLANNERS:
-        raise KeyError(f"unknown planner {planner!r}; known: {', '.join(PLANNERS)}")
-    return PLANNERS[planner]
+    if planner not in ALL_PLANNERS:
+        raise KeyError(f"unknown planner {planner!r}; known: {', '.join(ALL_PLANNERS)}")
+    return ALL_PLANNERS[planner]
 
 
 def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | None = None, *, step: float | None = None,

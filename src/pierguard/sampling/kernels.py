@@ -12,7 +12,7 @@ from numba import njit
 
 from pierguard.sampling.rng import uniform, unit_ball
 
-UNIFORM, INFORMED, CYLINDER, GUILD, REGION = 0, 1, 2, 3, 4
+UNIFORM, INFORMED, CYLINDER, GUILD, REGION, INFORMED_REGION = 0, 1, 2, 3, 4, 5
 _TRIES = 64
 
 
@@ -145,15 +145,31 @@ def _region(state, cdf, shape):
 
 
 @njit(cache=True)
+def _informed_region(state, cdf, shape, start, goal, c_best, lo, hi):
+    """A region sample inside the informed set; a direct informed sample when the two barely meet.
+
+    Region voxels are drawn as in :func:`_region` and kept when the point lies in the
+    prolate spheroid of diameter ``c_best``: every state that can improve the solution
+    is in that spheroid (Gammell et al. 2018), so samples outside it are wasted.
+    """
+    for _ in range(_TRIES):
+        p = _region(state, cdf, shape)
+        if np.linalg.norm(p - start) + np.linalg.norm(p - goal) <= c_best:
+            return p
+    return _spheroid(state, start, goal, c_best, lo, hi)
+
+
+@njit(cache=True)
 def draw(kind, mu, state, lo, hi, start, goal, c_best, path, n_path, cdf, shape, tube_scale):
     """One sample (shape (3,), voxel coordinates) from sampler ``kind``.
 
     Parameters
     ----------
     kind : int
-        UNIFORM, INFORMED, CYLINDER, GUILD or REGION.
+        UNIFORM, INFORMED, CYLINDER, GUILD, REGION or INFORMED_REGION.
     mu : float
-        Probability of a uniform sample instead (0 for none).
+        Probability of a uniform sample instead (0 for none); for INFORMED_REGION the
+        uniform share is drawn from the informed set once a solution exists.
     state : ndarray of uint64, shape (4,)
         Generator state, advanced in place.
     lo, hi : ndarray, shape (3,)
@@ -165,15 +181,19 @@ def draw(kind, mu, state, lo, hi, start, goal, c_best, path, n_path, cdf, shape,
     path : ndarray, shape (m, 3)
         Best solution's vertices; the first ``n_path`` rows are used.
     cdf : ndarray, shape (n,)
-        Cumulative voxel probabilities (REGION only).
+        Cumulative voxel probabilities (REGION and INFORMED_REGION).
     shape : ndarray of int64, shape (3,)
         Grid shape that ``cdf`` flattens.
     tube_scale : float
         CYLINDER radius as a fraction of the informed set's minor diameter.
     """
+    if kind == INFORMED_REGION and np.isfinite(c_best):
+        if mu > 0.0 and uniform(state) < mu:
+            return _spheroid(state, start, goal, c_best, lo, hi)
+        return _informed_region(state, cdf, shape, start, goal, c_best, lo, hi)
     if mu > 0.0 and uniform(state) < mu:
         return _uniform(state, lo, hi)
-    if kind == REGION:
+    if kind == REGION or kind == INFORMED_REGION:
         return _region(state, cdf, shape)
     if kind == UNIFORM or not np.isfinite(c_best):
         return _uniform(state, lo, hi)

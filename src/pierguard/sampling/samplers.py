@@ -125,12 +125,17 @@ class RegionSampler(Sampler):
     volume : ndarray of float, shape (nx, ny, nz)
         Non-negative weights, e.g. a heuristic network's probabilities; voxels blocked
         in the inflated map are dropped.
+    informed : bool
+        Once a solution exists, keep only samples inside its informed set (the prolate
+        spheroid of Gammell et al. 2018), which holds every state that can improve it;
+        a mixture's uniform share is then drawn from that set too.
     """
 
     name = "region"
 
-    def __init__(self, problem: Problem, volume: np.ndarray) -> None:
+    def __init__(self, problem: Problem, volume: np.ndarray, informed: bool = False) -> None:
         super().__init__(problem)
+        self.informed = bool(informed)
         volume = np.asarray(volume, dtype=np.float64)
         if volume.shape != problem.grid.shape:
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
@@ -142,7 +147,7 @@ class RegionSampler(Sampler):
         self.cdf = np.cumsum(weights)
 
     def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.REGION, cdf=self.cdf)
+        return SamplerSpec(kernels.INFORMED_REGION if self.informed else kernels.REGION, cdf=self.cdf)
 
 
 class MixtureSampler(Sampler):
