@@ -8,6 +8,7 @@ from pierguard.problems.problem import Problem
 from pierguard.search.grid_planner import solve_grid
 
 REFERENCE_PLANNERS = ("rbi_rrt_star", "informed_rrt_star")
+ESTIMATE_ITERATIONS = 5000
 
 
 def reference_optimum(problem: Problem, *, seeds: int = 2, seconds: float | None = 3.0,
@@ -28,3 +29,14 @@ def reference_optimum(problem: Problem, *, seeds: int = 2, seconds: float | None
         for seed in range(seeds):
             best = min(best, plan(problem, name, budget=budget, rng=first_seed + seed, postprocess="shortcut").cost)
     return best
+
+
+def estimate_optimum(problem: Problem) -> float:
+    """A quick upper estimate of the optimum for screening problems (a few hundredths of a second).
+
+    The better of the shortcut A* path and one :data:`ESTIMATE_ITERATIONS`-iteration
+    ``rbi_rrt_star`` run, shortcut. Shortcut A* alone can run several per cent above
+    the optimum, which makes easy problems look hard.
+    """
+    budget = Budget(max_iterations=ESTIMATE_ITERATIONS)
+    return min(solve_grid(problem).cost, plan(problem, "rbi_rrt_star", budget=budget, rng=0, postprocess="shortcut").cost)

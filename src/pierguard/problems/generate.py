@@ -3,12 +3,16 @@
 Start and goal are voxel centres drawn from the largest 6-connected component of
 the inflated free space (so A* always joins them) and at least ``min_separation``
 of the map's diagonal apart. A ``hard`` problem also has its straight line blocked
-and a shortcut A* path (the estimate of the continuous optimum) at least
-``min_detour`` longer than the straight line: grid A* alone runs 4-8 % long, which
-would overstate the detour.
+and an estimate of the continuous optimum at least ``min_detour`` longer than the
+straight line. The default estimate is the shortcut A* path (grid A* alone runs
+4-8 % long, which would overstate the detour); shortcut A* still runs up to several
+per cent long, so benchmarks pass a planner-based estimate
+(:func:`pierguard.planners.reference.estimate_optimum`).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from scipy import ndimage
@@ -37,6 +41,7 @@ def sample_problems(
     min_separation: float = 0.5,
     min_detour: float = 0.02,
     max_tries: int = 200,
+    optimum: Callable[[Problem], float] | None = None,
 ) -> list[Problem]:
     """Draw ``count`` problems on ``grid``.
 
@@ -51,7 +56,7 @@ def sample_problems(
     clearance : float
         Robot radius plus margin, metres.
     hard : bool
-        Keep only problems whose straight line is blocked and whose shortcut A* path
+        Keep only problems whose straight line is blocked and whose optimum estimate
         is at least ``1 + min_detour`` times the straight line.
     min_separation : float
         Minimum start-goal distance as a fraction of the map's diagonal.
@@ -59,6 +64,9 @@ def sample_problems(
         Relative detour a hard problem needs.
     max_tries : int
         Candidate pairs tried per problem before giving up.
+    optimum : callable, optional
+        Optimum estimate of a candidate (metres) for the ``hard`` test; the shortcut A*
+        cost when omitted. It is recorded as ``metadata["optimum_estimate"]``.
 
     Returns
     -------
@@ -93,8 +101,12 @@ def sample_problems(
             found = solve_grid(candidate)
             if hard and found.cost < (1.0 + min_detour) * straight:
                 continue
+            estimate = found.cost if optimum is None or not hard else min(found.cost, optimum(candidate))
+            if hard and estimate < (1.0 + min_detour) * straight:
+                continue
             candidate.metadata.update(
-                straight_line=straight, astar_cost=found.grid_cost, shortcut_cost=found.cost, line_blocked=blocked_line
+                straight_line=straight, astar_cost=found.grid_cost, shortcut_cost=found.cost, line_blocked=blocked_line,
+                optimum_estimate=estimate,
             )
             problems.append(candidate)
             break
