@@ -9,13 +9,9 @@ informed runs, never worse than shortcut A*). The region-based planners sample t
 problem's A* corridor dilated by 4 voxels here, an oracle stand-in until a trained heuristic is
 shipped, so their figures are an upper bound on what a network gives.
 
-OMPL runs the same problem in voxel coordinates, with validity on the same inflated
-grid (a Python callback, as OMPL's Python bindings require) and a motion-check
-resolution of 0.1 voxel; its paths are re-checked with PierGuard's exact checker.
-Each OMPL run is one ``solve`` whose termination condition reads the planner's best
-cost (``bestCost``, or the problem's solution path for planners without it) and the
-clock, so it records the first solution and the 1 % target as they happen.
-RRTConnect does not optimise and stops at its first solution.
+OMPL runs the same problem through :mod:`pierguard.bench.ompl` (validity on the same
+inflated grid, motion checks every 0.1 voxel, paths re-checked with PierGuard's exact
+checker, first solution and 1 % target recorded as they happen).
 Finally the wall time of ``pierguard plan`` on the demo is measured with a cold and
 a warm numba cache.
 """
@@ -31,13 +27,12 @@ import time
 
 import numpy as np
 
-from pierguard.collision import traversal
+from pierguard.bench.ompl import OMPL_PLANNERS, run_ompl
 from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
 from pierguard.planners.reference import reference_optimum
 from pierguard.planners.registry import PLANNERS
 from pierguard.planners.result import Budget
-from pierguard.planners.strategies import default_step
 from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes
 
@@ -59,88 +54,23 @@ def ours(problem, target, seeds, time_limit):
 
 
 def ompl_rows(problem, target, seeds, time_limit):
-    """OMPL 2.x planners on the same problem; None when OMPL is not installed."""
+    """OMPL 2.x planners on the same problem (:mod:`pierguard.bench.ompl`); None when OMPL is not installed."""
     try:
-        from ompl import base as ob, geometric as og, util as ou
+        import ompl  # noqa: F401
     except ImportError:
         return None
-    ou.setLogLevel(ou.LOG_WARN)
-    grid = problem.grid
-    blocked = problem.checker.blocked
-    space = ob.RealVectorStateSpace(3)
-    bounds = ob.RealVectorBounds(3)
-    for axis, n in enumerate(grid.shape):
-        bounds.setLow(axis, 0.0)
-        bounds.setHigh(axis, float(n))
-    space.setBounds(bounds)
-    si = ob.SpaceInformation(space)
-    point = np.zeros((1, 3))
-
-    def valid(state):
-        point[0, 0], point[0, 1], point[0, 2] = state[0], state[1], state[2]
-        return bool(traversal.points_free(blocked, point)[0])
-
-    si.setStateValidityChecker(valid)
-    si.setStateValidityCheckingResolution(0.1 / space.getMaximumExtent())
-    si.setup()
-    start, goal = space.allocState(), space.allocState()
-    for axis, (s, g) in enumerate(zip(grid.world_to_voxel(problem.start), grid.world_to_voxel(problem.goal))):
-        start[axis], goal[axis] = float(s), float(g)
-    step = default_step(problem) / grid.resolution
-
-    target_vox = target / grid.resolution
-
-    def run(name: str):
-        """One OMPL solve, stopped by a condition that watches the best cost and the clock."""
-        pdef = ob.ProblemDefinition(si)
-        pdef.setStartAndGoalStates(start, goal)
-        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-        planner = getattr(og, name)(si)
-        if hasattr(planner, "setRange"):
-            planner.setRange(step)
-        planner.setProblemDefinition(pdef)
-        planner.setup()
-        seen = {}
-        began = time.perf_counter()
-
-        def best() -> float:
-            if hasattr(planner, "bestCost"):
-                return float(planner.bestCost().value())
-            return float(pdef.getSolutionPath().length()) if pdef.hasExactSolution() else np.inf
-
-        def stop() -> bool:
-            now = time.perf_counter() - began
-            cost = best()
-            if np.isfinite(cost):
-                seen.setdefault("first", now)
-                if cost <= target_vox:
-                    seen["optimal"] = now
-                    return True
-            return now > time_limit or (name == "RRTConnect" and "first" in seen)
-
-        planner.solve(ob.PlannerTerminationCondition(stop))
-        elapsed = time.perf_counter() - began
-        if pdef.hasExactSolution():
-            seen.setdefault("first", elapsed)
-        iterations = planner.numIterations() if hasattr(planner, "numIterations") else None
-        vox = None
-        if pdef.hasExactSolution():
-            vox = np.array([[q[0], q[1], q[2]] for q in pdef.getSolutionPath().getStates()])
-        return seen.get("first", np.inf), seen.get("optimal", np.inf), (iterations / elapsed if iterations else None), vox
-
-    ou.RNG.setSeed(1)
     rows = {}
-    for name in ("RRTstar", "InformedRRTstar", "RRTConnect", "AORRTC", "BITstar"):
+    for name in OMPL_PLANNERS:
         rates, firsts, optimals, colliding, paths = [], [], [], 0, 0
-        for _ in range(seeds):
-            first, optimal, rate, vox = run(name)
-            firsts.append(first)
-            optimals.append(optimal)
-            if rate is not None:
-                rates.append(rate)
-            if vox is not None:
+        for seed in range(seeds):
+            row, _ = run_ompl(problem, name, seed, Budget(max_iterations=None, max_time_s=time_limit), target)
+            firsts.append(np.inf if row["initial_time_s"] is None else row["initial_time_s"])
+            optimals.append(np.inf if row["optimal_time_s"] is None else row["optimal_time_s"])
+            if row["iterations"]:
+                rates.append(row["iterations"] / row["time_s"])
+            if row["path_valid"] is not None:
                 paths += 1
-                colliding += int(not traversal.segments_free(blocked, vox[:-1].copy(), vox[1:].copy()).all())
+                colliding += int(not row["path_valid"])
         rows[name] = (float(np.median(rates)) if rates else np.nan, float(np.median(firsts)), float(np.median(optimals)),
                       int(np.sum(np.isfinite(optimals))), colliding, paths)
     return rows

@@ -118,9 +118,9 @@ def calibrate(
 def bench(
     suite_path: Annotated[Path, typer.Argument(help="Suite TOML (see pierguard.bench.suite).")],
     out_dir: Annotated[Path, typer.Option("--out", help="Results folder; runs already in it are kept.")],
-    jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
+    jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores). Use 1 for timings: each run then has the machine to itself.")] = 0,
 ) -> None:
-    """Run problems x planners x seeds of a suite (resumable); write Table I, boxplots and convergence curves."""
+    """Run problems x planners x seeds of a suite (resumable); write its tables, boxplots and convergence curves."""
     from pierguard.bench.runner import run_suite
     from pierguard.bench.suite import Suite
     from pierguard.bench.tables import write_tables
@@ -128,8 +128,8 @@ def bench(
     suite = Suite.load(suite_path)
     with progress_bar() as bar:
         runs = run_suite(suite, out_dir, jobs=jobs or None, progress=_bar_callback(bar))
-    md, tex = write_tables(runs, out_dir)
+    tables = write_tables(runs, out_dir, suite.report)
     from pierguard.bench.figures import write_figures
 
     figures = write_figures(out_dir)
-    out.print(f"wrote {runs}, {md}, {tex} and {len(figures)} figures")
+    out.print(f"wrote {runs}, {', '.join(str(t) for t in tables)} and {len(figures)} figures")

@@ -5,8 +5,9 @@
     (PierGuard Figs. 6-7), over the runs that reached each metric.
 ``convergence-<map>.png``
     Best cost over wall time, divided by the reference optimum: the median and the
-    interquartile band over the map's runs of each planner. A run counts as infinite
-    cost before its first solution, so the median appears once half the runs have one.
+    interquartile band over the map's runs of each planner, OMPL's included. A run
+    counts as infinite cost before its first solution, so the median appears once half
+    the runs have one.
 """
 
 from __future__ import annotations
@@ -16,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pierguard.bench.tables import read_runs
+from pierguard.bench.runner import trace_path
+from pierguard.bench.tables import planner_order, read_runs
 from pierguard.fileio import atomic_write
-from pierguard.planners.registry import PLANNERS
 
 UNSOLVED = 1e9
 """Stand-in for the infinite cost before a first solution (off the plotted range)."""
@@ -42,6 +43,14 @@ def best_cost_at(trace: np.ndarray, times: np.ndarray) -> np.ndarray:
     return np.where(index >= 0, np.minimum.accumulate(trace[:, 3])[np.maximum(index, 0)], np.inf)
 
 
+def read_trace(path: Path) -> np.ndarray:
+    """A trace file as an array (m, 4): iteration, nodes, time, cost; (0, 4) when the run saw no solution."""
+    lines = path.read_text(encoding="utf-8").splitlines()[1:]
+    if not lines:
+        return np.empty((0, 4))
+    return np.loadtxt(lines, delimiter=",", ndmin=2).reshape(-1, 4)
+
+
 def write_figures(folder: str | os.PathLike) -> list[Path]:
     """Write the boxplots and convergence curves of every map in ``folder``; return the files."""
     import matplotlib
@@ -52,14 +61,15 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
     folder = Path(folder)
     rows = read_runs(folder / "runs.csv")
     maps = sorted({r["problem"].rsplit("-", 1)[0] for r in rows})
-    planners = [p for p in PLANNERS if any(r["planner"] == p for r in rows)]
+    planners = planner_order({r["planner"] for r in rows})
+    ours = [p for p in planners if not p.startswith("ompl:")]
     written = []
     for name in maps:
         runs = [r for r in rows if r["problem"].rsplit("-", 1)[0] == name]
         fig, axes = plt.subplots(1, 4, figsize=(18, 4.8))
         for ax, (metric, label) in zip(axes, BOX_METRICS):
-            data = [[float(r[metric]) for r in runs if r["planner"] == p and r[metric] not in ("", "None")] for p in planners]
-            ax.boxplot([d if d else [np.nan] for d in data], tick_labels=planners, showfliers=True)
+            data = [[float(r[metric]) for r in runs if r["planner"] == p and r[metric] not in ("", "None")] for p in ours]
+            ax.boxplot([d if d else [np.nan] for d in data], tick_labels=ours, showfliers=True)
             ax.set_title(label)
             ax.set_yscale("log")
             ax.tick_params(axis="x", rotation=60, labelsize=8)
@@ -74,13 +84,13 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
         for planner in planners:
             curves = []
             for r in (r for r in runs if r["planner"] == planner):
-                trace_path = folder / "traces" / f"{r['problem']}.{planner}.{r['seed']}.csv"
-                trace = np.loadtxt(trace_path, delimiter=",", skiprows=1, ndmin=2).reshape(-1, 4)
+                path = trace_path(folder / "traces", r["problem"], planner, r["seed"])
+                trace = read_trace(path)
                 trace[:, 2] += float(r["heuristic_time_s"] or 0.0)
                 curves.append(best_cost_at(trace, times) / float(r["reference"]))
             unsolved = np.array(curves)
             q1, median, q3 = np.percentile(np.where(np.isfinite(unsolved), unsolved, UNSOLVED), [25, 50, 75], axis=0)
-            line = ax.plot(times, median, label=planner)[0]
+            line = ax.plot(times, median, label=planner, linestyle="--" if planner.startswith("ompl:") else "-")[0]
             ax.fill_between(times, q1, q3, color=line.get_color(), alpha=0.15)
         ax.set_xscale("log")
         ax.set_ylim(0.995, 1.25)

@@ -10,7 +10,7 @@ An output folder holds
     the re-checked path validity and the seed. "Optimal" means reaching
     ``(1 + eps) x reference``; ``eps`` and the target are in every row.
 ``traces/<problem>.<planner>.<seed>.csv``
-    The run's cost over iterations and time.
+    The run's cost over iterations and time (:func:`trace_path`).
 
 Rows are appended and flushed one by one; a run killed at any moment and started
 again skips the runs already recorded (a torn last line is dropped) and computes the
@@ -23,6 +23,7 @@ from __future__ import annotations
 import csv
 import datetime
 import functools
+import hashlib
 import io
 import json
 import os
@@ -33,33 +34,47 @@ from pathlib import Path
 
 import numpy as np
 
+from pierguard.bench.ompl import is_ompl, run_ompl
 from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
 from pierguard.planners.api import plan
 from pierguard.planners.reference import REFERENCE_PLANNERS, reference_optimum
-from pierguard.planners.registry import PLANNERS
+from pierguard.planners.registry import ALL_PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
+from pierguard.world.grid import OccupancyGrid
 from pierguard.progress import stage_counter
 
 COLUMNS = ("problem", "planner", "seed", "status", "cost", "initial_iteration", "initial_nodes", "initial_time_s",
            "initial_cost", "optimal_iteration", "optimal_nodes", "optimal_time_s", "iterations", "nodes", "time_s",
            "collision_checks", "heuristic_time_s", "path_valid", "reference", "eps", "target")
-REFERENCE_SECONDS = 3.0
-REFERENCE_SEEDS = 2
+
+
+def fingerprint(problem: Problem) -> str:
+    """SHA-256 of a problem's map, end points and clearance: a cached reference is reused only for the same problem."""
+    grid = problem.grid
+    digest = hashlib.sha256(np.packbits(grid.occupancy).tobytes())
+    digest.update(np.array([*grid.shape, grid.resolution, *grid.origin, *problem.start, *problem.goal,
+                            problem.clearance], dtype=np.float64).tobytes())
+    return digest.hexdigest()
 
 
 def references(suite: Suite, problems: list[Problem], out: Path, progress: Callable[[int], None] | None = None) -> dict:
-    """Reference optima of ``problems``, read from ``out/references.json`` or computed and added to it."""
+    """Reference optima of ``problems``, read from ``out/references.json`` or computed and added to it.
+
+    An entry is recomputed when its problem's :func:`fingerprint` has changed.
+    """
     path = out / "references.json"
     held = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
     for problem in problems:
-        if problem.name not in held:
+        key = fingerprint(problem)
+        if held.get(problem.name, {}).get("fingerprint") != key:
             began = time.perf_counter()
-            cost = reference_optimum(problem, seeds=REFERENCE_SEEDS, seconds=REFERENCE_SECONDS)
+            seeds, seconds = suite.reference_seeds, suite.reference_seconds
+            cost = reference_optimum(problem, seeds=seeds, seconds=seconds)
             held[problem.name] = {
-                "cost": cost, "straight_line": problem.straight_line_distance,
-                "method": f"best of shortcut A* and {REFERENCE_SEEDS} x {REFERENCE_SECONDS:g} s runs of "
+                "cost": cost, "straight_line": problem.straight_line_distance, "fingerprint": key,
+                "method": f"best of shortcut A* and {seeds} x {seconds:g} s runs of "
                           f"{', '.join(REFERENCE_PLANNERS)}, each shortcut",
                 "computed_at": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                 "seconds": round(time.perf_counter() - began, 2),
@@ -71,11 +86,18 @@ def references(suite: Suite, problems: list[Problem], out: Path, progress: Calla
 
 
 @functools.cache
-def _model():
-    """The shipped heuristic model, loaded once per worker process."""
+def _model(threads: int = 1):
+    """The shipped heuristic model, loaded and warmed up once per worker process.
+
+    The first inference of a fresh onnxruntime session is several times slower than
+    the rest; it is spent here so no run is charged for it.
+    """
     from pierguard.heuristic.runtime import shipped_model
 
-    return shipped_model(threads=1)
+    model = shipped_model(threads=threads)
+    room = OccupancyGrid(np.zeros((8, 8, 8), bool), 1.0)
+    model.heuristic(Problem(room, (0.5, 0.5, 0.5), (7.5, 7.5, 7.5), clearance=0.0))
+    return model
 
 
 def _done(path: Path) -> set[tuple[str, str, int]]:
@@ -90,14 +112,27 @@ def _done(path: Path) -> set[tuple[str, str, int]]:
 
 
 def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference: float, eps: float,
-            traces: Path) -> dict:
-    """One run as a :data:`COLUMNS` row; its trace is written to ``traces``."""
-    heuristic, infer = None, 0.0
-    if PLANNERS[planner].needs_heuristic:
-        began = time.perf_counter()
-        heuristic = _model().heuristic(problem)
-        infer = time.perf_counter() - began
+            traces: Path, threads: int = 1) -> dict:
+    """One run as a :data:`COLUMNS` row; its trace is written to ``traces``; ``threads``
+    are the inference threads of the heuristic model (the planners run on one).
+
+    The inflated map is built before any clock starts: it is the problem's set-up,
+    shared by every planner, OMPL's included.
+    """
     target = (1.0 + eps) * reference
+    problem.checker.blocked
+    if is_ompl(planner):
+        fields, trace = run_ompl(problem, planner, seed, budget, target)
+        row = {"problem": problem.name, "planner": planner, "seed": seed, **fields,
+               "reference": reference, "eps": eps, "target": target}
+        _write_trace(trace_path(traces, problem.name, planner, seed), trace)
+        return row
+    heuristic, infer = None, 0.0
+    if ALL_PLANNERS[planner].needs_heuristic:
+        model = _model(threads)
+        began = time.perf_counter()
+        heuristic = model.heuristic(problem)
+        infer = time.perf_counter() - began
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)
     result = plan(problem, planner, budget=budget, rng=seed, heuristic=heuristic)
     m = result.metrics
@@ -110,11 +145,20 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
         row["optimal_time_s"] += infer
     if row["initial_time_s"] is not None:
         row["initial_time_s"] += infer
+    _write_trace(trace_path(traces, problem.name, planner, seed), result.trace)
+    return row
+
+
+def trace_path(traces: Path, problem: str, planner: str, seed: int | str) -> Path:
+    """Where the trace of one run lives (``ompl:X`` is written ``ompl-X``)."""
+    return Path(traces) / f"{problem}.{planner.replace(':', '-')}.{seed}.csv"
+
+
+def _write_trace(path: Path, trace: np.ndarray) -> None:
     buffer = io.StringIO()
     buffer.write("iteration,nodes,time_s,cost\n")
-    np.savetxt(buffer, result.trace, fmt="%.6g", delimiter=",")
-    atomic_write_text(traces / f"{problem.name}.{planner}.{seed}.csv", buffer.getvalue())
-    return row
+    np.savetxt(buffer, trace, fmt="%.6g", delimiter=",")
+    atomic_write_text(path, buffer.getvalue())
 
 
 def _job(args):
@@ -123,14 +167,18 @@ def _job(args):
 
 def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
               progress: Callable[[str, int, int], None] | None = None) -> Path:
-    """Run (or resume) ``suite`` into folder ``out``; return the path of ``runs.csv``."""
+    """Run (or resume) ``suite`` into folder ``out`` on ``jobs`` worker processes (all cores
+    by default; the heuristic model gets the cores left over); return the path of ``runs.csv``."""
     out = Path(out)
+    cores = os.cpu_count() or 1
+    jobs = max(1, jobs or cores)
+    threads = max(1, cores // jobs)
     (out / "traces").mkdir(parents=True, exist_ok=True)
     problems = suite.problems()
     refs = references(suite, problems, out, stage_counter(progress, "references", len(problems)))
     runs = out / "runs.csv"
     done = _done(runs)
-    todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, out / "traces")
+    todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, out / "traces", threads)
             for p in problems for name in suite.planners for seed in range(suite.seeds)
             if (p.name, name, seed) not in done]
     advance = stage_counter(progress, "runs", len(todo)) or (lambda n: None)
@@ -144,7 +192,6 @@ def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
             handle.flush()
             advance(1)
 
-        jobs = max(1, jobs or os.cpu_count() or 1)
         if jobs == 1:
             for row in map(_job, todo):
                 record(row)

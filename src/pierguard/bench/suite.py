@@ -3,18 +3,25 @@
 .. code-block:: toml
 
     name = "paper"
+    report = "table1"               # or "scalability": which paper table the run fills
     seeds = 10                      # seeds 0 .. 9 for every (problem, planner)
     eps = 0.01                      # "optimal" = within (1 + eps) x the reference optimum
-    planners = ["rrt_star", "pierguard"]   # default: all nine
+    planners = ["rrt_star", "pierguard", "ompl:RRTstar"]   # default: the nine of Table I
+    [reference]                     # the reference optimum's runs (default: 2 seeds x 3 s)
+    seeds = 2
+    seconds = 10.0
     [budget]                        # the limits given, and only those (default: 20000 iterations)
     max_iterations = 20000          # and/or max_time_s
-    [[problems]]                    # a scene with sampled problems ...
+    [[problems]]                    # a built-in representative problem ...
     name = "map1"
+    builtin = "map1"                # map1 or map2 (pierguard.bench.builtins)
+    [[problems]]                    # ... a scene with sampled problems ...
+    name = "dense"
     scene = "map1"                  # map1, map2, random, demo
     scene_seed = 1
     count = 2                       # problems sampled on it (seeded by problem_seed)
     problem_seed = 3
-    hard = true
+    hard = true                     # line blocked, planner-estimated optimum >= 2 % longer
     [[problems]]                    # ... or a map file with explicit end points (metres) ...
     name = "harbour"
     map = "maps/harbour.npz"
@@ -26,7 +33,9 @@
     lines = [0, 10]                 # scenario rows first .. last (exclusive)
 
 Relative paths are read from the suite file's folder. Every problem gets a name
-``<entry>-<index>`` that keys its runs and its cached reference.
+``<entry>-<index>`` that keys its runs and its cached reference. Planners are the
+registered names (``pierguard planners``, variants included) and the OMPL planners
+``ompl:<name>`` (:mod:`pierguard.bench.ompl`).
 """
 
 from __future__ import annotations
@@ -38,8 +47,11 @@ from pathlib import Path
 
 import numpy as np
 
+from pierguard.bench.builtins import builtin_problem
+from pierguard.bench.ompl import OMPL_PLANNERS, PREFIX
 from pierguard.errors import PierGuardError
-from pierguard.planners.registry import PLANNERS
+from pierguard.planners.reference import estimate_optimum
+from pierguard.planners.registry import ALL_PLANNERS, PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
@@ -48,6 +60,7 @@ from pierguard.world.io import load_map
 from pierguard.world.movingai import read_3dscen
 
 SCENES = {"map1": scenes.map1, "map2": scenes.map2, "random": scenes.random_map}
+REPORTS = ("table1", "scalability")
 
 
 class SuiteError(PierGuardError):
@@ -65,6 +78,9 @@ class Suite:
     eps: float = 0.01
     budget: Budget = field(default_factory=Budget)
     folder: Path = Path(".")
+    report: str = "table1"
+    reference_seeds: int = 2
+    reference_seconds: float = 3.0
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Suite:
@@ -79,11 +95,12 @@ class Suite:
 
     @classmethod
     def from_dict(cls, data: dict, folder: Path = Path(".")) -> Suite:
-        unknown = set(data) - {"name", "seeds", "eps", "planners", "budget", "problems"}
+        unknown = set(data) - {"name", "report", "seeds", "eps", "planners", "budget", "reference", "problems"}
         if unknown:
             raise SuiteError(f"unknown suite key(s): {', '.join(sorted(unknown))}")
         planners = tuple(data.get("planners", list(PLANNERS)))
-        bad = [p for p in planners if p not in PLANNERS]
+        known = set(ALL_PLANNERS) | {PREFIX + name for name in OMPL_PLANNERS}
+        bad = [p for p in planners if p not in known]
         if bad:
             raise SuiteError(f"unknown planner(s) {', '.join(bad)}; see 'pierguard planners'")
         entries = tuple(data.get("problems", ()))
@@ -99,11 +116,20 @@ class Suite:
                 raise SuiteError(f"unknown budget key(s): {', '.join(sorted(unknown_limits))}")
             budget = Budget(max_iterations=limits.get("max_iterations"), max_time_s=limits.get("max_time_s"))
             seeds, eps = int(data.get("seeds", 10)), float(data.get("eps", 0.01))
+            reference = data.get("reference", {})
+            unknown_reference = set(reference) - {"seeds", "seconds"}
+            if unknown_reference:
+                raise SuiteError(f"unknown reference key(s): {', '.join(sorted(unknown_reference))}")
+            ref_seeds, ref_seconds = int(reference.get("seeds", 2)), float(reference.get("seconds", 3.0))
         except (TypeError, ValueError) as exc:
             raise SuiteError(f"bad suite settings: {exc}") from None
-        if seeds < 1 or not 0 < eps < 1:
-            raise SuiteError("seeds must be at least 1 and eps between 0 and 1")
-        return cls(str(data.get("name", "suite")), entries, planners, seeds, eps, budget, folder)
+        if seeds < 1 or not 0 < eps < 1 or ref_seeds < 1 or not ref_seconds > 0:
+            raise SuiteError("seeds must be at least 1, eps between 0 and 1, reference seeds and seconds positive")
+        report = str(data.get("report", "table1"))
+        if report not in REPORTS:
+            raise SuiteError(f"report must be one of {', '.join(REPORTS)}, got {report!r}")
+        return cls(str(data.get("name", "suite")), entries, planners, seeds, eps, budget, folder, report,
+                   ref_seeds, ref_seconds)
 
     def problems(self) -> list[Problem]:
         """Every problem of the suite, named ``<entry>-<index>``."""
@@ -118,6 +144,8 @@ class Suite:
 
     def _entry(self, entry: dict) -> list[Problem]:
         clearance = float(entry.get("clearance", DEFAULT_CLEARANCE))
+        if "builtin" in entry:
+            return [builtin_problem(str(entry["builtin"]), clearance)]
         if "scene" in entry:
             make = SCENES.get(entry["scene"])
             if entry["scene"] == "demo":
@@ -130,7 +158,7 @@ class Suite:
                     options["shape"] = tuple(entry["shape"])
                 grid = make(int(entry.get("scene_seed", 0)), **options)
             return sample_problems(grid, int(entry.get("count", 1)), int(entry.get("problem_seed", 0)),
-                                   clearance=clearance, hard=bool(entry.get("hard", False)))
+                                   clearance=clearance, hard=bool(entry.get("hard", False)), optimum=estimate_optimum)
         if "scen" in entry:
             scen = self.folder / entry["scen"]
             map_name, scenarios = read_3dscen(scen)

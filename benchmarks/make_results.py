@@ -1,0 +1,100 @@
+"""Assemble ``benchmarks/RESULTS.md`` from finished benchmark folders.
+
+    python benchmarks/make_results.py --paper results/paper --scalability results/scalability \\
+        --ablation runs/ablation --notes benchmarks/results-notes.md
+
+Copies the figures into ``benchmarks/figures/`` and writes the tables, the target
+checks, the commands, the machine and the date. The notes file holds the reading of
+the figures, kept by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import shutil
+import subprocess
+from pathlib import Path
+
+from pierguard.fileio import atomic_write_text
+
+HERE = Path(__file__).parent
+COMMANDS = {
+    "paper": "pierguard bench benchmarks/suites/paper.toml --out results/paper --jobs 1",
+    "scalability": "pierguard bench benchmarks/suites/scalability.toml --out results/scalability --jobs 2",
+    "ablation": "pierguard ablation --data data/ds30k --config configs/ablation.toml --out runs/ablation --problems 10 --seeds 5",
+}
+
+
+def _machine() -> str:
+    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+    memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
+    return f"{cpu}, {os.cpu_count()} cores, {memory:.0f} GiB, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True,
+                              cwd=HERE).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _references(folder: Path) -> list[str]:
+    held = json.loads((folder / "references.json").read_text(encoding="utf-8"))
+    lines = ["| Problem | Straight line (m) | Reference optimum (m) | Detour | How | Computed |", "|---|---|---|---|---|---|"]
+    for name, ref in sorted(held.items()):
+        lines.append(f"| {name} | {ref['straight_line']:.3f} | {ref['cost']:.3f} | {100 * (ref['cost'] / ref['straight_line'] - 1):.2f} % "
+                     f"| {ref['method']} ({ref['seconds']:.0f} s) | {ref['computed_at']} |")
+    return lines
+
+
+def _figures(folder: Path, prefix: str) -> list[str]:
+    target = HERE / "figures"
+    target.mkdir(exist_ok=True)
+    lines = []
+    for png in sorted(folder.glob("*.png")):
+        name = f"{prefix}-{png.name}"
+        shutil.copyfile(png, target / name)
+        lines.append(f"![{prefix} {png.stem}](figures/{name})")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--paper", type=Path, required=True)
+    parser.add_argument("--scalability", type=Path, required=True)
+    parser.add_argument("--ablation", type=Path, required=True)
+    parser.add_argument("--notes", type=Path, required=True)
+    args = parser.parse_args()
+    today = datetime.date.today().isoformat()
+    read = lambda path: path.read_text(encoding="utf-8").strip()
+    parts = [
+        "# Benchmark results", "",
+        f"One full run on {_machine()}, {today}, commit `{_commit()}`. Regenerate this page with "
+        "`python benchmarks/make_results.py --paper results/paper --scalability results/scalability "
+        "--ablation runs/ablation --notes benchmarks/results-notes.md` after the three commands below.", "",
+        read(args.notes), "",
+        "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}`", "",
+        read(args.paper / "table1.md"), "",
+        "### Reference optima", "", *_references(args.paper), "",
+        "### Time to first solution and to the optimum, OMPL side by side", "", read(args.paper / "times.md"), "",
+        "### Ratios to PierGuard and the targets", "", read(args.paper / "ratios.md"), "",
+        "### Figures", "", *_figures(args.paper, "paper"), "",
+        "## Table III: scalability", "", f"`{COMMANDS['scalability']}`", "",
+        read(args.scalability / "scalability.md"), "",
+        "### Reference optima", "", *_references(args.scalability), "",
+        "### Ratios to PierGuard", "", read(args.scalability / "ratios.md"), "",
+        "## Table II: loss ablation", "", f"`{COMMANDS['ablation']}`", "",
+        read(args.ablation / "ablation.md"), "",
+    ]
+    atomic_write_text(HERE / "RESULTS.md", "\n".join(parts) + "\n")
+    print(f"wrote {HERE / 'RESULTS.md'}")
+
+
+if __name__ == "__main__":
+    main()

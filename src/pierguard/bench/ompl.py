@@ -1,0 +1,165 @@
+"""OMPL planners side by side: the same problem, the same inflated grid, our exact re-check.
+
+A suite names them ``ompl:RRTstar``, ``ompl:InformedRRTstar``, ``ompl:RRTConnect``,
+``ompl:AORRTC`` and ``ompl:BITstar`` (the ``bench`` extra installs ``ompl`` 2.x).
+OMPL plans in continuous voxel coordinates over the map's box; a state is valid when
+its voxel is free in the inflated map, and motions are checked by OMPL's discrete
+motion validator every 0.1 voxel, the way OMPL users check grids. The returned path
+is then re-checked with PierGuard's exact segment test (``path_valid``), which is
+stricter: a motion may clip a blocked voxel between two valid checks.
+
+Each run is one ``solve`` stopped by a condition that watches the best cost and the
+clock, recording the time, iteration and cost of the first solution and the time
+and iteration the cost first reaches the target (AORRTC may go on improving for a
+moment after the condition asks it to stop; the first reach is what counts). RRTConnect is not asymptotically
+optimal and stops at its first solution. Seeds go to ``ompl.util.RNG.setSeed``
+before the planner is built; the same seed gives the same run.
+"""
+
+from __future__ import annotations
+
+import atexit
+import functools
+import os
+import time
+
+import numpy as np
+
+from pierguard.collision import traversal
+from pierguard.errors import PierGuardError
+from pierguard.planners.result import Budget
+from pierguard.planners.strategies import default_step
+from pierguard.problems.problem import Problem
+
+OMPL_PLANNERS = ("RRTstar", "InformedRRTstar", "RRTConnect", "AORRTC", "BITstar")
+PREFIX = "ompl:"
+MOTION_RESOLUTION = 0.1
+"""OMPL's motion-check spacing, voxels."""
+
+
+def is_ompl(name: str) -> bool:
+    """Whether a suite planner name is an OMPL planner (``ompl:<name>``)."""
+    return name.startswith(PREFIX)
+
+
+def _quiet_teardown() -> None:
+    """Silence standard error for the interpreter's teardown.
+
+    OMPL's nanobind bindings report their own objects as leaked when the interpreter
+    exits, hundreds of lines that say nothing about the run; this runs after every
+    other exit handler registered later, just before that report.
+    """
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 2)
+
+
+@functools.cache
+def _modules():
+    try:
+        from ompl import base, geometric, util
+    except ImportError:
+        raise PierGuardError("OMPL planners need the bench extra: pip install 'pierguard[bench]'") from None
+    util.setLogLevel(util.LOG_NONE)
+    atexit.register(_quiet_teardown)
+    return base, geometric, util
+
+
+def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: float) -> tuple[dict, np.ndarray]:
+    """One OMPL run: the metrics a suite row holds (metres and seconds, ``None`` where OMPL
+    has none) and the cost trace, shape (n, 4): iteration (NaN where OMPL does not count),
+    NaN nodes, time and cost at each improvement the stop condition saw.
+
+    Parameters
+    ----------
+    problem : Problem
+    name : str
+        One of :data:`OMPL_PLANNERS`, with or without the ``ompl:`` prefix.
+    seed : int
+    budget : Budget
+        Its time limit (and iteration limit, for planners that count iterations).
+    target : float
+        Cost in metres at which the run counts as optimal and stops.
+    """
+    ob, og, ou = _modules()
+    name = name.removeprefix(PREFIX)
+    if name not in OMPL_PLANNERS:
+        raise PierGuardError(f"unknown OMPL planner {name!r}; known: {', '.join(OMPL_PLANNERS)}")
+    grid, blocked = problem.grid, problem.checker.blocked
+    ou.RNG.setSeed(int(seed) + 1)
+    space = ob.RealVectorStateSpace(3)
+    bounds = ob.RealVectorBounds(3)
+    for axis, n in enumerate(grid.shape):
+        bounds.setLow(axis, 0.0)
+        bounds.setHigh(axis, float(n))
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    point = np.zeros((1, 3))
+
+    def valid(state) -> bool:
+        point[0, 0], point[0, 1], point[0, 2] = state[0], state[1], state[2]
+        return bool(traversal.points_free(blocked, point)[0])
+
+    si.setStateValidityChecker(valid)
+    si.setStateValidityCheckingResolution(MOTION_RESOLUTION / space.getMaximumExtent())
+    si.setup()
+    start, goal = space.allocState(), space.allocState()
+    for axis, (s, g) in enumerate(zip(grid.world_to_voxel(problem.start), grid.world_to_voxel(problem.goal))):
+        start[axis], goal[axis] = float(s), float(g)
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(start, goal)
+    pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    planner = getattr(og, name)(si)
+    if hasattr(planner, "setRange"):
+        planner.setRange(default_step(problem) / grid.resolution)
+    planner.setProblemDefinition(pdef)
+    planner.setup()
+    count = getattr(planner, "numIterations", None)
+    target_voxels = target / grid.resolution
+    seen: dict[str, float] = {}
+    trace: list[tuple[float, float, float, float]] = []
+    began = time.perf_counter()
+
+    def best() -> float:
+        """Length (voxels) of the best solution so far: the same measure for every planner."""
+        return float(pdef.getSolutionPath().length()) if pdef.hasExactSolution() else np.inf
+
+    def stop() -> bool:
+        now = time.perf_counter() - began
+        cost = best()
+        iterations = count() if count else None
+        if np.isfinite(cost) and (not trace or cost * grid.resolution < trace[-1][3]):
+            trace.append((np.nan if iterations is None else iterations, np.nan, now, cost * grid.resolution))
+        if np.isfinite(cost) and "initial_time_s" not in seen:
+            seen.update(initial_time_s=now, initial_cost=cost * grid.resolution, initial_iteration=iterations)
+        if np.isfinite(cost) and cost <= target_voxels:
+            if "optimal_time_s" not in seen:
+                seen.update(optimal_time_s=now, optimal_iteration=iterations)
+            return True
+        if budget.max_iterations is not None and iterations is not None and iterations >= budget.max_iterations:
+            return True
+        return (budget.max_time_s is not None and now > budget.max_time_s) or (name == "RRTConnect" and "initial_time_s" in seen)
+
+    planner.solve(ob.PlannerTerminationCondition(stop))
+    elapsed = time.perf_counter() - began
+    solved = pdef.hasExactSolution()
+    path = None
+    if solved:
+        voxels = np.array([[q[0], q[1], q[2]] for q in pdef.getSolutionPath().getStates()])
+        path = grid.origin + grid.resolution * voxels
+        cost = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        if not trace or cost < trace[-1][3]:
+            trace.append((np.nan if count is None else count(), np.nan, elapsed, cost))
+        if "initial_time_s" not in seen:
+            seen.update(initial_time_s=elapsed, initial_cost=cost, initial_iteration=count() if count else None)
+        if "optimal_time_s" not in seen and cost <= target:
+            seen.update(optimal_time_s=elapsed, optimal_iteration=count() if count else None)
+    row = {
+        "status": "solved" if solved else "no_solution", "cost": cost if solved else None,
+        "initial_iteration": seen.get("initial_iteration"), "initial_nodes": None,
+        "initial_time_s": seen.get("initial_time_s"), "initial_cost": seen.get("initial_cost"),
+        "optimal_iteration": seen.get("optimal_iteration"), "optimal_nodes": None,
+        "optimal_time_s": seen.get("optimal_time_s"), "iterations": count() if count else None,
+        "nodes": None, "time_s": elapsed, "collision_checks": None, "heuristic_time_s": 0.0,
+        "path_valid": bool(problem.checker.path_free(path)) if solved else None,
+    }
+    return row, np.array(trace, dtype=np.float64).reshape(-1, 4)

@@ -1,0 +1,140 @@
+import numpy as np
+import pytest
+
+from pierguard.bench.builtins import BUILTINS, builtin_problem
+from pierguard.bench.ompl import OMPL_PLANNERS, run_ompl
+from pierguard.bench.runner import COLUMNS, fingerprint, references, run_suite
+from pierguard.bench.suite import Suite, SuiteError
+from pierguard.bench.tables import ratios, read_runs, scalability, table_one, times, times_markdown
+from pierguard.errors import PierGuardError
+from pierguard.planners.registry import ALL_PLANNERS, PLANNERS, VARIANTS, resolve
+from pierguard.planners.result import Budget
+from pierguard.problems.generate import sample_problems
+from pierguard.problems.problem import Problem
+from pierguard.world import scenes
+from pierguard.world.grid import OccupancyGrid
+
+
+@pytest.fixture(scope="module")
+def wall():
+    occ = np.zeros((24, 12, 6), bool)
+    occ[10:14, 0:9, :] = True
+    return Problem(OccupancyGrid(occ, 0.5), (1.25, 1.25, 1.25), (10.75, 1.25, 1.25), clearance=0.0)
+
+
+@pytest.mark.parametrize("name", sorted(BUILTINS))
+def test_builtin_problems_are_hard(name):
+    problem = builtin_problem(name)
+    assert problem.grid.shape == (64, 64, 64) and problem.name == name
+    assert problem.checker.points_free(np.array([problem.start, problem.goal])).all()
+    assert not problem.checker.segment_free(problem.start, problem.goal)
+    assert problem.grid.metadata["generator"] == BUILTINS[name].scene
+
+
+def test_unknown_builtin_is_refused():
+    with pytest.raises(PierGuardError, match="unknown built-in problem 'map3'"):
+        builtin_problem("map3")
+
+
+def test_variants_switch_off_one_device_each():
+    assert list(PLANNERS)[-1] == "pierguard" and len(PLANNERS) == 9
+    assert set(ALL_PLANNERS) == set(PLANNERS) | set(VARIANTS)
+    ours = PLANNERS["pierguard"]
+    assert ours.reconstruct and ours.needs_heuristic
+    assert [(v.reconstruct, v.strategy is ours.strategy) for v in VARIANTS.values()] == [
+        (False, True), (False, True), (True, True)]
+    assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
+
+
+def test_hard_filter_uses_the_given_optimum_estimate():
+    grid = scenes.map2(1, shape=(32, 32, 16))
+    kept = sample_problems(grid, 1, 3, hard=True, optimum=lambda p: 2.0 * p.straight_line_distance)[0]
+    assert kept.metadata["optimum_estimate"] == pytest.approx(min(kept.metadata["shortcut_cost"],
+                                                                  2.0 * kept.straight_line_distance))
+    with pytest.raises(PierGuardError, match="no hard problem"):
+        sample_problems(grid, 1, 3, hard=True, optimum=lambda p: p.straight_line_distance, max_tries=20)
+
+
+def test_suite_reads_builtins_variants_ompl_and_reference_settings():
+    suite = Suite.from_dict({"planners": ["pierguard_paper", "ompl:AORRTC"], "report": "scalability",
+                             "reference": {"seeds": 1, "seconds": 0.5}, "problems": [{"name": "a", "builtin": "map2"}]})
+    assert (suite.planners, suite.report, suite.reference_seeds, suite.reference_seconds) == (
+        ("pierguard_paper", "ompl:AORRTC"), "scalability", 1, 0.5)
+    assert [p.name for p in suite.problems()] == ["a-0"]
+    for bad, message in ((dict(planners=["ompl:PRM"]), "unknown planner"), (dict(report="table2"), "report must be"),
+                         (dict(reference={"runs": 2}), "unknown reference key")):
+        with pytest.raises(SuiteError, match=message):
+            Suite.from_dict({"problems": [{"name": "a", "builtin": "map1"}], **bad})
+
+
+def test_references_are_recomputed_when_the_problem_changes(tmp_path, wall):
+    suite = Suite.from_dict({"reference": {"seeds": 1, "seconds": 0.2}, "problems": [{"name": "a", "builtin": "map1"}]})
+    moved = wall.with_endpoints(wall.start, (10.75, 2.25, 1.25), wall.name)
+    assert fingerprint(wall) != fingerprint(moved) and fingerprint(wall) == fingerprint(wall.with_endpoints(wall.start, wall.goal))
+    first = references(suite, [wall], tmp_path)["" if not wall.name else wall.name]
+    again = references(suite, [wall], tmp_path)[wall.name]
+    assert again == first
+    changed = references(suite, [moved], tmp_path)[wall.name]
+    assert changed["fingerprint"] == fingerprint(moved) and changed["straight_line"] == pytest.approx(np.hypot(9.5, 1.0))
+
+
+@pytest.mark.parametrize("name", OMPL_PLANNERS)
+def test_ompl_runs_are_rechecked_and_measured(name, wall):
+    row, trace = run_ompl(wall, "ompl:" + name, 0, Budget(max_iterations=None, max_time_s=0.5), target=1e9)
+    assert row["status"] == "solved" and row["path_valid"] in (True, False)
+    assert row["initial_time_s"] == row["optimal_time_s"] and 0 < row["initial_time_s"] <= row["time_s"]
+    assert row["cost"] >= wall.straight_line_distance and row["initial_cost"] >= row["cost"] - 1e-9
+    assert trace.shape[1] == 4 and len(trace) >= 1 and trace[-1, 3] == pytest.approx(row["cost"], rel=1e-6)
+    assert set(row) | {"problem", "planner", "seed", "reference", "eps", "target"} == set(COLUMNS)
+
+
+def test_ompl_same_seed_same_path(wall):
+    budget = Budget(max_iterations=None, max_time_s=1.0)
+    costs = [run_ompl(wall, "RRTConnect", seed, budget, 1e9)[0]["cost"] for seed in (3, 3, 4)]
+    assert costs[0] == costs[1] != costs[2]
+
+
+def test_ompl_unknown_planner(wall):
+    with pytest.raises(PierGuardError, match="unknown OMPL planner 'PRM'"):
+        run_ompl(wall, "ompl:PRM", 0, Budget(max_time_s=0.1), 1e9)
+
+
+def _row(problem, planner, **values):
+    return {**dict.fromkeys(COLUMNS, ""), "problem": problem, "planner": planner, "eps": "0.01", **values}
+
+
+def test_times_ratios_and_targets():
+    rows = [_row("m-0", "rrt_star", optimal_iteration="1000", optimal_time_s="2.0", initial_time_s="0.1", path_valid="True"),
+            _row("m-0", "rbi_rrt_star", optimal_iteration="200", optimal_time_s="0.5", initial_time_s="0.1", path_valid="True"),
+            _row("m-0", "neural_rrt_star", optimal_iteration="150", optimal_time_s="0.4", initial_time_s="0.1", path_valid="True"),
+            _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.25", initial_time_s="0.05", path_valid="True"),
+            _row("m-0", "pierguard", optimal_iteration="", optimal_time_s="", initial_time_s="0.05", path_valid="True"),
+            _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.2", initial_time_s="0.05", path_valid="True"),
+            _row("m-0", "ompl:AORRTC", optimal_time_s="0.1", initial_time_s="0.01", path_valid="False"),
+            _row("m-0", "ompl:RRTstar", initial_time_s="0.01", path_valid="True")]
+    summary, found = table_one(rows), times(rows)
+    assert [s["planner"] for s in summary] == ["rrt_star", "rbi_rrt_star", "neural_rrt_star", "pierguard"]
+    mine = next(f for f in found if f["planner"] == "pierguard")
+    assert (mine["optimal"], mine["reached"], mine["runs"]) == (0.25, 2, 3)
+    aorrtc = next(f for f in found if f["planner"] == "ompl:AORRTC")
+    assert (aorrtc["colliding"], aorrtc["paths"]) == (1, 1)
+    md = times_markdown(found, 0.01)
+    assert "| m | ompl:RRTstar | 0.0100 | not reached | 1/1 | 0/1 | 0/1 |" in md
+    text = ratios(summary, found)
+    assert "| rrt_star | 10.00 | 8.00 |" in text and "| ompl:AORRTC | – | 0.40 |" in text
+    assert "- RRT* / PierGuard optimal iteration: 10.00 (target >= 10) met" in text
+    assert "- best geometric (rbi_rrt_star) / PierGuard optimal iteration: 2.00 (target >= 3) MISSED by 1.50x" in text
+    assert "- Neural RRT* / PierGuard optimal iteration: 1.50 (target >= 1.5) met" in text
+    assert "- ompl:AORRTC / PierGuard median time to optimal: 0.40 (target >= 1) MISSED by 2.50x" in text
+    assert "- ompl:RRTstar / PierGuard median time to optimal: ∞ (never reached) (target >= 1) met" in text
+    assert "| m | pierguard | – | – | 100.0 | – | 2/3 |" in scalability(summary, 0.01)
+
+
+def test_suite_with_ompl_writes_rows_traces_and_tables(tmp_path):
+    suite = Suite.from_dict({"seeds": 1, "planners": ["pierguard", "ompl:RRTConnect"], "budget": {"max_time_s": 1.0},
+                             "reference": {"seeds": 1, "seconds": 0.2},
+                             "problems": [{"name": "m", "scene": "map1", "scene_seed": 1, "shape": [24, 24, 12]}]})
+    rows = read_runs(run_suite(suite, tmp_path, jobs=1))
+    assert [(r["planner"], r["status"]) for r in rows] == [("pierguard", "solved"), ("ompl:RRTConnect", "solved")]
+    assert float(rows[0]["heuristic_time_s"]) > 0 and rows[1]["heuristic_time_s"] == "0.0"
+    assert sorted(p.name for p in (tmp_path / "traces").iterdir()) == ["m-0.ompl-RRTConnect.0.csv", "m-0.pierguard.0.csv"]
