@@ -107,7 +107,8 @@ def test_times_ratios_and_targets():
     rows = [_row("m-0", "rrt_star", optimal_iteration="1000", optimal_time_s="2.0", initial_time_s="0.1", path_valid="True"),
             _row("m-0", "rbi_rrt_star", optimal_iteration="200", optimal_time_s="0.5", initial_time_s="0.1", path_valid="True"),
             _row("m-0", "neural_rrt_star", optimal_iteration="150", optimal_time_s="0.4", initial_time_s="0.1", path_valid="True"),
-            _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.25", initial_time_s="0.05", path_valid="True"),
+            _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.25", initial_time_s="0.05", path_valid="True",
+                 heuristic_time_s="0.02"),
             _row("m-0", "pierguard", optimal_iteration="", optimal_time_s="", initial_time_s="0.05", path_valid="True"),
             _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.2", initial_time_s="0.05", path_valid="True"),
             _row("m-0", "ompl:AORRTC", optimal_time_s="0.1", initial_time_s="0.01", path_valid="False"),
@@ -115,11 +116,11 @@ def test_times_ratios_and_targets():
     summary, found = table_one(rows), times(rows)
     assert [s["planner"] for s in summary] == ["rrt_star", "rbi_rrt_star", "neural_rrt_star", "pierguard"]
     mine = next(f for f in found if f["planner"] == "pierguard")
-    assert (mine["optimal"], mine["reached"], mine["runs"]) == (0.25, 2, 3)
+    assert (mine["optimal"], mine["reached"], mine["runs"], mine["inference"]) == (0.25, 2, 3, 0.0)
     aorrtc = next(f for f in found if f["planner"] == "ompl:AORRTC")
     assert (aorrtc["colliding"], aorrtc["paths"]) == (1, 1)
     md = times_markdown(found, 0.01)
-    assert "| m | ompl:RRTstar | 0.0100 | not reached | 1/1 | 0/1 | 0/1 |" in md
+    assert "| m | ompl:RRTstar | 0.0100 | not reached | 0.0000 | 1/1 | 0/1 | 0/1 |" in md
     text = ratios(summary, found)
     assert "| rrt_star | 10.00 | 8.00 |" in text and "| ompl:AORRTC | – | 0.40 |" in text
     assert "- RRT* / PierGuard optimal iteration: 10.00 (target >= 10) met" in text

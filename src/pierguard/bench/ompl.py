@@ -117,10 +117,19 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
     target_voxels = target / grid.resolution
     seen: dict[str, float] = {}
     trace: list[tuple[float, float, float, float]] = []
+    valid(start)
     began = time.perf_counter()
 
     def best() -> float:
-        """Length (voxels) of the best solution so far: the same measure for every planner."""
+        """Length (voxels) of the best solution so far.
+
+        The optimising planners keep it in ``bestCost`` while they run (RRTstar hands
+        its path to the problem definition only when ``solve`` returns); RRTConnect
+        has none and reads the problem definition.
+        """
+        if hasattr(planner, "bestCost"):
+            cost = float(planner.bestCost().value())
+            return cost if cost < 1e300 else np.inf
         return float(pdef.getSolutionPath().length()) if pdef.hasExactSolution() else np.inf
 
     def stop() -> bool:

@@ -2,7 +2,8 @@
 
 ``table1.md`` / ``table1.tex``
     Table I: the mean of each metric per map and planner. Rows are grouped by suite
-    entry (the problem name without its ``-index``), planners in registry order,
+    entry (the problem name without its ``-index``) in the order the runs name them,
+    planners in registry order,
     columns in the paper's order. A metric's mean is over the runs that reached it;
     the ``reached`` column says how many runs reached the optimum, so a mean over few
     runs is never mistaken for one over all. OMPL planners are left out (they report
@@ -57,7 +58,8 @@ def _groups(rows: list[dict]) -> dict[tuple[str, str], list[dict]]:
     for row in rows:
         groups[(row["problem"].rsplit("-", 1)[0], row["planner"])].append(row)
     ranked = {name: i for i, name in enumerate(planner_order({planner for _, planner in groups}))}
-    return dict(sorted(groups.items(), key=lambda kv: (kv[0][0], ranked[kv[0][1]])))
+    entries = {entry: i for i, entry in enumerate(dict.fromkeys(entry for entry, _ in groups))}
+    return dict(sorted(groups.items(), key=lambda kv: (entries[kv[0][0]], ranked[kv[0][1]])))
 
 
 def table_one(rows: list[dict]) -> list[dict]:
@@ -124,6 +126,7 @@ def times(rows: list[dict]) -> list[dict]:
         valid = [r["path_valid"] for r in runs if r["path_valid"] not in ("", "None")]
         found.append({"map": entry, "planner": planner, "runs": len(runs),
                       "first": _median_time(runs, "initial_time_s"), "optimal": _median_time(runs, "optimal_time_s"),
+                      "inference": float(np.median([_value(r, "heuristic_time_s") or 0.0 for r in runs])),
                       "solved": sum(_value(r, "initial_time_s") is not None for r in runs),
                       "reached": sum(_value(r, "optimal_time_s") is not None for r in runs),
                       "colliding": sum(v == "False" for v in valid), "paths": len(valid)})
@@ -138,10 +141,10 @@ def times_markdown(found: list[dict], eps: float) -> str:
     """The times table as Markdown."""
     lines = [f"Medians over all runs (a run that never got there counts as infinite); optimal: within {100 * eps:g} % "
              "of the reference optimum; inference included; colliding: returned paths that fail the exact check.", "",
-             "| Map | Method | Time to first (s) | Time to optimal (s) | solved | reached | colliding |",
-             "|---|---|---|---|---|---|---|"]
+             "| Map | Method | Time to first (s) | Time to optimal (s) | of which inference (s) | solved | reached | colliding |",
+             "|---|---|---|---|---|---|---|---|"]
     for f in found:
-        lines.append(f"| {f['map']} | {f['planner']} | {_seconds(f['first'])} | {_seconds(f['optimal'])} | "
+        lines.append(f"| {f['map']} | {f['planner']} | {_seconds(f['first'])} | {_seconds(f['optimal'])} | {f['inference']:.4f} | "
                      f"{f['solved']}/{f['runs']} | {f['reached']}/{f['runs']} | {f['colliding']}/{f['paths']} |")
     return "\n".join(lines) + "\n"
 
@@ -153,7 +156,7 @@ GEOMETRIC = ("informed_rrt_star", "guild_rrt_star", "rrt_star_connect", "brrt_st
 def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard") -> str:
     """Baseline / ``ours`` per map as Markdown, with the issue's targets checked."""
     lines = []
-    for entry in sorted({s["map"] for s in summary} | {f["map"] for f in found}):
+    for entry in dict.fromkeys([s["map"] for s in summary] + [f["map"] for f in found]):
         mine = next((s for s in summary if s["map"] == entry and s["planner"] == ours), None)
         my_time = next((f["optimal"] for f in found if f["map"] == entry and f["planner"] == ours), None)
         if mine is None or my_time is None:

@@ -253,7 +253,7 @@ def _prune(T, C, S, bidirectional, start, goal, P):
 
 
 @njit(cache=True)
-def grow(blocked, T, bidirectional, kind, mu, cdf, shape, rng, P, C, S, start, goal, lo, hi, path, idx, keys, flags, stack, n_iters):
+def grow(blocked, T, bidirectional, kind, mu, cdf, cells, rng, P, C, S, start, goal, lo, hi, path, idx, keys, flags, stack, n_iters):
     """Run up to ``n_iters`` iterations; return CHUNK_DONE, IMPROVED or FULL.
 
     Parameters
@@ -264,7 +264,7 @@ def grow(blocked, T, bidirectional, kind, mu, cdf, shape, rng, P, C, S, start, g
         :meth:`pierguard.planners.tree.Trees.arrays`.
     bidirectional : bool
         B-RRT* (two trees) or RRT* (tree 0 only).
-    kind, mu, cdf, shape
+    kind, mu, cdf, cells
         The sampler (see :func:`pierguard.sampling.kernels.draw`).
     rng : ndarray of uint64, shape (4,)
         Generator state.
@@ -294,7 +294,7 @@ def grow(blocked, T, bidirectional, kind, mu, cdf, shape, rng, P, C, S, start, g
         C[ITER] += 1
         target = (start if ta == 1 else goal)
         c_len = S[BEST] / (P[BETA1] * P[RES])
-        x_rand = draw(kind, mu, rng, lo, hi, start, goal, c_len, path, C[NPATH], cdf, shape, P[TUBE])
+        x_rand = draw(kind, mu, rng, lo, hi, start, goal, c_len, path, C[NPATH], cdf, cells, P[TUBE])
         nn = nearest(T, ta, x_rand, P[CELL], C[LIVE0 + ta])
         d = x_rand - pos[ta, nn]
         dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])

@@ -168,7 +168,6 @@ class _Run:
             self.C[core.LIVE1] = 1
         self._buffers()
         self.lo, self.hi = np.zeros(3), np.array(grid.shape, dtype=np.float64)
-        self.shape = np.array(grid.shape, dtype=np.int64)
 
     def _buffers(self) -> None:
         cap = self.trees.capacity
@@ -184,7 +183,7 @@ class _Run:
     def _grow(self, n_iters: int) -> int:
         return core.grow(
             self.blocked, self.trees.arrays(), self.planner.bidirectional, self.spec.kind, self.spec.mu,
-            self.spec.cdf, self.shape, self.rng, self.P, self.C, self.S, self.start, self.goal, self.lo, self.hi,
+            self.spec.cdf, self.spec.cells, self.rng, self.P, self.C, self.S, self.start, self.goal, self.lo, self.hi,
             self.path, self.idx, self.keys, self.flags, self.stack, n_iters,
         )
 

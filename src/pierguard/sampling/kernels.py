@@ -133,19 +133,15 @@ def _beacons(state, start, goal, c_best, path, n_path, lo, hi):
 
 
 @njit(cache=True)
-def _region(state, cdf, shape):
-    """A voxel drawn in proportion to its probability, then a uniform point inside it."""
+def _region(state, cdf, cells):
+    """A voxel of ``cells`` drawn in proportion to its probability, then a uniform point inside it."""
     u = uniform(state) * cdf[cdf.shape[0] - 1]
-    flat = np.searchsorted(cdf, u, side="right")
-    flat = min(flat, cdf.shape[0] - 1)
-    k = flat % shape[2]
-    j = (flat // shape[2]) % shape[1]
-    i = flat // (shape[1] * shape[2])
-    return np.array([i + uniform(state), j + uniform(state), k + uniform(state)])
+    n = min(np.searchsorted(cdf, u, side="right"), cdf.shape[0] - 1)
+    return np.array([cells[n, 0] + uniform(state), cells[n, 1] + uniform(state), cells[n, 2] + uniform(state)])
 
 
 @njit(cache=True)
-def _informed_region(state, cdf, shape, start, goal, c_best, lo, hi):
+def _informed_region(state, cdf, cells, start, goal, c_best, lo, hi):
     """A region sample inside the informed set; a direct informed sample when the two barely meet.
 
     Region voxels are drawn as in :func:`_region` and kept when the point lies in the
@@ -153,14 +149,14 @@ def _informed_region(state, cdf, shape, start, goal, c_best, lo, hi):
     is in that spheroid (Gammell et al. 2018), so samples outside it are wasted.
     """
     for _ in range(_TRIES):
-        p = _region(state, cdf, shape)
+        p = _region(state, cdf, cells)
         if np.linalg.norm(p - start) + np.linalg.norm(p - goal) <= c_best:
             return p
     return _spheroid(state, start, goal, c_best, lo, hi)
 
 
 @njit(cache=True)
-def draw(kind, mu, state, lo, hi, start, goal, c_best, path, n_path, cdf, shape, tube_scale):
+def draw(kind, mu, state, lo, hi, start, goal, c_best, path, n_path, cdf, cells, tube_scale):
     """One sample (shape (3,), voxel coordinates) from sampler ``kind``.
 
     Parameters
@@ -181,20 +177,20 @@ def draw(kind, mu, state, lo, hi, start, goal, c_best, path, n_path, cdf, shape,
     path : ndarray, shape (m, 3)
         Best solution's vertices; the first ``n_path`` rows are used.
     cdf : ndarray, shape (n,)
-        Cumulative voxel probabilities (REGION and INFORMED_REGION).
-    shape : ndarray of int64, shape (3,)
-        Grid shape that ``cdf`` flattens.
+        Cumulative probabilities of the region's voxels (REGION and INFORMED_REGION).
+    cells : ndarray of int64, shape (n, 3)
+        Those voxels' indices.
     tube_scale : float
         CYLINDER radius as a fraction of the informed set's minor diameter.
     """
     if kind == INFORMED_REGION and np.isfinite(c_best):
         if mu > 0.0 and uniform(state) < mu:
             return _spheroid(state, start, goal, c_best, lo, hi)
-        return _informed_region(state, cdf, shape, start, goal, c_best, lo, hi)
+        return _informed_region(state, cdf, cells, start, goal, c_best, lo, hi)
     if mu > 0.0 and uniform(state) < mu:
         return _uniform(state, lo, hi)
     if kind == REGION or kind == INFORMED_REGION:
-        return _region(state, cdf, shape)
+        return _region(state, cdf, cells)
     if kind == UNIFORM or not np.isfinite(c_best):
         return _uniform(state, lo, hi)
     if kind == INFORMED:

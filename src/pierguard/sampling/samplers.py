@@ -23,11 +23,12 @@ from pierguard.sampling.rng import seed_state
 
 @dataclass(frozen=True)
 class SamplerSpec:
-    """What the compiled loop needs: kernel ``kind``, uniform share ``mu``, region CDF, tube scale."""
+    """What the compiled loop needs: kernel ``kind``, uniform share ``mu``, region CDF and voxels, tube scale."""
 
     kind: int
     mu: float = 0.0
     cdf: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 3), np.int64))
     tube_scale: float = 0.5
 
 
@@ -56,7 +57,7 @@ class Sampler(ABC):
         point = kernels.draw(
             spec.kind, spec.mu, seed_state(rng), self.lo, self.hi, self.start, self.goal,
             float(best_cost) / grid.resolution, path, len(path) if best_path is not None else 0,
-            spec.cdf, np.array(grid.shape, dtype=np.int64), spec.tube_scale,
+            spec.cdf, spec.cells, spec.tube_scale,
         )
         return grid.origin + grid.resolution * point
 
@@ -118,6 +119,9 @@ class GuildSampler(Sampler):
 class RegionSampler(Sampler):
     """Samples a probability volume: a voxel in proportion to its value, then uniform inside.
 
+    Only the voxels with weight are kept: the CDF and its voxel list are as long as
+    the region (a few per cent of the map), not the map.
+
     Parameters
     ----------
     problem : Problem
@@ -141,13 +145,14 @@ class RegionSampler(Sampler):
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
         if not np.all(np.isfinite(volume)) or np.any(volume < 0):
             raise ValueError("region volume must be finite and non-negative")
-        weights = np.where(problem.checker.blocked, 0.0, volume).reshape(-1)
-        if weights.sum() <= 0:
+        weights = np.where(problem.checker.blocked, 0.0, volume)
+        self.cells = np.argwhere(weights > 0)
+        if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
-        self.cdf = np.cumsum(weights)
+        self.cdf = np.cumsum(weights[tuple(self.cells.T)])
 
     def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.INFORMED_REGION if self.informed else kernels.REGION, cdf=self.cdf)
+        return SamplerSpec(kernels.INFORMED_REGION if self.informed else kernels.REGION, cdf=self.cdf, cells=self.cells)
 
 
 class MixtureSampler(Sampler):
@@ -174,4 +179,4 @@ class MixtureSampler(Sampler):
 
     def spec(self) -> SamplerSpec:
         inner = self.inner.spec()
-        return SamplerSpec(inner.kind, self.mu, inner.cdf, inner.tube_scale)
+        return SamplerSpec(inner.kind, self.mu, inner.cdf, inner.cells, inner.tube_scale)
