@@ -123,6 +123,10 @@ def test_times_ratios_and_targets():
     assert "| m | ompl:RRTstar | 0.0100 | not reached | 0.0000 | 1/1 | 0/1 | 0/1 |" in md
     text = ratios(summary, found)
     assert "| rrt_star | 10.00 | 8.00 |" in text and "| ompl:AORRTC | – | 0.40 |" in text
+    assert "- PierGuard best on every Table I metric: 7/7, met" in text
+    rows[1]["optimal_iteration"] = "50"
+    assert ("- PierGuard best on every Table I metric: 6/7, MISSED on Optimal Iteration (100.0 vs rbi_rrt_star 50.0)"
+            in ratios(table_one(rows), found))
     assert "- RRT* / PierGuard optimal iteration: 10.00 (target >= 10) met" in text
     assert "- best geometric (rbi_rrt_star) / PierGuard optimal iteration: 2.00 (target >= 3) MISSED by 1.50x" in text
     assert "- Neural RRT* / PierGuard optimal iteration: 1.50 (target >= 1.5) met" in text

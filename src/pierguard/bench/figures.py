@@ -78,10 +78,11 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
         written.append(_save(fig, folder / f"boxplots-{name}.png"))
         plt.close(fig)
 
-        fig, ax = plt.subplots(figsize=(8, 5))
+        fig, ax = plt.subplots(figsize=(10, 5.5))
+        colours = plt.get_cmap("tab20")
         end = max(float(r["time_s"]) for r in runs)
         times = np.geomspace(1e-4, max(end, 2e-4), 200)
-        for planner in planners:
+        for index, planner in enumerate(planners):
             curves = []
             for r in (r for r in runs if r["planner"] == planner):
                 path = trace_path(folder / "traces", r["problem"], planner, r["seed"])
@@ -90,7 +91,9 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
                 curves.append(best_cost_at(trace, times) / float(r["reference"]))
             unsolved = np.array(curves)
             q1, median, q3 = np.percentile(np.where(np.isfinite(unsolved), unsolved, UNSOLVED), [25, 50, 75], axis=0)
-            line = ax.plot(times, median, label=planner, linestyle="--" if planner.startswith("ompl:") else "-")[0]
+            line = ax.plot(times, median, label=planner, color=colours(index % 20),
+                           linestyle="--" if planner.startswith("ompl:") else "-",
+                           linewidth=2.5 if planner == "pierguard" else 1.2)[0]
             ax.fill_between(times, q1, q3, color=line.get_color(), alpha=0.15)
         ax.set_xscale("log")
         ax.set_ylim(0.995, 1.25)
@@ -98,7 +101,7 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
         ax.set_xlabel("wall time (s), heuristic inference included")
         ax.set_ylabel("best cost / reference optimum")
         ax.set_title(f"{name}: convergence (median and interquartile band)")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         written.append(_save(fig, folder / f"convergence-{name}.png"))
         plt.close(fig)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pierguard.planners.registry import ALL_PLANNERS
+from pierguard.planners.registry import ALL_PLANNERS, PLANNERS
 
 METRICS = ("initial_iteration", "initial_nodes", "initial_time_s", "initial_cost",
            "optimal_iteration", "optimal_nodes", "optimal_time_s")
@@ -170,8 +170,24 @@ def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard") -> s
             time_ratio = "–" if not np.isfinite(my_time) else (
                 "∞ (not reached)" if not np.isfinite(f["optimal"]) else f"{f['optimal'] / my_time:.2f}")
             lines.append(f"| {f['planner']} | {it_ratio} | {time_ratio} |")
-        lines += ["", *_targets(entry, iteration, mine["optimal_iteration"], my_time, found), ""]
+        lines += ["", *_best_on_table_one(entry, summary, ours),
+                  *_targets(entry, iteration, mine["optimal_iteration"], my_time, found), ""]
     return "\n".join(lines) + "\n" if lines else "No PierGuard runs to compare with.\n"
+
+
+def _best_on_table_one(entry: str, summary: list[dict], ours: str) -> list[str]:
+    """Whether ``ours`` has the lowest mean of every Table I metric among the nine planners."""
+    rows = [s for s in summary if s["map"] == entry and s["planner"] in PLANNERS]
+    mine = next(s for s in summary if s["map"] == entry and s["planner"] == ours)
+    missed = []
+    for metric, header, spec in zip(METRICS, HEADERS, FORMATS):
+        values = [s for s in rows if s[metric] is not None]
+        best = min(values, key=lambda s: s[metric]) if values else None
+        if best is not None and (mine[metric] is None or best[metric] < mine[metric]):
+            missed.append(f"{header} ({_cell(mine[metric], spec)} vs {best['planner']} {_cell(best[metric], spec)})")
+    won = len(METRICS) - len(missed)
+    verdict = "met" if not missed else "MISSED on " + "; ".join(missed)
+    return [f"- PierGuard best on every Table I metric: {won}/{len(METRICS)}, {verdict}"]
 
 
 def _targets(entry: str, iteration: dict, mine: float | None, my_time: float, found: list[dict]) -> list[str]:

@@ -88,8 +88,10 @@ PLANNERS: dict[str, PlannerSpec] = {
 ``pierguard`` is the paper's Alg. 1-4 with two published devices added: once a
 solution exists its samples (region and uniform share alike) are kept inside the
 informed set, and every new solution is shortcut (RBI-RRT*'s reconstruction). On
-hard map1/map2 problems the two together cut the mean optimal iteration by about
-2.5x; ``benchmarks/RESULTS.md`` measures them against :data:`VARIANTS`.
+eight hard map1/map2 problems outside the benchmark (scene seeds 4, 6, 7) x 4 seeds
+the mean optimal iteration falls from 11,658 (paper recipe) to 6,075 (informed
+only), 6,679 (reconstruction only) and 3,453 (both); ``benchmarks/RESULTS.md``
+measures the same :data:`VARIANTS` on the benchmark problems.
 """
 
 VARIANTS: dict[str, PlannerSpec] = {
