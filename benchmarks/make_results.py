@@ -16,7 +16,6 @@ import json
 import os
 import platform
 import shutil
-import subprocess
 from pathlib import Path
 
 from pierguard.fileio import atomic_write_text
@@ -36,12 +35,12 @@ def _machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, {memory:.0f} GiB, {platform.system()} {platform.release()}, Python {platform.python_version()}"
 
 
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True,
-                              cwd=HERE).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+def _sessions(folder: Path) -> str:
+    """When and with what each run into ``folder`` was made (from its ``sessions.json``)."""
+    held = json.loads((folder / "sessions.json").read_text(encoding="utf-8"))
+    return "; ".join(f"{s['started_at']}, {s['jobs']} worker(s), source `{s['versions'].get('git', s['versions'].get('pierguard'))}`, "
+                     f"numba {s['versions'].get('numba')}, onnxruntime {s['versions'].get('onnxruntime')}, "
+                     f"ompl {s['versions'].get('ompl', 'not installed')}" for s in held)
 
 
 def _references(folder: Path) -> list[str]:
@@ -75,17 +74,17 @@ def main() -> None:
     read = lambda path: path.read_text(encoding="utf-8").strip()
     parts = [
         "# Benchmark results", "",
-        f"One full run on {_machine()}, {today}, commit `{_commit()}`. Regenerate this page with "
+        f"One full run on {_machine()}, {today}. Regenerate this page with "
         "`python benchmarks/make_results.py --paper results/paper --scalability results/scalability "
         "--ablation runs/ablation --notes benchmarks/results-notes.md` after the three commands below.", "",
         read(args.notes), "",
-        "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}`", "",
+        "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}` ({_sessions(args.paper)})", "",
         read(args.paper / "table1.md"), "",
         "### Reference optima", "", *_references(args.paper), "",
         "### Time to first solution and to the optimum, OMPL side by side", "", read(args.paper / "times.md"), "",
         "### Ratios to PierGuard and the targets", "", read(args.paper / "ratios.md"), "",
         "### Figures", "", *_figures(args.paper, "paper"), "",
-        "## Table III: scalability", "", f"`{COMMANDS['scalability']}`", "",
+        "## Table III: scalability", "", f"`{COMMANDS['scalability']}` ({_sessions(args.scalability)})", "",
         read(args.scalability / "scalability.md"), "",
         "### Reference optima", "", *_references(args.scalability), "",
         "### Ratios to PierGuard", "", read(args.scalability / "ratios.md"), "",

@@ -1,3 +1,5 @@
+import json
+
 import numpy as np
 import pytest
 
@@ -143,3 +145,7 @@ def test_suite_with_ompl_writes_rows_traces_and_tables(tmp_path):
     assert [(r["planner"], r["status"]) for r in rows] == [("pierguard", "solved"), ("ompl:RRTConnect", "solved")]
     assert float(rows[0]["heuristic_time_s"]) > 0 and rows[1]["heuristic_time_s"] == "0.0"
     assert sorted(p.name for p in (tmp_path / "traces").iterdir()) == ["m-0.ompl-RRTConnect.0.csv", "m-0.pierguard.0.csv"]
+    run_suite(suite, tmp_path, jobs=1)
+    sessions = json.loads((tmp_path / "sessions.json").read_text())
+    assert [(s["suite"], s["jobs"]) for s in sessions] == [("suite", 1), ("suite", 1)]
+    assert {"python", "numpy", "numba", "onnxruntime", "ompl"} <= set(sessions[0]["versions"])

@@ -11,6 +11,9 @@ An output folder holds
     ``(1 + eps) x reference``; ``eps`` and the target are in every row.
 ``traces/<problem>.<planner>.<seed>.csv``
     The run's cost over iterations and time (:func:`trace_path`).
+``sessions.json``
+    Every invocation that ran into the folder: when, with how many workers, on what
+    machine, with which versions (and ``git describe`` of a source checkout).
 
 Rows are appended and flushed one by one; a run killed at any moment and started
 again skips the runs already recorded (a torn last line is dropped) and computes the
@@ -27,6 +30,8 @@ import hashlib
 import io
 import json
 import os
+import platform
+import subprocess
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -165,6 +170,33 @@ def _job(args):
     return run_one(*args)
 
 
+def _versions() -> dict:
+    from importlib import metadata
+
+    found = {"python": platform.python_version()}
+    for name in ("pierguard", "numpy", "numba", "onnxruntime", "ompl"):
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    try:
+        found["git"] = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True,
+                                      check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return found
+
+
+def _record_session(out: Path, suite: Suite, jobs: int, threads: int) -> None:
+    """Append this invocation (time, suite, workers, machine, versions) to ``out/sessions.json``."""
+    path = out / "sessions.json"
+    held = json.loads(path.read_text(encoding="utf-8")) if path.exists() else []
+    held.append({"started_at": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+                 "suite": suite.name, "jobs": jobs, "inference_threads": threads, "cores": os.cpu_count(),
+                 "machine": platform.platform(), "processor": platform.processor(), "versions": _versions()})
+    atomic_write_text(path, json.dumps(held, indent=1))
+
+
 def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
               progress: Callable[[str, int, int], None] | None = None) -> Path:
     """Run (or resume) ``suite`` into folder ``out`` on ``jobs`` worker processes (all cores
@@ -178,6 +210,7 @@ def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
     refs = references(suite, problems, out, stage_counter(progress, "references", len(problems)))
     runs = out / "runs.csv"
     done = _done(runs)
+    _record_session(out, suite, jobs, threads)
     todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, out / "traces", threads)
             for p in problems for name in suite.planners for seed in range(suite.seeds)
             if (p.name, name, seed) not in done]
