@@ -1,4 +1,10 @@
 import csv
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import tomllib
 
 import numpy as np
 import pytest
@@ -75,3 +81,35 @@ def test_table_means_over_reached_runs():
     md = markdown(summary, 0.01)
     assert "within 1 % of the reference" in md and "| m1 | pierguard | 15.0 |" in md and "| 1/2 |" in md
     assert r"pierguard & 15.0" in latex(summary, 0.01)
+
+
+def test_bench_killed_midway_resumes_without_losing_or_repeating_runs(tmp_path):
+    """A real SIGKILL mid-run; the rerun completes every run once, with the costs of an uninterrupted run."""
+    suite_text = (
+        'name = "kill"\nseeds = 6\nplanners = ["rrt_star", "informed_rrt_star"]\n'
+        '[reference]\nseeds = 1\nseconds = 0.2\n[budget]\nmax_iterations = 4000\n'
+        '[[problems]]\nname = "m"\nscene = "map1"\nscene_seed = 1\nshape = [24, 24, 12]\ncount = 2\nproblem_seed = 3\n')
+    (tmp_path / "kill.toml").write_text(suite_text)
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "pierguard", "bench", str(tmp_path / "kill.toml"), "--out", str(out), "--jobs", "1"]
+    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    runs = out / "runs.csv"
+    deadline = time.monotonic() + 120
+    while (not runs.exists() or runs.read_text().count("\n") < 4) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    killed = runs.read_text().count("\n") - 1
+    assert 3 <= killed < 24
+    done = subprocess.run(command, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    rows = read_runs(runs)
+    keys = [(r["problem"], r["planner"], r["seed"]) for r in rows]
+    assert len(keys) == len(set(keys)) == 2 * 2 * 6
+    assert all(r["status"] == "solved" and r["path_valid"] == "True" for r in rows)
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    shutil.copyfile(out / "references.json", fresh / "references.json")
+    again = read_runs(run_suite(Suite.from_dict(tomllib.loads(suite_text)), fresh, jobs=1))
+    key = lambda r: (r["problem"], r["planner"], r["seed"])
+    assert [r["cost"] for r in sorted(rows, key=key)] == [r["cost"] for r in sorted(again, key=key)]
