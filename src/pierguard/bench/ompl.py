@@ -11,8 +11,8 @@ stricter: a motion may clip a blocked voxel between two valid checks.
 Each run is one ``solve`` stopped by a condition that watches the best cost and the
 clock, recording the time, iteration and cost of the first solution and the time
 and iteration the cost first reaches the target (AORRTC may go on improving for a
-moment after the condition asks it to stop; the first reach is what counts). RRTConnect is not asymptotically
-optimal and stops at its first solution. Seeds go to ``ompl.util.RNG.setSeed``
+moment after the condition asks it to stop; the first reach is what counts).
+RRTConnect is not asymptotically optimal and stops at its first solution. Seeds go to ``ompl.util.RNG.setSeed``
 before the planner is built; the same seed gives the same run.
 """
 
@@ -113,7 +113,7 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
         planner.setRange(default_step(problem) / grid.resolution)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    count = getattr(planner, "numIterations", None)
+    count = getattr(planner, "numIterations", None) or (lambda: None)
     target_voxels = target / grid.resolution
     seen: dict[str, float] = {}
     trace: list[tuple[float, float, float, float]] = []
@@ -132,12 +132,16 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
             return cost if cost < 1e300 else np.inf
         return float(pdef.getSolutionPath().length()) if pdef.hasExactSolution() else np.inf
 
+    def improved(iterations: int | None, now: float, metres: float) -> None:
+        if not trace or metres < trace[-1][3]:
+            trace.append((np.nan if iterations is None else iterations, np.nan, now, metres))
+
     def stop() -> bool:
         now = time.perf_counter() - began
         cost = best()
-        iterations = count() if count else None
-        if np.isfinite(cost) and (not trace or cost * grid.resolution < trace[-1][3]):
-            trace.append((np.nan if iterations is None else iterations, np.nan, now, cost * grid.resolution))
+        iterations = count()
+        if np.isfinite(cost):
+            improved(iterations, now, cost * grid.resolution)
         if np.isfinite(cost) and "initial_time_s" not in seen:
             seen.update(initial_time_s=now, initial_cost=cost * grid.resolution, initial_iteration=iterations)
         if np.isfinite(cost) and cost <= target_voxels:
@@ -156,18 +160,17 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
         voxels = np.array([[q[0], q[1], q[2]] for q in pdef.getSolutionPath().getStates()])
         path = grid.origin + grid.resolution * voxels
         cost = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-        if not trace or cost < trace[-1][3]:
-            trace.append((np.nan if count is None else count(), np.nan, elapsed, cost))
+        improved(count(), elapsed, cost)
         if "initial_time_s" not in seen:
-            seen.update(initial_time_s=elapsed, initial_cost=cost, initial_iteration=count() if count else None)
+            seen.update(initial_time_s=elapsed, initial_cost=cost, initial_iteration=count())
         if "optimal_time_s" not in seen and cost <= target:
-            seen.update(optimal_time_s=elapsed, optimal_iteration=count() if count else None)
+            seen.update(optimal_time_s=elapsed, optimal_iteration=count())
     row = {
         "status": "solved" if solved else "no_solution", "cost": cost if solved else None,
         "initial_iteration": seen.get("initial_iteration"), "initial_nodes": None,
         "initial_time_s": seen.get("initial_time_s"), "initial_cost": seen.get("initial_cost"),
         "optimal_iteration": seen.get("optimal_iteration"), "optimal_nodes": None,
-        "optimal_time_s": seen.get("optimal_time_s"), "iterations": count() if count else None,
+        "optimal_time_s": seen.get("optimal_time_s"), "iterations": count(),
         "nodes": None, "time_s": elapsed, "collision_checks": None, "heuristic_time_s": 0.0,
         "path_valid": bool(problem.checker.path_free(path)) if solved else None,
     }

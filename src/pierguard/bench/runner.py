@@ -144,7 +144,7 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
     row = {"problem": problem.name, "planner": planner, "seed": seed, "status": result.status.value,
            "cost": result.cost if result.solved else None, **{k: getattr(m, k) for k in COLUMNS[5:16]},
            "heuristic_time_s": infer,
-           "path_valid": bool(result.solved and problem.checker.path_free(result.path)) if result.solved else None,
+           "path_valid": problem.checker.path_free(result.path) if result.solved else None,
            "reference": reference, "eps": eps, "target": target}
     if row["optimal_time_s"] is not None:
         row["optimal_time_s"] += infer

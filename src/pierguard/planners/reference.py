@@ -34,9 +34,10 @@ def reference_optimum(problem: Problem, *, seeds: int = 2, seconds: float | None
 def estimate_optimum(problem: Problem) -> float:
     """A quick upper estimate of the optimum for screening problems (a few hundredths of a second).
 
-    The better of the shortcut A* path and one :data:`ESTIMATE_ITERATIONS`-iteration
-    ``rbi_rrt_star`` run, shortcut. Shortcut A* alone can run several per cent above
-    the optimum, which makes easy problems look hard.
+    One :data:`ESTIMATE_ITERATIONS`-iteration ``rbi_rrt_star`` run, shortcut.
+    :func:`pierguard.problems.generate.sample_problems` takes the better of it and the
+    shortcut A* path it has already computed; shortcut A* alone can run several per
+    cent above the optimum, which makes easy problems look hard.
     """
     budget = Budget(max_iterations=ESTIMATE_ITERATIONS)
-    return min(solve_grid(problem).cost, plan(problem, "rbi_rrt_star", budget=budget, rng=0, postprocess="shortcut").cost)
+    return plan(problem, "rbi_rrt_star", budget=budget, rng=0, postprocess="shortcut").cost
