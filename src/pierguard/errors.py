@@ -15,3 +15,7 @@ class InvalidProblemError(PierGuardError):
 
 class NoPathError(PierGuardError):
     """No collision-free path joins the start and the goal."""
+
+
+class ResourceLimitError(PierGuardError):
+    """A computation would allocate more memory than the cap allows (see :mod:`pierguard.limits`)."""

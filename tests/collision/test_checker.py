@@ -12,7 +12,7 @@ def make():
 
 def test_checker_works_in_metres_on_the_inflated_grid():
     checker = CollisionChecker(make(), clearance=0.5)
-    assert np.count_nonzero(checker.blocked) == 7
+    assert np.count_nonzero(checker.blocked) == 27  # every voxel whose cube touches the obstacle's
     assert not checker.point_free([12.25, 22.25, -1.25])
     assert not checker.point_free([12.75, 22.25, -1.25])
     assert checker.point_free([13.25, 22.25, -1.25])

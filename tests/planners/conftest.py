@@ -12,13 +12,13 @@ from pierguard.world.grid import OccupancyGrid
 
 @pytest.fixture(scope="session")
 def hard_problems():
-    """Nine hard problems: three each on small map1, map2 and random maps."""
+    """Nine hard problems: three each on small map1, map2 (0.5 m clearance) and random maps (a point robot)."""
     grids = [
-        scenes.map1(0, shape=(32, 32, 16)),
-        scenes.map2(0, shape=(32, 32, 16)),
-        scenes.random_map(0, size=24, density=0.2),
+        (scenes.map1(0, shape=(32, 32, 16)), 0.5),
+        (scenes.map2(0, shape=(32, 32, 16)), 0.5),
+        (scenes.random_map(0, size=24, density=0.2), 0.0),
     ]
-    return [p for g in grids for p in sample_problems(g, 3, rng=1, hard=True)]
+    return [p for g, clearance in grids for p in sample_problems(g, 3, rng=1, hard=True, clearance=clearance)]
 
 
 @pytest.fixture(scope="session")

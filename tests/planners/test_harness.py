@@ -66,12 +66,12 @@ def test_same_seed_same_result(name, hard_problems, region):
 def random_problems():
     """More than 1,000 (problem, planner) pairs across the map families, easy and hard."""
     grids = [
-        scenes.map1(5, shape=(24, 24, 12)),
-        scenes.map2(5, shape=(24, 24, 12)),
-        scenes.random_map(5, size=16, density=0.1),
-        scenes.random_map(6, size=16, density=0.3),
+        (scenes.map1(5, shape=(24, 24, 12)), 0.5),
+        (scenes.map2(5, shape=(24, 24, 12)), 0.5),
+        (scenes.random_map(5, size=16, density=0.1), 0.0),
+        (scenes.random_map(6, size=16, density=0.3), 0.0),
     ]
-    problems = [p for g in grids for p in sample_problems(g, 28, rng=2, min_separation=0.3)]
+    problems = [p for g, c in grids for p in sample_problems(g, 28, rng=2, min_separation=0.3, clearance=c)]
     return [(p, name) for p in problems for name in PLANNERS]
 
 
@@ -81,7 +81,7 @@ def test_property_no_colliding_path_and_monotone_traces(region):
     solved = 0
     for index, (problem, name) in enumerate(cases):
         heuristic = region(name, problem)
-        result = plan(problem, name, budget=Budget(max_iterations=300), rng=index, heuristic=heuristic)
+        result = plan(problem, name, budget=Budget(max_iterations=400), rng=index, heuristic=heuristic)
         if result.solved:
             solved += 1
             assert problem.checker.path_free(result.path)

@@ -47,24 +47,26 @@ def test_occupancy_is_read_only_and_validated():
         OccupancyGrid(np.zeros((2, 2, 2), bool), origin=(0, np.nan, 0))
 
 
-def test_clearance_field_is_centre_to_centre_distance_in_metres():
+def test_clearance_field_is_centre_to_cube_distance_in_metres():
     occ = np.zeros((5, 1, 1), bool)
     occ[0, 0, 0] = True
     field = OccupancyGrid(occ, 0.5).clearance_field()
     assert field.dtype == np.float32
-    assert field[:, 0, 0].tolist() == [0.0, 0.5, 1.0, 1.5, 2.0]
+    assert field[:, 0, 0].tolist() == [0.0, 0.25, 0.75, 1.25, 1.75]
     assert np.all(np.isinf(OccupancyGrid(np.zeros((2, 2, 2), bool)).clearance_field()))
 
 
-def test_inflation_blocks_centres_within_the_radius():
+def test_inflation_blocks_cubes_closer_than_the_radius():
     occ = np.zeros((7, 7, 7), bool)
     occ[3, 3, 3] = True
     grid = OccupancyGrid(occ, 1.0)
-    assert np.count_nonzero(grid.inflate(0.9).occupancy) == 1
-    assert np.count_nonzero(grid.inflate(1.0).occupancy) == 7
-    assert np.count_nonzero(grid.inflate(np.sqrt(2)).occupancy) == 19
-    assert np.count_nonzero(grid.inflate(np.sqrt(3)).occupancy) == 27
-    assert np.count_nonzero(grid.inflate(2.0).occupancy) == 33
+    assert np.count_nonzero(grid.inflate(0.0).occupancy) == 1
+    # Any positive clearance blocks the 26 voxels whose cubes touch the obstacle's.
+    assert np.count_nonzero(grid.inflate(1e-6).occupancy) == 27
+    assert np.count_nonzero(grid.inflate(1.0).occupancy) == 27  # face neighbours' neighbours sit exactly 1 away
+    assert np.count_nonzero(grid.inflate(1.01).occupancy) == 27 + 6 * 9
+    assert np.count_nonzero(grid.inflate(1.5).occupancy) == 27 + 6 * 9 + 12 * 3
+    assert np.count_nonzero(grid.inflate(2.0).occupancy) == 125
     inflated = grid.inflate(1.0)
     assert inflated.metadata["inflation_radius"] == 1.0
     assert inflated.resolution == grid.resolution and np.array_equal(inflated.origin, grid.origin)
@@ -73,8 +75,25 @@ def test_inflation_blocks_centres_within_the_radius():
 def test_inflation_scales_with_resolution():
     occ = np.zeros((9, 1, 1), bool)
     occ[4, 0, 0] = True
-    inflated = OccupancyGrid(occ, 0.25).inflate(0.5)
-    assert np.flatnonzero(inflated.occupancy[:, 0, 0]).tolist() == [2, 3, 4, 5, 6]
+    assert np.flatnonzero(OccupancyGrid(occ, 0.25).inflate(0.5).occupancy[:, 0, 0]).tolist() == [2, 3, 4, 5, 6]
+    assert np.flatnonzero(OccupancyGrid(occ, 0.25).inflate(0.51).occupancy[:, 0, 0]).tolist() == [1, 2, 3, 4, 5, 6, 7]
+
+
+def test_inflation_equals_the_cube_distance_definition_by_brute_force():
+    rng = np.random.default_rng(5)
+    for trial in range(40):
+        shape = tuple(int(n) for n in rng.integers(2, 7, size=3))
+        occ = rng.random(shape) < rng.uniform(0.02, 0.2)
+        resolution = float(rng.choice([0.1, 0.25, 0.4, 0.5, 1.0, 1.7]))
+        radius = float(rng.uniform(0, 3.2)) * resolution
+        blocked = np.argwhere(occ)
+        cells = np.argwhere(np.ones(shape, bool))
+        if len(blocked):
+            gap = np.maximum(np.abs(cells[:, None, :] - blocked[None, :, :]) - 1, 0) * resolution
+            expected = (np.sqrt((gap**2).sum(axis=2)).min(axis=1) < radius).reshape(shape) | occ
+        else:
+            expected = occ
+        assert np.array_equal(OccupancyGrid(occ, resolution).inflate(radius).occupancy, expected), trial
 
 
 @pytest.mark.parametrize("radius", [-0.1, np.nan, np.inf])

@@ -33,10 +33,10 @@ class BuiltinProblem:
 
 
 BUILTINS: dict[str, BuiltinProblem] = {
-    "map1": BuiltinProblem("map1", 8, (9.75, 4.75, 16.75), (27.75, 28.25, 26.75),
-                           "map 1: cylinder field, straight line 31.245 m, optimum about 3 % longer"),
-    "map2": BuiltinProblem("map2", 3, (31.75, 30.25, 11.75), (3.75, 19.25, 5.75),
-                           "map 2: cylinders and piles, straight line 30.676 m, optimum about 4 % longer"),
+    "map1": BuiltinProblem("map1", 4, (12.25, 22.75, 2.25), (29.25, 4.25, 19.75),
+                           "map 1: cylinder field, straight line 30.619 m, optimum about 4 % longer"),
+    "map2": BuiltinProblem("map2", 1, (1.75, 16.75, 21.75), (31.25, 22.75, 6.75),
+                           "map 2: cylinders and piles, straight line 33.634 m, optimum about 6 % longer"),
 }
 
 

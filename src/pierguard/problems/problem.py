@@ -11,8 +11,18 @@ from pierguard.collision.checker import CollisionChecker
 from pierguard.errors import InvalidProblemError
 from pierguard.world.grid import OccupancyGrid
 
-DEFAULT_CLEARANCE = 0.5
-"""Default clearance in metres: a BlueROV2's half-length (0.23 m) plus a 0.27 m margin."""
+BLUEROV2_HEAVY_SIZE = (0.457, 0.575, 0.254)
+"""BlueROV2 Heavy length, width and height in metres (Blue Robotics' published dimensions)."""
+BLUEROV2_HEAVY_RADIUS = 0.5 * float(np.linalg.norm(BLUEROV2_HEAVY_SIZE))
+"""Bounding radius of the BlueROV2 Heavy: half its box diagonal, about 0.389 m."""
+SAFETY_MARGIN = 0.11
+"""Margin in metres added to the bounding radius: tether drag, thruster guards and position error."""
+DEFAULT_CLEARANCE = round(BLUEROV2_HEAVY_RADIUS + SAFETY_MARGIN, 2)
+"""Default clearance in metres (0.5): the BlueROV2 Heavy's bounding radius plus :data:`SAFETY_MARGIN`.
+
+The planners keep at least this distance from every blocked voxel's cube
+(:meth:`pierguard.world.grid.OccupancyGrid.inflate`), whatever the resolution.
+"""
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,15 +84,21 @@ class Problem:
         return self
 
     def _validate_point(self, label: str, point: np.ndarray) -> None:
-        where = "(" + ", ".join(f"{c:.3f}" for c in point) + ") m"
         if not np.all(np.isfinite(point)):
-            raise InvalidProblemError(f"{label} has non-finite coordinates {point.tolist()}")
-        lo, hi = self.grid.bounds
-        if not self.grid.contains(point):
+            raise InvalidProblemError(f"{label} has non-finite coordinates ({', '.join(f'{c:g}' for c in point)})")
+        where = "(" + ", ".join(f"{c:.3f}" for c in point) + ") m"
+        grid = self.grid
+        lo, hi = grid.bounds
+        if not grid.contains(point):
             box = f"[{', '.join(f'{v:g}' for v in lo)}] - [{', '.join(f'{v:g}' for v in hi)}]"
             raise InvalidProblemError(f"{label} {where} lies outside the map {box}")
-        index = np.minimum(self.grid.world_to_index(point), np.array(self.grid.shape) - 1)
-        if self.grid.occupancy[tuple(index)]:
+        if point[2] > grid.surface_z:
+            raise InvalidProblemError(f"{label} {where} lies above the water surface at z = {grid.surface_z:g} m")
+        voxel = grid.world_to_voxel(point)
+        if np.any(voxel <= 0) or np.any(voxel >= np.array(grid.shape)):
+            raise InvalidProblemError(f"{label} {where} lies on the map's edge; the robot must stay inside the map")
+        index = np.minimum(grid.world_to_index(point), np.array(grid.shape) - 1)
+        if grid.occupancy[tuple(index)]:
             raise InvalidProblemError(f"{label} {where} lies inside an obstacle (voxel {tuple(int(i) for i in index)})")
         if not self.checker.point_free(point):
             raise InvalidProblemError(

@@ -8,11 +8,27 @@ at ``origin + resolution * (i + 0.5, j + 0.5, k + 0.5)``.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from scipy import ndimage
+
+from pierguard.limits import check_memory
+
+GRID_BYTES_PER_VOXEL = 2
+"""Peak bytes a voxel costs while a map is built or read (the grid and one temporary)."""
+INFLATION_BYTES_PER_VOXEL = 48
+"""Peak bytes a voxel costs while inflating (dilation, exact distance transform, comparison), measured."""
+
+
+def check_grid_size(shape, what: str = "the map", bytes_per_voxel: float = GRID_BYTES_PER_VOXEL,
+                    max_memory_mb: float | None = None) -> None:
+    """Refuse a grid of ``shape`` voxels whose memory would exceed the cap (:mod:`pierguard.limits`)."""
+    voxels = float(np.prod(np.asarray(shape, dtype=np.float64)))
+    dims = " x ".join(str(int(n)) for n in shape)
+    check_memory(voxels * bytes_per_voxel, f"{what} ({dims} = {voxels:,.0f} voxels)", max_memory_mb)
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +93,36 @@ class OccupancyGrid:
         free = self.occupancy.size - np.count_nonzero(self.occupancy)
         return float(free) * self.resolution**3
 
+    def fingerprint(self) -> str:
+        """SHA-256 (first 16 hex digits) of the voxels, resolution and origin: which map a plan was made on."""
+        digest = hashlib.sha256(np.array(self.shape, dtype=np.int64).tobytes())
+        digest.update(np.array([self.resolution, *self.origin], dtype=np.float64).tobytes())
+        digest.update(np.packbits(self.occupancy.reshape(-1)).tobytes())
+        return digest.hexdigest()[:16]
+
+    @property
+    def surface_z(self) -> float:
+        """Map height in metres of the water surface: ``metadata["surface_z"]``, else the map's top."""
+        value = self.metadata.get("surface_z")
+        return float(self.bounds[1][2]) if value is None else float(value)
+
+    def with_surface(self, surface_z: float) -> OccupancyGrid:
+        """This map with the water surface at ``surface_z`` metres: every voxel reaching above it is blocked.
+
+        Raises
+        ------
+        ValueError
+            When ``surface_z`` is not finite or lies outside the map's height range.
+        """
+        lo, hi = self.bounds
+        surface_z = float(surface_z)
+        if not np.isfinite(surface_z) or not lo[2] < surface_z <= hi[2]:
+            raise ValueError(f"--surface-z {surface_z:g} m lies outside the map's height range {lo[2]:g} .. {hi[2]:g} m")
+        tops = self.origin[2] + self.resolution * (np.arange(self.shape[2]) + 1)
+        occupancy = self.occupancy.copy()
+        occupancy[:, :, tops > surface_z + 1e-9 * self.resolution] = True
+        return OccupancyGrid(occupancy, self.resolution, self.origin, {**self.metadata, "surface_z": surface_z})
+
     def world_to_voxel(self, points: np.ndarray) -> np.ndarray:
         """Continuous voxel coordinates of world points.
 
@@ -116,7 +162,7 @@ class OccupancyGrid:
         return np.all((idx >= 0) & (idx < np.array(self.shape)), axis=-1)
 
     def clearance_field(self) -> np.ndarray:
-        """Distance in metres from each voxel centre to the nearest blocked voxel centre.
+        """Distance in metres from each voxel centre to the nearest blocked voxel's cube.
 
         Returns
         -------
@@ -124,21 +170,35 @@ class OccupancyGrid:
             Zero inside obstacles, ``inf`` everywhere when nothing is blocked. The map's
             border is not an obstacle here: leaving the map is forbidden separately.
         """
-        return self._centre_distance().astype(np.float32)
-
-    def _centre_distance(self) -> np.ndarray:
-        """Float64 form of :meth:`clearance_field`."""
         if not self.occupancy.any():
-            return np.full(self.shape, np.inf)
-        return ndimage.distance_transform_edt(~self.occupancy, sampling=self.resolution)
+            return np.full(self.shape, np.inf, dtype=np.float32)
+        # Centre to cube: per axis the gap is max(|d| - 1/2, 0) voxels.
+        lattice = ndimage.distance_transform_edt(~self.occupancy, return_distances=False, return_indices=True)
+        here = np.indices(self.shape)
+        gap = np.maximum(np.abs(here - lattice) - 0.5, 0.0)
+        field = self.resolution * np.sqrt(np.sum(gap**2, axis=0))
+        field[self.occupancy] = 0.0
+        return field.astype(np.float32)
 
     def inflate(self, radius: float) -> OccupancyGrid:
-        """Block every voxel whose centre lies within ``radius`` metres of a blocked centre.
+        """Block every voxel whose cube comes within ``radius`` metres of a blocked voxel's cube.
 
-        This is the Minkowski sum of the blocked centres with a ball, sampled at voxel
-        centres (the usual costmap inflation). A path that stays in free voxels of the
-        result keeps at least ``radius - sqrt(3) * resolution`` metres from any blocked
-        voxel's cube, so ``radius`` should carry a margin of about one voxel.
+        Rule and guarantee. Voxels ``u`` and ``v`` (integer indices) have closed cubes at
+        distance ``resolution * sqrt(sum_a max(|u_a - v_a| - 1, 0)^2)``. The result blocks
+        ``u`` exactly when that distance is below ``radius`` for some blocked ``v``
+        (``radius = 0`` blocks nothing new). Proof that this keeps the clearance: a
+        segment the checker accepts touches only voxels free in the result
+        (:mod:`pierguard.collision.traversal`), so each of its points ``p`` lies in the
+        closed cube of some free ``u``; for every blocked ``v``,
+        ``dist(p, cube v) >= dist(cube u, cube v) >= radius``. Every point of an
+        accepted path therefore keeps at least ``radius`` from every blocked cube, at any
+        resolution and for clearances below one voxel too.
+
+        Computation: ``max(|d| - 1, 0)`` is ``min`` over ``e`` in ``{-1, 0, 1}`` of
+        ``|d + e|`` on each axis, so the cube distance to the blocked set is the centre
+        distance to the blocked set dilated by the 3 x 3 x 3 block. That distance is taken
+        as an exact integer (squared lattice distance) and compared with
+        ``(radius / resolution)^2``.
 
         Parameters
         ----------
@@ -152,10 +212,32 @@ class OccupancyGrid:
         """
         radius = float(radius)
         if not np.isfinite(radius) or radius < 0:
-            raise ValueError(f"clearance must be a non-negative number of metres, got {radius}")
-        if radius < self.resolution or not self.occupancy.any():
+            raise ValueError(f"clearance must be a non-negative number of metres, got {radius:g}")
+        if radius == 0 or not self.occupancy.any():
             inflated = self.occupancy
         else:
-            inflated = self._centre_distance() <= radius + 1e-9 * self.resolution
+            check_grid_size(self.shape, "inflating the map", INFLATION_BYTES_PER_VOXEL)
+            inflated = inflate_cubes(self.occupancy, radius / self.resolution)
         meta = {**self.metadata, "inflation_radius": radius}
         return OccupancyGrid(inflated, self.resolution, self.origin, meta)
+
+
+def inflate_cubes(occupancy: np.ndarray, radius: float) -> np.ndarray:
+    """Voxels whose cube lies within ``radius`` voxel edges of a blocked cube (see :meth:`OccupancyGrid.inflate`).
+
+    Parameters
+    ----------
+    occupancy : ndarray of bool, shape (nx, ny, nz)
+    radius : float
+        Clearance in voxel edges, ``> 0``.
+
+    Returns
+    -------
+    ndarray of bool, shape (nx, ny, nz)
+    """
+    touching = ndimage.binary_dilation(occupancy, structure=np.ones((3, 3, 3), bool))
+    if radius <= 1.0:
+        # Squared lattice distances are whole numbers: below 1 only the touching block is that close.
+        return touching
+    distance = ndimage.distance_transform_edt(~touching)
+    return np.rint(distance * distance) < radius * radius
