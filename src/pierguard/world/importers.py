@@ -1,30 +1,44 @@
-"""Real data into an :class:`OccupancyGrid`: point clouds, meshes and Moving AI maps.
+"""Real data into an :class:`OccupancyGrid`: point clouds, meshes and OctoMaps, as water.
 
-Every importer bins what it reads into voxels of the chosen resolution over the
-data's bounding box padded by the robot's clearance plus one voxel on every side,
-so a robot can pass around the outermost obstacles; the clearance is recorded in the
-map's metadata (planning applies it, see :mod:`pierguard.collision.checker`).
+The water model
+---------------
+What is not water is blocked, so an imported map is safe to plan on as it stands:
+
+* **Edges.** The grid covers the *water box*, the data's bounding box (or ``bounds``,
+  where the user says where the water is; data outside it is dropped), inside a shell
+  one voxel thick that is blocked: nothing is known beyond the box, and the planners'
+  clearance keeps the robot that far from its edges too.
+* **Seabed** (``seabed="lowest"``, the default). Each column of voxels is blocked at and
+  below its lowest blocked voxel (the deepest return: the scanned seabed); a column
+  with no data takes the seabed of the nearest column that has some. ``"none"`` keeps
+  only what the data shows (for scenes with no seabed in them).
+* **Surface** (``surface_z``, map metres). Voxels reaching above the water surface are
+  blocked; the water box reaches up to the surface when the data ends below it.
+
+The map records ``clearance``, ``seabed``, ``surface_z`` and ``water_box`` in its metadata.
 
 Point clouds (``.ply``, ``.pcd``, ``.xyz``, ``.csv``)
-    A voxel is blocked when at least ``min_points`` points fall in it, which drops
-    isolated sonar returns. PCD files are read here (ASCII and uncompressed binary,
-    fields ``x y z``); PLY through trimesh; XYZ and CSV as numbers, the first three
-    columns (a CSV header row is skipped). A cloud with NaN or infinite coordinates is
-    refused.
+    A point blocks the voxel that holds it (index ``floor((p - origin) / resolution)``,
+    so it lies in that voxel's closed cube); a voxel stays blocked when at least
+    ``min_points`` points fall in it, which drops isolated sonar returns. PCD files are
+    read here (ASCII and uncompressed binary, fields ``x y z``); PLY through trimesh;
+    XYZ and CSV as numbers, the first three columns (a CSV header row is skipped). A
+    cloud with NaN or infinite coordinates is refused.
 Meshes (``.stl``, ``.obj``, ``.dae``, and ``.ply`` holding faces)
-    Voxelised with trimesh at the resolution. A watertight mesh is filled (its inside
-    is solid); an open shell (a hull scanned from one side) is kept as its surface.
-    Empty meshes and non-manifold ones (an edge shared by more than two faces) are
-    refused.
+    Read with trimesh and voxelised here (:mod:`pierguard.world.rasterise`): every voxel
+    whose closed cube a triangle touches is blocked, so every point of the surface lies
+    in a blocked voxel at any resolution and orientation. A watertight mesh is then
+    filled (its inside is solid); an open or non-manifold one (a hull scanned from one
+    side, a photogrammetry mesh) is kept as its surface, with a warning.
 OctoMap ``.bt`` / ``.ot`` (pyoctomap)
     Each leaf is a cube: an occupied leaf blocks every voxel it overlaps, a free leaf
-    frees the voxels whose centres it holds, and space no leaf covers (and the padding)
-    is ``unknown``: blocked by default (the safe choice underwater) or free.
+    frees the voxels whose centres it holds, and space no leaf covers is ``unknown``:
+    blocked by default (the safe choice underwater) or free.
 Moving AI ``.3dmap``
     Read as in :mod:`pierguard.world.movingai` (the resolution is fixed at 1 m).
 
-A grid larger than ``max_memory_mb`` (counting 16 bytes a voxel: the grid and the
-distance transform that inflation needs) is refused before anything is allocated.
+A grid whose import would exceed the memory cap (``max_memory_mb``; see
+:mod:`pierguard.limits`) is refused before anything is allocated.
 """
 
 from __future__ import annotations
@@ -32,19 +46,24 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import ndimage
 
 from pierguard.errors import MapFormatError
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, check_grid_size
 from pierguard.world.movingai import read_3dmap
+from pierguard.world.rasterise import rasterise_triangles
 
 POINT_FORMATS = (".pcd", ".xyz", ".csv")
 OCTOMAP_FORMATS = (".bt", ".ot")
 MESH_FORMATS = (".stl", ".obj", ".dae")
-BYTES_PER_VOXEL = 16
-DEFAULT_MAX_MEMORY_MB = 4096
+SEABED_MODES = ("lowest", "none")
+IMPORT_BYTES_PER_VOXEL = 6
+"""Peak bytes a voxel costs during an import (the grid, hole filling, the seabed pass), measured."""
 
 
 def _read_pcd(path: Path) -> np.ndarray:
@@ -136,39 +155,136 @@ def _trimesh_load(path: Path):
         raise MapFormatError(f"{path}: not a readable {path.suffix.lstrip('.').upper()} file ({str(exc)[:100]})") from None
 
 
-def _frame(lo: np.ndarray, hi: np.ndarray, resolution: float, clearance: float, max_memory_mb: float):
-    pad = clearance + resolution
-    origin = lo - pad
-    shape = np.ceil((hi + pad - origin) / resolution).astype(np.int64)
-    voxels = int(np.prod(shape))
-    need = voxels * BYTES_PER_VOXEL / 1e6
-    if need > max_memory_mb:
-        raise MapFormatError(f"resolution {resolution} m gives {tuple(shape)} = {voxels:,} voxels, about {need:,.0f} MB "
-                             f"with inflation, over the {max_memory_mb:,.0f} MB cap (--max-memory-mb)")
-    return origin, tuple(int(n) for n in shape)
+@dataclass(frozen=True)
+class WaterModel:
+    """Where the water is: see the module notes.
+
+    Parameters
+    ----------
+    seabed : {"lowest", "none"}
+    surface_z : float, optional
+        Map height of the water surface, metres.
+    bounds : ndarray, shape (2, 3), optional
+        Minimum and maximum corners of the water box, metres.
+    """
+
+    seabed: str = "lowest"
+    surface_z: float | None = None
+    bounds: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.seabed not in SEABED_MODES:
+            raise MapFormatError(f"--seabed must be one of {', '.join(SEABED_MODES)}, got {self.seabed!r}")
+        if self.surface_z is not None and not np.isfinite(self.surface_z):
+            raise MapFormatError(f"--surface-z must be a finite height in metres, got {self.surface_z}")
+        if self.bounds is not None:
+            box = np.asarray(self.bounds, dtype=np.float64).reshape(2, 3)
+            if not np.all(np.isfinite(box)) or np.any(box[1] <= box[0]):
+                raise MapFormatError("--bounds must be six finite numbers X0 Y0 Z0 X1 Y1 Z1 with X1 > X0, Y1 > Y0, Z1 > Z0")
+            object.__setattr__(self, "bounds", box)
+
+    def water_box(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The water box for data spanning ``lo .. hi`` (metres, shape (3,) each)."""
+        if self.bounds is not None:
+            lo, hi = self.bounds[0].copy(), self.bounds[1].copy()
+        else:
+            lo, hi = np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64)
+            if self.surface_z is not None and self.surface_z > hi[2]:
+                hi[2] = self.surface_z
+        if self.surface_z is not None and not lo[2] < self.surface_z <= hi[2]:
+            raise MapFormatError(f"--surface-z {self.surface_z:g} m lies outside the map's height range "
+                                 f"{lo[2]:g} .. {hi[2]:g} m")
+        return lo, hi
+
+
+def _frame(lo: np.ndarray, hi: np.ndarray, resolution: float, max_memory_mb: float | None):
+    """Origin and shape of a grid covering ``lo .. hi`` inside a one-voxel shell."""
+    _check_resolution(resolution)
+    inner = np.maximum(np.ceil((hi - lo) / resolution - 1e-9), 1)
+    shape = tuple(int(n) + 2 for n in inner)
+    check_grid_size(shape, f"the map at {resolution:g} m", IMPORT_BYTES_PER_VOXEL, max_memory_mb)
+    return lo - resolution, shape
+
+
+def _check_resolution(resolution: float) -> None:
+    if not np.isfinite(resolution) or not resolution > 0:
+        raise MapFormatError(f"--resolution must be a positive number of metres, got {resolution}")
+
+
+def _check_clearance(clearance: float) -> None:
+    if not np.isfinite(clearance) or clearance < 0:
+        raise MapFormatError(f"--clearance must be a non-negative number of metres, got {clearance}")
+
+
+def _finish(occupancy: np.ndarray, origin: np.ndarray, resolution: float, clearance: float, water: WaterModel,
+            box: tuple[np.ndarray, np.ndarray], metadata: dict) -> OccupancyGrid:
+    """Apply the water model to ``occupancy`` (modified in place) and wrap it as a map."""
+    inner = occupancy[1:-1, 1:-1, 1:-1]
+    if water.seabed == "lowest":
+        _fill_seabed(inner)
+    for axis in range(3):
+        np.moveaxis(occupancy, axis, 0)[[0, -1]] = True
+    meta = {"clearance": clearance, "seabed": water.seabed, "water_box": [box[0].tolist(), box[1].tolist()], **metadata}
+    grid = OccupancyGrid(occupancy, resolution, origin, meta)
+    return grid if water.surface_z is None else grid.with_surface(water.surface_z)
+
+
+def _fill_seabed(occupancy: np.ndarray) -> None:
+    """Block each column at and below its lowest blocked voxel (in place); empty columns copy the nearest."""
+    seen = occupancy.any(axis=2)
+    if not seen.any():
+        return
+    lowest = np.argmax(occupancy, axis=2)
+    if not seen.all():
+        nearest = ndimage.distance_transform_edt(~seen, return_distances=False, return_indices=True)
+        lowest = lowest[nearest[0], nearest[1]]
+    for k in range(occupancy.shape[2]):
+        occupancy[:, :, k] |= lowest >= k
 
 
 def bin_points(points: np.ndarray, resolution: float, clearance: float, *, min_points: int = 1,
-               max_memory_mb: float = DEFAULT_MAX_MEMORY_MB, metadata: dict | None = None) -> OccupancyGrid:
-    """Voxels holding at least ``min_points`` of ``points`` (n, 3), on the padded bounding box."""
-    if not resolution > 0 or not np.isfinite(resolution):
-        raise MapFormatError(f"--resolution must be a positive number of metres, got {resolution}")
+               water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
+               metadata: dict | None = None) -> OccupancyGrid:
+    """Voxels holding at least ``min_points`` of ``points`` (n, 3) in the water box, with the water model applied."""
+    _check_resolution(resolution)
+    _check_clearance(clearance)
     if min_points < 1:
         raise MapFormatError(f"--min-points must be at least 1, got {min_points}")
-    origin, shape = _frame(points.min(axis=0), points.max(axis=0), resolution, clearance, max_memory_mb)
-    index = np.minimum(((points - origin) / resolution).astype(np.int64), np.array(shape) - 1)
-    flat = np.ravel_multi_index(index.T, shape)
-    counts = np.bincount(flat, minlength=int(np.prod(shape)))
-    occupancy = (counts >= min_points).reshape(shape)
-    return OccupancyGrid(occupancy, resolution, origin, {"clearance": clearance, **(metadata or {})})
+    box = water.water_box(points.min(axis=0), points.max(axis=0))
+    origin, shape = _frame(*box, resolution, max_memory_mb)
+    inside = np.all((points >= box[0]) & (points <= box[1]), axis=1)
+    if not inside.any():
+        raise MapFormatError("no point lies inside --bounds")
+    index = np.floor((points[inside] - origin) / resolution).astype(np.int64)
+    index = np.clip(index, 1, np.array(shape) - 2)
+    flat, counts = np.unique(np.ravel_multi_index(index.T, shape), return_counts=True)
+    if not (counts >= min_points).any():
+        raise MapFormatError(f"no voxel holds {min_points} points at {resolution:g} m: the map would be empty; "
+                             f"lower --min-points (the fullest voxel holds {int(counts.max())})")
+    occupancy = np.zeros(shape, dtype=bool)
+    occupancy.reshape(-1)[flat[counts >= min_points]] = True
+    return _finish(occupancy, origin, resolution, clearance, water, box, dict(metadata or {}))
 
 
-def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *,
-              max_memory_mb: float = DEFAULT_MAX_MEMORY_MB) -> OccupancyGrid:
+def _mesh_defects(mesh) -> str:
+    """Why a mesh cannot be filled ("" when it is watertight and manifold)."""
+    edges = np.sort(mesh.edges, axis=1)
+    _, uses = np.unique(edges, axis=0, return_counts=True)
+    if (uses > 2).any():
+        return f"non-manifold ({int((uses > 2).sum())} edges shared by more than two faces)"
+    if (uses == 1).any() or not mesh.is_watertight:
+        return f"not watertight ({int((uses == 1).sum())} open edges)"
+    return ""
+
+
+def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *, water: WaterModel = WaterModel(),
+              max_memory_mb: float | None = None, warn: Callable[[str], None] | None = None) -> OccupancyGrid:
     """Voxelise a mesh file: filled when watertight, its surface otherwise (see the module notes)."""
     import trimesh
 
     path = Path(path)
+    _check_resolution(resolution)
+    _check_clearance(clearance)
     mesh = _trimesh_load(path)
     if isinstance(mesh, trimesh.Scene):
         mesh = mesh.to_geometry() if hasattr(mesh, "to_geometry") else mesh.dump(concatenate=True)
@@ -176,21 +292,17 @@ def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *,
         raise MapFormatError(f"{path}: the mesh has no faces")
     if not np.isfinite(mesh.vertices).all():
         raise MapFormatError(f"{path}: the mesh has NaN or infinite vertices")
-    edges = np.sort(mesh.edges, axis=1)
-    _, uses = np.unique(edges, axis=0, return_counts=True)
-    if (uses > 2).any():
-        raise MapFormatError(f"{path}: the mesh is non-manifold ({int((uses > 2).sum())} edges shared by more than two faces)")
-    if not resolution > 0 or not np.isfinite(resolution):
-        raise MapFormatError(f"--resolution must be a positive number of metres, got {resolution}")
-    lo, hi = mesh.bounds
-    _frame(lo, hi, resolution, clearance, max_memory_mb)
-    watertight = bool(mesh.is_watertight)
-    voxels = mesh.voxelized(pitch=resolution)
-    if watertight:
-        voxels = voxels.fill()
-    centres = np.asarray(voxels.points, dtype=np.float64)
-    return bin_points(centres, resolution, clearance, max_memory_mb=max_memory_mb,
-                      metadata={"source": path.name, "filled": watertight})
+    box = water.water_box(*mesh.bounds)
+    origin, shape = _frame(*box, resolution, max_memory_mb)
+    defects = _mesh_defects(mesh)
+    if defects and warn is not None:
+        warn(f"{path.name}: the mesh is {defects}; voxelised as a surface, its inside not filled")
+    occupancy = np.zeros(shape, dtype=bool)
+    triangles = (np.asarray(mesh.triangles, dtype=np.float64) - origin) / resolution
+    rasterise_triangles(np.ascontiguousarray(triangles), occupancy)
+    if not defects:
+        occupancy = ndimage.binary_fill_holes(occupancy)
+    return _finish(occupancy, origin, resolution, clearance, water, box, {"source": path.name, "filled": not defects})
 
 
 @contextlib.contextmanager
@@ -208,15 +320,15 @@ def _quiet_stderr():
 
 
 def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *, unknown: str = "occupied",
-                 max_memory_mb: float = DEFAULT_MAX_MEMORY_MB) -> OccupancyGrid:
+                 water: WaterModel = WaterModel(), max_memory_mb: float | None = None) -> OccupancyGrid:
     """An OctoMap file's leaves on a grid of ``resolution``; see the module notes."""
     import pyoctomap
 
     path = Path(path)
     if unknown not in ("occupied", "free"):
         raise MapFormatError(f"--unknown must be 'occupied' or 'free', got {unknown!r}")
-    if not resolution > 0 or not np.isfinite(resolution):
-        raise MapFormatError(f"--resolution must be a positive number of metres, got {resolution}")
+    _check_resolution(resolution)
+    _check_clearance(clearance)
     tree = pyoctomap.OcTree(0.1)
     with _quiet_stderr():
         loaded = tree.readBinary(str(path)) if path.suffix.lower() == ".bt" else tree.read(str(path))
@@ -230,9 +342,10 @@ def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *
     centres = np.array([c for c, _, _ in leaves], dtype=np.float64)
     half = np.array([s for _, s, _ in leaves], dtype=np.float64)[:, None] / 2.0
     occupied = np.array([o for _, _, o in leaves], dtype=bool)
-    origin, shape = _frame((centres - half).min(axis=0), (centres + half).max(axis=0), resolution, clearance, max_memory_mb)
+    box = water.water_box((centres - half).min(axis=0), (centres + half).max(axis=0))
+    origin, shape = _frame(*box, resolution, max_memory_mb)
     grid = np.full(shape, unknown == "occupied", dtype=bool)
-    top = np.array(shape)
+    top = np.array(shape) - 1
     for blocked in (False, True):
         for centre, h in zip(centres[occupied == blocked], half[occupied == blocked]):
             lo_edge, hi_edge = (centre - h - origin) / resolution, (centre + h - origin) / resolution
@@ -240,24 +353,46 @@ def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *
                 lo, hi = np.floor(lo_edge).astype(np.int64), np.ceil(hi_edge).astype(np.int64)
             else:
                 lo, hi = np.ceil(lo_edge - 0.5).astype(np.int64), np.floor(hi_edge - 0.5).astype(np.int64) + 1
-            lo, hi = np.clip(lo, 0, top), np.clip(hi, 0, top)
+            lo, hi = np.clip(lo, 1, top), np.clip(hi, 1, top)
             grid[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] = blocked
-    return OccupancyGrid(grid, resolution, origin, {"clearance": clearance, "source": path.name, "unknown": unknown})
+    return _finish(grid, origin, resolution, clearance, water, box, {"source": path.name, "unknown": unknown})
 
 
 def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, min_points: int = 1,
-               max_memory_mb: float = DEFAULT_MAX_MEMORY_MB, unknown: str = "occupied") -> OccupancyGrid:
-    """Any supported file as an occupancy grid; a ``.ply`` with faces is a mesh, without them a cloud."""
+               unknown: str = "occupied", water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
+               warn: Callable[[str], None] | None = None) -> OccupancyGrid:
+    """Any supported file as an occupancy grid; a ``.ply`` with faces is a mesh, without them a cloud.
+
+    Parameters
+    ----------
+    path : path-like
+    resolution : float
+        Voxel edge, metres.
+    clearance : float
+        Robot radius plus margin, metres: recorded in the map, which planning uses by default.
+    min_points : int
+        Points a voxel needs to be blocked (clouds).
+    unknown : {"occupied", "free"}
+        OctoMap space no leaf covers.
+    water : WaterModel
+        Seabed, surface and water box (see the module notes).
+    max_memory_mb : float, optional
+        Memory cap for the import (default: :mod:`pierguard.limits`).
+    warn : callable, optional
+        Receives one-line warnings (a mesh kept as a surface).
+    """
     path = Path(path)
+    if path.is_dir():
+        raise MapFormatError(f"{path}: is a folder, not a map file")
     if not path.is_file():
         raise MapFormatError(f"file not found: {path}")
     suffix = path.suffix.lower()
     if suffix == ".3dmap":
         return read_3dmap(path)
     if suffix in OCTOMAP_FORMATS:
-        return octomap_grid(path, resolution, clearance, unknown=unknown, max_memory_mb=max_memory_mb)
+        return octomap_grid(path, resolution, clearance, unknown=unknown, water=water, max_memory_mb=max_memory_mb)
     if suffix in MESH_FORMATS or (suffix == ".ply" and len(getattr(_trimesh_load(path), "faces", ())) > 0):
-        return mesh_grid(path, resolution, clearance, max_memory_mb=max_memory_mb)
+        return mesh_grid(path, resolution, clearance, water=water, max_memory_mb=max_memory_mb, warn=warn)
     points = read_points(path)
-    return bin_points(points, resolution, clearance, min_points=min_points, max_memory_mb=max_memory_mb,
+    return bin_points(points, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,
                       metadata={"source": path.name, "min_points": min_points})

@@ -24,7 +24,7 @@ import numpy as np
 
 from pierguard.errors import MapFormatError
 from pierguard.fileio import atomic_write
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, check_grid_size
 from pierguard.world.movingai import read_3dmap
 
 FORMAT_NAME = "pierguard-grid"
@@ -71,6 +71,8 @@ def load_grid(path: str | os.PathLike) -> OccupancyGrid:
         have the wrong dtype or shape.
     """
     path = Path(path)
+    if path.is_dir():
+        raise MapFormatError(f"{path}: is a folder, not a map file")
     if not path.is_file():
         raise MapFormatError(f"map file not found: {path}")
     if not zipfile.is_zipfile(path):
@@ -99,6 +101,7 @@ def _decode(path: Path, bits: np.ndarray, shape: np.ndarray, meta_bytes: np.ndar
         raise MapFormatError(f"{path}: 'shape' must be three positive integers, got {shape.tolist()}")
     if bits.dtype != np.uint8 or bits.ndim != 1:
         raise MapFormatError(f"{path}: 'occupancy_bits' must be a 1-D uint8 array, got {bits.dtype} {bits.shape}")
+    check_grid_size(shape.tolist(), f"{path}: the map")
     count = int(np.prod(shape.astype(np.int64)))
     if bits.size != (count + 7) // 8:
         raise MapFormatError(f"{path}: 'occupancy_bits' holds {bits.size} bytes, shape {shape.tolist()} needs {(count + 7) // 8}")

@@ -20,7 +20,7 @@ import numpy as np
 
 from pierguard.errors import MapFormatError
 from pierguard.fileio import atomic_write
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, check_grid_size
 
 
 def read_3dmap(path: str | os.PathLike) -> OccupancyGrid:
@@ -42,6 +42,8 @@ def read_3dmap(path: str | os.PathLike) -> OccupancyGrid:
         On a missing file, a bad header, a malformed line or a voxel out of range.
     """
     path = Path(path)
+    if path.is_dir():
+        raise MapFormatError(f"{path}: is a folder, not a map file")
     if not path.is_file():
         raise MapFormatError(f"map file not found: {path}")
     data = path.read_bytes()
@@ -54,7 +56,8 @@ def read_3dmap(path: str | os.PathLike) -> OccupancyGrid:
     except ValueError:
         raise MapFormatError(f"{path}: map size must be three integers, got {header[:60]!r}") from None
     if min(shape) < 1:
-        raise MapFormatError(f"{path}: map size must be positive, got {shape}")
+        raise MapFormatError(f"{path}: map size must be positive, got {' '.join(map(str, shape))}")
+    check_grid_size(shape, f"{path}: the map")
     try:
         voxels = np.loadtxt(io.BytesIO(body), dtype=np.int64, ndmin=2) if body.strip() else np.empty((0, 3), np.int64)
     except ValueError as exc:
@@ -100,6 +103,8 @@ def read_3dscen(path: str | os.PathLike) -> tuple[str, list[Scenario]]:
         One per problem line.
     """
     path = Path(path)
+    if path.is_dir():
+        raise MapFormatError(f"{path}: is a folder, not a scenario file")
     if not path.is_file():
         raise MapFormatError(f"scenario file not found: {path}")
     lines = [line.strip() for line in path.read_text(errors="replace").splitlines() if line.strip()]
