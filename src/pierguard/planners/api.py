@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 
@@ -26,6 +27,7 @@ def plan(
     step: float | None = None,
     k_nearest: bool = False,
     cost: CostModel = CostModel(),
+    progress: Callable[[int, float, float], None] | None = None,
 ) -> PlanResult:
     """Plan on ``problem`` with a registered planner.
 
@@ -45,6 +47,8 @@ def plan(
         shortcuts first. The paper's metrics always describe the tree's solution.
     step, k_nearest, cost
         Passed to the tree strategy.
+    progress : callable, optional
+        ``progress(iterations, seconds, best_cost)``, called between chunks of iterations.
 
     Returns
     -------
@@ -53,12 +57,12 @@ def plan(
     """
     if postprocess not in POSTPROCESS:
         raise ValueError(f"postprocess must be one of {', '.join(POSTPROCESS)}, got {postprocess!r}")
-    result = build(planner, problem, heuristic, step=step, k_nearest=k_nearest, cost=cost).solve(problem, budget, rng)
+    result = build(planner, problem, heuristic, step=step, k_nearest=k_nearest, cost=cost).solve(problem, budget, rng, progress)
     if not result.solved:
         return result
     checker = problem.checker
     path = result.path
-    notes = []
+    notes = [result.message] if result.message else []
     refine = resolve(planner).refine
     if refine is not None:
         refined = refine(checker, path)

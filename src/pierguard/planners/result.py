@@ -17,9 +17,16 @@ class Status(str, Enum):
     INVALID_GOAL = "invalid_goal"
 
 
+DEFAULT_MAX_ITERATIONS = 20000
+"""Iteration limit of a :class:`Budget` (and of ``pierguard plan``) when none is given."""
+
+
 @dataclass(frozen=True)
 class Budget:
     """When a run stops: whichever limit comes first.
+
+    The default stops after :data:`DEFAULT_MAX_ITERATIONS` iterations; :meth:`of` builds
+    the budget of the command line, where a time limit alone lifts the iteration limit.
 
     Parameters
     ----------
@@ -32,19 +39,28 @@ class Budget:
         "optimal" phase of the paper's metrics.
     """
 
-    max_iterations: int | None = 5000
+    max_iterations: int | None = DEFAULT_MAX_ITERATIONS
     max_time_s: float | None = None
     target_cost: float | None = None
+
+    @classmethod
+    def of(cls, max_iterations: int | None = None, max_time_s: float | None = None,
+           target_cost: float | None = None) -> Budget:
+        """The budget a user means: the given limits; iterations default to
+        :data:`DEFAULT_MAX_ITERATIONS` unless a time limit is given (then the run lasts that long)."""
+        if max_iterations is None and max_time_s is None:
+            max_iterations = DEFAULT_MAX_ITERATIONS
+        return cls(max_iterations, max_time_s, target_cost)
 
     def __post_init__(self) -> None:
         if self.max_iterations is None and self.max_time_s is None and self.target_cost is None:
             raise ValueError("a budget needs at least one limit")
         if self.max_iterations is not None and self.max_iterations < 1:
-            raise ValueError(f"max_iterations must be at least 1, got {self.max_iterations}")
+            raise ValueError(f"iteration limit must be at least 1, got {self.max_iterations}")
         if self.max_time_s is not None and not self.max_time_s > 0:
-            raise ValueError(f"max_time_s must be positive, got {self.max_time_s}")
-        if self.target_cost is not None and not np.isfinite(self.target_cost):
-            raise ValueError(f"target_cost must be finite, got {self.target_cost}")
+            raise ValueError(f"time limit must be a positive number of seconds, got {self.max_time_s:g}")
+        if self.target_cost is not None and not (np.isfinite(self.target_cost) and self.target_cost > 0):
+            raise ValueError(f"target cost must be a positive number of metres, got {self.target_cost:g}")
 
 
 @dataclass(frozen=True)
@@ -93,6 +109,8 @@ class PlanResult:
         The seed the run used, when given as an int.
     trees : tuple of ndarray, each shape (m, 2, 3)
         Parent-to-child edges of each tree at the end of the run, metres.
+    interrupted : bool
+        The run was stopped by Ctrl-C; ``path`` is the best found until then.
     """
 
     status: Status
@@ -104,6 +122,7 @@ class PlanResult:
     message: str = ""
     seed: int | None = None
     trees: tuple[np.ndarray, ...] = ()
+    interrupted: bool = False
 
     @property
     def solved(self) -> bool:

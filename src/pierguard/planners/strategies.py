@@ -7,11 +7,13 @@ named planners in :mod:`pierguard.planners.registry` are short recipes of the tw
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from pierguard.errors import InvalidProblemError
+from pierguard.errors import InvalidProblemError, ResourceLimitError
+from pierguard.limits import check_memory
 from pierguard.planners import core
 from pierguard.planners.result import Budget, Metrics, PlanResult, Status
 from pierguard.planners.tree import Trees, add_node
@@ -22,6 +24,10 @@ from pierguard.sampling.samplers import Sampler
 K_RRT = 2.0 ** 4 * np.e * (1.0 + 1.0 / 3.0)
 """Karaman & Frazzoli's k-nearest constant 2^(d+1) e (1 + 1/d) for d = 3."""
 _CHUNK = 256
+INITIAL_CAPACITY = 1 << 15
+"""Tree slots allocated at the start; the trees double as they fill."""
+BYTES_PER_NODE = 208
+"""Bytes one slot costs across both trees and the run's scratch buffers."""
 
 
 @dataclass(frozen=True)
@@ -108,8 +114,13 @@ class TreePlanner:
         self.cost = cost
         self.name = name or type(self).__name__
 
-    def solve(self, problem: Problem, budget: Budget = Budget(), rng: int | np.random.Generator | None = None) -> PlanResult:
-        """Plan on ``problem`` within ``budget``; the same ``rng`` seed gives the same result."""
+    def solve(self, problem: Problem, budget: Budget = Budget(), rng: int | np.random.Generator | None = None,
+              progress: Callable[[int, float, float], None] | None = None) -> PlanResult:
+        """Plan on ``problem`` within ``budget``; the same ``rng`` seed gives the same result.
+
+        ``progress(iterations, seconds, best_cost)`` is called between chunks of iterations.
+        Ctrl-C stops the run and returns the best path found so far (``interrupted``).
+        """
         seed = int(rng) if isinstance(rng, (int, np.integer)) else None
         try:
             problem.validate()
@@ -117,7 +128,7 @@ class TreePlanner:
             status = Status.INVALID_GOAL if str(exc).startswith("goal") else Status.INVALID_START
             return PlanResult(status, np.empty((0, 3)), np.inf, self.name, Metrics(), message=str(exc), seed=seed)
         run = _Run(self, problem, budget, seed_state(rng))
-        return run.execute(seed)
+        return run.execute(seed, progress)
 
 
 class RRTStar(TreePlanner):
@@ -160,7 +171,7 @@ class _Run:
         self.C[[core.GOAL_NODE, core.PAIR0, core.PAIR1]] = -1
         self.S = np.array([np.inf, np.inf])
         limit = budget.max_iterations
-        self.trees = Trees.empty(limit + 8 if limit is not None else 1 << 15, grid.shape, step)
+        self.trees = Trees.empty(min(limit + 8, INITIAL_CAPACITY) if limit is not None else INITIAL_CAPACITY, grid.shape, step)
         add_node(self.trees.arrays(), 0, self.start, -1, 0.0, step)
         self.C[core.LIVE0] = 1
         if planner.bidirectional:
@@ -187,35 +198,50 @@ class _Run:
             self.path, self.idx, self.keys, self.flags, self.stack, n_iters,
         )
 
-    def execute(self, seed: int | None) -> PlanResult:
+    def execute(self, seed: int | None, progress: Callable[[int, float, float], None] | None = None) -> PlanResult:
         budget = self.budget
         trace: list[tuple[int, int, float, float]] = []
         optimal: tuple[int, int, float] | None = None
+        notes: list[str] = []
+        interrupted = False
         self._grow(0)
         began = time.perf_counter()
-        while True:
-            iterations = int(self.C[core.ITER])
-            if budget.max_iterations is not None and iterations >= budget.max_iterations:
-                break
-            if budget.max_time_s is not None and time.perf_counter() - began >= budget.max_time_s:
-                break
-            chunk = _CHUNK if budget.max_iterations is None else min(_CHUNK, budget.max_iterations - iterations)
-            code = self._grow(chunk)
-            if code == core.FULL:
-                self.trees = self.trees.grown()
-                self._buffers()
-                continue
-            if code == core.REHASH:
-                self.P[core.CELL] = self.P[core.NEXT_CELL]
-                self.trees = self.trees.rehashed(self.P[core.CELL], self.problem.grid.shape)
-                continue
-            if code == core.IMPROVED:
-                now = time.perf_counter() - began
-                best = float(self.S[core.BEST])
-                trace.append((int(self.C[core.ITER]), int(self.C[core.NODES]), now, best))
-                if budget.target_cost is not None and best <= budget.target_cost and optimal is None:
-                    optimal = (int(self.C[core.ITER]), int(self.C[core.NODES]), now)
+        try:
+            while True:
+                iterations = int(self.C[core.ITER])
+                if budget.max_iterations is not None and iterations >= budget.max_iterations:
                     break
+                now = time.perf_counter() - began
+                if budget.max_time_s is not None and now >= budget.max_time_s:
+                    break
+                if progress is not None:
+                    progress(iterations, now, float(self.S[core.BEST]))
+                chunk = _CHUNK if budget.max_iterations is None else min(_CHUNK, budget.max_iterations - iterations)
+                code = self._grow(chunk)
+                if code == core.FULL:
+                    try:
+                        need = 3 * self.trees.capacity * BYTES_PER_NODE  # old and doubled arrays at once
+                        check_memory(need, f"growing the trees past {self.trees.capacity:,} nodes")
+                    except ResourceLimitError as exc:
+                        notes.append(f"stopped at {iterations:,} iterations: {exc}")
+                        break
+                    self.trees = self.trees.grown()
+                    self._buffers()
+                    continue
+                if code == core.REHASH:
+                    self.P[core.CELL] = self.P[core.NEXT_CELL]
+                    self.trees = self.trees.rehashed(self.P[core.CELL], self.problem.grid.shape)
+                    continue
+                if code == core.IMPROVED:
+                    now = time.perf_counter() - began
+                    best = float(self.S[core.BEST])
+                    trace.append((int(self.C[core.ITER]), int(self.C[core.NODES]), now, best))
+                    if budget.target_cost is not None and best <= budget.target_cost and optimal is None:
+                        optimal = (int(self.C[core.ITER]), int(self.C[core.NODES]), now)
+                        break
+        except KeyboardInterrupt:
+            interrupted = True
+            notes.append(f"interrupted after {int(self.C[core.ITER]):,} iterations")
         elapsed = time.perf_counter() - began
         metrics = Metrics(
             initial_iteration=trace[0][0] if trace else None,
@@ -235,11 +261,11 @@ class _Run:
         grid = self.problem.grid
         trees = tuple(grid.origin + grid.resolution * self.trees.edges(t) for t in range(1 + self.planner.bidirectional))
         if not trace:
+            notes.insert(0, f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)")
             return PlanResult(Status.NO_SOLUTION, np.empty((0, 3)), np.inf, self.planner.name, metrics, trace_array,
-                              f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)", seed,
-                              trees)
+                              "; ".join(notes), seed, trees, interrupted)
         voxel_path = self.path[: int(self.C[core.NPATH])]
         path = grid.origin + grid.resolution * voxel_path
         path[0], path[-1] = self.problem.start, self.problem.goal
-        return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array, "",
-                          seed, trees)
+        return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array,
+                          "; ".join(notes), seed, trees, interrupted)

@@ -1,0 +1,74 @@
+"""Budgets mean what they say, trees grow as needed and stop at the memory cap."""
+
+import io
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+from pierguard.cli_progress import PlanProgress
+from pierguard.planners import strategies
+from pierguard.planners.api import plan
+from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget
+from pierguard.problems.problem import Problem
+from pierguard.world.grid import OccupancyGrid
+
+
+def wall_problem():
+    occ = np.zeros((12, 10, 8), bool)
+    occ[6, :, :6] = True
+    return Problem(OccupancyGrid(occ, 1.0), (2.5, 4.5, 2.5), (10.5, 4.5, 2.5), 0.4)
+
+
+def test_the_default_budget_is_shared_and_a_time_limit_lifts_the_iteration_cap():
+    assert Budget().max_iterations == DEFAULT_MAX_ITERATIONS == Budget.of().max_iterations
+    assert Budget.of(max_time_s=2.0) == Budget(None, 2.0, None)
+    assert Budget.of(target_cost=30.0) == Budget(DEFAULT_MAX_ITERATIONS, None, 30.0)
+    assert Budget.of(10, 2.0) == Budget(10, 2.0, None)
+    with pytest.raises(ValueError, match="target cost must be a positive number of metres, got -5"):
+        Budget(target_cost=-5.0)
+
+
+def test_trees_start_small_and_grow_for_huge_iteration_limits(monkeypatch):
+    capacities = []
+    real = strategies.Trees.empty
+
+    def spy(capacity, shape, cell):
+        capacities.append(capacity)
+        return real(capacity, shape, cell)
+
+    monkeypatch.setattr(strategies.Trees, "empty", staticmethod(spy))
+    result = plan(wall_problem(), "rrt_star", budget=Budget(max_iterations=10**9, max_time_s=0.3), rng=0)
+    assert capacities == [strategies.INITIAL_CAPACITY] and result.solved
+
+
+def test_tree_growth_past_the_memory_cap_stops_the_run_with_the_best_path(monkeypatch):
+    # doubling 32,768 slots needs 3 x 32,768 x 208 bytes = 20.4 MB
+    monkeypatch.setenv("PIERGUARD_MAX_MEMORY_MB", "20")
+    result = plan(wall_problem(), "rrt_star", budget=Budget(max_iterations=10**7), rng=0)
+    assert result.solved and strategies.INITIAL_CAPACITY - 8 <= result.metrics.nodes <= strategies.INITIAL_CAPACITY
+    assert "growing the trees past 32,768 nodes would need about 20 MB, over the 20 MB memory cap" in result.message
+
+
+def test_progress_line_appears_after_a_second_on_a_terminal_only():
+    screen = io.StringIO()
+    with PlanProgress(Console(file=screen, force_terminal=True)) as progress:
+        progress(100, 0.5, np.inf)
+        assert screen.getvalue() == ""
+        progress(25_000, 1.2, 31.25)
+        assert "planning:   1.2 s, 25,000 iterations, best 31.250 m" in screen.getvalue()
+    assert screen.getvalue().endswith("\r")
+    piped = io.StringIO()
+    with PlanProgress(Console(file=piped, force_terminal=False)) as progress:
+        progress(25_000, 5.0, 31.25)
+    assert piped.getvalue() == ""
+
+
+def test_the_compile_notice_knows_a_warm_cache(monkeypatch, tmp_path):
+    from pierguard._numba_cache import kernels_cached
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert not kernels_cached()
+    (tmp_path / "pierguard" / "x").mkdir(parents=True)
+    (tmp_path / "pierguard" / "x" / "core.grow-1.py311.nbi").write_bytes(b"")
+    assert kernels_cached()
