@@ -13,7 +13,7 @@ from pierguard.viz.surface import exposed_faces
 from pierguard.world import scenes
 
 
-def main(count: int = 60000, seed: int = 5) -> None:
+def main(count: int = 60000, seed: int = 5, path: Path | None = None) -> Path:
     grid = scenes.demo_pier()
     rng = np.random.default_rng(seed)
     faces = [(axis, side, voxels) for axis, side, voxels in exposed_faces(grid.occupancy) if len(voxels)]
@@ -30,9 +30,10 @@ def main(count: int = 60000, seed: int = 5) -> None:
     points += rng.normal(0.0, 0.03, points.shape)
     lo, hi = grid.bounds
     stray = rng.uniform(lo, hi, size=(count // 100, 3))
-    path = Path(__file__).with_name("pier_scan.xyz")
+    path = path or Path(__file__).with_name("pier_scan.xyz")
     np.savetxt(path, np.vstack([points, stray]), fmt="%.3f")
     print(f"wrote {path} ({len(points) + len(stray)} points)")
+    return path
 
 
 if __name__ == "__main__":

@@ -29,3 +29,9 @@ def configure() -> None:
         return
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     os.environ["NUMBA_CACHE_DIR"] = str(base / "pierguard" / "numba" / source_digest(Path(__file__).parent))
+
+
+def kernels_cached() -> bool:
+    """Whether this source version's kernels are already compiled in the cache folder."""
+    folder = os.environ.get("NUMBA_CACHE_DIR")
+    return folder is not None and any(Path(folder).rglob("*.nbi"))

@@ -1,12 +1,14 @@
 """The ``pierguard`` command line: parses, calls the library, prints.
 
 Exit status: 0 on success, 1 when no path exists, 2 for bad input (a bad file,
-option or start/goal). Errors are one line on standard error.
+option or start/goal), 3 for an internal error, 130 when interrupted. Errors are one
+line on standard error.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from enum import Enum
@@ -22,18 +24,21 @@ from rich.table import Table
 from pierguard.cli_learn import ablation, bench, calibrate, dataset_app, train
 from pierguard.cli_mission import export, georef, import_source
 from pierguard.cli_view import view, write_views
+from pierguard._numba_cache import kernels_cached
+from pierguard.cli_progress import PlanProgress
 from pierguard.errors import NoPathError, PierGuardError
+from pierguard.fileio import require_file
 from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.runtime import HeuristicModel, ModelError, shipped_model
 from pierguard.plan_io import write_plan
 from pierguard.planners.api import POSTPROCESS, plan as run_planner
 from pierguard.planners.registry import ALL_PLANNERS
-from pierguard.planners.result import Budget, PlanResult
+from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget, PlanResult
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
 from pierguard.search.grid_planner import GridPath, solve_grid
 from pierguard.world import scenes
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import INFLATION_BYTES_PER_VOXEL, OccupancyGrid, check_grid_size
 from pierguard.world.io import load_map, save_grid
 from pierguard.world.movingai import write_3dmap
 
@@ -61,7 +66,9 @@ Point = tuple[float, float, float]
 StartOpt = Annotated[Point, typer.Option("--start", help="Start X Y Z (metres, or voxel indices with --voxel).")]
 GoalOpt = Annotated[Point, typer.Option("--goal", help="Goal X Y Z (metres, or voxel indices with --voxel).")]
 ClearanceOpt = Annotated[
-    float, typer.Option("--clearance", help="Robot radius plus safety margin in metres (BlueROV2 default).")
+    Optional[float],
+    typer.Option("--clearance", help="Robot radius plus safety margin in metres; default: the map's recorded "
+                                     "clearance, else 0.5 (BlueROV2 Heavy bounding radius 0.39 + 0.11 margin)."),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object instead of a table.")]
 VoxelOpt = Annotated[bool, typer.Option("--voxel", help="Read --start and --goal as voxel indices.")]
@@ -94,7 +101,24 @@ def _round(path: np.ndarray) -> list[list[float]]:
     return np.round(np.asarray(path, dtype=np.float64), 6).tolist()
 
 
-def _problem(grid: OccupancyGrid, start: Point, goal: Point, clearance: float, voxel: bool) -> Problem:
+def _clearance(grid: OccupancyGrid, option: float | None) -> tuple[float, str]:
+    """The clearance to plan with and where it came from: the option, the map's record, or the default."""
+    if option is not None:
+        if not np.isfinite(option) or option < 0:
+            raise PierGuardError(f"--clearance must be a non-negative number of metres, got {option:g}")
+        return float(option), "option"
+    if "clearance" in grid.metadata:
+        return float(grid.metadata["clearance"]), "map"
+    return DEFAULT_CLEARANCE, "default"
+
+
+def _compiling_notice() -> None:
+    if not kernels_cached():
+        err.print("compiling kernels (first run, about 30 s; cached afterwards)", highlight=False)
+
+
+def _problem(grid: OccupancyGrid, start: Point, goal: Point, clearance: float | None, voxel: bool) -> Problem:
+    clearance, source = _clearance(grid, clearance)
     points = np.array([start, goal], dtype=np.float64)
     if voxel:
         if not np.all(np.isfinite(points)) or np.any(points != np.round(points)):
@@ -102,7 +126,7 @@ def _problem(grid: OccupancyGrid, start: Point, goal: Point, clearance: float, v
         if not np.all(grid.index_in_bounds(points.astype(np.int64))):
             raise PierGuardError(f"a --voxel coordinate lies outside the {grid.shape} grid")
         points = grid.index_to_world(points)
-    return Problem(grid, points[0], points[1], clearance).validate()
+    return Problem(grid, points[0], points[1], clearance, metadata={"clearance_source": source}).validate()
 
 
 def _context(problem: Problem, source: str) -> dict:
@@ -111,8 +135,12 @@ def _context(problem: Problem, source: str) -> dict:
         "start": _round(problem.start),
         "goal": _round(problem.goal),
         "clearance": problem.clearance,
+        "clearance_source": problem.metadata.get("clearance_source", "option"),
         "straight_line": round(problem.straight_line_distance, 6),
         "map_top_z": round(float(problem.grid.bounds[1][2]), 6),
+        "surface_z": round(problem.grid.surface_z, 6),
+        "map_bounds": [_round(b) for b in problem.grid.bounds],
+        "map_fingerprint": problem.grid.fingerprint(),
         **({"geo_origin": problem.grid.metadata["geo_origin"]} if "geo_origin" in problem.grid.metadata else {}),
     }
 
@@ -139,8 +167,9 @@ def _print_plan(report: dict, as_json: bool) -> None:
         print(json.dumps(report))
         return
     table = Table(title=f"{report['planner']} on {report['map']}", show_header=False)
-    for key in ("status", "cost", "straight_line", "clearance"):
+    for key in ("status", "cost", "straight_line"):
         table.add_row(key, str(report[key]))
+    table.add_row("clearance", f"{report['clearance']:g} m ({CLEARANCE_SOURCES[report['clearance_source']]})")
     table.add_row("waypoints", str(len(report["path"])))
     for key, value in report["metrics"].items():
         table.add_row(key, str(value))
@@ -152,6 +181,9 @@ def _print_plan(report: dict, as_json: bool) -> None:
 def _check_output(output: Path | None) -> None:
     if output is not None and output.suffix.lower() not in (".json", ".csv"):
         raise PierGuardError(f"{output}: unknown output type {output.suffix or '(none)'}; use .json or .csv")
+
+
+CLEARANCE_SOURCES = {"option": "--clearance", "map": "recorded in the map", "default": "the default"}
 
 
 def _emit(report: dict, as_json: bool, output: Path | None) -> None:
@@ -177,17 +209,22 @@ def _heuristic(spec: str | None, problem: Problem) -> tuple[np.ndarray | None, f
         return shipped_model().heuristic(problem), time.perf_counter() - began
     if spec == "corridor":
         return corridor(problem), time.perf_counter() - began
-    path = Path(spec)
-    if not path.is_file():
-        raise PierGuardError(f"heuristic file not found: {path}")
+    path = require_file(spec, "heuristic file")
     if path.suffix.lower() == ".onnx":
         return HeuristicModel(path).heuristic(problem), time.perf_counter() - began
+    if path.suffix.lower() != ".npy":
+        raise PierGuardError(f"{path}: a heuristic is 'model', 'corridor', an .onnx model or an .npy volume")
     try:
         volume = np.load(path, allow_pickle=False)
     except (ValueError, OSError) as exc:
-        raise PierGuardError(f"{path}: not a .npy probability volume ({exc})") from None
+        raise PierGuardError(f"{path}: not a .npy probability volume ({str(exc).splitlines()[0]})") from None
+    if not isinstance(volume, np.ndarray) or volume.dtype.kind not in "biuf":
+        raise PierGuardError(f"{path}: not a numeric .npy probability volume")
     if volume.shape != problem.grid.shape:
-        raise PierGuardError(f"{path}: heuristic shape {volume.shape} differs from the map's {problem.grid.shape}")
+        shapes = " x ".join(map(str, volume.shape)), " x ".join(map(str, problem.grid.shape))
+        raise PierGuardError(f"{path}: heuristic shape {shapes[0]} differs from the map's {shapes[1]}")
+    if not np.all(np.isfinite(volume)) or volume.min() < 0 or not volume.max() > 0:
+        raise PierGuardError(f"{path}: a heuristic volume needs finite, non-negative weights, some positive")
     return volume, time.perf_counter() - began
 
 
@@ -210,21 +247,30 @@ def generate(
     seagrass: Annotated[bool, typer.Option(help="Seagrass stalks (map2).")] = True,
 ) -> None:
     """Generate a seeded scene and save it."""
+    if resolution is not None and not (np.isfinite(resolution) and resolution > 0):
+        raise PierGuardError(f"--resolution must be a positive number of metres, got {resolution:g}")
+    if shape is not None and min(shape) < 1:
+        raise PierGuardError(f"--shape must be three positive voxel counts, got {' '.join(map(str, shape))}")
+    if size < 1 or not 0 <= density < 1:
+        raise PierGuardError(f"--size must be positive and --density in [0, 1), got {size} and {density:g}")
+    check_grid_size(shape or (size,) * 3 if kind is SceneKind.random else shape or scenes.DEFAULT_SHAPE,
+                    "the scene", INFLATION_BYTES_PER_VOXEL)
+    if output.suffix.lower() not in (".npz", ".3dmap"):
+        raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
     if kind is SceneKind.demo:
         grid = scenes.demo_pier()
     elif kind is SceneKind.random:
-        grid = scenes.random_map(seed, size=size, density=density, resolution=resolution or 1.0)
+        grid = scenes.random_map(seed, size=size, density=density, resolution=1.0 if resolution is None else resolution)
     else:
-        options = {"shape": shape or scenes.DEFAULT_SHAPE, "resolution": resolution or scenes.DEFAULT_RESOLUTION}
+        options = {"shape": shape or scenes.DEFAULT_SHAPE,
+               "resolution": scenes.DEFAULT_RESOLUTION if resolution is None else resolution}
         if kind is SceneKind.map2:
             options.update(hollow_base=hollow_base, seagrass=seagrass)
         grid = scenes.SCENES[kind.value](seed, **options)
     if output.suffix.lower() == ".3dmap":
         write_3dmap(grid, output)
-    elif output.suffix.lower() == ".npz":
-        save_grid(grid, output)
     else:
-        raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
+        save_grid(grid, output)
     out.print(f"wrote {output}: {kind.value} {grid.shape} at {grid.resolution:g} m, {100 * grid.occupied_fraction:.1f} % blocked")
 
 
@@ -249,6 +295,7 @@ def info(
         "metadata": grid.metadata,
     }
     if clearance is not None:
+        clearance, _ = _clearance(grid, clearance)
         inflated = grid.inflate(clearance)
         facts["clearance_m"] = clearance
         facts["inflated_free_volume_m3"] = round(inflated.free_volume, 6)
@@ -267,13 +314,14 @@ def astar(
     start: StartOpt,
     goal: GoalOpt,
     voxel: VoxelOpt = False,
-    clearance: ClearanceOpt = DEFAULT_CLEARANCE,
+    clearance: ClearanceOpt = None,
     as_json: JsonOpt = False,
     output: OutputOpt = None,
 ) -> None:
     """Grid A* (26-connected, no corner cutting): the voxel path, exact to the grid."""
     _check_output(output)
     problem = _problem(load_map(map_path), start, goal, clearance, voxel)
+    _compiling_notice()
     began = time.perf_counter()
     try:
         found = solve_grid(problem, shortcut_path=False)
@@ -289,30 +337,45 @@ def plan(
     start: StartOpt,
     goal: GoalOpt,
     planner: Annotated[PlannerName, typer.Option(help="Planner (see 'pierguard planners').")] = PlannerName(DEFAULT_PLANNER),
-    max_iter: Annotated[Optional[int], typer.Option("--max-iter", min=1, help="Iteration budget.")] = 20000,
-    time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds.")] = None,
+    max_iter: Annotated[Optional[int], typer.Option("--max-iter", min=1, help=f"Iteration budget (default {DEFAULT_MAX_ITERATIONS:,}, or none when --time is given).")] = None,
+    time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds; alone, the run lasts this long.")] = None,
     target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
     seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
     heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region for neural_rrt_star and pierguard: 'model' (the shipped network, default), 'corridor' (dilated A* path), an .onnx model or an .npy volume.")] = None,
     postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
     voxel: VoxelOpt = False,
-    clearance: ClearanceOpt = DEFAULT_CLEARANCE,
+    clearance: ClearanceOpt = None,
     as_json: JsonOpt = False,
     output: OutputOpt = None,
     trees: Annotated[bool, typer.Option("--trees", help="Keep the final trees' edges in the plan (for 'pierguard view').")] = False,
 ) -> None:
-    """Plan a collision-free path with a sampling planner."""
+    """Plan a collision-free path with a sampling planner.
+
+    Budget: --max-iter, --time and --target-cost stop the run, whichever comes first;
+    with none of --max-iter and --time the run stops after 20,000 iterations.
+    Ctrl-C stops it and writes the best path found so far to -o.
+    """
     _check_output(output)
-    if time_s is not None and not time_s > 0:
-        raise PierGuardError(f"--time must be positive, got {time_s}")
+    if time_s is not None and not (np.isfinite(time_s) and time_s > 0):
+        raise PierGuardError(f"--time must be a positive number of seconds, got {time_s:g}")
+    if target_cost is not None and not (np.isfinite(target_cost) and target_cost > 0):
+        raise PierGuardError(f"--target-cost must be a positive number of metres, got {target_cost:g}")
     name = planner.value
-    if ALL_PLANNERS[name].needs_heuristic and heuristic is None:
-        heuristic = "model"
+    needs = ALL_PLANNERS[name].needs_heuristic
+    if heuristic is not None and not needs:
+        raise PierGuardError(f"--heuristic applies to the region planners "
+                             f"({', '.join(n for n, p in ALL_PLANNERS.items() if p.needs_heuristic)}), not {name}")
     problem = _problem(load_map(map_path), start, goal, clearance, voxel)
-    budget = Budget(max_iterations=max_iter, max_time_s=time_s, target_cost=target_cost)
-    volume, seconds = _heuristic(heuristic, problem) if ALL_PLANNERS[name].needs_heuristic else (None, 0.0)
-    result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value)
+    budget = Budget.of(max_iter, time_s, target_cost)
+    volume, seconds = _heuristic(heuristic or "model", problem) if needs else (None, 0.0)
+    _compiling_notice()
+    with PlanProgress(err) as progress:
+        result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value,
+                             progress=progress)
     _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path), trees), seconds), as_json, output)
+    if result.interrupted:
+        err.print(f"interrupted: {'wrote the best path so far to ' + str(output) if output and result.solved else 'nothing written'}")
+        raise typer.Exit(130)
 
 
 @app.command()
@@ -330,11 +393,12 @@ def problems(
     count: Annotated[int, typer.Option("-n", "--count", min=1, help="Number of problems.")] = 5,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     hard: Annotated[bool, typer.Option(help="Blocked straight line, >= 2 % detour.")] = False,
-    clearance: ClearanceOpt = DEFAULT_CLEARANCE,
+    clearance: ClearanceOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Sample start/goal pairs in free space with clearance."""
-    found = sample_problems(load_map(map_path), count, seed, clearance=clearance, hard=hard)
+    grid = load_map(map_path)
+    found = sample_problems(grid, count, seed, clearance=_clearance(grid, clearance)[0], hard=hard)
     rows = [{"name": p.name, "start": _round(p.start), "goal": _round(p.goal), **p.metadata} for p in found]
     if as_json:
         print(json.dumps(rows))
@@ -348,13 +412,17 @@ def problems(
 @app.command()
 def demo(
     out_dir: Annotated[Path, typer.Option("--out", help="Folder for the demo's files.")] = Path("pierguard-demo"),
-    clearance: ClearanceOpt = DEFAULT_CLEARANCE,
+    clearance: Annotated[float, typer.Option(help="Robot radius plus safety margin in metres.")] = DEFAULT_CLEARANCE,
     seed: Annotated[int, typer.Option(help="Random seed of the planner.")] = 0,
 ) -> None:
     """The main job: build the demo pier, plan across it, write the path, a summary and a 3D view."""
     grid = scenes.demo_pier()
     map_path = save_grid(grid, out_dir / "demo_pier.npz")
-    problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance, hard=True, min_separation=0.6)[0]
+    problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=_clearance(grid, clearance)[0], hard=True,
+                              min_separation=0.6)[0]
+    problem = problem.with_endpoints(problem.start, problem.goal, problem.name,
+                                     {**problem.metadata, "clearance_source": "option"})
+    _compiling_notice()
     try:
         volume, seconds = _heuristic("model", problem)
         name = "pierguard"
@@ -363,7 +431,7 @@ def demo(
     except ModelError as exc:
         volume, seconds, name = None, 0.0, DEFAULT_PLANNER
         out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (B-RRT*), the best planner that needs none.")
-    result = run_planner(problem, name, budget=Budget(max_iterations=20000), rng=seed, heuristic=volume, postprocess="shortcut")
+    result = run_planner(problem, name, budget=Budget(), rng=seed, heuristic=volume, postprocess="shortcut")
     report = _with_heuristic_time(_plan_report(problem, result, str(map_path), trees=True), seconds)
     _emit(report, False, out_dir / "plan.json")
     write_plan(report, out_dir / "path.csv")
@@ -375,6 +443,10 @@ def demo(
 EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io", "pyoctomap": "io",
           "plotly": "viz", "matplotlib": "viz", "ompl": "bench"}
 """Optional dependencies and the extra that installs each."""
+
+
+CRASH = 3
+"""Exit status of an internal error (0 success, 1 no path, 2 bad input, 130 interrupted)."""
 
 
 def main() -> None:
@@ -393,3 +465,12 @@ def main() -> None:
     except KeyboardInterrupt:
         err.print("interrupted")
         sys.exit(130)
+    except MemoryError:
+        _error("out of memory; lower PIERGUARD_MAX_MEMORY_MB so such work is refused before it starts")
+        sys.exit(CRASH)
+    except Exception as exc:  # a bug, not bad input: one line, its own exit code
+        if os.environ.get("PIERGUARD_DEBUG"):
+            raise
+        _error(f"internal error ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'no message'}); "
+               "rerun with PIERGUARD_DEBUG=1 for the traceback and please report it")
+        sys.exit(CRASH)

@@ -10,11 +10,18 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from pierguard.errors import PierGuardError
 from pierguard.heuristic import dataset as ds
 
 out = Console(soft_wrap=True)
 dataset_app = typer.Typer(help="Build and check labelled datasets.", no_args_is_help=True, rich_markup_mode=None)
 
+
+def _jobs(jobs: int) -> int | None:
+    """``--jobs``: a positive count, or 0 for all local cores (None)."""
+    if jobs < 0:
+        raise PierGuardError(f"--jobs must be 0 (all cores) or a positive number of processes, got {jobs}")
+    return jobs or None
 
 def progress_bar() -> Progress:
     """The progress bar of every long job."""
@@ -33,10 +40,11 @@ def dataset_build(
 ) -> None:
     """Generate maps, problems, A* paths and dilated masks as compressed shards (resumable)."""
     spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation)
+    workers = _jobs(jobs)
     started = time.perf_counter()
     with progress_bar() as bar:
         task = bar.add_task("samples", total=spec.samples)
-        manifest = ds.build(spec, out_dir, jobs=jobs or None, progress=lambda n: bar.advance(task, n))
+        manifest = ds.build(spec, out_dir, jobs=workers, progress=lambda n: bar.advance(task, n))
     out.print(f"{out_dir}: {manifest['samples']} samples ({manifest['train']} train, {manifest['test']} test on "
               f"{manifest['maps'] // ds.TEST_EVERY} unseen maps) in {len(manifest['shards'])} shards, "
               f"{time.perf_counter() - started:.1f} s")
@@ -126,8 +134,9 @@ def bench(
     from pierguard.bench.tables import write_tables
 
     suite = Suite.load(suite_path)
+    workers = _jobs(jobs)
     with progress_bar() as bar:
-        runs = run_suite(suite, out_dir, jobs=jobs or None, progress=_bar_callback(bar))
+        runs = run_suite(suite, out_dir, jobs=workers, progress=_bar_callback(bar))
     tables = write_tables(runs, out_dir, suite.report)
     from pierguard.bench.figures import write_figures
 

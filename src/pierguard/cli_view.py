@@ -17,6 +17,29 @@ from pierguard.world.grid import OccupancyGrid
 out = Console(soft_wrap=True)
 
 
+def check_plan_fits(grid: OccupancyGrid, plan: dict, source: str = "the plan") -> None:
+    """Refuse a plan that was made on another map, or whose start, goal or path are missing or not finite."""
+    for key in ("start", "goal"):
+        try:
+            point = np.array(plan[key], dtype=np.float64).reshape(3)
+        except (KeyError, TypeError, ValueError):
+            raise PierGuardError(f"{source} has no {key} (three numbers); write it with 'pierguard plan -o PLAN.json'") from None
+        if not np.all(np.isfinite(point)):
+            raise PierGuardError(f"{source}: the {key} is not finite")
+    try:
+        path = np.array(plan.get("path", []), dtype=np.float64).reshape(-1, 3)
+    except (TypeError, ValueError):
+        raise PierGuardError(f"{source}: the path is not a list of [x, y, z] points") from None
+    if not np.all(np.isfinite(path)):
+        raise PierGuardError(f"{source}: the path has non-finite points")
+    recorded = plan.get("map_fingerprint")
+    if recorded is not None and recorded != grid.fingerprint():
+        raise PierGuardError(f"{source} was made on another map (fingerprint {recorded}, this map's {grid.fingerprint()})")
+    points = np.vstack([path, np.reshape(plan["start"], (1, 3)), np.reshape(plan["goal"], (1, 3))])
+    if not grid.contains(points).all():
+        raise PierGuardError(f"{source} reaches outside this map: it was made on another one")
+
+
 def region_of(grid: OccupancyGrid, plan: dict, clearance: float) -> np.ndarray:
     """The shipped model's heuristic region (nx, ny, nz) for the plan's start and goal."""
     from pierguard.heuristic.runtime import shipped_model
@@ -32,6 +55,8 @@ def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heurist
 
     if output.suffix.lower() not in (".html", ".htm"):
         raise PierGuardError(f"{output}: the view is an .html file")
+    if plan is not None:
+        check_plan_fits(grid, plan)
     path = np.array(plan["path"], dtype=np.float64).reshape(-1, 3) if plan else None
     trees = [np.array(e, dtype=np.float64).reshape(-1, 2, 3) for e in plan.get("trees", [])] if plan else []
     region = None

@@ -28,7 +28,8 @@ def test_generate_then_info(monkeypatch, capsys, tmp_path):
     code, out, _ = run(monkeypatch, capsys, "info", target, "--json", "--clearance", 0.5)
     facts = json.loads(out)
     assert facts["shape"] == [32, 32, 32] and facts["occupied_fraction"] == round(grid.occupied_fraction, 6)
-    assert facts["free_volume_m3"] == grid.free_volume and facts["inflated_free_volume_m3"] == grid.free_volume
+    assert facts["free_volume_m3"] == grid.free_volume
+    assert facts["inflated_free_volume_m3"] == grid.inflate(0.5).free_volume < 0.25 * grid.free_volume
 
 
 def test_generate_3dmap_then_astar_by_voxel(monkeypatch, capsys, tmp_path):

@@ -95,9 +95,9 @@ def test_import_a_scan_then_plan_on_it(monkeypatch, capsys, tmp_path):
                        "--min-points", 2)
     grid = load_map(tmp_path / "scan.npz")
     assert code == 0 and "wrote" in out and grid.metadata["min_points"] == 2 and grid.resolution == 0.25
-    code, out, _ = run(monkeypatch, capsys, "plan", tmp_path / "scan.npz", "--start", 0.5, 0.0, 0.0, "--goal", 5.5, 0.0, 0.0,
-                       "--clearance", 0.3, "--json")
-    assert code == 0 and json.loads(out)["status"] == "solved"
+    code, out, err = run(monkeypatch, capsys, "plan", tmp_path / "scan.npz", "--start", 0.8, 0.0, 0.0, "--goal", 5.2, 0.0, 0.0,
+                         "--clearance", 0.3, "--json")
+    assert code == 0 and json.loads(out)["status"] == "solved", err
     (tmp_path / "bad.pcd").write_text("not a point cloud")
     code, _, err = run(monkeypatch, capsys, "import", tmp_path / "bad.pcd", "-o", tmp_path / "bad.npz")
     assert code == 2 and "bad.pcd" in err and not (tmp_path / "bad.npz").exists()

@@ -32,6 +32,9 @@ from pierguard.mission.mission import Mission, MissionError
 from pierguard.plan_io import path_csv
 
 FORMATS = ("csv", "json", "wpl", "plan", "ros-yaml", "rosbag")
+SUFFIXES = {"csv": (".csv",), "json": (".json",), "wpl": (".waypoints", ".wpl", ".txt"), "plan": (".plan",),
+            "ros-yaml": (".yaml", ".yml"), "rosbag": ("",)}
+"""File extensions each format may be written under (a bag is a folder without one)."""
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_FRAME_GLOBAL = 0
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
@@ -149,6 +152,10 @@ def export(mission: Mission, fmt: str, destination: str | os.PathLike) -> Path:
     """Write ``mission`` as ``fmt`` (one of :data:`FORMATS`) to ``destination`` atomically."""
     if fmt not in FORMATS:
         raise MissionError(f"unknown format {fmt!r}; choose one of {', '.join(FORMATS)}")
+    suffix = Path(destination).suffix.lower()
+    if suffix not in SUFFIXES[fmt]:
+        wanted = " or ".join(s or "a folder name without one" for s in SUFFIXES[fmt])
+        raise MissionError(f"{destination}: a {fmt} mission is written as {wanted}, not {suffix or 'a name without extension'}")
     if fmt == "rosbag":
         return write_rosbag(mission, destination)
     text = {

@@ -19,6 +19,29 @@ class MissionError(PierGuardError):
     """A plan cannot become a mission."""
 
 
+def check_waypoints(waypoints: np.ndarray, bounds=None, surface_z: float | None = None) -> None:
+    """Refuse waypoints (k, 3) that are not finite, lie outside the map's ``bounds`` (2, 3) or above the surface.
+
+    Raises
+    ------
+    MissionError
+    """
+    bad = np.flatnonzero(~np.isfinite(waypoints).all(axis=1))
+    if len(bad):
+        raise MissionError(f"waypoint {bad[0]} is not finite")
+    if bounds is not None:
+        lo, hi = np.asarray(bounds, dtype=np.float64).reshape(2, 3)
+        out = np.flatnonzero(~np.all((waypoints >= lo) & (waypoints <= hi), axis=1))
+        if len(out):
+            point = ", ".join(f"{c:.3f}" for c in waypoints[out[0]])
+            raise MissionError(f"waypoint {out[0]} ({point}) m lies outside the map it was planned on")
+    if surface_z is not None:
+        above = np.flatnonzero(waypoints[:, 2] > float(surface_z))
+        if len(above):
+            raise MissionError(f"waypoint {above[0]} lies {waypoints[above[0], 2] - float(surface_z):.3f} m above the "
+                               f"water surface (z = {float(surface_z):g} m)")
+
+
 @dataclass(frozen=True)
 class Mission:
     """Waypoints in map metres, optionally geo-referenced.
@@ -66,14 +89,23 @@ class Mission:
             raise MissionError(f"the plan holds no solved path (status {plan.get('status')!r})")
         if origin is None and plan.get("geo_origin") is not None:
             origin = GeoOrigin.from_dict(plan["geo_origin"])
-        return cls(np.array(plan["path"], dtype=np.float64), origin, name=plan.get("planner", "pierguard"), **options)
+        try:
+            waypoints = np.array(plan["path"], dtype=np.float64).reshape(-1, 3)
+        except (TypeError, ValueError):
+            raise MissionError("the plan's path is not a list of [x, y, z] points") from None
+        surface = origin.surface_z if origin is not None else plan.get("surface_z")
+        check_waypoints(waypoints, plan.get("map_bounds"), surface)
+        return cls(waypoints, origin, name=plan.get("planner", "pierguard"), **options)
 
     def geodetic(self) -> np.ndarray:
         """(k, 3) latitude, longitude (degrees) and altitude relative to the surface (metres)."""
         if self.origin is None:
             raise GeoError("this format needs a geo origin: pass --lat and --lon (and --surface-z), "
                            "or plan on a geo-referenced map")
-        return to_geodetic(self.waypoints, self.origin)
+        geodetic = to_geodetic(self.waypoints, self.origin)
+        if not np.all(np.isfinite(geodetic)):
+            raise MissionError("the waypoints lie too far from the geo origin to convert to latitude and longitude")
+        return geodetic
 
     def headings(self) -> np.ndarray:
         """Yaw (k,) in radians from +x (east), anticlockwise: towards the next waypoint; the last keeps the previous."""
