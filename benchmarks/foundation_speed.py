@@ -2,8 +2,9 @@
 
 Run: ``python benchmarks/foundation_speed.py`` (add ``--quick`` for a short run).
 
-Maps: a 64^3 ``map2`` scene (0.5 m voxels) and a 128^3 random map at 30 % density
-(1 m voxels), both inflated by the default 0.5 m clearance. Each figure is the
+Maps: a 64^3 ``map2`` scene (0.5 m voxels) inflated by the default 0.5 m clearance and a
+128^3 random map at 30 % density (1 m voxels) for a point robot (clearance 0, as in the
+paper's scalability table; any positive clearance closes that map on 1 m voxels). Each figure is the
 median of several runs, printed beside a baseline measured in the same process:
 a pure-Python heapq A* on the same graph, and a NumPy dense-sampling segment check
 (0.1-voxel steps), so the ratios survive a noisy machine.
@@ -99,12 +100,12 @@ def main() -> None:
     count = 200_000 if args.quick else 1_000_000
     rng = np.random.default_rng(0)
     maps = {
-        "map2 64^3 (0.5 m)": scenes.map2(1, shape=(64, 64, 64)),
-        "random 128^3 30 % (1 m)": scenes.random_map(1, size=128, density=0.3),
+        "map2 64^3 (0.5 m)": (scenes.map2(1, shape=(64, 64, 64)), 0.5),
+        "random 128^3 30 % (1 m)": (scenes.random_map(1, size=128, density=0.3), 0.0),
     }
     print(f"{'map':26s} {'A* exp/s':>12s} {'python':>10s} {'ratio':>7s} {'seg/s':>12s} {'dense':>10s} {'ratio':>7s}")
-    for name, grid in maps.items():
-        problems = sample_problems(grid, 3, rng=1, hard=True, min_separation=0.5)
+    for name, (grid, clearance) in maps.items():
+        problems = sample_problems(grid, 3, rng=1, hard=True, min_separation=0.5, clearance=clearance)
         blocked = problems[0].checker.inflated.occupancy
         ends = [(p.checker.inflated.world_to_index(p.start), p.checker.inflated.world_to_index(p.goal)) for p in problems]
         astar(blocked, *ends[0])

@@ -398,6 +398,7 @@ def problems(
 ) -> None:
     """Sample start/goal pairs in free space with clearance."""
     grid = load_map(map_path)
+    _compiling_notice()
     found = sample_problems(grid, count, seed, clearance=_clearance(grid, clearance)[0], hard=hard)
     rows = [{"name": p.name, "start": _round(p.start), "goal": _round(p.goal), **p.metadata} for p in found]
     if as_json:

@@ -40,6 +40,19 @@ def test_the_seabed_fills_each_column_below_its_lowest_return():
     assert grid.metadata["seabed"] == "lowest"
 
 
+def test_a_seabed_fill_reaching_high_is_warned_about():
+    # a deck seen from above and no seabed: the fill would block the water column under it
+    deck = np.array([[x, y, 4.0] for x in np.arange(0.5, 4, 1.0) for y in np.arange(0.5, 4, 1.0)] + [[0.5, 0.5, 0.5]])
+    notes = []
+    grid = bin_points(deck, 1.0, 0.5, warn=notes.append)
+    assert notes == ["the seabed fill blocked 8 of 9 columns up to more than half the map's height: "
+                     "if the data shows no seabed there, import with --seabed none"]
+    assert grid.occupancy[1:-1, 1:-1, 1:-1].sum() == 8 * 4 + 2  # filled columns, and the seabed and deck of the other
+    notes.clear()
+    bin_points(deck, 1.0, 0.5, water=WaterModel(seabed="none"), warn=notes.append)
+    assert notes == []
+
+
 def test_columns_without_data_take_the_nearest_seabed():
     points = np.array([[0.5, 0.5, 1.5], [3.9, 0.5, 0.5], [3.9, 0.5, 3.4]])
     inner = bin_points(points, 1.0, 0.5).occupancy[1:-1, 1:-1, 1:-1]

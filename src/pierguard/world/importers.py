@@ -62,7 +62,7 @@ POINT_FORMATS = (".pcd", ".xyz", ".csv")
 OCTOMAP_FORMATS = (".bt", ".ot")
 MESH_FORMATS = (".stl", ".obj", ".dae")
 SEABED_MODES = ("lowest", "none")
-IMPORT_BYTES_PER_VOXEL = 6
+IMPORT_BYTES_PER_VOXEL = 8
 """Peak bytes a voxel costs during an import (the grid, hole filling, the seabed pass), measured."""
 
 
@@ -217,11 +217,14 @@ def _check_clearance(clearance: float) -> None:
 
 
 def _finish(occupancy: np.ndarray, origin: np.ndarray, resolution: float, clearance: float, water: WaterModel,
-            box: tuple[np.ndarray, np.ndarray], metadata: dict) -> OccupancyGrid:
+            box: tuple[np.ndarray, np.ndarray], metadata: dict, warn: Callable[[str], None] | None) -> OccupancyGrid:
     """Apply the water model to ``occupancy`` (modified in place) and wrap it as a map."""
     inner = occupancy[1:-1, 1:-1, 1:-1]
     if water.seabed == "lowest":
-        _fill_seabed(inner)
+        high = _fill_seabed(inner)
+        if high and warn is not None:
+            warn(f"the seabed fill blocked {high} of {inner.shape[0] * inner.shape[1]} columns up to more than half "
+                 "the map's height: if the data shows no seabed there, import with --seabed none")
     for axis in range(3):
         np.moveaxis(occupancy, axis, 0)[[0, -1]] = True
     meta = {"clearance": clearance, "seabed": water.seabed, "water_box": [box[0].tolist(), box[1].tolist()], **metadata}
@@ -229,22 +232,26 @@ def _finish(occupancy: np.ndarray, origin: np.ndarray, resolution: float, cleara
     return grid if water.surface_z is None else grid.with_surface(water.surface_z)
 
 
-def _fill_seabed(occupancy: np.ndarray) -> None:
-    """Block each column at and below its lowest blocked voxel (in place); empty columns copy the nearest."""
+def _fill_seabed(occupancy: np.ndarray) -> int:
+    """Block each column at and below its lowest blocked voxel (in place); empty columns copy the nearest.
+
+    Returns the number of columns whose seabed lies above half the height.
+    """
     seen = occupancy.any(axis=2)
     if not seen.any():
-        return
+        return 0
     lowest = np.argmax(occupancy, axis=2)
     if not seen.all():
         nearest = ndimage.distance_transform_edt(~seen, return_distances=False, return_indices=True)
         lowest = lowest[nearest[0], nearest[1]]
     for k in range(occupancy.shape[2]):
         occupancy[:, :, k] |= lowest >= k
+    return int(np.count_nonzero(lowest >= occupancy.shape[2] / 2))
 
 
 def bin_points(points: np.ndarray, resolution: float, clearance: float, *, min_points: int = 1,
                water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
-               metadata: dict | None = None) -> OccupancyGrid:
+               metadata: dict | None = None, warn: Callable[[str], None] | None = None) -> OccupancyGrid:
     """Voxels holding at least ``min_points`` of ``points`` (n, 3) in the water box, with the water model applied."""
     _check_resolution(resolution)
     _check_clearance(clearance)
@@ -263,7 +270,7 @@ def bin_points(points: np.ndarray, resolution: float, clearance: float, *, min_p
                              f"lower --min-points (the fullest voxel holds {int(counts.max())})")
     occupancy = np.zeros(shape, dtype=bool)
     occupancy.reshape(-1)[flat[counts >= min_points]] = True
-    return _finish(occupancy, origin, resolution, clearance, water, box, dict(metadata or {}))
+    return _finish(occupancy, origin, resolution, clearance, water, box, dict(metadata or {}), warn)
 
 
 def _mesh_defects(mesh) -> str:
@@ -302,7 +309,7 @@ def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *, w
     rasterise_triangles(np.ascontiguousarray(triangles), occupancy)
     if not defects:
         occupancy = ndimage.binary_fill_holes(occupancy)
-    return _finish(occupancy, origin, resolution, clearance, water, box, {"source": path.name, "filled": not defects})
+    return _finish(occupancy, origin, resolution, clearance, water, box, {"source": path.name, "filled": not defects}, warn)
 
 
 @contextlib.contextmanager
@@ -320,7 +327,8 @@ def _quiet_stderr():
 
 
 def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *, unknown: str = "occupied",
-                 water: WaterModel = WaterModel(), max_memory_mb: float | None = None) -> OccupancyGrid:
+                 water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
+                 warn: Callable[[str], None] | None = None) -> OccupancyGrid:
     """An OctoMap file's leaves on a grid of ``resolution``; see the module notes."""
     import pyoctomap
 
@@ -355,7 +363,7 @@ def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *
                 lo, hi = np.ceil(lo_edge - 0.5).astype(np.int64), np.floor(hi_edge - 0.5).astype(np.int64) + 1
             lo, hi = np.clip(lo, 1, top), np.clip(hi, 1, top)
             grid[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] = blocked
-    return _finish(grid, origin, resolution, clearance, water, box, {"source": path.name, "unknown": unknown})
+    return _finish(grid, origin, resolution, clearance, water, box, {"source": path.name, "unknown": unknown}, warn)
 
 
 def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, min_points: int = 1,
@@ -379,7 +387,7 @@ def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, 
     max_memory_mb : float, optional
         Memory cap for the import (default: :mod:`pierguard.limits`).
     warn : callable, optional
-        Receives one-line warnings (a mesh kept as a surface).
+        Receives one-line warnings (a mesh kept as a surface, a seabed fill reaching high).
     """
     path = Path(path)
     if path.is_dir():
@@ -390,9 +398,10 @@ def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, 
     if suffix == ".3dmap":
         return read_3dmap(path)
     if suffix in OCTOMAP_FORMATS:
-        return octomap_grid(path, resolution, clearance, unknown=unknown, water=water, max_memory_mb=max_memory_mb)
+        return octomap_grid(path, resolution, clearance, unknown=unknown, water=water, max_memory_mb=max_memory_mb,
+                            warn=warn)
     if suffix in MESH_FORMATS or (suffix == ".ply" and len(getattr(_trimesh_load(path), "faces", ())) > 0):
         return mesh_grid(path, resolution, clearance, water=water, max_memory_mb=max_memory_mb, warn=warn)
     points = read_points(path)
     return bin_points(points, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,
-                      metadata={"source": path.name, "min_points": min_points})
+                      metadata={"source": path.name, "min_points": min_points}, warn=warn)
