@@ -6,7 +6,7 @@ Run: ``python benchmarks/heuristic_gain.py`` (``--quick``: fewer problems and se
    (encoding, onnxruntime, resampling and masking), against the dilated A* corridor
    built for the same problem in the same process.
 2. Gain: iterations and time (inference included) to 1 % of a reference optimum
-   (:func:`pierguard.planners.reference.reference_optimum`) for ``pierguard`` with the
+   (:func:`pierguard.bench.reference.reference_optimum`) for ``pierguard`` with the
    shipped model and ``rrt_star_connect`` (the same B-RRT* with uniform sampling), with
    ``neural_rrt_star`` and the A* corridor oracle for context; medians over problems
    and seeds. The map2 layouts come from integer seeds the dataset builder never uses.
@@ -22,7 +22,7 @@ import numpy as np
 from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.runtime import shipped_model
 from pierguard.planners.api import plan
-from pierguard.planners.reference import reference_optimum
+from pierguard.bench.reference import reference_optimum
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes

@@ -1,6 +1,21 @@
-"""Shared test settings: Hypothesis runs derandomised so CI is reproducible."""
+"""Shared test settings (Hypothesis runs derandomised so CI is reproducible) and small shared datasets."""
 
+import pytest
 from hypothesis import settings
+
+from pierguard.heuristic import dataset as ds
 
 settings.register_profile("pierguard", derandomize=True, deadline=None, max_examples=300, print_blob=True)
 settings.load_profile("pierguard")
+
+
+@pytest.fixture(scope="module")
+def tiny_dataset(tmp_path_factory):
+    """Build a 20-sample 16^3 dataset (16 train, 4 test on map 4) for a seed; returns its folder."""
+
+    def build(seed: int):
+        folder = tmp_path_factory.mktemp(f"data{seed}")
+        ds.build(ds.DatasetSpec(samples=20, size=16, seed=seed, problems_per_map=2, maps_per_shard=5), folder, jobs=1)
+        return folder
+
+    return build

@@ -1,8 +1,9 @@
 """PierGuard: learned-heuristic RRT* path planning for underwater pier inspection.
 
 The public API re-exports the objects most users need; everything else lives in
-the sub-packages named after the stages of the data flow (``world``,
-``collision``, ``search``, ``problems``).
+the sub-packages named after the stages of the data flow, each declaring its public
+surface in ``__all__``: ``world``, ``collision``, ``search``, ``problems``,
+``sampling``, ``planners``, ``heuristic``, ``mission``, ``viz``, ``bench`` and ``cli``.
 """
 
 from pierguard import _numba_cache

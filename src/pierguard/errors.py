@@ -1,5 +1,7 @@
 """Exceptions with one-line messages that the command line prints as they are."""
 
+from __future__ import annotations
+
 
 class PierGuardError(Exception):
     """Base class of every error PierGuard reports to a user."""
@@ -10,7 +12,14 @@ class MapFormatError(PierGuardError):
 
 
 class InvalidProblemError(PierGuardError):
-    """A start or goal is unusable: non-finite, outside the map or not in free space."""
+    """A start or goal is unusable: non-finite, outside the map or not in free space.
+
+    ``endpoint`` names which one (``"start"`` or ``"goal"``), or is ``None`` for the problem as a whole.
+    """
+
+    def __init__(self, message: str, endpoint: str | None = None) -> None:
+        super().__init__(message)
+        self.endpoint = endpoint
 
 
 class NoPathError(PierGuardError):
@@ -19,3 +28,7 @@ class NoPathError(PierGuardError):
 
 class ResourceLimitError(PierGuardError):
     """A computation would allocate more memory than the cap allows (see :mod:`pierguard.limits`)."""
+
+
+class TrainError(PierGuardError):
+    """A training configuration, run folder or dataset cannot be used."""

@@ -135,6 +135,15 @@ def test_times_ratios_and_targets():
     assert "- ompl:AORRTC / PierGuard median time to optimal: 0.40 (target >= 1) MISSED by 2.50x" in text
     assert "- ompl:RRTstar / PierGuard median time to optimal: ∞ (never reached) (target >= 1) met" in text
     assert "| m | pierguard | – | – | 100.0 | – | 2/3 |" in scalability(summary, 0.01)
+    stricter = ratios(summary, found, targets=Suite.from_dict({**MINIMAL, "targets": {"rrt_star": 20, "neural": 1}}).targets)
+    assert "- RRT* / PierGuard optimal iteration: 10.00 (target >= 20) MISSED by 2.00x" in stricter
+    assert "- Neural RRT* / PierGuard optimal iteration: 1.50 (target >= 1) met" in stricter
+    assert "(target >= 3) MISSED by 1.50x" in stricter
+    with pytest.raises(SuiteError, match="unknown target key"):
+        Suite.from_dict({**MINIMAL, "targets": {"speed": 2}})
+
+
+MINIMAL = {"problems": [{"name": "m", "builtin": "map1"}]}
 
 
 def test_suite_with_ompl_writes_rows_traces_and_tables(tmp_path):

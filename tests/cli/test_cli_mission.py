@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from cli_helpers import run
 
+from pierguard.mission.formats import EXPORTERS
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
 
@@ -21,8 +22,7 @@ def planned(monkeypatch, capsys, tmp_path):
     return tmp_path
 
 
-@pytest.mark.parametrize("fmt, name", [("csv", "m.csv"), ("json", "m.json"), ("wpl", "m.waypoints"), ("plan", "m.plan"),
-                                       ("ros-yaml", "m.yaml"), ("rosbag", "bag")])
+@pytest.mark.parametrize("fmt, name", [(name, "m" + e.suffixes[0] if e.suffixes[0] else "bag") for name, e in EXPORTERS.items()])
 def test_export_every_format(monkeypatch, capsys, planned, fmt, name):
     code, out, _ = run(monkeypatch, capsys, "export", planned / "plan.json", "--format", fmt, "-o", planned / name)
     assert code == 0 and "wrote" in out and (planned / name).exists()

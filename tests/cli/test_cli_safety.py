@@ -126,12 +126,12 @@ def test_huge_headers_are_refused_before_allocating(monkeypatch, capsys, tmp_pat
 
 
 def test_a_crash_has_its_own_exit_code(monkeypatch, capsys, pier):
-    import pierguard.cli as cli
+    import pierguard.cli.maps as maps
 
     def broken(*args, **kwargs):
         raise RuntimeError("boom\nsecond line")
 
-    monkeypatch.setattr(cli, "load_map", broken)
+    monkeypatch.setattr(maps, "load_map", broken)
     line = one_line_error(*run(monkeypatch, capsys, "info", pier)[::2], expected_code=3)
     assert line == ("error: internal error (RuntimeError: boom); rerun with PIERGUARD_DEBUG=1 for the traceback "
                     "and please report it")

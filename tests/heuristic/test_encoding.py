@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from pierguard.heuristic.encoding import BLOB_SIGMA, encode, endpoint_blobs, pool_max, resample_nearest, to_network_coords
+from pierguard.heuristic.encoding import BLOB_SIGMA, encode, endpoint_blobs, to_network_coords
+from pierguard.world.arrays import pool_max, resample_nearest
 
 
 def test_pool_max_halves_by_blocks():

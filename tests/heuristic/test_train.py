@@ -1,14 +1,14 @@
 import json
 
 import pytest
-from tiny import TINY_MODEL
+from tiny import tiny_config
 import torch
 
+from pierguard.errors import TrainError
 from pierguard.heuristic import dataset as ds
-from pierguard.heuristic.train import TrainConfig, TrainError, train
+from pierguard.heuristic.train import TrainConfig, train
 
-CONFIG = {"model": TINY_MODEL,
-          "train": {"epochs": 2, "batch_size": 4, "max_train": 12, "max_test": 4, "threads": 1}}
+CONFIG = tiny_config(epochs=2, max_train=12)
 
 
 @pytest.fixture(scope="module")

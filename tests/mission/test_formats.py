@@ -108,3 +108,20 @@ def test_from_plan_needs_a_solved_path():
         Mission.from_plan({"status": "no_solution", "path": []})
     plan = {"status": "solved", "path": POINTS.tolist(), "planner": "pierguard", "geo_origin": MISSION.origin.to_dict()}
     assert Mission.from_plan(plan).origin == MISSION.origin
+
+
+def test_a_mission_from_a_plan_result_is_checked_against_its_map():
+    from pierguard.errors import PierGuardError
+    from pierguard.planners.api import plan
+    from pierguard.planners.result import Budget
+    from pierguard.problems.problem import Problem
+    from pierguard.world.grid import OccupancyGrid
+
+    grid = OccupancyGrid(np.zeros((8, 8, 8), bool), 1.0, metadata={"geo_origin": {"latitude": 10.0, "longitude": 20.0,
+                                                                                    "surface_z": 8.0}})
+    result = plan(Problem(grid, (1.5, 1.5, 1.5), (6.5, 6.5, 6.5), 0.5), "rrt_star_connect", budget=Budget(), rng=0)
+    mission = Mission.from_result(result, grid)
+    assert np.array_equal(mission.waypoints, result.path) and mission.origin.latitude == 10.0
+    assert mission.name == "rrt_star_connect"
+    with pytest.raises(PierGuardError, match="lies 0.500 m above the water surface"):
+        Mission.from_result(result, grid.with_surface(6.0))

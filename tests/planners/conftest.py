@@ -26,9 +26,9 @@ def region():
     """A heuristic for the region-based planners: the problem's A* corridor (None for others)."""
 
     def make(name, problem):
-        from pierguard.planners.registry import PLANNERS
+        from pierguard.planners.registry import ALL_PLANNERS
 
-        return corridor(problem, dilation=2) if PLANNERS[name].needs_heuristic else None
+        return corridor(problem, dilation=2) if ALL_PLANNERS[name].needs_heuristic else None
 
     return make
 

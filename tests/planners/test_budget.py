@@ -1,12 +1,8 @@
 """Budgets mean what they say, trees grow as needed and stop at the memory cap."""
 
-import io
-
 import numpy as np
 import pytest
-from rich.console import Console
 
-from pierguard.cli_progress import PlanProgress
 from pierguard.planners import strategies
 from pierguard.planners.api import plan
 from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget
@@ -50,25 +46,9 @@ def test_tree_growth_past_the_memory_cap_stops_the_run_with_the_best_path(monkey
     assert "growing the trees past 32,768 nodes would need about 20 MB, over the 20 MB memory cap" in result.message
 
 
-def test_progress_line_appears_after_a_second_on_a_terminal_only():
-    screen = io.StringIO()
-    with PlanProgress(Console(file=screen, force_terminal=True)) as progress:
-        progress(100, 0.5, np.inf)
-        assert screen.getvalue() == ""
-        progress(25_000, 1.2, 31.25)
-        assert "planning:   1.2 s, 25,000 iterations, best 31.250 m" in screen.getvalue()
-    assert screen.getvalue().endswith("\r")
-    piped = io.StringIO()
-    with PlanProgress(Console(file=piped, force_terminal=False)) as progress:
-        progress(25_000, 5.0, 31.25)
-    assert piped.getvalue() == ""
+def test_the_run_columns_are_the_metrics_in_order():
+    from dataclasses import fields
 
+    from pierguard.planners.result import RUN_COLUMNS, Metrics
 
-def test_the_compile_notice_knows_a_warm_cache(monkeypatch, tmp_path):
-    from pierguard._numba_cache import kernels_cached
-
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    assert not kernels_cached()
-    (tmp_path / "pierguard" / "x").mkdir(parents=True)
-    (tmp_path / "pierguard" / "x" / "core.grow-1.py311.nbi").write_bytes(b"")
-    assert kernels_cached()
+    assert RUN_COLUMNS == tuple(f.name for f in fields(Metrics) if f.name != "rewires")

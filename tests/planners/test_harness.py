@@ -5,7 +5,7 @@ import pytest
 
 from pierguard.collision.checker import CollisionChecker
 from pierguard.planners.api import plan
-from pierguard.planners.registry import PLANNERS
+from pierguard.planners.registry import ALL_PLANNERS
 from pierguard.planners.result import Budget, Status
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import Problem
@@ -28,7 +28,7 @@ def independently_free(problem, path):
     return True
 
 
-@pytest.mark.parametrize("name", list(PLANNERS))
+@pytest.mark.parametrize("name", list(ALL_PLANNERS))
 def test_planner_solves_hard_problems_with_free_paths(name, hard_problems, region):
     solved = 0
     for problem in hard_problems:
@@ -47,12 +47,12 @@ def test_planner_solves_hard_problems_with_free_paths(name, hard_problems, regio
         assert 1 <= m.initial_nodes <= m.nodes
         assert m.initial_cost == result.trace[0, 3] and m.initial_time_s <= m.time_s
         assert np.all(np.diff(result.trace[:, 3]) < 0)
-        if PLANNERS[name].refine is None:
+        if ALL_PLANNERS[name].refine is None:
             assert result.cost == pytest.approx(result.trace[-1, 3], rel=1e-9)
     assert solved >= 8
 
 
-@pytest.mark.parametrize("name", list(PLANNERS))
+@pytest.mark.parametrize("name", list(ALL_PLANNERS))
 def test_same_seed_same_result(name, hard_problems, region):
     problem = hard_problems[4]
     heuristic = region(name, problem)
@@ -72,7 +72,7 @@ def random_problems():
         (scenes.random_map(6, size=16, density=0.3), 0.0),
     ]
     problems = [p for g, c in grids for p in sample_problems(g, 28, rng=2, min_separation=0.3, clearance=c)]
-    return [(p, name) for p in problems for name in PLANNERS]
+    return [(p, name) for p in problems for name in ALL_PLANNERS]
 
 
 def test_property_no_colliding_path_and_monotone_traces(region):
@@ -120,7 +120,7 @@ def test_costs_approach_the_known_optimum(name, budgets, within, window, region)
     assert medians[2] <= (1 + within) * optimum
 
 
-@pytest.mark.parametrize("name", list(PLANNERS))
+@pytest.mark.parametrize("name", list(ALL_PLANNERS))
 def test_bad_input_gives_a_status_not_an_exception(name, window, region):
     heuristic = region(name, window)
     budget = Budget(max_iterations=200)
@@ -132,20 +132,37 @@ def test_bad_input_gives_a_status_not_an_exception(name, window, region):
     assert nan.status is Status.INVALID_START
 
 
-@pytest.mark.parametrize("name", list(PLANNERS))
+@pytest.mark.parametrize("name", list(ALL_PLANNERS))
 def test_unreachable_goal_ends_at_the_budget(name):
     occ = np.zeros((20, 10, 10), bool)
     occ[10, :, :] = True
     problem = Problem(OccupancyGrid(occ), (2.5, 5.5, 5.5), (17.5, 5.5, 5.5), clearance=0.0)
-    heuristic = np.ones(occ.shape) if PLANNERS[name].needs_heuristic else None
+    heuristic = np.ones(occ.shape) if ALL_PLANNERS[name].needs_heuristic else None
     result = plan(problem, name, budget=Budget(max_iterations=3000, max_time_s=20.0), rng=0, heuristic=heuristic)
     assert result.status is Status.NO_SOLUTION and result.metrics.iterations == 3000
     assert result.metrics.initial_iteration is None and "no solution" in result.message
 
 
-def test_time_budget_stops_the_run(window):
-    result = plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0)
-    assert 0.3 <= result.metrics.time_s < 1.5 and result.metrics.iterations > 1000
+def _fake_clock(monkeypatch, tick: float):
+    """Make the planners' clock advance ``tick`` seconds per reading, so time budgets are deterministic."""
+    from pierguard.planners import strategies
+
+    now = [0.0]
+
+    def perf_counter():
+        now[0] += tick
+        return now[0]
+
+    monkeypatch.setattr(strategies.time, "perf_counter", perf_counter)
+
+
+def test_time_budget_stops_the_run(window, monkeypatch):
+    _fake_clock(monkeypatch, 0.001)
+    runs = [plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0) for _ in range(2)]
+    first = runs[0].metrics
+    # about 300 clock readings: one per chunk of at most 256 iterations, one per improvement
+    assert 200 * 256 <= first.iterations <= 300 * 256
+    assert first.iterations == runs[1].metrics.iterations and first.nodes == runs[1].metrics.nodes
 
 
 def test_target_cost_marks_the_optimal_phase(window):
@@ -169,31 +186,16 @@ def test_turning_cost_is_used_consistently(name, hard_problems):
     assert result.cost > CostModel().path_cost(result.path)
 
 
-@pytest.mark.slow
-def test_metrics_time_excludes_compilation(tmp_path):
-    """A run in a fresh process with an empty numba cache still reports planning time only."""
-    import os
-    import subprocess
-    import sys
-    import textwrap
+def test_the_kernel_is_compiled_before_the_clock_starts(window, monkeypatch):
+    """The first kernel call runs no iteration and comes before the first clock reading, so compilation is not timed."""
+    from pierguard.planners import strategies
 
-    script = textwrap.dedent(
-        """
-        import time
-        from pierguard.planners.api import plan
-        from pierguard.planners.result import Budget
-        from pierguard.problems.problem import Problem
-        from pierguard.world.grid import OccupancyGrid
-        import numpy as np
-        occ = np.zeros((30, 20, 20), bool)
-        began = time.perf_counter()
-        result = plan(Problem(OccupancyGrid(occ), (2.5, 2.5, 2.5), (27.5, 17.5, 17.5), 0.0), "rrt_star", budget=Budget(max_iterations=2000), rng=0)
-        print(result.metrics.time_s, time.perf_counter() - began)
-        """
-    )
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    planning, total = map(float, subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True).stdout.split())
-    assert total > 1.0 and planning < 0.5
+    events = []
+    grow, clock = strategies.core.grow, strategies.time.perf_counter
+    monkeypatch.setattr(strategies.core, "grow", lambda *args: events.append(("grow", args[-1])) or grow(*args))
+    monkeypatch.setattr(strategies.time, "perf_counter", lambda: events.append(("clock",)) or clock())
+    plan(window, "rrt_star", budget=Budget(max_iterations=600), rng=0)
+    assert events[:2] == [("grow", 0), ("clock",)]
 
 
 def test_results_carry_both_trees_in_metres():

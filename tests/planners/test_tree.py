@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from pierguard.planners.tree import Trees, add_node, attach, detach, near, nearest, rebuild_hash
 
@@ -89,3 +90,32 @@ def test_edges_join_each_live_child_to_its_parent():
     np.testing.assert_array_equal(edges[:, 1], points[live_children])
     np.testing.assert_array_equal(edges[:, 0], points[trees.parent[0, live_children]])
     assert trees.edges(1).shape == (0, 2, 3)
+
+
+@pytest.mark.parametrize("name", ["rrt_star", "rrt_star_connect", "rbi_rrt_star", "informed_rrt_star", "pierguard"])
+@pytest.mark.parametrize("iterations", [50, 400, 3000])
+def test_every_live_node_costs_its_parent_plus_the_edge(name, iterations, hard_problems):
+    """After rewiring, pruning and swapping, every cost-to-come is exact (cost model: length in metres)."""
+    from pierguard.heuristic.labels import corridor
+    from pierguard.planners import strategies
+    from pierguard.planners.registry import build
+    from pierguard.planners.result import Budget
+    from pierguard.sampling.rng import seed_state
+
+    problem = hard_problems[1]
+    planner = build(name, problem, corridor(problem, dilation=2) if name == "pierguard" else None)
+    run = strategies._Run(planner, problem, Budget(max_iterations=iterations), seed_state(7))
+    run.execute(7)
+    trees, res = run.trees, problem.grid.resolution
+    checked = 0
+    for t in range(1 + planner.bidirectional):
+        n = int(trees.count[t])
+        live = np.flatnonzero(trees.alive[t, :n] & (trees.parent[t, :n] >= 0))
+        parent = trees.parent[t, live]
+        assert trees.alive[t, parent].all()
+        edge = res * np.linalg.norm(trees.pos[t, live] - trees.pos[t, parent], axis=1)
+        np.testing.assert_allclose(trees.cost[t, live], trees.cost[t, parent] + edge, rtol=1e-9, atol=1e-9)
+        roots = np.flatnonzero(trees.alive[t, :n] & (trees.parent[t, :n] < 0))
+        assert np.all(trees.cost[t, roots] == 0.0)
+        checked += len(live)
+    assert checked >= 10

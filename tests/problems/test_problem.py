@@ -15,8 +15,12 @@ def room():
     return OccupancyGrid(occ, 0.5)
 
 
-def test_points_near_the_map_edge_are_valid(room):
-    Problem(room, (0.01, 0.01, 0.01), (4.99, 4.99, 4.99), clearance=0.5).validate()
+def test_points_near_the_map_edge_are_valid_and_on_it_are_not(room):
+    problem = Problem(room, (0.01, 0.01, 0.01), (4.99, 4.99, 4.99), clearance=0.5)
+    assert problem.validate() is problem and problem.checker.point_free(problem.start)
+    with pytest.raises(InvalidProblemError, match="goal .* lies on the map's edge") as caught:
+        Problem(room, (0.01, 0.01, 0.01), (5.0, 4.99, 4.99), clearance=0.5).validate()
+    assert caught.value.endpoint == "goal"
 
 
 def test_valid_problem(room):

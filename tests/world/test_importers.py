@@ -3,7 +3,8 @@ import pytest
 import trimesh
 
 from pierguard.errors import MapFormatError, ResourceLimitError
-from pierguard.world.importers import WaterModel, bin_points, import_map, read_points
+from pierguard.world.importers import WaterModel, bin_points, import_map
+from pierguard.world.pointclouds import read_points
 
 
 def test_binning_counts_points_per_voxel_inside_a_blocked_shell():

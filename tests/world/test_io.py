@@ -7,7 +7,7 @@ import pytest
 from pierguard.errors import MapFormatError
 from pierguard.fileio import atomic_write
 from pierguard.world.grid import OccupancyGrid
-from pierguard.world.io import load_grid, load_map, save_grid
+from pierguard.world.io import load_map, save_grid
 
 
 @pytest.fixture

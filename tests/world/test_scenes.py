@@ -74,3 +74,13 @@ def test_demo_pier_is_the_named_built_in():
 def test_bad_scene_parameters(call):
     with pytest.raises(ValueError):
         call()
+
+
+@pytest.mark.parametrize("name", list(scenes.SCENES))
+def test_every_registered_scene_is_seeded_and_sized_as_declared(name):
+    scene = scenes.SCENES[name]
+    small = {"shape": (16, 16, 8), "size": 16, "density": 0.2}
+    a, b = scene.make(3, **small), scene.make(3, **small)
+    assert np.array_equal(a.occupancy, b.occupancy) and 0 < a.occupied_fraction < 1
+    assert a.shape == scenes.scene_shape(name, small["shape"], small["size"])
+    assert scene.description and set(scene.options) <= {"shape", "resolution", "size", "density", "hollow_base", "seagrass"}

@@ -28,7 +28,7 @@ class BuiltinProblem:
 
     def problem(self, name: str, clearance: float = DEFAULT_CLEARANCE) -> Problem:
         """The problem, on a freshly generated map."""
-        grid = {"map1": scenes.map1, "map2": scenes.map2}[self.scene](self.scene_seed)
+        grid = scenes.SCENES[self.scene].make(self.scene_seed)
         return Problem(grid, self.start, self.goal, clearance, name)
 
 

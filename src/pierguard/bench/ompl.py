@@ -27,9 +27,10 @@ import numpy as np
 
 from pierguard.collision import traversal
 from pierguard.errors import PierGuardError
-from pierguard.planners.result import Budget
+from pierguard.planners.result import RUN_COLUMNS, Budget
 from pierguard.planners.strategies import default_step
 from pierguard.problems.problem import Problem
+from pierguard.search.shortcut import path_length
 
 OMPL_PLANNERS = ("RRTstar", "InformedRRTstar", "RRTConnect", "AORRTC", "BITstar")
 PREFIX = "ompl:"
@@ -159,7 +160,7 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
     if solved:
         voxels = np.array([[q[0], q[1], q[2]] for q in pdef.getSolutionPath().getStates()])
         path = grid.origin + grid.resolution * voxels
-        cost = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+        cost = path_length(path)
         improved(count(), elapsed, cost)
         if "initial_time_s" not in seen:
             seen.update(initial_time_s=elapsed, initial_cost=cost, initial_iteration=count())
@@ -167,11 +168,8 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
             seen.update(optimal_time_s=elapsed, optimal_iteration=count())
     row = {
         "status": "solved" if solved else "no_solution", "cost": cost if solved else None,
-        "initial_iteration": seen.get("initial_iteration"), "initial_nodes": None,
-        "initial_time_s": seen.get("initial_time_s"), "initial_cost": seen.get("initial_cost"),
-        "optimal_iteration": seen.get("optimal_iteration"), "optimal_nodes": None,
-        "optimal_time_s": seen.get("optimal_time_s"), "iterations": count(),
-        "nodes": None, "time_s": elapsed, "collision_checks": None, "heuristic_time_s": 0.0,
+        **{column: seen.get(column) for column in RUN_COLUMNS},  # nodes and checks: OMPL does not count them
+        "iterations": count(), "time_s": elapsed, "heuristic_time_s": 0.0,
         "path_valid": bool(problem.checker.path_free(path)) if solved else None,
     }
     return row, np.array(trace, dtype=np.float64).reshape(-1, 4)

@@ -3,7 +3,7 @@
 An output folder holds
 
 ``references.json``
-    Per problem: the reference optimum (:func:`pierguard.planners.reference.reference_optimum`),
+    Per problem: the reference optimum (:func:`pierguard.bench.reference.reference_optimum`),
     how and when it was computed. Computed once; later runs reuse it.
 ``runs.csv``
     One row per run (:data:`COLUMNS`): the seven paper metrics, totals, collision checks,
@@ -40,19 +40,18 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.bench.ompl import is_ompl, run_ompl
+from pierguard.bench.reference import REFERENCE_PLANNERS, reference_optimum
 from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
 from pierguard.planners.api import plan
-from pierguard.planners.reference import REFERENCE_PLANNERS, reference_optimum
 from pierguard.planners.registry import ALL_PLANNERS
-from pierguard.planners.result import Budget
+from pierguard.planners.result import RUN_COLUMNS, Budget
 from pierguard.problems.problem import Problem
-from pierguard.world.grid import OccupancyGrid
 from pierguard.progress import stage_counter
+from pierguard.world.grid import OccupancyGrid
 
-COLUMNS = ("problem", "planner", "seed", "status", "cost", "initial_iteration", "initial_nodes", "initial_time_s",
-           "initial_cost", "optimal_iteration", "optimal_nodes", "optimal_time_s", "iterations", "nodes", "time_s",
-           "collision_checks", "heuristic_time_s", "path_valid", "reference", "eps", "target")
+COLUMNS = ("problem", "planner", "seed", "status", "cost", *RUN_COLUMNS, "heuristic_time_s", "path_valid", "reference",
+           "eps", "target")
 
 
 def fingerprint(problem: Problem) -> str:
@@ -142,7 +141,7 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
     result = plan(problem, planner, budget=budget, rng=seed, heuristic=heuristic)
     m = result.metrics
     row = {"problem": problem.name, "planner": planner, "seed": seed, "status": result.status.value,
-           "cost": result.cost if result.solved else None, **{k: getattr(m, k) for k in COLUMNS[5:16]},
+           "cost": result.cost if result.solved else None, **{k: getattr(m, k) for k in RUN_COLUMNS},
            "heuristic_time_s": infer,
            "path_valid": problem.checker.path_free(result.path) if result.solved else None,
            "reference": reference, "eps": eps, "target": target}

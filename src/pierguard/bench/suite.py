@@ -10,6 +10,11 @@
     [reference]                     # the reference optimum's runs (default: 2 seeds x 3 s)
     seeds = 2
     seconds = 10.0
+    [targets]                       # baseline / PierGuard ratios held to (defaults shown)
+    rrt_star = 10.0                 # optimal iteration, RRT*
+    best_geometric = 3.0            # optimal iteration, the best geometric-heuristic baseline
+    neural = 1.5                    # optimal iteration, Neural RRT*
+    ompl_time = 1.0                 # median time to optimal, every OMPL planner
     [budget]                        # the limits given, and only those (default: 20000 iterations)
     max_iterations = 20000          # and/or max_time_s
     [[problems]]                    # a built-in representative problem ...
@@ -40,6 +45,7 @@ registered names (``pierguard planners``, variants included) and the OMPL planne
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tomllib
 from dataclasses import dataclass, field
@@ -49,8 +55,9 @@ import numpy as np
 
 from pierguard.bench.builtins import builtin_problem
 from pierguard.bench.ompl import OMPL_PLANNERS, PREFIX
+from pierguard.bench.reference import estimate_optimum
+from pierguard.bench.tables import Targets
 from pierguard.errors import PierGuardError
-from pierguard.planners.reference import estimate_optimum
 from pierguard.planners.registry import ALL_PLANNERS, PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
@@ -59,7 +66,6 @@ from pierguard.world import scenes
 from pierguard.world.io import load_map
 from pierguard.world.movingai import read_3dscen
 
-SCENES = {"map1": scenes.map1, "map2": scenes.map2, "random": scenes.random_map}
 REPORTS = ("table1", "scalability")
 
 
@@ -81,6 +87,7 @@ class Suite:
     report: str = "table1"
     reference_seeds: int = 2
     reference_seconds: float = 3.0
+    targets: Targets = Targets()
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Suite:
@@ -95,7 +102,7 @@ class Suite:
 
     @classmethod
     def from_dict(cls, data: dict, folder: Path = Path(".")) -> Suite:
-        unknown = set(data) - {"name", "report", "seeds", "eps", "planners", "budget", "reference", "problems"}
+        unknown = set(data) - {"name", "report", "seeds", "eps", "planners", "budget", "reference", "problems", "targets"}
         if unknown:
             raise SuiteError(f"unknown suite key(s): {', '.join(sorted(unknown))}")
         planners = tuple(data.get("planners", list(PLANNERS)))
@@ -121,6 +128,11 @@ class Suite:
             if unknown_reference:
                 raise SuiteError(f"unknown reference key(s): {', '.join(sorted(unknown_reference))}")
             ref_seeds, ref_seconds = int(reference.get("seeds", 2)), float(reference.get("seconds", 3.0))
+            goals = data.get("targets", {})
+            unknown_goals = set(goals) - {f.name for f in dataclasses.fields(Targets)}
+            if unknown_goals:
+                raise SuiteError(f"unknown target key(s): {', '.join(sorted(unknown_goals))}")
+            targets = Targets(**{k: float(v) for k, v in goals.items()})
         except (TypeError, ValueError) as exc:
             raise SuiteError(f"bad suite settings: {exc}") from None
         if seeds < 1 or not 0 < eps < 1 or ref_seeds < 1 or not ref_seconds > 0:
@@ -129,7 +141,7 @@ class Suite:
         if report not in REPORTS:
             raise SuiteError(f"report must be one of {', '.join(REPORTS)}, got {report!r}")
         return cls(str(data.get("name", "suite")), entries, planners, seeds, eps, budget, folder, report,
-                   ref_seeds, ref_seconds)
+                   ref_seeds, ref_seconds, targets)
 
     def problems(self) -> list[Problem]:
         """Every problem of the suite, named ``<entry>-<index>``."""
@@ -147,16 +159,11 @@ class Suite:
         if "builtin" in entry:
             return [builtin_problem(str(entry["builtin"]), clearance)]
         if "scene" in entry:
-            make = SCENES.get(entry["scene"])
-            if entry["scene"] == "demo":
-                grid = scenes.demo_pier()
-            elif make is None:
-                raise SuiteError(f"problem {entry['name']}: unknown scene {entry['scene']!r}")
-            else:
-                options = {k: entry[k] for k in ("size", "density") if k in entry}
-                if "shape" in entry:
-                    options["shape"] = tuple(entry["shape"])
-                grid = make(int(entry.get("scene_seed", 0)), **options)
+            scene = scenes.SCENES.get(entry["scene"])
+            if scene is None:
+                raise SuiteError(f"problem {entry['name']}: unknown scene {entry['scene']!r}; known: {', '.join(scenes.SCENES)}")
+            shape = tuple(entry["shape"]) if "shape" in entry else None
+            grid = scene.make(int(entry.get("scene_seed", 0)), shape=shape, size=entry.get("size"), density=entry.get("density"))
             return sample_problems(grid, int(entry.get("count", 1)), int(entry.get("problem_seed", 0)),
                                    clearance=clearance, hard=bool(entry.get("hard", False)), optimum=estimate_optimum)
         if "scen" in entry:

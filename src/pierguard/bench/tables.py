@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import os
 from collections import defaultdict
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -153,8 +154,26 @@ GEOMETRIC = ("informed_rrt_star", "guild_rrt_star", "rrt_star_connect", "brrt_st
 """The geometric-heuristic baselines of the optimal-iteration target."""
 
 
-def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard") -> str:
-    """Baseline / ``ours`` per map as Markdown, with the issue's targets checked."""
+@dataclass(frozen=True)
+class Targets:
+    """The ratios a suite holds PierGuard to (its ``[targets]`` table); each is baseline / PierGuard, at least.
+
+    Attributes
+    ----------
+    rrt_star, best_geometric, neural : float
+        Optimal-iteration ratios of RRT*, the best of :data:`GEOMETRIC`, and Neural RRT*.
+    ompl_time : float
+        Median-time-to-optimal ratio of every OMPL planner in the suite.
+    """
+
+    rrt_star: float = 10.0
+    best_geometric: float = 3.0
+    neural: float = 1.5
+    ompl_time: float = 1.0
+
+
+def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard", targets: Targets = Targets()) -> str:
+    """Baseline / ``ours`` per map as Markdown, with the suite's targets checked."""
     lines = []
     for entry in dict.fromkeys([s["map"] for s in summary] + [f["map"] for f in found]):
         mine = next((s for s in summary if s["map"] == entry and s["planner"] == ours), None)
@@ -171,7 +190,7 @@ def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard") -> s
                 "∞ (not reached)" if not np.isfinite(f["optimal"]) else f"{f['optimal'] / my_time:.2f}")
             lines.append(f"| {f['planner']} | {it_ratio} | {time_ratio} |")
         lines += ["", *_best_on_table_one(entry, summary, ours),
-                  *_targets(entry, iteration, mine["optimal_iteration"], my_time, found), ""]
+                  *_targets(entry, iteration, mine["optimal_iteration"], my_time, found, targets), ""]
     return "\n".join(lines) + "\n" if lines else "No PierGuard runs to compare with.\n"
 
 
@@ -190,7 +209,8 @@ def _best_on_table_one(entry: str, summary: list[dict], ours: str) -> list[str]:
     return [f"- PierGuard best on every Table I metric: {won}/{len(METRICS)}, {verdict}"]
 
 
-def _targets(entry: str, iteration: dict, mine: float | None, my_time: float, found: list[dict]) -> list[str]:
+def _targets(entry: str, iteration: dict, mine: float | None, my_time: float, found: list[dict],
+             targets: Targets) -> list[str]:
     def check(label: str, ratio: float | None, goal: float) -> str:
         if ratio is None:
             return f"- {label}: not measurable"
@@ -203,17 +223,19 @@ def _targets(entry: str, iteration: dict, mine: float | None, my_time: float, fo
 
     geometric = [g for g in GEOMETRIC if iteration.get(g) is not None]
     best = min(geometric, key=lambda g: iteration[g]) if geometric else None
-    lines = [check("RRT* / PierGuard optimal iteration", over("rrt_star") if "rrt_star" in iteration else None, 10),
-             check(f"best geometric ({best}) / PierGuard optimal iteration", over(best), 3),
+    lines = [check("RRT* / PierGuard optimal iteration", over("rrt_star") if "rrt_star" in iteration else None,
+                   targets.rrt_star),
+             check(f"best geometric ({best}) / PierGuard optimal iteration", over(best), targets.best_geometric),
              check("Neural RRT* / PierGuard optimal iteration",
-                   over("neural_rrt_star") if "neural_rrt_star" in iteration else None, 1.5)]
+                   over("neural_rrt_star") if "neural_rrt_star" in iteration else None, targets.neural)]
     for f in (f for f in found if f["map"] == entry and f["planner"].startswith("ompl:")):
         ratio = f["optimal"] / my_time if np.isfinite(my_time) else None
-        lines.append(check(f"{f['planner']} / PierGuard median time to optimal", ratio, 1))
+        lines.append(check(f"{f['planner']} / PierGuard median time to optimal", ratio, targets.ompl_time))
     return lines
 
 
-def write_tables(runs: str | os.PathLike, out: str | os.PathLike, kind: str = "table1") -> list[Path]:
+def write_tables(runs: str | os.PathLike, out: str | os.PathLike, kind: str = "table1",
+                 targets: Targets = Targets()) -> list[Path]:
     """Write the tables of a ``runs.csv`` into ``out``: Table I (or Table III for
     ``kind="scalability"``), the times table and the ratios; return the files."""
     from pierguard.fileio import atomic_write_text
@@ -229,4 +251,4 @@ def write_tables(runs: str | os.PathLike, out: str | os.PathLike, kind: str = "t
         written = [atomic_write_text(out / "table1.md", markdown(summary, eps)),
                    atomic_write_text(out / "table1.tex", latex(summary, eps))]
     return written + [atomic_write_text(out / "times.md", times_markdown(found, eps)),
-                      atomic_write_text(out / "ratios.md", ratios(summary, found))]
+                      atomic_write_text(out / "ratios.md", ratios(summary, found, targets=targets))]

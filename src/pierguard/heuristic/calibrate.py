@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 import onnx
 
+from pierguard.errors import TrainError
 from pierguard.fileio import atomic_write, atomic_write_text
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.region import connected, iou, recall, region_mask
 from pierguard.heuristic.runtime import HeuristicModel
-from pierguard.heuristic.train import TrainError
 from pierguard.progress import stage_counter
 
 THRESHOLDS = (0.5, 0.4, 0.3, 0.25, 0.2, 0.15, 0.1, 0.05)

@@ -50,7 +50,6 @@ from pierguard.fileio import atomic_write_text, write_npz
 from pierguard.heuristic.labels import path_mask
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
-from pierguard.search.grid_planner import solve_grid
 from pierguard.world import scenes
 from pierguard.world.grid import OccupancyGrid
 
@@ -156,7 +155,7 @@ def build_shard(spec: DatasetSpec, shard: int) -> dict[str, np.ndarray]:
         occupancy.append(np.packbits(blocked.reshape(-1)))
         families.append(family)
         for problem in problems:
-            voxels = solve_grid(problem, shortcut_path=False).voxels
+            voxels = problem.grid_path(shortcut_path=False).voxels
             rows.append(row)
             splits.append(int(k % TEST_EVERY == TEST_EVERY - 1))
             starts.append(voxels[0])

@@ -1,13 +1,12 @@
 """Between a map and the network's cubic grid: pooling, encoding and resampling back.
 
 The network sees a cube of ``g`` voxels a side whatever the map's shape (PierGuard
-Sec. IV.A, inputs E1 and E2). A map of shape ``(nx, ny, nz)`` is pooled to it axis by
-axis: network voxel ``i`` along an axis of ``n`` map voxels covers map voxels
-``floor(i n / g)`` up to the next block's start, and is blocked when any of them is
-(conservative; when ``n < g`` each network voxel copies its nearest map voxel). The
-predicted volume goes back the same way: map voxel ``j`` reads the network voxel
-whose block holds it. Axes are scaled independently, so a flat map is
-stretched vertically for the network and shrunk back afterwards.
+Sec. IV.A, inputs E1 and E2). A map of shape ``(nx, ny, nz)`` is block-max pooled to
+it (:func:`pierguard.world.arrays.pool_max`: conservative, a network voxel is blocked
+when any map voxel of its block is) and the prediction read back through the block
+that holds each map voxel (:func:`pierguard.world.arrays.resample_nearest`). Axes are
+scaled independently, so a flat map is stretched vertically for the network and
+shrunk back afterwards.
 
 Inputs, each shape ``(1, g, g, g)``:
 
@@ -23,34 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from pierguard.world.arrays import pool_max
+
 BLOB_SIGMA = 1.5
 """Width of the start and goal blobs of E1, in network voxels."""
-
-
-def _starts(n_in: int, n_out: int) -> np.ndarray:
-    return (np.arange(n_out, dtype=np.int64) * n_in) // n_out
-
-
-def pool_max(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
-    """Block maximum of ``volume`` (nx, ny, nz) onto ``shape``; see the module notes."""
-    out = np.asarray(volume)
-    for axis, size in enumerate(shape):
-        out = np.maximum.reduceat(out, _starts(out.shape[axis], int(size)), axis=axis)
-    return out
-
-
-def network_index(index: np.ndarray, n: int, grid: int) -> np.ndarray:
-    """Network voxel along an axis of ``n`` map voxels whose block holds map voxel ``index``.
-
-    Where ``n < grid`` several network voxels copy one map voxel; the last is given.
-    """
-    return np.searchsorted(_starts(n, grid), index, side="right") - 1
-
-
-def resample_nearest(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
-    """A network volume (g, g, g) read back at each voxel of a map of ``shape``, through :func:`network_index`."""
-    index = [network_index(np.arange(n), n, g) for n, g in zip(shape, volume.shape)]
-    return volume[np.ix_(*index)]
 
 
 def to_network_coords(voxel: np.ndarray, map_shape: tuple[int, int, int], grid: int) -> np.ndarray:

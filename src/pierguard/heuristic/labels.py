@@ -12,7 +12,6 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.problems.problem import Problem
-from pierguard.search.grid_planner import solve_grid
 
 
 def path_mask(shape: tuple[int, int, int], voxels: np.ndarray, dilation: int, blocked: np.ndarray | None = None) -> np.ndarray:
@@ -31,5 +30,5 @@ def path_mask(shape: tuple[int, int, int], voxels: np.ndarray, dilation: int, bl
 
 def corridor(problem: Problem, dilation: int = 4) -> np.ndarray:
     """Oracle heuristic: the problem's own A* path dilated by ``dilation`` voxels, float (nx, ny, nz)."""
-    found = solve_grid(problem, shortcut_path=False)
+    found = problem.grid_path(shortcut_path=False)
     return path_mask(problem.grid.shape, found.voxels, dilation, problem.checker.blocked).astype(np.float64)

@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.errors import PierGuardError
-from pierguard.heuristic.encoding import encode, resample_nearest
+from pierguard.heuristic.encoding import encode
 from pierguard.heuristic.region import DEFAULT_THRESHOLD, region_volume
 from pierguard.problems.problem import Problem
+from pierguard.world.arrays import resample_nearest
 
 MODEL_FORMAT = "pierguard-heuristic"
 MODEL_VERSION = 1
@@ -98,9 +99,7 @@ class HeuristicModel:
         """The sampling volume (nx, ny, nz) of ``problem`` for the region planners."""
         blocked = problem.checker.blocked
         inflated = problem.checker.inflated
-        top = np.array(inflated.shape) - 1
-        start = np.minimum(inflated.world_to_index(problem.start), top)
-        goal = np.minimum(inflated.world_to_index(problem.goal), top)
+        start, goal = inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal)
         return region_volume(self.probability(blocked, start, goal), blocked, start, goal, self.threshold)
 
 

@@ -31,19 +31,16 @@ import numpy as np
 import torch
 from scipy import ndimage
 
-from pierguard.errors import PierGuardError
+from pierguard.errors import TrainError
 from pierguard.fileio import atomic_write, atomic_write_text
 from pierguard.heuristic import dataset as ds
-from pierguard.heuristic.encoding import BLOB_SIGMA, endpoint_blobs, network_index, pool_max, resample_nearest, to_network_coords
+from pierguard.heuristic.encoding import BLOB_SIGMA, endpoint_blobs, to_network_coords
 from pierguard.heuristic.export import export_onnx
 from pierguard.heuristic.losses import LossConfig, loss
 from pierguard.heuristic.network import NetworkConfig, build_network
 from pierguard.heuristic.region import DEFAULT_THRESHOLD, connected, iou, recall, region_mask
 from pierguard.progress import stage_counter
-
-
-class TrainError(PierGuardError):
-    """A training configuration or run folder cannot be used."""
+from pierguard.world.arrays import network_index, pool_max, resample_nearest
 
 
 @dataclass(frozen=True)

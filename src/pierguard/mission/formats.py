@@ -23,18 +23,16 @@ import json
 import os
 import shutil
 import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from pierguard.fileio import atomic_write_text
 from pierguard.mission.mission import Mission, MissionError
-from pierguard.plan_io import path_csv
+from pierguard.mission.plan_io import path_csv
 
-FORMATS = ("csv", "json", "wpl", "plan", "ros-yaml", "rosbag")
-SUFFIXES = {"csv": (".csv",), "json": (".json",), "wpl": (".waypoints", ".wpl", ".txt"), "plan": (".plan",),
-            "ros-yaml": (".yaml", ".yml"), "rosbag": ("",)}
-"""File extensions each format may be written under (a bag is a folder without one)."""
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_FRAME_GLOBAL = 0
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
@@ -148,21 +146,50 @@ def write_rosbag(mission: Mission, destination: str | os.PathLike) -> Path:
     return destination
 
 
+@dataclass(frozen=True)
+class Exporter:
+    """A registered mission format.
+
+    Attributes
+    ----------
+    name : str
+    description : str
+    suffixes : tuple of str
+        Extensions it may be written under (``""``: a folder without one).
+    write : callable
+        ``write(mission, destination) -> Path``, atomic.
+    """
+
+    name: str
+    description: str
+    suffixes: tuple[str, ...]
+    write: Callable[[Mission, Path], Path]
+
+
+def _text(render: Callable[[Mission], str]) -> Callable[[Mission, Path], Path]:
+    return lambda mission, destination: atomic_write_text(destination, render(mission))
+
+
+EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
+    Exporter("csv", "x,y,z waypoints in map metres", (".csv",), _text(lambda m: path_csv(m.waypoints))),
+    Exporter("json", "waypoints, times and geodetic points", (".json",), _text(to_json)),
+    Exporter("wpl", "QGC WPL 110 for ArduSub", (".waypoints", ".wpl", ".txt"), _text(to_wpl)),
+    Exporter("plan", "QGroundControl .plan (submarine)", (".plan",),
+             _text(lambda m: json.dumps(to_qgc_plan(m), indent=2) + "\n")),
+    Exporter("ros-yaml", "nav_msgs/Path as YAML", (".yaml", ".yml"), _text(to_ros_yaml)),
+    Exporter("rosbag", "ROS 2 bag folder", ("",), write_rosbag),
+)}
+"""The exporter registry: name -> :class:`Exporter`, listed by ``pierguard export --help``."""
+FORMATS = tuple(EXPORTERS)
+
+
 def export(mission: Mission, fmt: str, destination: str | os.PathLike) -> Path:
-    """Write ``mission`` as ``fmt`` (one of :data:`FORMATS`) to ``destination`` atomically."""
-    if fmt not in FORMATS:
+    """Write ``mission`` as ``fmt`` (a name of :data:`EXPORTERS`) to ``destination`` atomically."""
+    exporter = EXPORTERS.get(fmt)
+    if exporter is None:
         raise MissionError(f"unknown format {fmt!r}; choose one of {', '.join(FORMATS)}")
     suffix = Path(destination).suffix.lower()
-    if suffix not in SUFFIXES[fmt]:
-        wanted = " or ".join(s or "a folder name without one" for s in SUFFIXES[fmt])
+    if suffix not in exporter.suffixes:
+        wanted = " or ".join(s or "a folder name without one" for s in exporter.suffixes)
         raise MissionError(f"{destination}: a {fmt} mission is written as {wanted}, not {suffix or 'a name without extension'}")
-    if fmt == "rosbag":
-        return write_rosbag(mission, destination)
-    text = {
-        "csv": lambda: path_csv(mission.waypoints),
-        "json": lambda: to_json(mission),
-        "wpl": lambda: to_wpl(mission),
-        "plan": lambda: json.dumps(to_qgc_plan(mission), indent=2) + "\n",
-        "ros-yaml": lambda: to_ros_yaml(mission),
-    }[fmt]()
-    return atomic_write_text(destination, text)
+    return exporter.write(mission, Path(destination))

@@ -8,6 +8,8 @@ import numpy as np
 
 from pierguard.errors import PierGuardError
 from pierguard.mission.geo import GeoError, GeoOrigin, to_geodetic
+from pierguard.planners.result import PlanResult
+from pierguard.world.grid import OccupancyGrid
 
 DEFAULT_SPEED = 0.5
 """Cruise speed in m/s: a cautious BlueROV2 speed among piles."""
@@ -96,6 +98,22 @@ class Mission:
         surface = origin.surface_z if origin is not None else plan.get("surface_z")
         check_waypoints(waypoints, plan.get("map_bounds"), surface)
         return cls(waypoints, origin, name=plan.get("planner", "pierguard"), **options)
+
+    @classmethod
+    def from_result(cls, result: PlanResult, grid: OccupancyGrid | None = None, origin: GeoOrigin | None = None,
+                    **options) -> Mission:
+        """The mission of a solved :class:`~pierguard.planners.result.PlanResult`.
+
+        With ``grid`` (the map it was planned on) the waypoints are checked to lie inside
+        it and below its water surface, and ``origin`` defaults to the map's geo origin.
+        """
+        if not result.solved:
+            raise MissionError(f"the plan holds no solved path (status {result.status.value!r})")
+        if grid is not None:
+            check_waypoints(result.path, grid.bounds, grid.surface_z)
+            if origin is None and "geo_origin" in grid.metadata:
+                origin = GeoOrigin.from_dict(grid.metadata["geo_origin"])
+        return cls(result.path, origin, name=result.planner, **options)
 
     def geodetic(self) -> np.ndarray:
         """(k, 3) latitude, longitude (degrees) and altitude relative to the surface (metres)."""

@@ -1,7 +1,8 @@
 """The compiled RRT* iteration shared by every planner (PierGuard paper, Alg. 1-4).
 
 One call of :func:`grow` runs iterations until a budget of iterations is spent, the
-best solution improves, or the trees are full, and returns which. All state lives
+best solution improves, the trees are full, or the spatial hash needs finer cells,
+and returns which. All state lives
 in arrays owned by the caller, so a run is resumable and the caller can time
 events. Positions are voxel coordinates; costs are metres:
 
@@ -16,8 +17,8 @@ Choices where the papers leave details open (used by every planner alike):
   (Karaman & Frazzoli 2011, Thm. 38; PierGuard Lemma 2), or ``k = k_rrt log n``
   nearest neighbours, always including the nearest node. ``gamma`` comes from the
   free space's measure for every planner; shrinking it to the informed set's or a
-  heuristic region's measure (as Informed RRT* allows) measured 2-12 times slower
-  to 1 % of the optimum here, so it is not done;
+  heuristic region's measure (as Informed RRT* allows) slowed convergence to 1 % of
+  the optimum on the benchmark maps (see ``benchmarks/RESULTS.md``), so it is not done;
 * the spatial hash's cells shrink with the near radius (down to ``MIN_CELL``), so a
   query meets a bounded number of nodes however dense the tree;
 * choose-parent walks the near set sorted by cost-to-come and takes the first
@@ -208,7 +209,7 @@ def _reconstruct(blocked, path, m, C):
 @njit(cache=True)
 def _tree_best(T, C, bidirectional, P):
     """Current cost of the tree's best solution (``inf`` when none)."""
-    pos, par, cst, alive = T[0], T[1], T[5], T[6]
+    cst, alive = T[5], T[6]
     if not bidirectional:
         g = C[GOAL_NODE]
         return cst[0, g] if g >= 0 and alive[0, g] else np.inf
@@ -254,7 +255,11 @@ def _prune(T, C, S, bidirectional, start, goal, P):
 
 @njit(cache=True)
 def grow(blocked, T, bidirectional, kind, mu, cdf, cells, rng, P, C, S, start, goal, lo, hi, path, idx, keys, flags, stack, n_iters):
-    """Run up to ``n_iters`` iterations; return CHUNK_DONE, IMPROVED or FULL.
+    """Run up to ``n_iters`` iterations; return CHUNK_DONE, IMPROVED, FULL or REHASH.
+
+    FULL: the trees need more slots (the caller grows them and calls again); REHASH:
+    the near radius shrank past the hash cell (the caller rebuilds the hash at
+    ``P[NEXT_CELL]`` and calls again).
 
     Parameters
     ----------

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 from pierguard.collision.checker import CollisionChecker
-from pierguard.search.shortcut import shortcut
+from pierguard.search.shortcut import path_length, shortcut
 
 
 def shortcut_path(checker: CollisionChecker, path: np.ndarray) -> np.ndarray:
@@ -48,7 +48,7 @@ def smooth_path(checker: CollisionChecker, path: np.ndarray, *, attempts: int = 
     control = np.asarray(path, dtype=np.float64)
     if len(control) < 3:
         return control
-    length = float(np.linalg.norm(np.diff(control, axis=0), axis=1).sum())
+    length = path_length(control)
     samples = max(8, int(np.ceil(2.0 * length / checker.inflated.resolution)))
     for _ in range(attempts):
         curve = _bspline(control, samples)

@@ -16,15 +16,8 @@ import numpy as np
 from pierguard.planners.postprocess import dwa_refine
 from pierguard.planners.strategies import BiRRTStar, CostModel, RRTStar, TreePlanner
 from pierguard.problems.problem import Problem
-from pierguard.sampling.samplers import (
-    CylinderSampler,
-    GuildSampler,
-    InformedSampler,
-    MixtureSampler,
-    RegionSampler,
-    Sampler,
-    UniformSampler,
-)
+from pierguard.sampling import CylinderSampler, GuildSampler, InformedSampler, MixtureSampler, RegionSampler
+from pierguard.sampling import Sampler, UniformSampler
 
 MU = 0.1
 """Share of uniform samples in the region-based planners (PierGuard Alg. 2, l. 1).

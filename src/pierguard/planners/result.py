@@ -87,6 +87,11 @@ class Metrics:
     rewires: int = 0
 
 
+RUN_COLUMNS = ("initial_iteration", "initial_nodes", "initial_time_s", "initial_cost", "optimal_iteration",
+               "optimal_nodes", "optimal_time_s", "iterations", "nodes", "time_s", "collision_checks")
+"""The :class:`Metrics` a benchmark row records, in order (the paper's seven and the totals)."""
+
+
 @dataclass(frozen=True)
 class PlanResult:
     """The outcome of one planning run.

@@ -125,7 +125,7 @@ class TreePlanner:
         try:
             problem.validate()
         except InvalidProblemError as exc:
-            status = Status.INVALID_GOAL if str(exc).startswith("goal") else Status.INVALID_START
+            status = Status.INVALID_GOAL if exc.endpoint == "goal" else Status.INVALID_START
             return PlanResult(status, np.empty((0, 3)), np.inf, self.name, Metrics(), message=str(exc), seed=seed)
         run = _Run(self, problem, budget, seed_state(rng))
         return run.execute(seed, progress)

@@ -7,7 +7,7 @@ and an estimate of the continuous optimum at least ``min_detour`` longer than th
 straight line. The default estimate is the shortcut A* path (grid A* alone runs
 4-8 % long, which would overstate the detour); shortcut A* still runs up to several
 per cent long, so benchmarks pass a planner-based estimate
-(:func:`pierguard.planners.reference.estimate_optimum`).
+(:func:`pierguard.bench.reference.estimate_optimum`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ from scipy import ndimage
 
 from pierguard.errors import PierGuardError
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
-from pierguard.search.grid_planner import solve_grid
 from pierguard.world.grid import OccupancyGrid
 
 
@@ -98,7 +97,7 @@ def sample_problems(
             blocked_line = not probe.checker.segment_free(start, goal)
             if hard and not blocked_line:
                 continue
-            found = solve_grid(candidate)
+            found = candidate.grid_path()
             if hard and found.cost < (1.0 + min_detour) * straight:
                 continue
             estimate = found.cost if optimum is None or not hard else min(found.cost, optimum(candidate))

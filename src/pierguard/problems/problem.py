@@ -9,6 +9,7 @@ import numpy as np
 
 from pierguard.collision.checker import CollisionChecker
 from pierguard.errors import InvalidProblemError
+from pierguard.search.grid_planner import GridPath, solve_grid
 from pierguard.world.grid import OccupancyGrid
 
 BLUEROV2_HEAVY_SIZE = (0.457, 0.575, 0.254)
@@ -54,7 +55,7 @@ class Problem:
         for label in ("start", "goal"):
             point = np.array(getattr(self, label), dtype=np.float64).reshape(-1)
             if point.shape != (3,):
-                raise InvalidProblemError(f"{label} must have three coordinates, got {point.size}")
+                raise InvalidProblemError(f"{label} must have three coordinates, got {point.size}", label)
             point.flags.writeable = False
             object.__setattr__(self, label, point)
         object.__setattr__(self, "clearance", float(self.clearance))
@@ -69,6 +70,19 @@ class Problem:
         problem = Problem(self.grid, start, goal, self.clearance, name, dict(metadata or {}))
         problem.__dict__["checker"] = self.checker
         return problem
+
+    def grid_path(self, *, shortcut_path: bool = True) -> GridPath:
+        """Grid A* between the end points on the inflated grid (:func:`pierguard.search.grid_planner.solve_grid`).
+
+        Raises
+        ------
+        InvalidProblemError
+            If the start or goal is unusable.
+        NoPathError
+            If no path exists.
+        """
+        self.validate()
+        return solve_grid(self.checker.inflated, self.start, self.goal, shortcut_path=shortcut_path)
 
     @property
     def straight_line_distance(self) -> float:
@@ -85,22 +99,20 @@ class Problem:
 
     def _validate_point(self, label: str, point: np.ndarray) -> None:
         if not np.all(np.isfinite(point)):
-            raise InvalidProblemError(f"{label} has non-finite coordinates ({', '.join(f'{c:g}' for c in point)})")
+            raise InvalidProblemError(f"{label} has non-finite coordinates ({', '.join(f'{c:g}' for c in point)})", label)
         where = "(" + ", ".join(f"{c:.3f}" for c in point) + ") m"
         grid = self.grid
         lo, hi = grid.bounds
         if not grid.contains(point):
             box = f"[{', '.join(f'{v:g}' for v in lo)}] - [{', '.join(f'{v:g}' for v in hi)}]"
-            raise InvalidProblemError(f"{label} {where} lies outside the map {box}")
+            raise InvalidProblemError(f"{label} {where} lies outside the map {box}", label)
         if point[2] > grid.surface_z:
-            raise InvalidProblemError(f"{label} {where} lies above the water surface at z = {grid.surface_z:g} m")
+            raise InvalidProblemError(f"{label} {where} lies above the water surface at z = {grid.surface_z:g} m", label)
         voxel = grid.world_to_voxel(point)
         if np.any(voxel <= 0) or np.any(voxel >= np.array(grid.shape)):
-            raise InvalidProblemError(f"{label} {where} lies on the map's edge; the robot must stay inside the map")
-        index = np.minimum(grid.world_to_index(point), np.array(grid.shape) - 1)
+            raise InvalidProblemError(f"{label} {where} lies on the map's edge; the robot must stay inside the map", label)
+        index = grid.voxel_of(point)
         if grid.occupancy[tuple(index)]:
-            raise InvalidProblemError(f"{label} {where} lies inside an obstacle (voxel {tuple(int(i) for i in index)})")
+            raise InvalidProblemError(f"{label} {where} lies inside an obstacle (voxel {tuple(int(i) for i in index)})", label)
         if not self.checker.point_free(point):
-            raise InvalidProblemError(
-                f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle"
-            )
+            raise InvalidProblemError(f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle", label)

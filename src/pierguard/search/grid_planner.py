@@ -1,6 +1,8 @@
-"""Grid A* on a :class:`~pierguard.problems.problem.Problem`, in metres.
+"""Grid A* between two points in metres on an inflated grid.
 
-The voxel path is joined to the exact start and goal (each lies in its own free
+Array-first: an inflated :class:`~pierguard.world.grid.OccupancyGrid` and two points
+in, a path in metres out (a :class:`~pierguard.problems.problem.Problem` runs it as
+``problem.grid_path()``). The voxel path is joined to the exact start and goal (each lies in its own free
 voxel, so those end segments are free) and optionally shortcut into an any-angle
 path, the estimate of the continuous optimum used for problem hardness and labels.
 """
@@ -12,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from pierguard.errors import NoPathError
-from pierguard.problems.problem import Problem
 from pierguard.search.astar import astar
 from pierguard.search.shortcut import path_length, shortcut
+from pierguard.world.grid import OccupancyGrid
 
 
 @dataclass(frozen=True)
@@ -42,31 +44,35 @@ class GridPath:
     expansions: int
 
 
-def solve_grid(problem: Problem, *, shortcut_path: bool = True) -> GridPath:
-    """Run A* on the inflated grid of ``problem`` and return the path in metres.
+def solve_grid(inflated: OccupancyGrid, start: np.ndarray, goal: np.ndarray, *, shortcut_path: bool = True) -> GridPath:
+    """Run A* on ``inflated`` between ``start`` and ``goal`` (shape (3,), metres, in free voxels).
+
+    Parameters
+    ----------
+    inflated : OccupancyGrid
+        The map inflated by the robot's clearance (``metadata["inflation_radius"]``).
+    start, goal : ndarray, shape (3,)
+    shortcut_path : bool
+        Shortcut the voxel path into an any-angle path.
 
     Raises
     ------
-    InvalidProblemError
-        If the start or goal is unusable.
+    ValueError
+        If the start or goal voxel is outside the grid or blocked.
     NoPathError
         If no path exists.
     """
-    problem.validate()
-    inflated = problem.checker.inflated
-    start_voxel = np.minimum(inflated.world_to_index(problem.start), np.array(inflated.shape) - 1)
-    goal_voxel = np.minimum(inflated.world_to_index(problem.goal), np.array(inflated.shape) - 1)
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    start_voxel = inflated.voxel_of(start)
+    goal_voxel = inflated.voxel_of(goal)
     result = astar(inflated.occupancy, start_voxel, goal_voxel)
     if not result.found:
+        clearance = float(inflated.metadata.get("inflation_radius", 0.0))
         raise NoPathError(
-            f"no collision-free path with {problem.clearance:g} m clearance joins the start and the goal "
+            f"no collision-free path with {clearance:g} m clearance joins the start and the goal "
             f"({result.expansions} voxels explored)"
         )
-    points = np.vstack([
-        inflated.world_to_voxel(problem.start),
-        result.path + 0.5,
-        inflated.world_to_voxel(problem.goal),
-    ])
+    points = np.vstack([inflated.world_to_voxel(start), result.path + 0.5, inflated.world_to_voxel(goal)])
     keep = np.concatenate([[True], np.any(np.diff(points, axis=0) != 0, axis=1)])
     points = points[keep]
     if shortcut_path:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pierguard.heuristic.encoding import pool_max
+from pierguard.world.arrays import pool_max
 
 # For each axis and side: the four corner offsets of that face, counter-clockwise seen from outside.
 _QUADS = {

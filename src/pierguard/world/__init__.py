@@ -1,0 +1,28 @@
+"""The voxel world: occupancy grids in metres, their clearance, scenes, and every map format in and out."""
+
+from pierguard.world.formats import MAP_FORMATS, MapFormat
+from pierguard.world.grid import OccupancyGrid
+from pierguard.world.importers import WaterModel, import_map
+from pierguard.world.io import load_grid, load_map, save_grid
+from pierguard.world.movingai import read_3dmap, read_3dscen, write_3dmap
+from pierguard.world.scenes import SCENES, Scene, demo_pier, map1, map2, random_map
+
+__all__ = [
+    "MAP_FORMATS",
+    "MapFormat",
+    "OccupancyGrid",
+    "SCENES",
+    "Scene",
+    "WaterModel",
+    "demo_pier",
+    "import_map",
+    "load_grid",
+    "load_map",
+    "map1",
+    "map2",
+    "random_map",
+    "read_3dmap",
+    "read_3dscen",
+    "save_grid",
+    "write_3dmap",
+]

@@ -146,6 +146,13 @@ class OccupancyGrid:
         """
         return np.floor(self.world_to_voxel(points)).astype(np.int64)
 
+    def voxel_of(self, points: np.ndarray) -> np.ndarray:
+        """Index of the voxel holding each point of the map, shape (..., 3), int64.
+
+        As :meth:`world_to_index`, but a point on the map's upper faces gets the last voxel.
+        """
+        return np.minimum(self.world_to_index(points), np.array(self.shape) - 1)
+
     def index_to_world(self, indices: np.ndarray) -> np.ndarray:
         """Centres in metres of voxels ``indices`` (shape (..., 3)), shape (..., 3)."""
         return self.origin + self.resolution * (np.asarray(indices, dtype=np.float64) + 0.5)

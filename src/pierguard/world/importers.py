@@ -17,13 +17,10 @@ What is not water is blocked, so an imported map is safe to plan on as it stands
 
 The map records ``clearance``, ``seabed``, ``surface_z`` and ``water_box`` in its metadata.
 
-Point clouds (``.ply``, ``.pcd``, ``.xyz``, ``.csv``)
+Point clouds (``.ply``, ``.pcd``, ``.xyz``, ``.csv``; read by :mod:`pierguard.world.pointclouds`)
     A point blocks the voxel that holds it (index ``floor((p - origin) / resolution)``,
     so it lies in that voxel's closed cube); a voxel stays blocked when at least
-    ``min_points`` points fall in it, which drops isolated sonar returns. PCD files are
-    read here (ASCII and uncompressed binary, fields ``x y z``); PLY through trimesh;
-    XYZ and CSV as numbers, the first three columns (a CSV header row is skipped). A
-    cloud with NaN or infinite coordinates is refused.
+    ``min_points`` points fall in it, which drops isolated sonar returns.
 Meshes (``.stl``, ``.obj``, ``.dae``, and ``.ply`` holding faces)
     Read with trimesh and voxelised here (:mod:`pierguard.world.rasterise`): every voxel
     whose closed cube a triangle touches is blocked, so every point of the surface lies
@@ -54,105 +51,15 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.errors import MapFormatError
+from pierguard.world.formats import map_format
 from pierguard.world.grid import OccupancyGrid, check_grid_size
-from pierguard.world.movingai import read_3dmap
+from pierguard.world.io import load_map
+from pierguard.world.pointclouds import load_trimesh, read_points
 from pierguard.world.rasterise import rasterise_triangles
 
-POINT_FORMATS = (".pcd", ".xyz", ".csv")
-OCTOMAP_FORMATS = (".bt", ".ot")
-MESH_FORMATS = (".stl", ".obj", ".dae")
 SEABED_MODES = ("lowest", "none")
 IMPORT_BYTES_PER_VOXEL = 8
 """Peak bytes a voxel costs during an import (the grid, hole filling, the seabed pass), measured."""
-
-
-def _read_pcd(path: Path) -> np.ndarray:
-    data = path.read_bytes()
-    header: dict[str, list[str]] = {}
-    offset = 0
-    while True:
-        end = data.find(b"\n", offset)
-        if end < 0:
-            raise MapFormatError(f"{path}: PCD header has no DATA line")
-        words = data[offset:end].decode("ascii", "replace").split()
-        offset = end + 1
-        if words and not words[0].startswith("#"):
-            header[words[0].upper()] = words[1:]
-            if words[0].upper() == "DATA":
-                break
-    try:
-        fields = header["FIELDS"]
-        sizes = [int(s) for s in header["SIZE"]]
-        types = header["TYPE"]
-        counts = [int(c) for c in header.get("COUNT", ["1"] * len(fields))]
-        points = int(header["POINTS"][0])
-        kind = header["DATA"][0].lower()
-    except (KeyError, ValueError, IndexError):
-        raise MapFormatError(f"{path}: not a PCD file (FIELDS, SIZE, TYPE, POINTS and DATA are needed)") from None
-    if not {"x", "y", "z"} <= set(fields):
-        raise MapFormatError(f"{path}: PCD has no x, y, z fields")
-    columns = np.cumsum([0] + counts)
-    if kind == "ascii":
-        table = np.loadtxt(data[offset:].decode("ascii").splitlines(), ndmin=2)
-        return table[:, [columns[fields.index(a)] for a in "xyz"]]
-    if kind != "binary":
-        raise MapFormatError(f"{path}: PCD DATA {kind} is not supported; save it as ascii or binary")
-    codes = {"F": "f", "I": "i", "U": "u"}
-    dtype = np.dtype([(name, f"<{codes[t]}{s}", (c,)) for name, s, t, c in zip(fields, sizes, types, counts)])
-    if len(data) - offset < points * dtype.itemsize:
-        raise MapFormatError(f"{path}: PCD is truncated ({points} points declared)")
-    table = np.frombuffer(data, dtype=dtype, count=points, offset=offset)
-    return np.column_stack([table[a][:, 0].astype(np.float64) for a in "xyz"])
-
-
-def _read_table(path: Path, delimiter: str | None) -> np.ndarray:
-    lines = path.read_text(encoding="utf-8").splitlines()
-    if lines and delimiter == ",":
-        try:
-            [float(v) for v in lines[0].split(",")[:3]]
-        except ValueError:
-            lines = lines[1:]
-    if not any(line.strip() for line in lines):
-        return np.empty((0, 3))
-    try:
-        table = np.loadtxt(lines, delimiter=delimiter, ndmin=2)
-    except ValueError as exc:
-        raise MapFormatError(f"{path}: not a table of numbers ({exc})") from None
-    if table.shape[1] < 3:
-        raise MapFormatError(f"{path}: needs x, y, z columns, found {table.shape[1]}")
-    return table[:, :3]
-
-
-def read_points(path: str | os.PathLike) -> np.ndarray:
-    """Points (n, 3) of a point-cloud file; see the module notes."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".pcd":
-            points = _read_pcd(path)
-        elif suffix in (".xyz", ".csv"):
-            points = _read_table(path, "," if suffix == ".csv" else None)
-        elif suffix == ".ply":
-            points = np.asarray(_trimesh_load(path).vertices, dtype=np.float64)
-        else:
-            raise MapFormatError(f"{path}: not a point cloud ({', '.join(POINT_FORMATS + ('.ply',))})")
-    except (UnicodeDecodeError, OSError) as exc:
-        raise MapFormatError(f"{path}: unreadable point cloud ({exc})") from None
-    if len(points) == 0:
-        raise MapFormatError(f"{path}: the point cloud is empty")
-    bad = int(np.count_nonzero(~np.isfinite(points).all(axis=1)))
-    if bad:
-        raise MapFormatError(f"{path}: {bad} points have NaN or infinite coordinates")
-    return points
-
-
-def _trimesh_load(path: Path):
-    import trimesh
-
-    try:
-        return trimesh.load(path)
-    except Exception as exc:  # trimesh raises many kinds for a bad file
-        raise MapFormatError(f"{path}: not a readable {path.suffix.lstrip('.').upper()} file ({str(exc)[:100]})") from None
 
 
 @dataclass(frozen=True)
@@ -292,7 +199,7 @@ def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *, w
     path = Path(path)
     _check_resolution(resolution)
     _check_clearance(clearance)
-    mesh = _trimesh_load(path)
+    mesh = load_trimesh(path)
     if isinstance(mesh, trimesh.Scene):
         mesh = mesh.to_geometry() if hasattr(mesh, "to_geometry") else mesh.dump(concatenate=True)
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
@@ -369,7 +276,9 @@ def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *
 def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, min_points: int = 1,
                unknown: str = "occupied", water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
                warn: Callable[[str], None] | None = None) -> OccupancyGrid:
-    """Any supported file as an occupancy grid; a ``.ply`` with faces is a mesh, without them a cloud.
+    """Any registered format (:data:`pierguard.world.formats.MAP_FORMATS`) as an occupancy grid.
+
+    A voxel map loads as it is; scans are voxelised at ``resolution`` with the water model.
 
     Parameters
     ----------
@@ -394,13 +303,13 @@ def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, 
         raise MapFormatError(f"{path}: is a folder, not a map file")
     if not path.is_file():
         raise MapFormatError(f"file not found: {path}")
-    suffix = path.suffix.lower()
-    if suffix == ".3dmap":
-        return read_3dmap(path)
-    if suffix in OCTOMAP_FORMATS:
+    kind = map_format(path).kind
+    if kind == "map":
+        return load_map(path)
+    if kind == "octomap":
         return octomap_grid(path, resolution, clearance, unknown=unknown, water=water, max_memory_mb=max_memory_mb,
                             warn=warn)
-    if suffix in MESH_FORMATS or (suffix == ".ply" and len(getattr(_trimesh_load(path), "faces", ())) > 0):
+    if kind == "mesh" or (kind == "mesh or cloud" and len(getattr(load_trimesh(path), "faces", ())) > 0):
         return mesh_grid(path, resolution, clearance, water=water, max_memory_mb=max_memory_mb, warn=warn)
     points = read_points(path)
     return bin_points(points, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,

@@ -24,6 +24,7 @@ import numpy as np
 
 from pierguard.errors import MapFormatError
 from pierguard.fileio import atomic_write
+from pierguard.world.formats import map_format
 from pierguard.world.grid import OccupancyGrid, check_grid_size
 from pierguard.world.movingai import read_3dmap
 
@@ -122,17 +123,13 @@ def _decode(path: Path, bits: np.ndarray, shape: np.ndarray, meta_bytes: np.ndar
 
 
 def load_map(path: str | os.PathLike) -> OccupancyGrid:
-    """Load a map by its extension: ``.npz`` (PierGuard) or ``.3dmap`` (Moving AI).
+    """Load a voxel map by its extension (a ``map`` kind of :data:`pierguard.world.formats.MAP_FORMATS`).
 
     Raises
     ------
     MapFormatError
-        For a missing file, an unknown extension or malformed content.
+        For a missing file, an extension that is not a voxel map or malformed content.
     """
     path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".npz":
-        return load_grid(path)
-    if suffix == ".3dmap":
-        return read_3dmap(path)
-    raise MapFormatError(f"{path}: unknown map type {suffix or '(no extension)'}; expected .npz or .3dmap")
+    suffix = map_format(path, ("map",)).suffix
+    return load_grid(path) if suffix == ".npz" else read_3dmap(path)

@@ -21,6 +21,7 @@ Obstacle counts scale with the map's area in square units.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
@@ -282,5 +283,45 @@ def demo_pier() -> OccupancyGrid:
     return OccupancyGrid(grid.occupancy, grid.resolution, grid.origin, {**grid.metadata, "name": "demo_pier"})
 
 
-SCENES: dict[str, Callable[..., OccupancyGrid]] = {"map1": map1, "map2": map2, "random": random_map}
-"""Seeded scene generators by name; each takes the seed as its first argument."""
+@dataclass(frozen=True)
+class Scene:
+    """A registered scene generator.
+
+    Attributes
+    ----------
+    name : str
+    build : callable
+        ``build(seed, **options) -> OccupancyGrid``.
+    description : str
+        One line for ``pierguard generate --help`` and listings.
+    options : tuple of str
+        Keyword options ``build`` takes besides the seed.
+    """
+
+    name: str
+    build: Callable[..., OccupancyGrid]
+    description: str
+    options: tuple[str, ...] = ()
+
+    def make(self, seed: int | np.random.Generator = 0, **options) -> OccupancyGrid:
+        """The scene for ``seed``; options it does not take, or left ``None``, are dropped."""
+        return self.build(seed, **{k: v for k, v in options.items() if k in self.options and v is not None})
+
+
+SCENES: dict[str, Scene] = {scene.name: scene for scene in (
+    Scene("map1", map1, "the paper's map 1: cylinders on a flat seabed", ("shape", "resolution")),
+    Scene("map2", map2, "the paper's map 2: cylinders, pile rows, a deck, a hollow base, seagrass",
+          ("shape", "resolution", "hollow_base", "seagrass")),
+    Scene("random", random_map, "random boxes at a density (the paper's scalability maps)", ("size", "density", "resolution")),
+    Scene("demo", lambda seed=0: demo_pier(), "the built-in demo pier (map 2, seed 7, 64 x 64 x 24 at 0.5 m)"),
+)}
+"""The scene registry: name -> :class:`Scene`, listed by ``pierguard generate``."""
+
+
+def scene_shape(name: str, shape: tuple[int, int, int] | None = None, size: int | None = None) -> tuple[int, int, int]:
+    """Voxels along x, y, z that scene ``name`` makes with these options (for memory checks before building)."""
+    if name == "demo":
+        return DEMO_SHAPE
+    if name == "random":
+        return (size or 64,) * 3
+    return tuple(shape or DEFAULT_SHAPE)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pierguard.planners.api import plan
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
-from pierguard.search.grid_planner import solve_grid
 
 REFERENCE_PLANNERS = ("rbi_rrt_star", "informed_rrt_star")
 ESTIMATE_ITERATIONS = 5000
@@ -23,7 +22,7 @@ def reference_optimum(problem: Problem, *, seeds: int = 2, seconds: float | None
     seconds, max_iterations : float or int, optional
         Budget of each run.
     """
-    best = solve_grid(problem).cost
+    best = problem.grid_path().cost
     budget = Budget(max_iterations=max_iterations, max_time_s=seconds)
     for name in REFERENCE_PLANNERS:
         for seed in range(seeds):

@@ -8,7 +8,7 @@ configuration but its loss (runs in ``out/<loss>``, each resumable), then measur
   ``problems`` test problems of the map-1 family (the paper's Map 1), ``seeds`` runs
   each. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
   one 30,000-iteration run each of ``rbi_rrt_star`` and ``informed_rrt_star``, shortcut
-  (:func:`pierguard.planners.reference.reference_optimum`). Runs that miss it within
+  (:func:`pierguard.bench.reference.reference_optimum`). Runs that miss it within
   ``max_iterations`` count in ``optimal_reached``, not in the mean.
 """
 
@@ -22,13 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
+from pierguard.bench.reference import reference_optimum
 from pierguard.fileio import atomic_write_text
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.losses import LOSSES
 from pierguard.heuristic.runtime import HeuristicModel
 from pierguard.heuristic.train import TrainConfig, train
 from pierguard.planners.api import plan
-from pierguard.planners.reference import reference_optimum
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
 from pierguard.world.grid import OccupancyGrid

@@ -1,13 +1,12 @@
 import json
 
 import pytest
-from tiny import TINY_MODEL
+from tiny import tiny_config
 
-from pierguard.heuristic.ablation import ablation_table, reference_cost, run_ablation, held_out_problems
+from pierguard.bench.ablation import ablation_table, reference_cost, run_ablation, held_out_problems
 from pierguard.heuristic.train import TrainConfig
 
-CONFIG = {"model": TINY_MODEL,
-          "train": {"epochs": 1, "batch_size": 4, "max_train": 8, "max_test": 4, "threads": 1}}
+CONFIG = tiny_config(epochs=1, max_train=8)
 
 
 @pytest.fixture(scope="module")

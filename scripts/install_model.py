@@ -1,9 +1,9 @@
-"""Install a training run as the shipped model, with its model card.
+"""A maintainer's release tool: install a training run as the shipped model, with its model card.
 
-Run: ``python -m pierguard.heuristic.card RUN_DIR DATA_DIR [--wall-time SECONDS]``.
+Run from a clone: ``python scripts/install_model.py RUN_DIR DATA_DIR [--wall-time SECONDS]``.
 
-Copies ``RUN_DIR/model.onnx`` to ``pierguard/heuristic/models/`` and writes the card
-twice: ``pierguard-g32.json`` (read by :func:`pierguard.heuristic.runtime.shipped_model`,
+Copies ``RUN_DIR/model.onnx`` to ``src/pierguard/heuristic/models/`` (or ``--models``)
+and writes the card twice: ``pierguard-g32.json`` (read by :func:`pierguard.heuristic.runtime.shipped_model`,
 with the checksum it checks) and ``MODEL_CARD.md`` for people.
 """
 
@@ -18,7 +18,7 @@ from pierguard.fileio import atomic_write, atomic_write_text
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicModel
 
-MODELS = Path(__file__).parent / "models"
+MODELS = Path(__file__).resolve().parents[1] / "src" / "pierguard" / "heuristic" / "models"
 
 
 def card(run: Path, data: Path, wall_time_s: float | None) -> dict:
@@ -117,13 +117,13 @@ At {found['threshold']} on {test['samples']} test problems (unseen maps): connec
 """
 
 
-def install(run: Path, data: Path, wall_time_s: float | None = None) -> dict:
-    """Copy the run's model into the package and write both cards; return the card."""
+def install(run: Path, data: Path, wall_time_s: float | None = None, models: Path = MODELS) -> dict:
+    """Copy the run's model into ``models`` (the package's by default) and write both cards; return the card."""
     info = card(run, data, wall_time_s)
     model = (run / "model.onnx").read_bytes()
-    atomic_write(MODELS / SHIPPED_MODEL, lambda handle: handle.write(model))
-    atomic_write_text(MODELS / SHIPPED_CARD, json.dumps(info, indent=1, sort_keys=True))
-    atomic_write_text(MODELS / "MODEL_CARD.md", markdown(info))
+    atomic_write(models / SHIPPED_MODEL, lambda handle: handle.write(model))
+    atomic_write_text(models / SHIPPED_CARD, json.dumps(info, indent=1, sort_keys=True))
+    atomic_write_text(models / "MODEL_CARD.md", markdown(info))
     return info
 
 
@@ -132,8 +132,9 @@ def main() -> None:
     parser.add_argument("run", type=Path)
     parser.add_argument("data", type=Path)
     parser.add_argument("--wall-time", type=float, default=None, help="Wall time of the training command, seconds.")
+    parser.add_argument("--models", type=Path, default=MODELS, help="Folder to install into (default: the package's).")
     args = parser.parse_args()
-    info = install(args.run, args.data, args.wall_time)
+    info = install(args.run, args.data, args.wall_time, args.models)
     measured = info["calibration"]["test"] if info["calibration"] else info["metrics"][-1]
     print(f"installed {SHIPPED_MODEL} ({info['epochs']} epochs, threshold {info['threshold']}, "
           f"test connectivity {100 * measured['connectivity']:.1f} %)")

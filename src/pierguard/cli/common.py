@@ -1,0 +1,106 @@
+"""What the command modules share: consoles, option types, errors, clearance, problems and progress."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from pierguard._numba_cache import kernels_cached
+from pierguard.errors import PierGuardError
+from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
+from pierguard.world.grid import OccupancyGrid
+
+out = Console(soft_wrap=True)
+err = Console(stderr=True, soft_wrap=True)
+
+MapArg = Annotated[Path, typer.Argument(help="Map file: PierGuard .npz or Moving AI .3dmap.")]
+Point = tuple[float, float, float]
+StartOpt = Annotated[Point, typer.Option("--start", help="Start X Y Z (metres, or voxel indices with --voxel).")]
+GoalOpt = Annotated[Point, typer.Option("--goal", help="Goal X Y Z (metres, or voxel indices with --voxel).")]
+ClearanceOpt = Annotated[
+    Optional[float],
+    typer.Option("--clearance", help="Robot radius plus safety margin in metres; default: the map's recorded "
+                                     "clearance, else 0.5 (BlueROV2 Heavy bounding radius 0.39 + 0.11 margin)."),
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object instead of a table.")]
+VoxelOpt = Annotated[bool, typer.Option("--voxel", help="Read --start and --goal as voxel indices.")]
+OutputOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the plan: .json (all) or .csv (path).")]
+
+
+def error(message: str) -> None:
+    """Print a one-line error on standard error."""
+    err.print(f"[bold red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
+
+
+def fail(message: str, code: int = 2) -> None:
+    """Print ``message`` as a one-line error and exit with ``code``."""
+    error(message)
+    raise typer.Exit(code)
+
+
+def clearance_of(grid: OccupancyGrid, option: float | None) -> tuple[float, str]:
+    """The clearance to plan with and where it came from: the option, the map's record, or the default."""
+    if option is not None:
+        if not np.isfinite(option) or option < 0:
+            raise PierGuardError(f"--clearance must be a non-negative number of metres, got {option:g}")
+        return float(option), "option"
+    if "clearance" in grid.metadata:
+        return float(grid.metadata["clearance"]), "map"
+    return DEFAULT_CLEARANCE, "default"
+
+
+def compiling_notice() -> None:
+    """Say so on standard error when this source version's kernels are not compiled yet."""
+    if not kernels_cached():
+        err.print("compiling kernels (first run, about 30 s; cached afterwards)", highlight=False)
+
+
+def problem_from(grid: OccupancyGrid, start: Point, goal: Point, clearance: float | None, voxel: bool) -> Problem:
+    """The validated problem the options name (``--voxel`` reads voxel indices); the clearance's source is in its metadata."""
+    clearance, source = clearance_of(grid, clearance)
+    points = np.array([start, goal], dtype=np.float64)
+    if voxel:
+        if not np.all(np.isfinite(points)) or np.any(points != np.round(points)):
+            raise PierGuardError("--voxel coordinates must be whole voxel indices")
+        if not np.all(grid.index_in_bounds(points.astype(np.int64))):
+            raise PierGuardError(f"a --voxel coordinate lies outside the {grid.shape} grid")
+        points = grid.index_to_world(points)
+    return Problem(grid, points[0], points[1], clearance, metadata={"clearance_source": source}).validate()
+
+
+def jobs_option(jobs: int) -> int | None:
+    """``--jobs``: a positive count, or 0 for all local cores (None)."""
+    if jobs < 0:
+        raise PierGuardError(f"--jobs must be 0 (all cores) or a positive number of processes, got {jobs}")
+    return jobs or None
+
+
+def progress_bar() -> Progress:
+    """The progress bar of every long job."""
+    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                    TimeRemainingColumn(), console=err, transient=False)
+
+
+def bar_callback(bar: Progress):
+    """A ``progress(stage, done, total)`` callback drawing one bar per stage."""
+    tasks: dict[str, int] = {}
+
+    def update(stage: str, done: int, total: int) -> None:
+        if stage not in tasks:
+            tasks[stage] = bar.add_task(stage, total=total)
+        bar.update(tasks[stage], completed=done)
+
+    return update

@@ -1,0 +1,240 @@
+"""Planning commands: ``astar``, ``plan``, ``planners``, ``problems`` and ``demo``."""
+
+from __future__ import annotations
+
+import json
+import time
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Optional
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from pierguard.cli.common import (
+    ClearanceOpt,
+    GoalOpt,
+    JsonOpt,
+    MapArg,
+    OutputOpt,
+    StartOpt,
+    VoxelOpt,
+    clearance_of,
+    compiling_notice,
+    err,
+    fail,
+    out,
+    problem_from,
+)
+from pierguard.cli.progress import PlanProgress
+from pierguard.errors import NoPathError, PierGuardError
+from pierguard.heuristic.resolve import heuristic_volume
+from pierguard.heuristic.runtime import ModelError
+from pierguard.mission.plan_io import plan_record, rounded, write_plan
+from pierguard.planners.api import POSTPROCESS
+from pierguard.planners.api import plan as run_planner
+from pierguard.planners.registry import ALL_PLANNERS
+from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget, PlanResult
+from pierguard.problems.generate import sample_problems
+from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
+from pierguard.search.grid_planner import GridPath
+from pierguard.viz.views import write_views
+from pierguard.world import scenes
+from pierguard.world.io import load_map, save_grid
+
+PlannerName = Enum("PlannerName", {name: name for name in ALL_PLANNERS}, type=str)
+PostProcess = Enum("PostProcess", {name: name for name in POSTPROCESS}, type=str)
+DEFAULT_PLANNER = "rrt_star_connect"
+"""The best planner that needs no heuristic model: the default of ``plan``, and the demo's when the model is unusable."""
+CLEARANCE_SOURCES = {"option": "--clearance", "map": "recorded in the map", "default": "the default"}
+
+
+def _record(problem: Problem, source: str) -> dict:
+    return plan_record(problem.grid, problem.start, problem.goal, problem.clearance,
+                       problem.metadata.get("clearance_source", "option"), source)
+
+
+def _grid_report(problem: Problem, found: GridPath, planner: str, elapsed: float, source: str) -> dict:
+    return {
+        "status": "solved",
+        "planner": planner,
+        "cost": round(found.cost, 6),
+        "path": rounded(found.path),
+        **_record(problem, source),
+        "metrics": {"grid_cost": round(found.grid_cost, 6), "expansions": found.expansions, "time_s": round(elapsed, 6)},
+    }
+
+
+def _plan_report(problem: Problem, result: PlanResult, source: str, trees: bool = False) -> dict:
+    report = result.to_dict(trees=trees)
+    report.update(_record(problem, source))
+    return report
+
+
+def _print_plan(report: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(report))
+        return
+    table = Table(title=f"{report['planner']} on {report['map']}", show_header=False)
+    for key in ("status", "cost", "straight_line"):
+        table.add_row(key, str(report[key]))
+    table.add_row("clearance", f"{report['clearance']:g} m ({CLEARANCE_SOURCES[report['clearance_source']]})")
+    table.add_row("waypoints", str(len(report["path"])))
+    for key, value in report["metrics"].items():
+        table.add_row(key, str(value))
+    if report.get("message"):
+        table.add_row("note", report["message"])
+    out.print(table)
+
+
+def _check_output(output: Path | None) -> None:
+    if output is not None and output.suffix.lower() not in (".json", ".csv"):
+        raise PierGuardError(f"{output}: unknown output type {output.suffix or '(none)'}; use .json or .csv")
+
+
+def _emit(report: dict, as_json: bool, output: Path | None) -> None:
+    if report["status"] != "solved":
+        if as_json:
+            print(json.dumps(report))
+        fail(report.get("message") or report["status"], code=1)
+    if output is not None:
+        write_plan(report, output)
+    _print_plan(report, as_json)
+
+
+def _with_heuristic_time(report: dict, seconds: float) -> dict:
+    if seconds:
+        report["metrics"]["heuristic_time_s"] = round(seconds, 6)
+    return report
+
+
+def astar(
+    map_path: MapArg,
+    start: StartOpt,
+    goal: GoalOpt,
+    voxel: VoxelOpt = False,
+    clearance: ClearanceOpt = None,
+    as_json: JsonOpt = False,
+    output: OutputOpt = None,
+) -> None:
+    """Grid A* (26-connected, no corner cutting): the voxel path, exact to the grid."""
+    _check_output(output)
+    problem = problem_from(load_map(map_path), start, goal, clearance, voxel)
+    compiling_notice()
+    began = time.perf_counter()
+    try:
+        found = problem.grid_path(shortcut_path=False)
+    except NoPathError as exc:
+        _emit({"status": "no_solution", "planner": "astar", "cost": None, "path": [], "message": str(exc)}, as_json, output)
+        return
+    _emit(_grid_report(problem, found, "astar", time.perf_counter() - began, str(map_path)), as_json, output)
+
+
+def plan(
+    map_path: MapArg,
+    start: StartOpt,
+    goal: GoalOpt,
+    planner: Annotated[PlannerName, typer.Option(help="Planner (see 'pierguard planners').")] = PlannerName(DEFAULT_PLANNER),
+    max_iter: Annotated[Optional[int], typer.Option("--max-iter", min=1, help=f"Iteration budget (default {DEFAULT_MAX_ITERATIONS:,}, or none when --time is given).")] = None,
+    time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds; alone, the run lasts this long.")] = None,
+    target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
+    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
+    heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region for neural_rrt_star and pierguard: 'model' (the shipped network, default), 'corridor' (dilated A* path), an .onnx model or an .npy volume.")] = None,
+    postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
+    voxel: VoxelOpt = False,
+    clearance: ClearanceOpt = None,
+    as_json: JsonOpt = False,
+    output: OutputOpt = None,
+    trees: Annotated[bool, typer.Option("--trees", help="Keep the final trees' edges in the plan (for 'pierguard view').")] = False,
+) -> None:
+    """Plan a collision-free path with a sampling planner.
+
+    Budget: --max-iter, --time and --target-cost stop the run, whichever comes first;
+    with none of --max-iter and --time the run stops after 20,000 iterations.
+    Ctrl-C stops it and writes the best path found so far to -o.
+    """
+    _check_output(output)
+    if time_s is not None and not (np.isfinite(time_s) and time_s > 0):
+        raise PierGuardError(f"--time must be a positive number of seconds, got {time_s:g}")
+    if target_cost is not None and not (np.isfinite(target_cost) and target_cost > 0):
+        raise PierGuardError(f"--target-cost must be a positive number of metres, got {target_cost:g}")
+    name = planner.value
+    needs = ALL_PLANNERS[name].needs_heuristic
+    if heuristic is not None and not needs:
+        raise PierGuardError(f"--heuristic applies to the region planners "
+                             f"({', '.join(n for n, p in ALL_PLANNERS.items() if p.needs_heuristic)}), not {name}")
+    problem = problem_from(load_map(map_path), start, goal, clearance, voxel)
+    budget = Budget.of(max_iter, time_s, target_cost)
+    volume, seconds = heuristic_volume(heuristic or "model", problem) if needs else (None, 0.0)
+    compiling_notice()
+    with PlanProgress(err) as progress:
+        result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value,
+                             progress=progress)
+    _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path), trees), seconds), as_json, output)
+    if result.interrupted:
+        err.print(f"interrupted: {'wrote the best path so far to ' + str(output) if output and result.solved else 'nothing written'}")
+        raise typer.Exit(130)
+
+
+def planners() -> None:
+    """List the planners with a one-line description and citation each."""
+    table = Table("name", "description", "citation")
+    for spec in ALL_PLANNERS.values():
+        table.add_row(spec.name, spec.description, spec.citation)
+    out.print(table)
+
+
+def problems(
+    map_path: MapArg,
+    count: Annotated[int, typer.Option("-n", "--count", min=1, help="Number of problems.")] = 5,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    hard: Annotated[bool, typer.Option(help="Blocked straight line, >= 2 % detour.")] = False,
+    clearance: ClearanceOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Sample start/goal pairs in free space with clearance."""
+    grid = load_map(map_path)
+    compiling_notice()
+    found = sample_problems(grid, count, seed, clearance=clearance_of(grid, clearance)[0], hard=hard)
+    rows = [{"name": p.name, "start": rounded(p.start), "goal": rounded(p.goal), **p.metadata} for p in found]
+    if as_json:
+        print(json.dumps(rows))
+        return
+    table = Table("name", "start", "goal", "straight", "shortcut A*", title=str(map_path))
+    for row in rows:
+        table.add_row(row["name"], str(row["start"]), str(row["goal"]), f"{row['straight_line']:.2f}", f"{row['shortcut_cost']:.2f}")
+    out.print(table)
+
+
+def demo(
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the demo's files.")] = Path("pierguard-demo"),
+    clearance: Annotated[float, typer.Option(help="Robot radius plus safety margin in metres.")] = DEFAULT_CLEARANCE,
+    seed: Annotated[int, typer.Option(help="Random seed of the planner.")] = 0,
+) -> None:
+    """The main job: build the demo pier, plan across it, write the path, a summary and a 3D view."""
+    grid = scenes.demo_pier()
+    map_path = save_grid(grid, out_dir / "demo_pier.npz")
+    problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance_of(grid, clearance)[0], hard=True,
+                              min_separation=0.6)[0]
+    problem = problem.with_endpoints(problem.start, problem.goal, problem.name,
+                                     {**problem.metadata, "clearance_source": "option"})
+    compiling_notice()
+    try:
+        volume, seconds = heuristic_volume("model", problem)
+        name = "pierguard"
+        out.print(f"Planned with pierguard (B-RRT* sampling the region of the shipped heuristic model, "
+                  f"predicted in {1e3 * seconds:.0f} ms).")
+    except ModelError as exc:
+        volume, seconds, name = None, 0.0, DEFAULT_PLANNER
+        out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (B-RRT*), the best planner that needs none.")
+    result = run_planner(problem, name, budget=Budget(), rng=seed, heuristic=volume, postprocess="shortcut")
+    report = _with_heuristic_time(_plan_report(problem, result, str(map_path), trees=True), seconds)
+    _emit(report, False, out_dir / "plan.json")
+    write_plan(report, out_dir / "path.csv")
+    write_views(grid, report, out_dir / "view.html", heuristic=volume is not None, png=None, clearance=clearance,
+                title="PierGuard demo pier")
+    out.print(f"wrote {map_path}, {out_dir / 'plan.json'}, {out_dir / 'path.csv'} and {out_dir / 'view.html'}")
+
+
+COMMANDS = {"astar": astar, "plan": plan, "planners": planners, "problems": problems, "demo": demo}

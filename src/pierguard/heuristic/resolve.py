@@ -1,0 +1,56 @@
+"""Which heuristic volume a planning run uses, from the name a user gives.
+
+``model`` is the shipped network, ``corridor`` the problem's dilated A* path (an
+oracle, for tests and comparisons), a path to an ``.onnx`` file a trained model, and
+a path to an ``.npy`` file any probability volume of the map's shape.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from pierguard.errors import PierGuardError
+from pierguard.fileio import require_file
+from pierguard.heuristic.labels import corridor
+from pierguard.heuristic.runtime import HeuristicModel, shipped_model
+from pierguard.problems.problem import Problem
+
+
+def heuristic_volume(spec: str, problem: Problem) -> tuple[np.ndarray, float]:
+    """The heuristic volume ``spec`` names for ``problem`` and the seconds it took.
+
+    Returns
+    -------
+    volume : ndarray, shape (nx, ny, nz)
+        Non-negative sampling weights over the map.
+    seconds : float
+
+    Raises
+    ------
+    PierGuardError
+        For a missing, foreign or malformed file (:class:`~pierguard.heuristic.runtime.ModelError` for models).
+    """
+    began = time.perf_counter()
+    if spec == "model":
+        return shipped_model().heuristic(problem), time.perf_counter() - began
+    if spec == "corridor":
+        return corridor(problem), time.perf_counter() - began
+    path = require_file(spec, "heuristic file")
+    if path.suffix.lower() == ".onnx":
+        return HeuristicModel(path).heuristic(problem), time.perf_counter() - began
+    if path.suffix.lower() != ".npy":
+        raise PierGuardError(f"{path}: a heuristic is 'model', 'corridor', an .onnx model or an .npy volume")
+    try:
+        volume = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise PierGuardError(f"{path}: not a .npy probability volume ({str(exc).splitlines()[0]})") from None
+    if not isinstance(volume, np.ndarray) or volume.dtype.kind not in "biuf":
+        raise PierGuardError(f"{path}: not a numeric .npy probability volume")
+    if volume.shape != problem.grid.shape:
+        shapes = " x ".join(map(str, volume.shape)), " x ".join(map(str, problem.grid.shape))
+        raise PierGuardError(f"{path}: heuristic shape {shapes[0]} differs from the map's {shapes[1]}")
+    if not np.all(np.isfinite(volume)) or volume.min() < 0 or not volume.max() > 0:
+        raise PierGuardError(f"{path}: a heuristic volume needs finite, non-negative weights, some positive")
+    return volume, time.perf_counter() - began

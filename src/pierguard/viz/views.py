@@ -1,0 +1,44 @@
+"""The views of a map and a plan: the offline HTML scene and, optionally, the plan and side PNG."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pierguard.errors import PierGuardError
+from pierguard.mission.plan_io import check_plan_fits
+from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
+from pierguard.world.grid import OccupancyGrid
+
+
+def region_of(grid: OccupancyGrid, plan: dict, clearance: float) -> np.ndarray:
+    """The shipped model's heuristic region (nx, ny, nz) for the plan's start and goal."""
+    from pierguard.heuristic.runtime import shipped_model
+
+    problem = Problem(grid, plan["start"], plan["goal"], plan.get("clearance", clearance)).validate()
+    return shipped_model().heuristic(problem) > 0
+
+
+def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heuristic: bool, png: Path | None,
+                clearance: float = DEFAULT_CLEARANCE, title: str = "PierGuard") -> None:
+    """Write the HTML view (and the PNG) of ``grid`` and ``plan``."""
+    from pierguard.viz.html import scene_figure, write_html
+
+    if output.suffix.lower() not in (".html", ".htm"):
+        raise PierGuardError(f"{output}: the view is an .html file")
+    if plan is not None:
+        check_plan_fits(grid, plan)
+    path = np.array(plan["path"], dtype=np.float64).reshape(-1, 3) if plan else None
+    trees = [np.array(e, dtype=np.float64).reshape(-1, 2, 3) for e in plan.get("trees", [])] if plan else []
+    region = None
+    if heuristic:
+        if plan is None:
+            raise PierGuardError("--heuristic needs --plan: the region depends on the start and goal")
+        region = region_of(grid, plan, clearance)
+    endpoints = {"start": np.array(plan["start"]), "goal": np.array(plan["goal"])} if plan else {}
+    write_html(scene_figure(grid, path=path, region=region, trees=trees, title=title, **endpoints), output)
+    if png is not None:
+        from pierguard.viz.figures import plan_and_side
+
+        plan_and_side(grid, path, region, png)

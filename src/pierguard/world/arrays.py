@@ -1,0 +1,37 @@
+"""Generic operations between voxel grids of different shapes: block pooling and nearest resampling.
+
+Along an axis of ``n`` voxels pooled onto ``m``, output voxel ``i`` covers input voxels
+``floor(i n / m)`` up to the next block's start (when ``n < m`` several output voxels
+copy one input voxel). Resampling back is the inverse: input voxel ``j`` reads the
+output voxel whose block holds it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _starts(n_in: int, n_out: int) -> np.ndarray:
+    return (np.arange(n_out, dtype=np.int64) * n_in) // n_out
+
+
+def pool_max(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
+    """Block maximum of ``volume`` (nx, ny, nz) onto ``shape``; see the module notes."""
+    out = np.asarray(volume)
+    for axis, size in enumerate(shape):
+        out = np.maximum.reduceat(out, _starts(out.shape[axis], int(size)), axis=axis)
+    return out
+
+
+def network_index(index: np.ndarray, n: int, grid: int) -> np.ndarray:
+    """Network voxel along an axis of ``n`` map voxels whose block holds map voxel ``index``.
+
+    Where ``n < grid`` several network voxels copy one map voxel; the last is given.
+    """
+    return np.searchsorted(_starts(n, grid), index, side="right") - 1
+
+
+def resample_nearest(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
+    """A network volume (g, g, g) read back at each voxel of a map of ``shape``, through :func:`network_index`."""
+    index = [network_index(np.arange(n), n, g) for n, g in zip(shape, volume.shape)]
+    return volume[np.ix_(*index)]

@@ -1,0 +1,32 @@
+"""Long plans show a progress line on a terminal; a first run says it compiles."""
+
+import io
+
+import numpy as np
+from rich.console import Console
+
+from pierguard.cli.progress import PlanProgress
+
+
+def test_progress_line_appears_after_a_second_on_a_terminal_only():
+    screen = io.StringIO()
+    with PlanProgress(Console(file=screen, force_terminal=True)) as progress:
+        progress(100, 0.5, np.inf)
+        assert screen.getvalue() == ""
+        progress(25_000, 1.2, 31.25)
+        assert "planning:   1.2 s, 25,000 iterations, best 31.250 m" in screen.getvalue()
+    assert screen.getvalue().endswith("\r")
+    piped = io.StringIO()
+    with PlanProgress(Console(file=piped, force_terminal=False)) as progress:
+        progress(25_000, 5.0, 31.25)
+    assert piped.getvalue() == ""
+
+
+def test_the_compile_notice_knows_a_warm_cache(monkeypatch, tmp_path):
+    from pierguard._numba_cache import kernels_cached
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert not kernels_cached()
+    (tmp_path / "pierguard" / "x").mkdir(parents=True)
+    (tmp_path / "pierguard" / "x" / "core.grow-1.py311.nbi").write_bytes(b"")
+    assert kernels_cached()

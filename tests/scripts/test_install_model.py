@@ -1,0 +1,38 @@
+"""The maintainers' release tool installs a run as a model the runtime accepts, with its card."""
+
+import hashlib
+import importlib.util
+import json
+from pathlib import Path
+
+from tiny import tiny_config
+
+from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicModel
+from pierguard.heuristic.train import TrainConfig, train
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "install_model.py"
+
+
+def _tool():
+    spec = importlib.util.spec_from_file_location("install_model", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_install_writes_the_model_and_both_cards(tiny_dataset, tmp_path):
+    data = tiny_dataset(5)
+    config = tiny_config(epochs=1, max_train=8)
+    run = tmp_path / "run"
+    history = train(data, TrainConfig.from_dict(config), run)
+    models = tmp_path / "models"
+    info = _tool().install(run, data, 123.0, models)
+    assert (models / SHIPPED_MODEL).read_bytes() == (run / "model.onnx").read_bytes()
+    held = json.loads((models / SHIPPED_CARD).read_text())
+    assert held == info and held["sha256"] == hashlib.sha256((run / "model.onnx").read_bytes()).hexdigest()
+    assert held["epochs"] == 1 and held["metrics"] == history and held["wall_time_s"] == 123.0
+    assert held["data"]["samples"] == 20 and held["calibration"] is None
+    text = (models / "MODEL_CARD.md").read_text()
+    assert f"SHA-256 of the model file: `{held['sha256']}`" in text and "2.0 min wall time" in text
+    assert HeuristicModel(models / SHIPPED_MODEL).threshold == held["threshold"]
+    assert _tool().MODELS == Path(__file__).resolve().parents[2] / "src" / "pierguard" / "heuristic" / "models"
