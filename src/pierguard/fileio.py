@@ -6,8 +6,10 @@ temporary file.
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
+import tomllib
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -74,6 +76,27 @@ def require_file(path: str | os.PathLike, what: str = "file") -> Path:
     if not path.is_file():
         raise FileNotFoundError(f"{what} not found: {path}")
     return path
+
+
+def read_document(path: str | os.PathLike, fmt: str, error: type[Exception], missing: str, bad: str) -> dict:
+    """Parse a ``"toml"`` or ``"json"`` file, every failure raised as a one-line ``error``.
+
+    Parameters
+    ----------
+    path : path-like
+    fmt : {"toml", "json"}
+    error : exception class
+        Raised with ``missing`` when the file does not exist, and with ``bad`` followed by
+        the parser's reason in parentheses when it cannot be read or parsed.
+    missing, bad : str
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+        return tomllib.loads(text) if fmt == "toml" else json.loads(text)
+    except FileNotFoundError:
+        raise error(missing) from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:  # TOML and JSON decode errors are ValueErrors
+        raise error(f"{bad} ({exc})") from None
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:

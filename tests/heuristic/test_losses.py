@@ -1,7 +1,8 @@
 import pytest
 import torch
 
-from pierguard.heuristic.losses import LossConfig, bce_loss, hausdorff_loss, loss, path_loss, path_weights, region_distance
+from pierguard.heuristic.losses import (LOSS_KINDS, LOSSES, LossConfig, bce_loss, hausdorff_loss, loss, path_loss,
+                                       path_weights, region_distance)
 
 
 def test_path_weights_rule_at_zero_distance():
@@ -47,3 +48,14 @@ def test_total_combines_with_the_paper_coefficients():
     assert float(loss(z, y, d, LossConfig("bce"))) == pytest.approx(float(bce_loss(z, y)))
     with pytest.raises(ValueError, match="loss kind"):
         LossConfig("dice")
+
+
+@pytest.mark.parametrize("kind", list(LOSSES))
+def test_every_registered_loss_prefers_the_label(kind):
+    torch.manual_seed(0)
+    y = (torch.rand(2, 1, 6, 6, 6) > 0.7).float()
+    distance = torch.rand(2, 1, 6, 6, 6) * 4
+    config = LossConfig(kind=kind)
+    right, wrong = loss(8 * (2 * y - 1), y, distance, config), loss(-8 * (2 * y - 1), y, distance, config)
+    assert torch.isfinite(right) and 0 <= float(right) < float(wrong)
+    assert kind in LOSS_KINDS and tuple(LOSSES) == LOSS_KINDS

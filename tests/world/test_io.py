@@ -41,9 +41,11 @@ def _meta(**extra):
     return np.frombuffer(json.dumps(meta).encode(), np.uint8)
 
 
-def test_missing_file(tmp_path):
-    with pytest.raises(MapFormatError, match="not found"):
-        load_map(tmp_path / "absent.npz")
+@pytest.mark.parametrize("name, message", [("absent.npz", "map file not found"), ("m.txt", "unknown map type .txt"),
+                                           ("scan.stl", "import a scan with 'pierguard import' first")])
+def test_refused_paths(tmp_path, name, message):
+    with pytest.raises(MapFormatError, match=message):
+        load_map(tmp_path / name)
 
 
 def test_truncated_file(tmp_path, grid):
@@ -85,11 +87,6 @@ def test_not_a_zip(tmp_path):
     path.write_text("hello")
     with pytest.raises(MapFormatError, match="not an .npz"):
         load_map(path)
-
-
-def test_unknown_extension(tmp_path):
-    with pytest.raises(MapFormatError, match="unknown map type"):
-        load_map(tmp_path / "m.txt")
 
 
 def test_failed_write_keeps_the_old_file(tmp_path, grid):

@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -58,6 +57,7 @@ from pierguard.bench.ompl import OMPL_PLANNERS, PREFIX
 from pierguard.bench.reference import estimate_optimum
 from pierguard.bench.tables import Targets
 from pierguard.errors import PierGuardError
+from pierguard.fileio import read_document
 from pierguard.planners.registry import ALL_PLANNERS, PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
@@ -92,12 +92,7 @@ class Suite:
     @classmethod
     def load(cls, path: str | os.PathLike) -> Suite:
         path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise SuiteError(f"suite file not found: {path}") from None
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise SuiteError(f"{path}: not a TOML suite ({exc})") from None
+        data = read_document(path, "toml", SuiteError, f"suite file not found: {path}", f"{path}: not a TOML suite")
         return cls.from_dict(data, path.parent)
 
     @classmethod

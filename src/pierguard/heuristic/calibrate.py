@@ -23,7 +23,7 @@ import onnx
 from pierguard.errors import TrainError
 from pierguard.fileio import atomic_write, atomic_write_text
 from pierguard.heuristic import dataset as ds
-from pierguard.heuristic.region import connected, iou, recall, region_mask
+from pierguard.heuristic.region import region_mask, region_scores
 from pierguard.heuristic.runtime import HeuristicModel
 from pierguard.progress import stage_counter
 
@@ -37,11 +37,8 @@ def _scores(model: HeuristicModel, samples, thresholds, progress: Callable[[int]
         p = model.probability(sample.blocked, sample.start, sample.goal)
         for t in thresholds:
             mask = region_mask(p, sample.blocked, sample.start, sample.goal, t)
-            row = table[t]
-            row["connectivity"].append(connected(mask, sample.start, sample.goal))
-            row["iou"].append(iou(mask, sample.mask))
-            row["recall"].append(recall(mask, sample.path))
-            row["region_voxels"].append(int(mask.sum()))
+            for key, value in region_scores(mask, sample.mask, sample.path, sample.start, sample.goal).items():
+                table[t][key].append(value)
         if progress is not None:
             progress(1)
     return {t: {k: float(np.mean(v)) for k, v in row.items()} | {"samples": len(row["iou"])} for t, row in table.items()}

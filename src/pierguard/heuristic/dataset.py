@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.errors import PierGuardError
-from pierguard.fileio import atomic_write_text, write_npz
+from pierguard.fileio import atomic_write_text, read_document, write_npz
 from pierguard.heuristic.labels import path_mask
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
@@ -201,10 +201,8 @@ def _check_folder(out: Path, spec: DatasetSpec) -> None:
         if out.exists() and any(p.name.startswith("shard-") for p in out.iterdir()):
             raise DatasetError(f"{out} holds shards but no {MANIFEST}: not a PierGuard dataset folder")
         return
-    try:
-        held = json.loads(manifest.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise DatasetError(f"{manifest}: unreadable manifest ({exc})") from None
+    held = read_document(manifest, "json", DatasetError, f"{manifest}: unreadable manifest (missing)",
+                         f"{manifest}: unreadable manifest")
     if {k: held.get(k) for k in ("format", "generator_version", "spec")} != _spec_json(spec):
         raise DatasetError(f"{out} holds a dataset built with another spec; choose a new --out folder")
 
@@ -281,12 +279,8 @@ SHARD_KEYS = ("map_occupancy", "map_family", "map_index", "sample_map", "split",
 def read_manifest(folder: str | os.PathLike) -> dict:
     """The manifest of a complete dataset folder."""
     path = Path(folder) / MANIFEST
-    try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DatasetError(f"{folder}: no {MANIFEST}; build it with 'pierguard dataset build'") from None
-    except (OSError, ValueError) as exc:
-        raise DatasetError(f"{path}: unreadable manifest ({exc})") from None
+    manifest = read_document(path, "json", DatasetError, f"{folder}: no {MANIFEST}; build it with 'pierguard dataset build'",
+                             f"{path}: unreadable manifest")
     if manifest.get("format") != FORMAT or manifest.get("generator_version") != GENERATOR_VERSION:
         raise DatasetError(f"{path}: not a version-{GENERATOR_VERSION} PierGuard dataset")
     if not manifest.get("complete"):

@@ -24,6 +24,7 @@ voxels and the batch.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,7 +32,8 @@ import torch
 import torch.nn.functional as F
 from scipy import ndimage
 
-LOSSES = ("bce", "path", "haus", "total")
+LOSS_KINDS = ("bce", "path", "haus", "total")
+"""The names of :data:`LOSSES`, in the ablation's order."""
 
 
 @dataclass(frozen=True)
@@ -44,8 +46,8 @@ class LossConfig:
     alpha2: float = 0.1
 
     def __post_init__(self) -> None:
-        if self.kind not in LOSSES:
-            raise ValueError(f"loss kind must be one of {', '.join(LOSSES)}, got {self.kind!r}")
+        if self.kind not in LOSS_KINDS:
+            raise ValueError(f"loss kind must be one of {', '.join(LOSS_KINDS)}, got {self.kind!r}")
 
 
 def path_weights(distance: torch.Tensor, lam: float) -> torch.Tensor:
@@ -81,12 +83,20 @@ def hausdorff_loss(z: torch.Tensor, y: torch.Tensor, distance: torch.Tensor) -> 
     return ((p - y) ** 2 * (distance + region_distance(p))).mean()
 
 
+def total_loss(z: torch.Tensor, y: torch.Tensor, distance: torch.Tensor, config: LossConfig) -> torch.Tensor:
+    """``alpha1 L_path + alpha2 L_haus`` (Eq. 5)."""
+    return config.alpha1 * path_loss(z, y, distance, config.lam) + config.alpha2 * hausdorff_loss(z, y, distance)
+
+
+LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor, torch.Tensor, LossConfig], torch.Tensor]] = {
+    "bce": lambda z, y, distance, config: bce_loss(z, y),
+    "path": lambda z, y, distance, config: path_loss(z, y, distance, config.lam),
+    "haus": lambda z, y, distance, config: hausdorff_loss(z, y, distance),
+    "total": total_loss,
+}
+"""The loss registry: name -> ``loss(z, y, distance, config)``; the ablation trains every entry."""
+
+
 def loss(z: torch.Tensor, y: torch.Tensor, distance: torch.Tensor, config: LossConfig = LossConfig()) -> torch.Tensor:
     """The loss ``config.kind`` of logits ``z``, mask ``y`` and path distances ``distance``."""
-    if config.kind == "bce":
-        return bce_loss(z, y)
-    if config.kind == "path":
-        return path_loss(z, y, distance, config.lam)
-    if config.kind == "haus":
-        return hausdorff_loss(z, y, distance)
-    return config.alpha1 * path_loss(z, y, distance, config.lam) + config.alpha2 * hausdorff_loss(z, y, distance)
+    return LOSSES[config.kind](z, y, distance, config)

@@ -51,3 +51,10 @@ def recall(mask: np.ndarray, path: np.ndarray) -> float:
     """Share of the voxels of ``path`` (k, 3) inside ``mask``."""
     path = np.asarray(path, dtype=np.int64)
     return float(mask[tuple(path.T)].mean()) if len(path) else 1.0
+
+
+def region_scores(mask: np.ndarray, truth: np.ndarray, path: np.ndarray, start: np.ndarray, goal: np.ndarray) -> dict:
+    """How well a region ``mask`` serves one labelled problem: ``connectivity`` (0 or 1), ``iou`` with the
+    label ``truth``, ``recall`` of the A* voxel ``path`` and the number of ``region_voxels``."""
+    return {"connectivity": float(connected(mask, start, goal)), "iou": iou(mask, truth), "recall": recall(mask, path),
+            "region_voxels": int(mask.sum())}

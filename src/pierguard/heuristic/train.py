@@ -22,7 +22,6 @@ import io
 import json
 import os
 import time
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,13 +31,13 @@ import torch
 from scipy import ndimage
 
 from pierguard.errors import TrainError
-from pierguard.fileio import atomic_write, atomic_write_text
+from pierguard.fileio import atomic_write, atomic_write_text, read_document
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.encoding import BLOB_SIGMA, endpoint_blobs, to_network_coords
 from pierguard.heuristic.export import export_onnx
 from pierguard.heuristic.losses import LossConfig, loss
 from pierguard.heuristic.network import NetworkConfig, build_network
-from pierguard.heuristic.region import DEFAULT_THRESHOLD, connected, iou, recall, region_mask
+from pierguard.heuristic.region import DEFAULT_THRESHOLD, region_mask, region_scores
 from pierguard.progress import stage_counter
 from pierguard.world.arrays import network_index, pool_max, resample_nearest
 
@@ -82,13 +81,8 @@ class TrainConfig:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> TrainConfig:
-        try:
-            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise TrainError(f"config file not found: {path}") from None
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise TrainError(f"{path}: not a TOML file ({exc})") from None
-        return cls.from_dict(data)
+        return cls.from_dict(read_document(path, "toml", TrainError, f"config file not found: {path}",
+                                           f"{path}: not a TOML file"))
 
 
 @dataclass
@@ -148,7 +142,7 @@ def evaluate(net: torch.nn.Module, data: Prepared, config: TrainConfig, threshol
              batch_size: int = 16) -> dict:
     """Held-out loss, IoU, path recall and connectivity (see the module notes), in one pass."""
     net.eval()
-    total, ious, recalls, joined = 0.0, [], [], []
+    total, scores = 0.0, []
     with torch.no_grad():
         for first in range(0, len(data), batch_size):
             rows = np.arange(first, min(first + batch_size, len(data)))
@@ -159,11 +153,9 @@ def evaluate(net: torch.nn.Module, data: Prepared, config: TrainConfig, threshol
                 sample = data.full[row]
                 mask = region_mask(resample_nearest(p, sample.blocked.shape), sample.blocked, sample.start, sample.goal,
                                    threshold)
-                ious.append(iou(mask, sample.mask))
-                recalls.append(recall(mask, sample.path))
-                joined.append(connected(mask, sample.start, sample.goal))
-    return {"test_loss": total / len(data), "iou": float(np.mean(ious)), "recall": float(np.mean(recalls)),
-            "connectivity": float(np.mean(joined)), "test_samples": len(data)}
+                scores.append(region_scores(mask, sample.mask, sample.path, sample.start, sample.goal))
+    mean = {key: float(np.mean([s[key] for s in scores])) for key in ("iou", "recall", "connectivity")}
+    return {"test_loss": total / len(data), **mean, "test_samples": len(data)}
 
 
 def _save_checkpoint(path: Path, net, optimiser, epoch: int, history: list[dict]) -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.errors import PierGuardError
-from pierguard.fileio import atomic_write_text, require_file
+from pierguard.fileio import atomic_write_text, read_document, require_file
 from pierguard.world.grid import OccupancyGrid
 
 
@@ -48,10 +48,7 @@ def read_plan(path: str | os.PathLike) -> dict:
         When the file is missing or is not a plan.
     """
     path = require_file(path, "plan file")
-    try:
-        plan = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise PierGuardError(f"{path}: not a plan JSON file ({exc})") from None
+    plan = read_document(path, "json", PierGuardError, f"plan file not found: {path}", f"{path}: not a plan JSON file")
     if not isinstance(plan, dict) or "path" not in plan:
         raise PierGuardError(f"{path}: not a plan JSON file (no 'path')")
     return plan

@@ -47,6 +47,7 @@ from numba import njit
 from pierguard.collision.traversal import segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
 from pierguard.sampling.kernels import draw
+from pierguard.search.shortcut import sight_indices
 
 # Float parameters P[...]
 STEP, RES, BETA1, BETA2, GAMMA, CELL, K_RRT, PRUNE, RECONSTRUCT, TUBE, MIN_CELL, NEXT_CELL = range(12)
@@ -191,19 +192,11 @@ def _extract(T, C, bidirectional, path):
 @njit(cache=True)
 def _reconstruct(blocked, path, m, C):
     """Greedy shortcut of ``path[:m]`` in place (RBI-RRT* path reconstruction); new length."""
-    kept = 1
-    i = 0
-    while i < m - 1:
-        j = m - 1
-        while j > i + 1:
-            C[CHECKS] += 1
-            if segment_free(blocked, path[i], path[j]):
-                break
-            j -= 1
-        path[kept] = path[j]
-        kept += 1
-        i = j
-    return kept
+    keep, checks = sight_indices(blocked, path, m)
+    C[CHECKS] += checks
+    for k in range(len(keep)):
+        path[k] = path[keep[k]]
+    return len(keep)
 
 
 @njit(cache=True)

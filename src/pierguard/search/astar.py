@@ -72,17 +72,29 @@ _FOUND, _EXHAUSTED, _HEAP_FULL = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
+def _shift(heap, where, dst, src):
+    """Copy heap slot ``src`` into slot ``dst`` and record the entry's new slot."""
+    heap[dst, 0], heap[dst, 1], heap[dst, 2] = heap[src, 0], heap[src, 1], heap[src, 2]
+    where[np.int64(heap[dst, 2])] = dst
+
+
+@njit(cache=True, inline="always")
+def _place(heap, where, i, f, h, node):
+    """Write entry ``(f, h, node)`` into heap slot ``i``."""
+    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
+    where[node] = i
+
+
+@njit(cache=True, inline="always")
 def _sift_up(heap, where, i, f, h, node):
     """Move entry ``(f, h, node)`` up from slot ``i`` of the binary heap."""
     while i > 0:
         up = (i - 1) >> 1
         if not _before(f, h, node, heap[up, 0], heap[up, 1], heap[up, 2]):
             break
-        heap[i, 0], heap[i, 1], heap[i, 2] = heap[up, 0], heap[up, 1], heap[up, 2]
-        where[np.int64(heap[i, 2])] = i
+        _shift(heap, where, i, up)
         i = up
-    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
-    where[node] = i
+    _place(heap, where, i, f, h, node)
 
 
 @njit(cache=True, inline="always")
@@ -99,11 +111,9 @@ def _sift_down(heap, where, count, f, h, node):
             child += 1
         if not _before(heap[child, 0], heap[child, 1], heap[child, 2], f, h, node):
             break
-        heap[i, 0], heap[i, 1], heap[i, 2] = heap[child, 0], heap[child, 1], heap[child, 2]
-        where[np.int64(heap[i, 2])] = i
+        _shift(heap, where, i, child)
         i = child
-    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
-    where[node] = i
+    _place(heap, where, i, f, h, node)
 
 
 @njit(cache=True)

@@ -15,20 +15,31 @@ from pierguard.collision.traversal import segment_free
 
 
 @njit(cache=True)
-def _shortcut(blocked, points):
-    n = points.shape[0]
-    keep = np.empty(n, np.int64)
+def sight_indices(blocked, points, n):
+    """Vertices of ``points[:n]`` (voxel coordinates) a greedy shortcut keeps, and the segment checks it made.
+
+    Returns
+    -------
+    keep : ndarray of int64, shape (m,)
+        Increasing indices, first 0 and last ``n - 1``.
+    checks : int
+    """
+    keep = np.empty(max(n, 1), np.int64)
     keep[0] = 0
     kept = 1
+    checks = 0
     i = 0
     while i < n - 1:
         j = n - 1
-        while j > i + 1 and not segment_free(blocked, points[i], points[j]):
+        while j > i + 1:
+            checks += 1
+            if segment_free(blocked, points[i], points[j]):
+                break
             j -= 1
         keep[kept] = j
         kept += 1
         i = j
-    return keep[:kept]
+    return keep[:kept], checks
 
 
 def shortcut(blocked: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -50,7 +61,7 @@ def shortcut(blocked: np.ndarray, points: np.ndarray) -> np.ndarray:
     points = np.ascontiguousarray(points, dtype=np.float64)
     if len(points) <= 2:
         return points.copy()
-    return points[_shortcut(blocked, points)]
+    return points[sight_indices(blocked, points, len(points))[0]]
 
 
 def path_length(points: np.ndarray) -> float:
