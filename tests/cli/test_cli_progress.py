@@ -30,3 +30,21 @@ def test_the_compile_notice_knows_a_warm_cache(monkeypatch, tmp_path):
     (tmp_path / "pierguard" / "x").mkdir(parents=True)
     (tmp_path / "pierguard" / "x" / "core.grow-1.py311.nbi").write_bytes(b"")
     assert kernels_cached()
+
+
+def test_a_first_run_says_it_compiles_and_a_second_does_not(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from pierguard.world.grid import OccupancyGrid
+    from pierguard.world.io import save_grid
+
+    save_grid(OccupancyGrid(np.zeros((6, 6, 6), bool), 1.0), tmp_path / "room.npz")
+    command = [sys.executable, "-m", "pierguard", "astar", str(tmp_path / "room.npz"), "--start", "1.5", "1.5", "1.5",
+               "--goal", "4.5", "4.5", "4.5"]
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    first, second = (subprocess.run(command, env=env, capture_output=True, text=True) for _ in range(2))
+    assert first.returncode == second.returncode == 0
+    assert "compiling kernels (first run, about 30 s; cached afterwards)" in first.stderr
+    assert "compiling" not in second.stderr

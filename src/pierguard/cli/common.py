@@ -25,6 +25,8 @@ from pierguard.world.grid import OccupancyGrid
 
 out = Console(soft_wrap=True)
 err = Console(stderr=True, soft_wrap=True)
+COLD_CACHE = not kernels_cached()
+"""Whether the kernels were uncompiled when the command line started (read before anything compiles)."""
 
 MapArg = Annotated[Path, typer.Argument(help="Map file: PierGuard .npz or Moving AI .3dmap.")]
 Point = tuple[float, float, float]
@@ -63,8 +65,8 @@ def clearance_of(grid: OccupancyGrid, option: float | None) -> tuple[float, str]
 
 
 def compiling_notice() -> None:
-    """Say so on standard error when this source version's kernels are not compiled yet."""
-    if not kernels_cached():
+    """Say so on standard error when this source version's kernels were not compiled when the command started."""
+    if COLD_CACHE:
         err.print("compiling kernels (first run, about 30 s; cached afterwards)", highlight=False)
 
 
