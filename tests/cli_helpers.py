@@ -13,4 +13,6 @@ def run(monkeypatch, capsys, *args):
     with pytest.raises(SystemExit) as stop:
         main()
     captured = capsys.readouterr()
-    return stop.value.code or 0, captured.out, captured.err
+    # the first-run compile notice (tested on its own in tests/cli/test_cli_progress.py) depends on test order
+    notice = "compiling kernels (first run, about 30 s; cached afterwards)\n"
+    return stop.value.code or 0, captured.out, captured.err.replace(notice, "")

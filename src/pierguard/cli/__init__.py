@@ -17,7 +17,7 @@ import sys
 import typer
 
 from pierguard.cli import bench, learn, maps, mission, plan, view
-from pierguard.cli.common import err, error
+from pierguard.cli.common import err, error, note_cache_state
 from pierguard.errors import PierGuardError
 
 AREAS = (maps, plan, learn, bench, mission, view)
@@ -46,6 +46,7 @@ CRASH = 3
 
 def main() -> None:
     """Entry point: run the app and turn library errors into one-line messages."""
+    note_cache_state()
     try:
         app()
     except ModuleNotFoundError as exc:

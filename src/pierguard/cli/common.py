@@ -25,8 +25,12 @@ from pierguard.world.grid import OccupancyGrid
 
 out = Console(soft_wrap=True)
 err = Console(stderr=True, soft_wrap=True)
-COLD_CACHE = not kernels_cached()
-"""Whether the kernels were uncompiled when the command line started (read before anything compiles)."""
+_cache = {"cold": False}
+
+
+def note_cache_state() -> None:
+    """Remember whether the kernels are compiled yet; called as a command starts, before anything compiles."""
+    _cache["cold"] = not kernels_cached()
 
 MapArg = Annotated[Path, typer.Argument(help="Map file: PierGuard .npz or Moving AI .3dmap.")]
 Point = tuple[float, float, float]
@@ -66,7 +70,7 @@ def clearance_of(grid: OccupancyGrid, option: float | None) -> tuple[float, str]
 
 def compiling_notice() -> None:
     """Say so on standard error when this source version's kernels were not compiled when the command started."""
-    if COLD_CACHE:
+    if _cache["cold"]:
         err.print("compiling kernels (first run, about 30 s; cached afterwards)", highlight=False)
 
 
