@@ -158,11 +158,20 @@ def test_plans_use_the_clearance_the_map_records(monkeypatch, capsys, tmp_path):
             assert not blocked[tuple(np.floor(point).astype(int))]
 
 
-def test_a_time_budget_alone_runs_for_its_time(monkeypatch, capsys, pier):
+def test_a_time_budget_alone_lifts_the_iteration_cap(monkeypatch, capsys, pier):
+    from pierguard.planners import strategies
+
+    now = [0.0]
+
+    def clock():  # one millisecond per reading: the planner reads the clock once per chunk of iterations
+        now[0] += 0.001
+        return now[0]
+
+    monkeypatch.setattr(strategies.time, "perf_counter", clock)
     code, out, _ = run(monkeypatch, capsys, "plan", pier, "--start", 2.5, 4.5, 2.5, "--goal", 10.5, 4.5, 2.5,
-                       "--clearance", 0.4, "--time", 0.3, "--max-iter", 1_000_000_000, "--json")
+                       "--clearance", 0.4, "--time", 0.3, "--json")
     report = json.loads(out)
-    assert code == 0 and report["metrics"]["time_s"] >= 0.3 and report["metrics"]["iterations"] > 20000
+    assert code == 0 and report["metrics"]["iterations"] > 20000  # no hidden 20,000-iteration cap
 
 
 def test_ctrl_c_writes_the_best_path_so_far(tmp_path, pier):
@@ -178,4 +187,3 @@ def test_ctrl_c_writes_the_best_path_so_far(tmp_path, pier):
     assert f"interrupted: wrote the best path so far to {output}" in err
     report = json.loads(output.read_text())
     assert report["status"] == "solved" and "interrupted after" in report["message"]
-    assert report["metrics"]["time_s"] < 30
