@@ -9,14 +9,7 @@ import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from pierguard._numba_cache import kernels_cached
 from pierguard.errors import PierGuardError
@@ -26,11 +19,13 @@ from pierguard.world.grid import OccupancyGrid
 out = Console(soft_wrap=True)
 err = Console(stderr=True, soft_wrap=True)
 _cache = {"cold": False}
+"""Whether the current command started before its kernels were compiled (set by :func:`note_cache_state`)."""
 
 
 def note_cache_state() -> None:
     """Remember whether the kernels are compiled yet; called as a command starts, before anything compiles."""
     _cache["cold"] = not kernels_cached()
+
 
 MapArg = Annotated[Path, typer.Argument(help="Map file: PierGuard .npz or Moving AI .3dmap.")]
 Point = tuple[float, float, float]

@@ -17,11 +17,7 @@ from pierguard.mission.geo import GeoOrigin
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.world import scenes
 from pierguard.world.formats import described
-from pierguard.world.grid import (
-    INFLATION_BYTES_PER_VOXEL,
-    OccupancyGrid,
-    check_grid_size,
-)
+from pierguard.world.grid import INFLATION_BYTES_PER_VOXEL, OccupancyGrid, check_grid_size
 from pierguard.world.io import load_map, save_grid
 from pierguard.world.movingai import write_3dmap
 
