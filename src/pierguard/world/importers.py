@@ -105,8 +105,7 @@ class WaterModel:
 
 
 def _frame(lo: np.ndarray, hi: np.ndarray, resolution: float, max_memory_mb: float | None):
-    """Origin and shape of a grid covering ``lo .. hi`` inside a one-voxel shell."""
-    _check_resolution(resolution)
+    """Origin and shape of a grid covering ``lo .. hi`` inside a one-voxel shell (``resolution`` already checked)."""
     inner = np.maximum(np.ceil((hi - lo) / resolution - 1e-9), 1)
     shape = tuple(int(n) + 2 for n in inner)
     check_grid_size(shape, f"the map at {resolution:g} m", IMPORT_BYTES_PER_VOXEL, max_memory_mb)
