@@ -88,3 +88,16 @@ def test_no_room_for_a_problem_is_an_error():
     grid = OccupancyGrid(np.ones((4, 4, 4), bool))
     with pytest.raises(PierGuardError, match="too little free space"):
         sample_problems(grid, 1, rng=0)
+
+
+def test_an_edge_margin_keeps_end_points_inside_the_mapped_box():
+    grid = OccupancyGrid(np.zeros((8, 8, 8), bool), 0.5)
+    lo, hi = grid.bounds
+    near_edge = 0
+    for seed in range(20):
+        plain = sample_problems(grid, 1, rng=seed, clearance=0.0, min_separation=0.3)[0]
+        near_edge += any(np.any(p < lo + 0.5) or np.any(p > hi - 0.5) for p in (plain.start, plain.goal))
+        kept = sample_problems(grid, 1, rng=seed, clearance=0.0, min_separation=0.3, edge_margin=0.5)[0]
+        for point in (kept.start, kept.goal):
+            assert np.all(point >= lo + 0.5) and np.all(point <= hi - 0.5)
+    assert near_edge > 0  # without the margin, the edge layer is drawn

@@ -203,7 +203,7 @@ def demo(
     grid = scenes.demo_pier()
     map_path = save_grid(grid, out_dir / "demo_pier.npz")
     problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance_of(grid, clearance)[0], hard=True,
-                              min_separation=0.6)[0]
+                              min_separation=0.6, edge_margin=clearance)[0]
     problem = problem.with_endpoints(problem.start, problem.goal, problem.name,
                                      {**problem.metadata, "clearance_source": "option"})
     compiling_notice()

@@ -41,6 +41,7 @@ def sample_problems(
     min_detour: float = 0.02,
     max_tries: int = 200,
     optimum: Callable[[Problem], float] | None = None,
+    edge_margin: float = 0.0,
 ) -> list[Problem]:
     """Draw ``count`` problems on ``grid``.
 
@@ -66,6 +67,9 @@ def sample_problems(
     optimum : callable, optional
         Optimum estimate of a candidate (metres) for the ``hard`` test; the shortcut A*
         cost when omitted. It is recorded as ``metadata["optimum_estimate"]``.
+    edge_margin : float
+        Keep end points at least this many metres inside the map's faces, so that a
+        vehicle's hull placed there lies inside the mapped box.
 
     Returns
     -------
@@ -82,6 +86,9 @@ def sample_problems(
     inflated = probe.checker.inflated
     cells = _largest_free_component(inflated.occupancy)
     lo, hi = grid.bounds
+    if edge_margin > 0:
+        centres = grid.index_to_world(cells)
+        cells = cells[np.all((centres >= lo + edge_margin) & (centres <= hi - edge_margin), axis=1)]
     need = min_separation * float(np.linalg.norm(hi - lo))
     label = grid.metadata.get("name") or grid.metadata.get("generator") or "map"
     problems: list[Problem] = []
