@@ -1,0 +1,156 @@
+"""The safety protocol (PierGuard paper, Sec. V): watch the telemetry, refuse unsafe commands, trigger surfacing.
+
+:class:`SafetyMonitor` takes one telemetry sample at a time, so it runs the same in
+the simulation loop and on a live stream. It triggers on
+
+- communication loss: no heartbeat for ``heartbeat_timeout`` s (ArduSub's pilot
+  input failsafe, ``FS_PILOT_TIMEOUT``, defaults to 3 s);
+- attitude instability: roll or pitch beyond ``max_tilt`` or a body rate beyond ``max_rate``;
+- deviation: the vehicle farther than ``max_deviation`` from the planned route;
+- sensor faults: a non-finite reading, an IMU reading repeated exactly for
+  ``frozen_samples`` samples (real noise never repeats), a pressure outside the
+  sensor's range or a depth outside the map.
+
+Each trigger's detection bound, after the condition first holds at a sample: one
+sample for attitude, deviation, non-finite and out-of-range readings;
+``frozen_samples`` samples for a frozen IMU; ``heartbeat_timeout`` plus one sample
+after the last heartbeat for communication loss. :class:`CommandLimiter` clamps
+speed and thrust to the vehicle's limits and rejects targets outside the map, each
+logged once per episode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pierguard.sim.sensors import PRESSURE_RANGE, Reading
+
+COMM_LOSS, ATTITUDE, DEVIATION, SENSOR = "comm-loss", "attitude", "deviation", "sensor"
+TRIGGERS = (COMM_LOSS, ATTITUDE, DEVIATION, SENSOR)
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Thresholds of the safety protocol."""
+
+    heartbeat_timeout: float = 3.0
+    max_tilt: float = np.deg2rad(35.0)
+    max_rate: float = np.deg2rad(90.0)
+    max_deviation: float = 1.0
+    frozen_samples: int = 5
+
+    def __post_init__(self) -> None:
+        if not (self.heartbeat_timeout > 0 and 0 < self.max_tilt < np.pi / 2 and self.max_rate > 0
+                and self.max_deviation > 0 and self.frozen_samples >= 2):
+            raise ValueError("safety limits must be positive (tilt below 90 degrees, at least two frozen samples)")
+
+    def bound(self, trigger: str, sample_period: float) -> float:
+        """Seconds within which ``trigger`` is detected once its condition holds (see the module notes)."""
+        if trigger == COMM_LOSS:
+            return self.heartbeat_timeout + sample_period
+        if trigger == "frozen":
+            return self.frozen_samples * sample_period
+        return sample_period
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something the protocol saw or did: time (s), kind, one-line message, map position (3,)."""
+
+    time: float
+    kind: str
+    message: str
+    position: tuple
+
+    def to_dict(self) -> dict:
+        return {"time": round(self.time, 4), "kind": self.kind, "message": self.message,
+                "position": [round(float(v), 4) for v in self.position]}
+
+
+@dataclass
+class SafetyMonitor:
+    """Watches telemetry samples; :meth:`update` returns the trigger event the first time one fires.
+
+    Parameters
+    ----------
+    limits : SafetyLimits
+    depth_range : (float, float)
+        Depths (m below the surface) the map spans; a reading outside is a sensor fault.
+    """
+
+    limits: SafetyLimits = field(default_factory=SafetyLimits)
+    depth_range: tuple = (-np.inf, np.inf)
+    last_heartbeat: float = 0.0
+    triggered: Event | None = None
+    _repeats: int = 0
+    _previous: np.ndarray | None = None
+
+    def heartbeat(self, t: float) -> None:
+        """A heartbeat from the ground station arrived at ``t``."""
+        self.last_heartbeat = t
+
+    def update(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, position) -> Event | None:
+        """Check one sample: IMU/depth ``reading``, (roll, pitch) radians, distance to the route (m)."""
+        if self.triggered is not None:
+            return None
+        event = self._check(t, reading, attitude, deviation)
+        if event is not None:
+            self.triggered = Event(t, event[0], event[1], tuple(np.asarray(position, dtype=float)))
+        return self.triggered
+
+    def _check(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float):
+        limits = self.limits
+        if t - self.last_heartbeat > limits.heartbeat_timeout:
+            return COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s"
+        values = np.r_[reading.accel, reading.gyro, reading.pressure, reading.depth, reading.heading]
+        if not np.all(np.isfinite(values)):
+            return SENSOR, "non-finite sensor reading"
+        if not PRESSURE_RANGE[0] <= reading.pressure <= PRESSURE_RANGE[1]:
+            return SENSOR, f"pressure {reading.pressure:.1f} mbar outside the sensor's range"
+        if not self.depth_range[0] <= reading.depth <= self.depth_range[1]:
+            return SENSOR, f"depth {reading.depth:.2f} m outside the map"
+        imu = np.r_[reading.accel, reading.gyro]
+        self._repeats = self._repeats + 1 if self._previous is not None and np.array_equal(imu, self._previous) else 0
+        self._previous = imu
+        if self._repeats + 1 >= limits.frozen_samples:
+            return SENSOR, f"IMU frozen for {self._repeats + 1} samples"
+        tilt = np.max(np.abs(attitude))
+        if tilt > limits.max_tilt:
+            return ATTITUDE, f"tilt {np.degrees(tilt):.1f} deg beyond {np.degrees(limits.max_tilt):.0f} deg"
+        rate = np.max(np.abs(reading.gyro))
+        if rate > limits.max_rate:
+            return ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s"
+        if deviation > limits.max_deviation:
+            return DEVIATION, f"{deviation:.2f} m from the planned route (limit {limits.max_deviation:g} m)"
+        return None
+
+
+@dataclass
+class CommandLimiter:
+    """Clamps commanded speed and flags saturated thrust; each kind logged once until it clears."""
+
+    max_speed: float
+    active: set = field(default_factory=set)
+
+    def speed(self, velocity: np.ndarray) -> tuple[np.ndarray, str | None]:
+        """``velocity`` (3,) clamped to :attr:`max_speed`, and a message the first time it clamps."""
+        speed = float(np.linalg.norm(velocity))
+        if speed <= self.max_speed:
+            self.active.discard("speed")
+            return velocity, None
+        return velocity * (self.max_speed / speed), self._once("speed", f"speed {speed:.2f} m/s clamped to {self.max_speed:g}")
+
+    def thrust(self, scale: float) -> str | None:
+        """A message the first time the allocation had to scale thrusts down by ``scale`` < 1."""
+        if scale >= 1.0:
+            self.active.discard("thrust")
+            return None
+        return self._once("thrust", f"thrust saturated: wrench scaled by {scale:.2f}")
+
+    def _once(self, kind: str, message: str) -> str | None:
+        if kind in self.active:
+            return None
+        self.active.add(kind)
+        return message

@@ -1,0 +1,122 @@
+"""Seeded sensor models: IMU, pressure (depth) and magnetic heading, with injectable faults.
+
+Figures, from the datasheets of the sensors on a BlueROV2 with Blue Robotics' Navigator
+flight controller and a Bar30 depth sensor:
+
+- IMU, TDK InvenSense ICM-20602 (datasheet DS-000176): accelerometer noise density
+  100 ug/sqrt(Hz), range +-16 g; gyroscope noise density 0.004 dps/sqrt(Hz), range
+  +-2000 dps. The datasheet gives no bias instability; the bias here is a random walk
+  whose 1-sigma drift after 100 s is ``BIAS_WALK`` (an assumption, typical of consumer MEMS).
+- Pressure, TE Connectivity MS5837-30BA (the Bar30): RMS resolution 0.2 mbar at
+  OSR 8192, range 0-30 bar.
+- Magnetometer, MEMSIC MMC5983MA: RMS noise 0.4 mG; as heading noise over an assumed
+  horizontal field of 350 mG. Hard- and soft-iron errors near steel piles are not modelled.
+
+White noise of density ``N`` sampled at ``fs`` has standard deviation ``N sqrt(fs)``
+(the discrete-time convention of Kalibr's IMU noise model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pierguard.sim.vehicle import GRAVITY, SEAWATER_DENSITY
+
+MICRO_G = 1e-6 * GRAVITY
+ACCEL_NOISE_DENSITY = 100 * MICRO_G
+"""m/s^2/sqrt(Hz), ICM-20602."""
+GYRO_NOISE_DENSITY = np.deg2rad(0.004)
+"""rad/s/sqrt(Hz), ICM-20602."""
+ACCEL_RANGE = 16 * GRAVITY
+GYRO_RANGE = np.deg2rad(2000.0)
+BIAS_WALK = (0.5e-3 * GRAVITY, np.deg2rad(0.01))
+"""(accelerometer m/s^2, gyroscope rad/s): assumed 1-sigma bias drift over 100 s."""
+PRESSURE_NOISE = 0.2
+"""mbar RMS, MS5837-30BA at OSR 8192."""
+PRESSURE_RANGE = (0.0, 30000.0)
+"""mbar, MS5837-30BA."""
+ATMOSPHERE = 1013.25
+"""mbar at the water surface."""
+HEADING_NOISE = 0.4 / 350.0
+"""rad: MMC5983MA RMS noise (0.4 mG) over a 350 mG horizontal field."""
+FROZEN = "frozen"
+NAN = "nan"
+OUT_OF_RANGE = "range"
+
+
+@dataclass
+class Reading:
+    """One sample: specific force (3,) m/s^2 and angular rate (3,) rad/s in the body frame, pressure, depth, heading."""
+
+    accel: np.ndarray
+    gyro: np.ndarray
+    pressure: float
+    depth: float
+    heading: float
+
+
+class Sensors:
+    """The vehicle's sensors at ``rate`` Hz, drawing noise from ``rng``.
+
+    ``faults`` maps a sensor (``"imu"`` or ``"depth"``) to ``(kind, start_time)``; kinds are
+    :data:`FROZEN` (the last reading repeats), :data:`NAN` and :data:`OUT_OF_RANGE`.
+    """
+
+    def __init__(self, rate: float, rng: np.random.Generator, water_density: float = SEAWATER_DENSITY) -> None:
+        self.rate = float(rate)
+        self.rng = rng
+        self.density = water_density
+        self.accel_std = ACCEL_NOISE_DENSITY * np.sqrt(self.rate)
+        self.gyro_std = GYRO_NOISE_DENSITY * np.sqrt(self.rate)
+        walk = np.sqrt(1.0 / (100.0 * self.rate))
+        self.bias_step = (BIAS_WALK[0] * walk, BIAS_WALK[1] * walk)
+        self.accel_bias = np.zeros(3)
+        self.gyro_bias = np.zeros(3)
+        self.faults: dict[str, tuple[str, float]] = {}
+        self.last: Reading | None = None
+
+    def sample(self, t: float, specific_force: np.ndarray, angular_rate: np.ndarray, depth: float,
+               heading: float) -> Reading:
+        """A reading at time ``t`` of the true specific force, body rates, depth (m) and heading (rad)."""
+        rng = self.rng
+        self.accel_bias += self.bias_step[0] * rng.standard_normal(3)
+        self.gyro_bias += self.bias_step[1] * rng.standard_normal(3)
+        accel = np.clip(specific_force + self.accel_bias + self.accel_std * rng.standard_normal(3), -ACCEL_RANGE, ACCEL_RANGE)
+        gyro = np.clip(angular_rate + self.gyro_bias + self.gyro_std * rng.standard_normal(3), -GYRO_RANGE, GYRO_RANGE)
+        pressure = ATMOSPHERE + self.density * GRAVITY * depth / 100.0 + PRESSURE_NOISE * rng.standard_normal()
+        pressure = float(np.clip(pressure, *PRESSURE_RANGE))
+        heading = float((heading + HEADING_NOISE * rng.standard_normal() + np.pi) % (2 * np.pi) - np.pi)
+        reading = Reading(accel, gyro, pressure, self.depth_of(pressure), heading)
+        reading = self._faulted(t, reading)
+        self.last = reading
+        return reading
+
+    def depth_of(self, pressure: float) -> float:
+        """Depth, m, of an absolute pressure in mbar."""
+        return (pressure - ATMOSPHERE) * 100.0 / (self.density * GRAVITY)
+
+    def _faulted(self, t: float, reading: Reading) -> Reading:
+        last = self.last
+        kind, start = self.faults.get("imu", ("", np.inf))
+        if t >= start:
+            if kind == NAN:
+                reading.accel, reading.gyro = np.full(3, np.nan), np.full(3, np.nan)
+            elif kind == FROZEN and last is not None:
+                reading.accel, reading.gyro = last.accel.copy(), last.gyro.copy()
+        kind, start = self.faults.get("depth", ("", np.inf))
+        if t >= start:
+            if kind == OUT_OF_RANGE:
+                reading.pressure = PRESSURE_RANGE[1] + 1.0
+                reading.depth = self.depth_of(reading.pressure)
+            elif kind == FROZEN and last is not None:
+                reading.pressure, reading.depth = last.pressure, last.depth
+        return reading
+
+
+def specific_force(acceleration_body: np.ndarray, velocity_body: np.ndarray, rates_body: np.ndarray,
+                   rotation_body_to_ned: np.ndarray) -> np.ndarray:
+    """What an accelerometer at the body origin measures (3,): ``v' + w x v - R^T [0, 0, g]`` (m/s^2, body frame)."""
+    inertial = acceleration_body + np.cross(rates_body, velocity_body)
+    return inertial - rotation_body_to_ned.T @ np.array([0.0, 0.0, GRAVITY])

@@ -1,0 +1,62 @@
+"""The BlueROV2 Heavy's eight T200 thrusters: geometry, limits, first-order lag and thrust allocation.
+
+Geometry (body frame x forward, y starboard, z down, metres) as von Benzon et al.
+(2022, J. Mar. Sci. Eng. 10:1898, Sec. 2.3) give it: four horizontal thrusters at
+``(+-0.156, +-0.111, 0.085)`` vectored at 45 degrees, four vertical ones at
+``(+-0.120, +-0.218, 0)`` pushing along -z. Limits are the T200 datasheet's maximum
+static thrust at 16 V (Blue Robotics): 5.25 kgf forward, 4.1 kgf reverse. The datasheet
+gives static thrust only; the first-order lag's time constant is an assumption.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+KGF = 9.80665
+FORWARD_LIMIT = 5.25 * KGF
+"""N, T200 at 16 V."""
+REVERSE_LIMIT = 4.1 * KGF
+"""N, T200 at 16 V."""
+THRUST_TIME_CONSTANT = 0.1
+"""s: assumed first-order lag of delivered thrust (the datasheet publishes no dynamics)."""
+
+_H = 1.0 / np.sqrt(2.0)
+POSITIONS = np.array([
+    [0.156, 0.111, 0.085], [0.156, -0.111, 0.085], [-0.156, 0.111, 0.085], [-0.156, -0.111, 0.085],
+    [0.120, 0.218, 0.0], [0.120, -0.218, 0.0], [-0.120, 0.218, 0.0], [-0.120, -0.218, 0.0],
+])
+"""(8, 3) thruster positions: front-right, front-left, rear-right, rear-left horizontals, then the verticals."""
+DIRECTIONS = np.array([
+    [_H, -_H, 0.0], [_H, _H, 0.0], [-_H, -_H, 0.0], [-_H, _H, 0.0],
+    [0.0, 0.0, -1.0], [0.0, 0.0, -1.0], [0.0, 0.0, -1.0], [0.0, 0.0, -1.0],
+])
+"""(8, 3) unit thrust directions for positive thrust."""
+
+
+def allocation_matrix(positions: np.ndarray = POSITIONS, directions: np.ndarray = DIRECTIONS) -> np.ndarray:
+    """B (6, 8): body wrench ``tau = B f`` of thrusts ``f`` (N); column i is ``[d_i; r_i x d_i]``."""
+    return np.vstack([directions.T, np.cross(positions, directions).T]).astype(np.float64)
+
+
+def allocation_inverse(allocation: np.ndarray) -> np.ndarray:
+    """B+ (8, 6), the minimum-norm right inverse of a full-rank B."""
+    return np.linalg.pinv(allocation)
+
+
+@njit(cache=True)
+def allocate(inverse, wrench, forward_limit, reverse_limit):
+    """Thrusts (8,) N for a body wrench (6,) and the scale (0, 1] applied to fit them in the limits.
+
+    The minimum-norm solution ``B+ tau``; when a thruster would pass its limit, every thrust
+    is scaled by the same factor, so the delivered wrench keeps the commanded direction.
+    """
+    thrust = inverse @ wrench
+    scale = 1.0
+    for i in range(thrust.shape[0]):
+        t = thrust[i]
+        if t > forward_limit:
+            scale = min(scale, forward_limit / t)
+        elif t < -reverse_limit:
+            scale = min(scale, reverse_limit / -t)
+    return thrust * scale, scale
