@@ -10,6 +10,7 @@ import typer
 from pierguard.cli.common import out
 from pierguard.mission.plan_io import read_plan
 from pierguard.problems.problem import DEFAULT_CLEARANCE
+from pierguard.sim.logs import read_run
 from pierguard.viz.views import write_views
 from pierguard.world.io import load_map
 
@@ -21,11 +22,14 @@ def view(
     heuristic: Annotated[bool, typer.Option("--heuristic", help="Draw the shipped model's region for the plan's start and goal.")] = False,
     png: Annotated[Optional[Path], typer.Option("--png", help="Also write plan and side views as a PNG.")] = None,
     clearance: Annotated[float, typer.Option(help="Clearance for the region when the plan does not say.")] = DEFAULT_CLEARANCE,
+    run: Annotated[Optional[Path], typer.Option("--run", help="Simulation run folder ('pierguard simulate -o RUN_DIR'): "
+                                                              "the executed trajectory by cross-track error, and safety events.")] = None,
 ) -> None:
-    """Write an interactive 3D view of a map, its heuristic region, the trees and the path."""
+    """Write an interactive 3D view of a map, its heuristic region, the trees, the path and a simulated run."""
     grid = load_map(map_path)
+    flown = read_run(run) if run is not None else None
     write_views(grid, read_plan(plan) if plan is not None else None, output, heuristic=heuristic, png=png,
-                clearance=clearance, title=f"PierGuard: {map_path.name}")
+                clearance=clearance, title=f"PierGuard: {map_path.name}", run=flown)
     out.print(f"wrote {output}" + (f" and {png}" if png else ""))
 
 

@@ -49,8 +49,12 @@ def _segments(edges: np.ndarray) -> np.ndarray:
 
 def scene_figure(grid: OccupancyGrid, *, path: np.ndarray | None = None, region: np.ndarray | None = None,
                  trees: list[np.ndarray] | tuple = (), start: np.ndarray | None = None, goal: np.ndarray | None = None,
-                 title: str = "PierGuard"):
-    """A plotly figure of ``grid`` with optional region mask (nx, ny, nz), tree edges (m, 2, 3) and path (k, 3)."""
+                 run: dict | None = None, title: str = "PierGuard"):
+    """A plotly figure of ``grid`` with optional region mask (nx, ny, nz), tree edges (m, 2, 3) and path (k, 3).
+
+    ``run`` (from :func:`pierguard.sim.logs.read_run`) adds the executed trajectory coloured by
+    cross-track error and its safety events.
+    """
     import plotly.graph_objects as go
 
     deck = deck_layers(grid.occupancy)
@@ -68,6 +72,8 @@ def scene_figure(grid: OccupancyGrid, *, path: np.ndarray | None = None, region:
         path = np.asarray(path, dtype=np.float64)
         data.append(go.Scatter3d(x=path[:, 0], y=path[:, 1], z=path[:, 2], mode="lines+markers", name="path",
                                  line={"color": PATH_COLOUR, "width": 7}, marker={"size": 3, "color": PATH_COLOUR}))
+    if run is not None:
+        data.extend(_run_traces(go, run))
     for label, point, symbol in (("start", start, "circle"), ("goal", goal, "diamond")):
         if point is not None:
             data.append(go.Scatter3d(x=[point[0]], y=[point[1]], z=[point[2]], mode="markers+text", text=[label],
@@ -78,6 +84,24 @@ def scene_figure(grid: OccupancyGrid, *, path: np.ndarray | None = None, region:
     figure.update_layout(title=title, scene={**axes, "aspectmode": "data", "camera": {"eye": {"x": 1.3, "y": -1.5, "z": 0.7}}}, margin={"l": 0, "r": 0, "t": 40, "b": 0},
                          legend={"itemsizing": "constant"})
     return figure
+
+
+def _run_traces(go, run: dict) -> list:
+    """The executed trajectory (coloured by cross-track error, m) and the run's events as labelled markers."""
+    position, track = run["position"], np.nan_to_num(run["cross_track"], nan=0.0)
+    traces = [go.Scatter3d(x=position[:, 0], y=position[:, 1], z=position[:, 2], mode="lines", name="executed",
+                           line={"color": track, "colorscale": "Viridis", "width": 5, "cmin": 0.0,
+                                 "cmax": max(float(track.max()), 0.05), "colorbar": {"title": "cross-track (m)", "x": 1.0}},
+                           hovertext=[f"t {t:.1f} s, cross-track {e:.2f} m" for t, e in zip(run["time"], track)],
+                           hoverinfo="text")]
+    events = [e for e in run["events"] if e["kind"] != "clamp"]
+    if events:
+        where = np.array([e["position"] for e in events], dtype=np.float64).reshape(-1, 3)
+        traces.append(go.Scatter3d(x=where[:, 0], y=where[:, 1], z=where[:, 2], mode="markers+text", name="safety events",
+                                   text=[e["kind"].removeprefix("trigger:") for e in events],
+                                   hovertext=[f"t {e['time']:.2f} s: {e['message']}" for e in events], hoverinfo="text",
+                                   marker={"size": 6, "symbol": "x", "color": "#d62728"}))
+    return traces
 
 
 def write_html(figure, destination: str | os.PathLike) -> Path:

@@ -21,8 +21,8 @@ def region_of(grid: OccupancyGrid, plan: dict, clearance: float) -> np.ndarray:
 
 
 def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heuristic: bool, png: Path | None,
-                clearance: float = DEFAULT_CLEARANCE, title: str = "PierGuard") -> None:
-    """Write the HTML view (and the PNG) of ``grid`` and ``plan``."""
+                clearance: float = DEFAULT_CLEARANCE, title: str = "PierGuard", run: dict | None = None) -> None:
+    """Write the HTML view (and the PNG) of ``grid``, ``plan`` and a simulation ``run`` (see ``read_run``)."""
     from pierguard.viz.html import scene_figure, write_html
 
     if output.suffix.lower() not in (".html", ".htm"):
@@ -36,8 +36,10 @@ def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heurist
         if plan is None:
             raise PierGuardError("--heuristic needs --plan: the region depends on the start and goal")
         region = region_of(grid, plan, clearance)
+    if run is not None and not grid.contains(run["position"]).all():
+        raise PierGuardError("the run leaves this map: it was flown on another one")
     endpoints = {"start": np.array(plan["start"]), "goal": np.array(plan["goal"])} if plan else {}
-    write_html(scene_figure(grid, path=path, region=region, trees=trees, title=title, **endpoints), output)
+    write_html(scene_figure(grid, path=path, region=region, trees=trees, run=run, title=title, **endpoints), output)
     if png is not None:
         from pierguard.viz.figures import plan_and_side
 

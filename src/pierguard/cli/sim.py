@@ -1,0 +1,82 @@
+"""The ``simulate`` and ``plot-imu`` commands: fly a plan on the BlueROV2 model, plot a run's IMU."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from pierguard.cli.common import bar_callback, compiling_notice, out, progress_bar
+from pierguard.errors import PierGuardError
+from pierguard.mission.mission import DEFAULT_SPEED
+from pierguard.mission.plan_io import check_plan_fits, read_plan
+from pierguard.sim.current import Current
+from pierguard.sim.faults import FAULTS, Fault
+from pierguard.sim.logs import check_run_dir, write_run
+from pierguard.sim.run import Route
+from pierguard.sim.run import simulate as fly
+from pierguard.world.io import load_map
+
+
+def simulate(
+    plan_path: Annotated[Path, typer.Argument(help="Plan JSON ('pierguard plan -o PLAN.json') or mission JSON (waypoints, yaw).")],
+    map_path: Annotated[Path, typer.Option("--map", help="The map the plan was made on (.npz or .3dmap).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Run folder to write (state.csv, imu.csv, events.json, "
+                                                                 "summary.json, run.tlog).")],
+    current: Annotated[tuple[float, float, float], typer.Option("--current", help="Mean water current VX VY VZ, m/s, map frame.")] = (0.0, 0.0, 0.0),
+    fault: Annotated[Optional[list[str]], typer.Option("--fault", help=f"Inject KIND@SECONDS (repeatable); KIND: {', '.join(FAULTS)}.")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the current's disturbance and the sensor noise.")] = 0,
+    speed: Annotated[float, typer.Option(help="Cruise speed, m/s.")] = DEFAULT_SPEED,
+) -> None:
+    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs."""
+    faults = tuple(Fault.parse(text) for text in fault or ())
+    grid = load_map(map_path)
+    document = read_plan(plan_path) if plan_path.suffix.lower() == ".json" else None
+    if document is None:
+        raise PierGuardError(f"{plan_path}: the plan or mission is a .json file")
+    if "path" in document:
+        check_plan_fits(grid, document, str(plan_path))
+    route = Route.from_document(document, speed)
+    check_run_dir(output)
+    water = Current(current)
+    compiling_notice()
+    with progress_bar() as bar:
+        run = fly(grid, route, current=water, faults=faults, rng=seed, progress=bar_callback(bar))
+    write_run(run, output)
+    summary = run.summary()
+    trigger = summary["trigger"]
+    contact = summary["hull_contact"]
+    out.print(f"{summary['outcome']} after {summary['duration_s']:.1f} s; cross-track RMS {summary['cross_track_rms_m']:.3f} m, "
+              f"max {summary['cross_track_max_m']:.3f} m; energy {summary['energy_wh']:.2f} Wh; "
+              f"{summary['real_time_factor']:.0f}x real time")
+    if trigger:
+        out.print(f"safety: {trigger['kind'].removeprefix('trigger:')} at {trigger['time']:.2f} s ({trigger['message']})")
+    out.print("hull: no contact" if contact is None else
+              f"hull: CONTACT at {contact['time']:.2f} s, ({', '.join(f'{v:.2f}' for v in contact['position'])}) m")
+    out.print(f"wrote {output}")
+    if contact is not None:
+        raise typer.Exit(1)
+
+
+def plot_imu(
+    source: Annotated[Path, typer.Argument(help="A run folder, or an IMU log: .csv, .tlog (MAVLink) or .bin (ArduPilot dataflash).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="PNG to write.")],
+    html: Annotated[Optional[Path], typer.Option("--html", help="Also write an interactive HTML view.")] = None,
+) -> None:
+    """Plot accelerometer and gyroscope time series (three axes each) of a run or a vehicle log."""
+    from pierguard.sim.imu_logs import read_imu
+    from pierguard.viz.imu import imu_html, imu_png
+
+    if output.suffix.lower() != ".png":
+        raise PierGuardError(f"{output}: the figure is a .png file")
+    if html is not None and html.suffix.lower() not in (".html", ".htm"):
+        raise PierGuardError(f"{html}: --html writes an .html file")
+    series = read_imu(source)
+    imu_png(series, output, title=f"IMU: {source.name}")
+    if html is not None:
+        imu_html(series, html, title=f"IMU: {source.name}")
+    out.print(f"wrote {output}" + (f" and {html}" if html else "") + f" ({len(series.time)} samples, {series.source})")
+
+
+COMMANDS = {"simulate": simulate, "plot-imu": plot_imu}
