@@ -13,5 +13,6 @@ def test_the_api_tour_runs():
     exec(compile("\n".join(blocks), str(README), "exec"), scope)
     assert scope["result"].solved and scope["guided"].solved
     assert scope["mission"].waypoints.shape[1] == 3 and scope["grid_path"].found
+    assert scope["flown"].outcome == "arrived" and scope["flown"].contact is None
     deep = [line for block in blocks for line in block.splitlines() if line.startswith("from pierguard.")]
     assert all(line.split()[1].count(".") == 1 for line in deep), deep  # pierguard.<subpackage> only

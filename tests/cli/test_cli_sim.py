@@ -93,3 +93,10 @@ def test_bad_files_are_one_line_errors(monkeypatch, capsys, files, plan, tmp_pat
     code, _, err = run(monkeypatch, capsys, "plot-imu", files["dir"], "-o", tmp_path / "x.jpg")
     assert ".png" in one_line_error(code, err)
     assert not (tmp_path / "r").exists()
+
+
+def test_a_fault_after_the_run_ended_is_reported_as_never_injected(monkeypatch, capsys, files, plan, tmp_path):
+    code, stdout, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", tmp_path / "late",
+                            "--fault", "imu-nan@9999")
+    assert code == 0, err
+    assert "note: --fault imu-nan@9999 came after the run ended" in stdout and stdout.startswith("arrived")

@@ -133,3 +133,19 @@ def test_a_folder_with_other_files_is_not_overwritten(run, tmp_path):
     with pytest.raises(PierGuardError, match="holds other files"):
         write_run(run, tmp_path)
     assert (tmp_path / "notes.txt").read_text() == "keep me"
+
+
+def test_an_interrupted_write_keeps_the_previous_run_and_leaves_no_partial_files(run, tmp_path, monkeypatch):
+    import pierguard.sim.logs as logs
+
+    destination = write_run(run, tmp_path / "run")
+    before = (destination / "summary.json").read_text()
+
+    def interrupted(_run):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(logs, "tlog_bytes", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_run(run, destination)
+    assert (destination / "summary.json").read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]

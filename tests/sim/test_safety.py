@@ -8,7 +8,9 @@ from pierguard.collision.checker import CollisionChecker
 from pierguard.sim import Current, Fault, Route, SafetyLimits, SafetyMonitor, simulate
 from pierguard.sim.escape import EscapeError, escape_route
 from pierguard.sim.faults import FAULTS
-from pierguard.sim.run import CONTROL_RATE, SimError
+from pierguard.sim.frames import rotation
+from pierguard.sim.hull import hull_touches
+from pierguard.sim.run import CONTROL_RATE, GUARD_MARGIN, SimError, escape_is_safe
 from pierguard.sim.sensors import Reading
 
 PERIOD = 1.0 / CONTROL_RATE
@@ -41,14 +43,15 @@ def world():
     return pier()
 
 
-def truth_crossing(run, fault: Fault, limits: SafetyLimits) -> float:
+def truth_crossing(run, grid, fault: Fault, limits: SafetyLimits) -> float:
     """When the fault's condition first held in the true state (the fault time for sensor faults and comm loss)."""
     if fault.kind == "attitude":
         tilt = np.max(np.abs(run.state[:, 3:5]), axis=1) > limits.max_tilt
         rate = np.max(np.abs(run.state[:, 9:12]), axis=1) > limits.max_rate
         return float(run.time[np.argmax(tilt | rate)])
     if fault.kind == "deviation":
-        return float(run.time[np.argmax(np.nan_to_num(run.cross_track) > limits.max_deviation)])
+        inside = np.array([hull_touches(grid, p, rotation(*s[3:6]), GUARD_MARGIN) for p, s in zip(run.position, run.state)])
+        return float(run.time[np.argmax((np.nan_to_num(run.cross_track) > limits.max_deviation) | inside)])
     return fault.time
 
 
@@ -60,11 +63,11 @@ def test_every_fault_is_detected_within_its_bound_and_the_vehicle_surfaces_in_op
     trigger = next(e for e in run.events if e.kind.startswith("trigger:"))
     assert trigger.kind == f"trigger:{fault.trigger}"
     bound = limits.bound("frozen" if kind == "imu-frozen" else fault.trigger, PERIOD)
-    latency = trigger.time - truth_crossing(run, fault, limits)
+    latency = trigger.time - truth_crossing(run, world, fault, limits)
     assert -1e-9 <= latency <= bound + 1e-9
     assert run.outcome == "surfaced"
     assert run.contact is None
-    assert CollisionChecker(world, 0.5).path_free(run.escape)
+    assert escape_is_safe(run, world)
     # Open water: nothing blocked above the final position; ended at the top of the water column.
     end = world.voxel_of(run.position[-1])
     assert not world.occupancy[end[0], end[1], end[2]:].any()
@@ -72,11 +75,22 @@ def test_every_fault_is_detected_within_its_bound_and_the_vehicle_surfaces_in_op
 
 
 def test_the_escape_from_under_the_deck_goes_sideways_before_it_rises(world):
-    route = escape_route(world, np.array([6.25, 6.25, 4.25]), 0.5)
+    route, stepped = escape_route(world, np.array([6.25, 6.25, 4.25]), 0.5)
+    assert not stepped
     assert route[-1][0] > 14.0 + 0.5  # the deck covers x < 14 m
     rises = np.flatnonzero(np.diff(route[:, 2]) > 0.5)
     assert len(rises) and np.all(route[rises, 0] > 14.0)
     assert CollisionChecker(world, 0.5).path_free(route)
+
+
+def test_a_vehicle_pushed_within_the_clearance_steps_out_first(world):
+    position = np.array([4.75, 2.75, 4.25])  # 0.25 m from the pile at x 5-6 m, y 2-3 m
+    checker = CollisionChecker(world, 0.5)
+    assert not checker.point_free(position)
+    route, stepped = escape_route(world, position, 0.5)
+    assert stepped and np.array_equal(route[0], position)
+    assert np.linalg.norm(route[1] - position) <= 1.0
+    assert CollisionChecker(world, 0.0).segment_free(route[0], route[1]) and checker.path_free(route[1:])
 
 
 def test_no_escape_from_a_closed_cave():

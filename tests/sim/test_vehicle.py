@@ -104,3 +104,16 @@ def test_frames_round_trip_and_rotation_is_proper():
     assert np.linalg.det(R) == pytest.approx(1.0)
     # Map yaw 0 (east) is NED heading +90 degrees; map yaw 90 (north) is heading 0.
     np.testing.assert_allclose(map_yaw_to_heading(np.array([0.0, np.pi / 2])), [np.pi / 2, 0.0], atol=1e-12)
+
+
+def test_saturated_allocation_keeps_depth_and_attitude_and_scales_the_horizontal_push():
+    B = allocation_matrix()
+    inverse = allocation_inverse(B)
+    wrench = np.array([300.0, 100.0, 20.0, 1.0, -2.0, 3.0])
+    thrust, share = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+    delivered = B @ thrust
+    assert 0 < share < 1
+    np.testing.assert_allclose(delivered[2:5], wrench[2:5], atol=1e-9)  # heave, roll, pitch in full
+    np.testing.assert_allclose(delivered[[0, 1, 5]], share * wrench[[0, 1, 5]], atol=1e-9)
+    assert np.all(thrust <= FORWARD_LIMIT + 1e-9) and np.all(thrust >= -REVERSE_LIMIT - 1e-9)
+    assert np.isclose(thrust.max(), FORWARD_LIMIT) or np.isclose(thrust.min(), -REVERSE_LIMIT)

@@ -54,6 +54,8 @@ def simulate(
         out.print(f"safety: {trigger['kind'].removeprefix('trigger:')} at {trigger['time']:.2f} s ({trigger['message']})")
     out.print("hull: no contact" if contact is None else
               f"hull: CONTACT at {contact['time']:.2f} s, ({', '.join(f'{v:.2f}' for v in contact['position'])}) m")
+    for late in (f for f in faults if f.time > run.duration):
+        out.print(f"note: --fault {late} came after the run ended at {run.duration:.1f} s; it was never injected")
     out.print(f"wrote {output}")
     if contact is not None:
         raise typer.Exit(1)

@@ -36,9 +36,9 @@ class Gains(NamedTuple):
     """Controller gains: velocity loop (1/s, 1/s^2), attitude loops (natural frequencies rad/s, damping ratio)."""
 
     velocity: float = 1.5
-    velocity_integral: float = 0.4
-    integral_limit: float = 0.5
-    tilt_frequency: float = 4.0
+    velocity_integral: float = 0.8
+    integral_limit: float = 4.0
+    tilt_frequency: float = 8.0
     yaw_frequency: float = 1.5
     damping_ratio: float = 1.0
 

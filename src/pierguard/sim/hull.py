@@ -117,6 +117,16 @@ def sweep_padding(centres: np.ndarray, axes: np.ndarray, half: np.ndarray) -> np
     return np.r_[0.0, moved]
 
 
+def hull_touches(grid: OccupancyGrid, centre: np.ndarray, rotation_ned: np.ndarray, pad: float,
+                 half=HALF_EXTENTS) -> bool:
+    """Whether the hull box at ``centre`` (3,) map metres and body-to-NED ``rotation_ned`` (3, 3), grown by ``pad``
+    metres, meets a blocked (or outside) voxel."""
+    axes = np.ascontiguousarray(hull_axes(np.asarray(rotation_ned)[None]))
+    sample, _ = first_contact(grid.occupancy, grid.origin, grid.resolution, np.asarray(centre, dtype=np.float64)[None],
+                              axes, np.asarray(half, dtype=np.float64), np.array([float(pad)]))
+    return sample >= 0
+
+
 def check_hull(grid: OccupancyGrid, times: np.ndarray, centres: np.ndarray, rotations_ned: np.ndarray,
                half=HALF_EXTENTS) -> Contact | None:
     """The first contact of the hull box with the raw map along a trajectory, or None.

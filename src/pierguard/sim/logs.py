@@ -43,7 +43,7 @@ IMU_COLUMNS = ["t", "xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro", "pressure
 def _csv(columns: list[str], rows: np.ndarray) -> bytes:
     buffer = io.StringIO()
     buffer.write(",".join(columns) + "\n")
-    np.savetxt(buffer, rows, fmt="%.6g", delimiter=",")
+    np.savetxt(buffer, rows, fmt="%.9g", delimiter=",")
     return buffer.getvalue().encode()
 
 

@@ -4,6 +4,8 @@ Physics advances by fixed classical Runge-Kutta steps of :data:`PHYSICS_STEP` (i
 convergence is tested in ``tests/sim/test_vehicle.py``); guidance, control, sensors
 and the monitor run at :data:`CONTROL_RATE`. Navigation is assumed ideal: the
 controller sees the true state; the sensors feed the logs and the safety monitor.
+The monitor treats the hull box grown by :data:`GUARD_MARGIN` reaching an obstacle as
+a deviation: contact is imminent.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from pierguard.sim.escape import EscapeError, escape_route
 from pierguard.sim.faults import SENSOR_FAULTS, Fault, external_wrench
 from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
 from pierguard.sim.guidance import MAX_SPEED, Gains, LineOfSight, control
-from pierguard.sim.hull import Contact, check_hull
+from pierguard.sim.hull import Contact, check_hull, hull_touches
 from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMonitor
 from pierguard.sim.sensors import Sensors, specific_force
 from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse
@@ -37,6 +39,8 @@ CONTROL_RATE = 50.0
 """Hz: guidance, control, sensors and safety monitor."""
 HEARTBEAT_RATE = 1.0
 """Hz: ground-station heartbeats (as QGroundControl sends them)."""
+GUARD_MARGIN = 0.05
+"""m: the safety monitor's margin around the hull box."""
 ESCAPE_SPEED = 0.3
 """m/s: cruise speed of the emergency escape."""
 FULL_THRUST_POWER = 390.0
@@ -130,6 +134,10 @@ class SimRun:
         ``arrived``, ``surfaced``, ``stranded`` (no escape could be planned) or ``timeout``.
     contact : Contact or None
         The hull's first contact with the map.
+    escape : ndarray (k, 3) or None
+        The emergency route flown, map metres.
+    stepped_out : bool
+        Whether the escape starts with a step back out to the clearance (see :mod:`pierguard.sim.escape`).
     """
 
     time: np.ndarray
@@ -143,6 +151,7 @@ class SimRun:
     contact: Contact | None
     route: Route
     escape: np.ndarray | None
+    stepped_out: bool
     energy: float
     wall_time: float
     settings: dict = field(default_factory=dict)
@@ -240,7 +249,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     modes = np.empty(capacity, dtype=np.int64)
     imu = np.empty((capacity, 9))
     events: list[Event] = []
-    escape = None
+    escape, stepped = None, False
     outcome = "timeout"
     energy = 0.0
     mode = 0
@@ -263,15 +272,17 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         deviation = guidance.cross_track(x[:3]) if mode == 0 else 0.0
         times[n], states[n], track[n], modes[n] = t, x, deviation if mode == 0 else np.nan, mode
         imu[n] = np.r_[reading.accel, reading.gyro, reading.pressure, reading.depth, reading.heading]
-        if mode == 0 and (event := monitor.update(t, reading, x[3:5], deviation, position)) is not None:
+        inside = mode == 0 and hull_touches(grid, position, R, GUARD_MARGIN)
+        if mode == 0 and (event := monitor.update(t, reading, x[3:5], deviation, position, inside)) is not None:
             events.append(Event(t, f"trigger:{event.kind}", event.message, event.position))
             try:
-                escape = escape_route(grid, position, route.clearance)
+                escape, stepped = escape_route(grid, position, route.clearance)
             except EscapeError as exc:
                 events.append(Event(t, "escape-failed", str(exc), tuple(position)))
                 outcome = "stranded"
                 break
-            events.append(Event(t, "escape", f"surfacing via open water: {len(escape)} waypoints", tuple(position)))
+            how = "stepping out to the clearance, then " if stepped else ""
+            events.append(Event(t, "escape", f"surfacing: {how}{len(escape)} waypoints to open water", tuple(position)))
             guidance = LineOfSight(enu_to_ned(escape), ESCAPE_SPEED, acceptance=0.2)
             guidance.command = np.zeros(3)
             mode = 1
@@ -286,8 +297,11 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         desired, message = limiter.speed(desired)
         if message:
             events.append(Event(t, "clamp", message, tuple(position)))
+        held = integral
         wrench, integral = control(model, x, desired, yaw, integral, period, gains)
         command, scale = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+        if scale < 1.0:
+            integral = held  # anti-windup: no integration while the thrusters saturate
         if (message := limiter.thrust(scale)) is not None:
             events.append(Event(t, "clamp", message, tuple(position)))
         external = external_wrench(faults, t)
@@ -312,4 +326,15 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     settings = {"current": list(current.mean), "faults": [str(f) for f in faults], "clearance": route.clearance,
                 "speed": route.speed}
     return SimRun(times[:count].copy(), state.copy(), positions, track[:count].copy(), modes[:count].copy(),
-                  imu[:count].copy(), events, outcome, contact, route, escape, energy, wall, settings)
+                  imu[:count].copy(), events, outcome, contact, route, escape, stepped, energy, wall, settings)
+
+
+def escape_is_safe(run: SimRun, grid: OccupancyGrid) -> bool:
+    """Whether the run's escape route passes the exact re-check: every segment at the route's clearance,
+    except a first step out to it, which must touch no blocked voxel."""
+    if run.escape is None:
+        return False
+    checker = CollisionChecker(grid, run.route.clearance)
+    if not run.stepped_out:
+        return checker.path_free(run.escape)
+    return CollisionChecker(grid, 0.0).segment_free(run.escape[0], run.escape[1]) and checker.path_free(run.escape[1:])

@@ -6,7 +6,8 @@ the simulation loop and on a live stream. It triggers on
 - communication loss: no heartbeat for ``heartbeat_timeout`` s (ArduSub's pilot
   input failsafe, ``FS_PILOT_TIMEOUT``, defaults to 3 s);
 - attitude instability: roll or pitch beyond ``max_tilt`` or a body rate beyond ``max_rate``;
-- deviation: the vehicle farther than ``max_deviation`` from the planned route;
+- deviation: the vehicle farther than ``max_deviation`` from the planned route, or so
+  close to an obstacle that its hull may touch it (the caller says which);
 - sensor faults: a non-finite reading, an IMU reading repeated exactly for
   ``frozen_samples`` samples (real noise never repeats), a pressure outside the
   sensor's range or a depth outside the map.
@@ -91,16 +92,18 @@ class SafetyMonitor:
         """A heartbeat from the ground station arrived at ``t``."""
         self.last_heartbeat = t
 
-    def update(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, position) -> Event | None:
-        """Check one sample: IMU/depth ``reading``, (roll, pitch) radians, distance to the route (m)."""
+    def update(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, position,
+               inside_clearance: bool = False) -> Event | None:
+        """Check one sample: IMU/depth ``reading``, (roll, pitch) radians, distance to the route (m), map
+        position (3,), and whether the vehicle is so close to an obstacle that its hull may touch it."""
         if self.triggered is not None:
             return None
-        event = self._check(t, reading, attitude, deviation)
+        event = self._check(t, reading, attitude, deviation, inside_clearance)
         if event is not None:
             self.triggered = Event(t, event[0], event[1], tuple(np.asarray(position, dtype=float)))
         return self.triggered
 
-    def _check(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float):
+    def _check(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, inside_clearance: bool):
         limits = self.limits
         if t - self.last_heartbeat > limits.heartbeat_timeout:
             return COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s"
@@ -124,6 +127,8 @@ class SafetyMonitor:
             return ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s"
         if deviation > limits.max_deviation:
             return DEVIATION, f"{deviation:.2f} m from the planned route (limit {limits.max_deviation:g} m)"
+        if inside_clearance:
+            return DEVIATION, f"the hull may touch an obstacle ({deviation:.2f} m off the route)"
         return None
 
 
@@ -143,11 +148,11 @@ class CommandLimiter:
         return velocity * (self.max_speed / speed), self._once("speed", f"speed {speed:.2f} m/s clamped to {self.max_speed:g}")
 
     def thrust(self, scale: float) -> str | None:
-        """A message the first time the allocation had to scale thrusts down by ``scale`` < 1."""
+        """A message the first time the allocation delivered only a share ``scale`` < 1 of the horizontal demand."""
         if scale >= 1.0:
             self.active.discard("thrust")
             return None
-        return self._once("thrust", f"thrust saturated: wrench scaled by {scale:.2f}")
+        return self._once("thrust", f"thrust saturated: {100 * scale:.0f} % of the horizontal demand delivered")
 
     def _once(self, kind: str, message: str) -> str | None:
         if kind in self.active:

@@ -45,18 +45,35 @@ def allocation_inverse(allocation: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def allocate(inverse, wrench, forward_limit, reverse_limit):
-    """Thrusts (8,) N for a body wrench (6,) and the scale (0, 1] applied to fit them in the limits.
+def _fit(base, extra, forward_limit, reverse_limit):
+    """The largest a in [0, 1] with every ``base + a * extra`` inside [-reverse_limit, forward_limit]."""
+    a = 1.0
+    for i in range(base.shape[0]):
+        if extra[i] > 1e-12:
+            a = min(a, (forward_limit - base[i]) / extra[i])
+        elif extra[i] < -1e-12:
+            a = min(a, (-reverse_limit - base[i]) / extra[i])
+    return max(a, 0.0)
 
-    The minimum-norm solution ``B+ tau``; when a thruster would pass its limit, every thrust
-    is scaled by the same factor, so the delivered wrench keeps the commanded direction.
+
+@njit(cache=True)
+def allocate(inverse, wrench, forward_limit, reverse_limit):
+    """Thrusts (8,) N for a body wrench (6,), and the share (0, 1] of the surge, sway and yaw demand delivered.
+
+    The minimum-norm solution ``B+ tau``, allocated with priorities: heave, roll and pitch
+    (depth and attitude) first, then as much of surge, sway and yaw as fits in the
+    limits, scaled together so the horizontal push keeps its direction. Should heave,
+    roll and pitch alone exceed the limits, they are scaled down together and the
+    horizontal demand is dropped.
     """
-    thrust = inverse @ wrench
-    scale = 1.0
-    for i in range(thrust.shape[0]):
-        t = thrust[i]
-        if t > forward_limit:
-            scale = min(scale, forward_limit / t)
-        elif t < -reverse_limit:
-            scale = min(scale, reverse_limit / -t)
-    return thrust * scale, scale
+    vertical = wrench.copy()
+    vertical[0] = 0.0
+    vertical[1] = 0.0
+    vertical[5] = 0.0
+    base = inverse @ vertical
+    extra = inverse @ (wrench - vertical)
+    inside = _fit(np.zeros_like(base), base, forward_limit, reverse_limit)
+    if inside < 1.0:
+        return base * inside, 0.0
+    share = _fit(base, extra, forward_limit, reverse_limit)
+    return base + share * extra, share
