@@ -74,3 +74,16 @@ def test_sweep_padding_is_the_largest_corner_displacement(yaw):
     axes = np.repeat(rotation(0.0, 0.0, yaw)[None], 3, axis=0)
     centres = np.array([[0, 0, 0], [0.1, 0, 0], [0.1, 0.3, 0.0]])
     np.testing.assert_allclose(sweep_padding(centres, axes, np.array(HALF_EXTENTS)), [0.0, 0.1, 0.3])
+
+
+def test_the_monitor_margin_grows_the_hull_box():
+    from pierguard.sim.hull import hull_touches
+
+    occupancy = np.zeros((20, 10, 10), dtype=bool)
+    occupancy[12, :, :] = True  # wall face at x = 6 m
+    grid = OccupancyGrid(occupancy, 0.5)
+    facing_east = rotation(0.0, 0.0, np.pi / 2)
+    front = 6.0 - HALF_EXTENTS[0]  # the hull's bow just touching the wall
+    assert not hull_touches(grid, np.array([front - 0.06, 2.5, 2.5]), facing_east, 0.05)
+    assert hull_touches(grid, np.array([front - 0.04, 2.5, 2.5]), facing_east, 0.05)
+    assert not hull_touches(grid, np.array([front - 0.04, 2.5, 2.5]), facing_east, 0.0)

@@ -35,9 +35,9 @@ CORNER_SPEED_SHARE = 0.2
 class Gains(NamedTuple):
     """Controller gains: velocity loop (1/s, 1/s^2), attitude loops (natural frequencies rad/s, damping ratio)."""
 
-    velocity: float = 1.5
-    velocity_integral: float = 0.8
-    integral_limit: float = 4.0
+    velocity: float = 3.0
+    velocity_integral: float = 3.0
+    integral_limit: float = 3.0
     tilt_frequency: float = 8.0
     yaw_frequency: float = 1.5
     damping_ratio: float = 1.0
