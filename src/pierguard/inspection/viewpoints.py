@@ -1,0 +1,101 @@
+"""Candidate viewpoints around the targets, and what each sees.
+
+Candidates stand off each sampled surface element along its normal at every requested
+standoff (with a seeded sideways jitter of up to a quarter of the standoff), at free
+positions that keep the robot's clearance, below the surface and reachable from the
+launch point through free water; the camera looks back at the element (yaw from the
+horizontal part of the view direction, tilt from its vertical part, within the
+camera mount's +-90 degrees). What no candidate sees is reported as *occluded* (some
+candidate had it in its frustum, but an obstacle was in the way) or *out of reach*
+(no candidate position with the clearance had it in its frustum at all).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+from pierguard.collision.checker import CollisionChecker
+from pierguard.errors import PierGuardError
+from pierguard.inspection.camera import Camera, in_view, seen
+from pierguard.inspection.targets import Surface
+from pierguard.progress import Progress
+from pierguard.world.grid import OccupancyGrid
+
+DEFAULT_STANDOFFS = (1.5, 2.25)
+"""m: distances from the surface at which candidates are placed."""
+MAX_SAMPLES = 2500
+"""Surface elements sampled as candidate anchors (all when there are fewer)."""
+
+
+@dataclass(frozen=True)
+class Viewpoints:
+    """Candidates: ``positions`` (m, 3) map metres, ``yaw`` and ``tilt`` (m,) radians, ``sees`` element indices per
+    candidate; ``in_frustum`` (n,) bool, whether any candidate had each element in view before occlusion."""
+
+    positions: np.ndarray
+    yaw: np.ndarray
+    tilt: np.ndarray
+    sees: list
+    in_frustum: np.ndarray
+
+
+def look_angles(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Map yaw and camera tilt (radians, each (n,)) looking along ``direction`` (n, 3)."""
+    horizontal = np.hypot(direction[:, 0], direction[:, 1])
+    yaw = np.where(horizontal > 1e-9, np.arctan2(direction[:, 1], direction[:, 0]), 0.0)
+    tilt = np.arctan2(direction[:, 2], horizontal)
+    return yaw, tilt
+
+
+def reachable(checker: CollisionChecker, launch: np.ndarray) -> np.ndarray:
+    """Free voxels (nx, ny, nz) of the inflated map connected to the launch point's voxel."""
+    free = ~checker.inflated.occupancy
+    labels, _ = ndimage.label(free)
+    own = labels[tuple(checker.inflated.voxel_of(launch))]
+    if own == 0:
+        raise PierGuardError("the launch point lies within the clearance of an obstacle")
+    return labels == own
+
+
+def candidates(grid: OccupancyGrid, surface: Surface, camera: Camera, checker: CollisionChecker, launch: np.ndarray,
+               rng: np.random.Generator, standoffs=DEFAULT_STANDOFFS, progress: Progress | None = None) -> Viewpoints:
+    """Sample candidate viewpoints and compute what each sees (see the module notes)."""
+    standoffs = np.asarray(standoffs, dtype=np.float64)
+    if not len(standoffs) or not np.all(np.isfinite(standoffs)) or np.any(standoffs < camera.min_range) \
+            or np.any(standoffs > camera.max_range):
+        raise PierGuardError(f"--standoff values must lie within the camera's range {camera.min_range:g}..{camera.max_range:g} m")
+    anchors = rng.permutation(len(surface))[:MAX_SAMPLES]
+    base = surface.centres[anchors][:, None, :] + surface.normals[anchors][:, None, :] * standoffs[None, :, None]
+    jitter = rng.uniform(-0.25, 0.25, base.shape) * standoffs[None, :, None]
+    normals = np.broadcast_to(surface.normals[anchors][:, None, :], base.shape)
+    jitter -= np.sum(jitter * normals, axis=2, keepdims=True) * normals  # sideways only
+    positions = (base + jitter).reshape(-1, 3)
+    looking = -np.broadcast_to(surface.normals[anchors][:, None, :], base.shape).reshape(-1, 3)
+    lo, hi = grid.bounds
+    inside = np.all((positions > lo) & (positions < hi), axis=1) & (positions[:, 2] < grid.surface_z)
+    positions, looking = positions[inside], looking[inside]
+    ok = checker.points_free(positions)
+    ok[ok] &= reachable(checker, launch)[tuple(checker.inflated.voxel_of(positions[ok]).T)]
+    positions, looking = positions[ok], looking[ok]
+    yaw, tilt = look_angles(looking)
+    tree = cKDTree(surface.centres)
+    sight = CollisionChecker(grid, 0.0)
+    sees, framed = [], np.zeros(len(surface), dtype=bool)
+    for i, position in enumerate(positions):
+        near = np.asarray(tree.query_ball_point(position, camera.max_range), dtype=np.int64)
+        if len(near):
+            framed[near[in_view(camera, position, yaw[i], tilt[i], surface.centres[near], surface.normals[near])]] = True
+            mask = seen(camera, sight, position, yaw[i], tilt[i], surface.centres[near], surface.normals[near],
+                        surface.faces[near], grid.resolution)
+            sees.append(near[mask])
+        else:
+            sees.append(np.empty(0, dtype=np.int64))
+        if progress is not None and i % 200 == 0:
+            progress("viewpoints", i, len(positions))
+    if progress is not None:
+        progress("viewpoints", len(positions), len(positions))
+    return Viewpoints(positions, yaw, tilt, sees, framed)
