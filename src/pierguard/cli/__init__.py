@@ -16,11 +16,11 @@ import sys
 
 import typer
 
-from pierguard.cli import bench, learn, maps, mission, plan, sim, view
+from pierguard.cli import bench, inspect, learn, maps, mission, plan, sim, view
 from pierguard.cli.common import err, error, note_cache_state
 from pierguard.errors import PierGuardError
 
-AREAS = (maps, plan, learn, bench, mission, sim, view)
+AREAS = (maps, plan, learn, bench, inspect, mission, sim, view)
 """The command modules, in the order ``--help`` lists them."""
 
 app = typer.Typer(

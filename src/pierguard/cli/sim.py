@@ -35,7 +35,7 @@ def simulate(
     document = read_plan(plan_path) if plan_path.suffix.lower() == ".json" else None
     if document is None:
         raise PierGuardError(f"{plan_path}: the plan or mission is a .json file")
-    if "path" in document:
+    if "start" in document:
         check_plan_fits(grid, document, str(plan_path))
     route = Route.from_document(document, speed)
     check_run_dir(output)

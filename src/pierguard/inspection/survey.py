@@ -25,6 +25,7 @@ from pierguard.inspection.tour import lkh, nearest_neighbour, one_tree_bound, pa
 from pierguard.inspection.viewpoints import DEFAULT_STANDOFFS, candidates
 from pierguard.problems.problem import Problem
 from pierguard.progress import Progress
+from pierguard.world.arrays import open_water
 from pierguard.world.grid import OccupancyGrid
 
 Joiner = Callable[[Problem], np.ndarray]
@@ -62,6 +63,34 @@ class Inspection:
         return {"kind": "inspection", "waypoints": np.round(self.waypoints, 6).tolist(),
                 "yaw": np.round(self.yaw, 6).tolist(), "tilt": np.round(self.tilt, 6).tolist(),
                 "capture": self.capture.tolist(), "viewpoints": np.round(self.viewpoints, 6).tolist(), **self.report}
+
+
+def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
+    """A launch point in open water: at the clearance below the surface, in the column of water open to the
+    surface (free at the clearance all the way up) nearest the map's origin corner, and at least the clearance
+    inside the map's sides.
+
+    Raises
+    ------
+    PierGuardError
+        When the map has no such water.
+    """
+    checker = CollisionChecker(grid, clearance)
+    free = ~checker.inflated.occupancy
+    centres = grid.index_to_world(np.indices(grid.shape[:2] + (1,)).reshape(3, -1).T)
+    heights = grid.origin[2] + grid.resolution * (np.arange(grid.shape[2]) + 0.5)
+    below = np.flatnonzero(heights <= grid.surface_z - clearance)
+    if not len(below):
+        raise PierGuardError("the map has no water below its surface")
+    top = int(below[-1])
+    lo, hi = grid.bounds
+    inside = np.all((centres[:, :2] >= lo[:2] + clearance) & (centres[:, :2] <= hi[:2] - clearance), axis=1)
+    columns = open_water(free, top)[:, :, top].reshape(-1) & inside
+    if not columns.any():
+        raise PierGuardError("the map has no water open to the surface for a launch point; give --launch X Y Z")
+    cells = np.flatnonzero(columns)
+    nearest = cells[np.argmin(np.sum((centres[cells, :2] - lo[:2]) ** 2, axis=1))]
+    return np.r_[centres[nearest, :2], heights[top]]
 
 
 def join_segments(grid: OccupancyGrid, stops: np.ndarray, clearance: float, join: Joiner, jobs: int | None,

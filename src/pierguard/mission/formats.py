@@ -1,4 +1,13 @@
-"""Mission formats: CSV, JSON, QGC WPL 110, QGroundControl ``.plan``, ROS ``nav_msgs/Path``.
+"""Mission formats: CSV, JSON, QGC WPL 110, QGroundControl ``.plan``, Headings and camera actions (missions with ``yaw``, ``tilt`` and ``capture``, as
+``pierguard inspect`` writes them): every waypoint carries its heading in the
+NAV_WAYPOINT yaw parameter (degrees clockwise from north), and at each capture point
+the waypoint is followed by MAV_CMD_CONDITION_YAW (115, absolute heading),
+MAV_CMD_DO_MOUNT_CONTROL (205, the camera tilt as pitch in degrees, mode 2 MAVLink
+targeting) and MAV_CMD_DO_DIGICAM_CONTROL (203, shoot). ArduSub acts on all three
+(its mission and camera libraries are ArduPilot's; CONDITION_YAW is how ArduSub turns
+to a heading, as ArduCopter ignores the waypoint's yaw parameter); the newer
+MAV_CMD_IMAGE_START_CAPTURE (2000) needs a MAVLink camera component and is not written.
+ROS ``nav_msgs/Path``.
 
 QGC WPL 110 (plain-text missions, read by ArduSub and QGroundControl)
     Tab-separated items ``index current frame command p1 p2 p3 p4 lat lon alt
@@ -11,6 +20,15 @@ QGroundControl ``.plan``
     (MAV_TYPE_SUBMARINE), ``firmwareType`` 3 (ArduPilot), the home position and one
     ``SimpleItem`` per waypoint (command 16, frame 3, ``params`` [hold, acceptance, pass,
     yaw, lat, lon, alt]; yaw ``null`` keeps the vehicle's heading logic).
+Headings and camera actions (missions with ``yaw``, ``tilt`` and ``capture``, as
+``pierguard inspect`` writes them): every waypoint carries its heading in the
+NAV_WAYPOINT yaw parameter (degrees clockwise from north), and at each capture point
+the waypoint is followed by MAV_CMD_CONDITION_YAW (115, absolute heading),
+MAV_CMD_DO_MOUNT_CONTROL (205, the camera tilt as pitch in degrees, mode 2 MAVLink
+targeting) and MAV_CMD_DO_DIGICAM_CONTROL (203, shoot). ArduSub acts on all three
+(its mission and camera libraries are ArduPilot's; CONDITION_YAW is how ArduSub turns
+to a heading, as ArduCopter ignores the waypoint's yaw parameter); the newer
+MAV_CMD_IMAGE_START_CAPTURE (2000) needs a MAVLink camera component and is not written.
 ROS ``nav_msgs/Path``
     As YAML in the layout ``ros2 topic echo`` prints, and as a ROS 2 bag (rosbags, no
     ROS install) with one message on :data:`ROS_TOPIC`. Poses face the next waypoint;
@@ -34,6 +52,11 @@ from pierguard.mission.mission import Mission, MissionError
 from pierguard.mission.plan_io import path_csv
 
 MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_CONDITION_YAW = 115
+MAV_CMD_DO_DIGICAM_CONTROL = 203
+MAV_CMD_DO_MOUNT_CONTROL = 205
+MAV_MOUNT_MODE_MAVLINK_TARGETING = 2
+MAV_FRAME_MISSION = 2
 MAV_FRAME_GLOBAL = 0
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 MAV_TYPE_SUBMARINE = 12
@@ -52,13 +75,39 @@ def to_json(mission: Mission) -> str:
     return json.dumps(data, indent=1) + "\n"
 
 
+def compass_degrees(yaw: np.ndarray) -> np.ndarray:
+    """Map yaw (radians from east, anticlockwise) as a compass heading in degrees [0, 360), clockwise from north."""
+    return np.round((90.0 - np.degrees(yaw)) % 360.0, 6) % 360.0
+
+
+def mission_items(mission: Mission) -> list[tuple[int, int, tuple, tuple]]:
+    """The mission as MAVLink items ``(command, frame, (p1, p2, p3, p4), (x, y, z))`` after home (see the notes).
+
+    ``x, y, z`` are latitude, longitude and altitude for waypoints, parameters 5-7 for DO and CONDITION items.
+    """
+    geo = mission.geodetic()
+    headed = mission.yaw is not None
+    heading = compass_degrees(mission.headings()) if headed else [None] * len(geo)
+    items = []
+    for i, (lat, lon, alt) in enumerate(geo):
+        items.append((MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                      (0, mission.acceptance_radius, 0, None if heading[i] is None else float(heading[i])),
+                      (float(lat), float(lon), float(alt))))
+        if mission.capture is not None and mission.capture[i]:
+            tilt = float(np.round(np.degrees(mission.tilt[i]), 6)) if mission.tilt is not None else 0.0
+            items.append((MAV_CMD_CONDITION_YAW, MAV_FRAME_MISSION, (float(heading[i] or 0.0), 0, 0, 0), (0, 0, 0)))
+            items.append((MAV_CMD_DO_MOUNT_CONTROL, MAV_FRAME_MISSION, (tilt, 0, 0, 0),
+                          (0, 0, MAV_MOUNT_MODE_MAVLINK_TARGETING)))
+            items.append((MAV_CMD_DO_DIGICAM_CONTROL, MAV_FRAME_MISSION, (0, 0, 0, 0), (1, 0, 0)))
+    return items
+
+
 def to_wpl(mission: Mission) -> str:
     """The mission as QGC WPL 110 text (see the module notes)."""
     geo = mission.geodetic()
     rows = [(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, geo[0, 0], geo[0, 1], 0.0, 1)]
-    for i, (lat, lon, alt) in enumerate(geo, start=1):
-        rows.append((i, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_WAYPOINT, 0, mission.acceptance_radius, 0, 0,
-                     lat, lon, alt, 1))
+    for i, (command, frame, params, xyz) in enumerate(mission_items(mission), start=1):
+        rows.append((i, 0, frame, command, *(0 if p is None else p for p in params), *xyz, 1))
     lines = ["QGC WPL 110"]
     for r in rows:
         lines.append("\t".join([*(str(v) for v in r[:4]), *(f"{v:.6f}" for v in r[4:8]), f"{r[8]:.8f}", f"{r[9]:.8f}",
@@ -66,14 +115,18 @@ def to_wpl(mission: Mission) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _plan_item(index: int, command: int, frame: int, params: tuple, xyz: tuple) -> dict:
+    item = {"type": "SimpleItem", "autoContinue": True, "command": command, "doJumpId": index, "frame": frame,
+            "params": [*params, *(round(float(v), 9) for v in xyz[:2]), round(float(xyz[2]), 6)]}
+    if command == MAV_CMD_NAV_WAYPOINT:
+        item.update({"AMSLAltAboveTerrain": None, "Altitude": round(float(xyz[2]), 6), "AltitudeMode": 1})
+    return item
+
+
 def to_qgc_plan(mission: Mission) -> dict:
     """The mission as a QGroundControl ``.plan`` object (see the module notes)."""
     geo = mission.geodetic()
-    items = [{"type": "SimpleItem", "autoContinue": True, "command": MAV_CMD_NAV_WAYPOINT, "doJumpId": i,
-              "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT, "AMSLAltAboveTerrain": None, "Altitude": round(float(alt), 6),
-              "AltitudeMode": 1, "params": [0, mission.acceptance_radius, 0, None, round(float(lat), 9),
-                                            round(float(lon), 9), round(float(alt), 6)]}
-             for i, (lat, lon, alt) in enumerate(geo, start=1)]
+    items = [_plan_item(i, *item) for i, item in enumerate(mission_items(mission), start=1)]
     return {
         "fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
         "geoFence": {"circles": [], "polygons": [], "version": 2},

@@ -61,6 +61,13 @@ class Mission:
     frame_id : str
         ROS frame of the waypoints.
     name : str
+    yaw : ndarray, shape (k,), optional
+        Heading to hold at each waypoint, map yaw in radians (from +x east, anticlockwise);
+        by default towards the next waypoint.
+    tilt : ndarray, shape (k,), optional
+        Camera tilt at each waypoint, radians, up positive.
+    capture : ndarray of bool, shape (k,), optional
+        Where to take a picture.
     """
 
     waypoints: np.ndarray
@@ -69,6 +76,9 @@ class Mission:
     acceptance_radius: float = DEFAULT_ACCEPTANCE
     frame_id: str = "map"
     name: str = "pierguard"
+    yaw: np.ndarray | None = None
+    tilt: np.ndarray | None = None
+    capture: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         points = np.array(self.waypoints, dtype=np.float64)
@@ -80,24 +90,37 @@ class Mission:
             raise MissionError("speed and acceptance radius must be positive")
         points.flags.writeable = False
         object.__setattr__(self, "waypoints", points)
+        for name, dtype in (("yaw", np.float64), ("tilt", np.float64), ("capture", np.bool_)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            array = np.array(value, dtype=dtype).reshape(-1)
+            if array.shape != (len(points),) or (dtype is np.float64 and not np.all(np.isfinite(array))):
+                raise MissionError(f"the mission needs one finite {name} value per waypoint ({len(points)}), got {array.size}")
+            array.flags.writeable = False
+            object.__setattr__(self, name, array)
 
     @classmethod
     def from_plan(cls, plan: dict, origin: GeoOrigin | None = None, **options) -> Mission:
-        """The mission of a plan written by ``pierguard plan -o PLAN.json``.
+        """The mission of a plan written by ``pierguard plan -o PLAN.json``, or of an inspection mission written by
+        ``pierguard inspect -o MISSION.json`` (waypoints with yaw, camera tilt and captures).
 
         ``origin`` overrides the plan's own ``geo_origin``.
         """
-        if plan.get("status") != "solved" or not plan.get("path"):
+        inspection = plan.get("kind") == "inspection"
+        if not inspection and (plan.get("status") != "solved" or not plan.get("path")):
             raise MissionError(f"the plan holds no solved path (status {plan.get('status')!r})")
         if origin is None and plan.get("geo_origin") is not None:
             origin = GeoOrigin.from_dict(plan["geo_origin"])
         try:
-            waypoints = np.array(plan["path"], dtype=np.float64).reshape(-1, 3)
-        except (TypeError, ValueError):
+            waypoints = np.array(plan["waypoints" if inspection else "path"], dtype=np.float64).reshape(-1, 3)
+        except (KeyError, TypeError, ValueError):
             raise MissionError("the plan's path is not a list of [x, y, z] points") from None
         surface = origin.surface_z if origin is not None else plan.get("surface_z")
         check_waypoints(waypoints, plan.get("map_bounds"), surface)
-        return cls(waypoints, origin, name=plan.get("planner", "pierguard"), **options)
+        extras = {k: plan.get(k) for k in ("yaw", "tilt", "capture")} if inspection else {}
+        return cls(waypoints, origin, name=plan.get("planner", "inspection" if inspection else "pierguard"),
+                   **extras, **options)
 
     @classmethod
     def from_result(cls, result: PlanResult, grid: OccupancyGrid | None = None, origin: GeoOrigin | None = None,
@@ -126,7 +149,10 @@ class Mission:
         return geodetic
 
     def headings(self) -> np.ndarray:
-        """Yaw (k,) in radians from +x (east), anticlockwise: towards the next waypoint; the last keeps the previous."""
+        """Yaw (k,) in radians from +x (east), anticlockwise: :attr:`yaw` where given, else towards the next waypoint
+        (the last keeps the previous)."""
+        if self.yaw is not None:
+            return np.array(self.yaw)
         step = np.diff(self.waypoints, axis=0)
         yaw = np.arctan2(step[:, 1], step[:, 0])
         return np.append(yaw, yaw[-1])

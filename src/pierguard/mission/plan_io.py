@@ -40,7 +40,7 @@ def write_plan(plan: dict, destination: str | os.PathLike) -> Path:
 
 
 def read_plan(path: str | os.PathLike) -> dict:
-    """A plan JSON written by ``pierguard plan -o PLAN.json``.
+    """A plan JSON written by ``pierguard plan -o PLAN.json``, or a mission by ``pierguard inspect -o MISSION.json``.
 
     Raises
     ------
@@ -49,7 +49,7 @@ def read_plan(path: str | os.PathLike) -> dict:
     """
     path = require_file(path, "plan file")
     plan = read_document(path, "json", PierGuardError, f"plan file not found: {path}", f"{path}: not a plan JSON file")
-    if not isinstance(plan, dict) or "path" not in plan:
+    if not isinstance(plan, dict) or ("path" not in plan and not (plan.get("kind") == "inspection" and "waypoints" in plan)):
         raise PierGuardError(f"{path}: not a plan JSON file (no 'path')")
     return plan
 
@@ -64,7 +64,7 @@ def check_plan_fits(grid: OccupancyGrid, plan: dict, source: str = "the plan") -
         if not np.all(np.isfinite(point)):
             raise PierGuardError(f"{source}: the {key} is not finite")
     try:
-        path = np.array(plan.get("path", []), dtype=np.float64).reshape(-1, 3)
+        path = np.array(plan.get("path", plan.get("waypoints", [])), dtype=np.float64).reshape(-1, 3)
     except (TypeError, ValueError):
         raise PierGuardError(f"{source}: the path is not a list of [x, y, z] points") from None
     if not np.all(np.isfinite(path)):

@@ -17,21 +17,12 @@ from numba import njit
 from pierguard.collision.checker import CollisionChecker
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.problems.problem import Problem
+from pierguard.world.arrays import open_water
 from pierguard.world.grid import OccupancyGrid
 
 
 class EscapeError(PierGuardError):
     """No collision-free way to open water exists from here."""
-
-
-def open_water(free: np.ndarray, surface_layer: int) -> np.ndarray:
-    """Voxels (nx, ny, nz) free with every voxel above them free up to layer ``surface_layer`` (inclusive)."""
-    column = np.zeros_like(free)
-    above = np.ones(free.shape[:2], dtype=bool)
-    for k in range(surface_layer, -1, -1):
-        above &= free[:, :, k]
-        column[:, :, k] = above
-    return column
 
 
 @njit(cache=True)

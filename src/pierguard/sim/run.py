@@ -283,6 +283,9 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
                 break
             how = "stepping out to the clearance, then " if stepped else ""
             events.append(Event(t, "escape", f"surfacing: {how}{len(escape)} waypoints to open water", tuple(position)))
+            if np.sum(np.linalg.norm(np.diff(escape, axis=0), axis=1)) < 1e-9:
+                outcome = "surfaced"  # already at the top of open water
+                break
             guidance = LineOfSight(enu_to_ned(escape), ESCAPE_SPEED, acceptance=0.2)
             guidance.command = np.zeros(3)
             mode = 1

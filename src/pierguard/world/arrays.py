@@ -35,3 +35,14 @@ def resample_nearest(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndar
     """A network volume (g, g, g) read back at each voxel of a map of ``shape``, through :func:`network_index`."""
     index = [network_index(np.arange(n), n, g) for n, g in zip(shape, volume.shape)]
     return volume[np.ix_(*index)]
+
+
+def open_water(free: np.ndarray, surface_layer: int) -> np.ndarray:
+    """Voxels (nx, ny, nz) of ``free`` with every voxel above them free up to layer ``surface_layer`` (inclusive):
+    water open to the surface. Layers above ``surface_layer`` are never open."""
+    column = np.zeros_like(free, dtype=bool)
+    above = np.ones(free.shape[:2], dtype=bool)
+    for k in range(surface_layer, -1, -1):
+        above &= free[:, :, k]
+        column[:, :, k] = above
+    return column
