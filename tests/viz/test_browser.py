@@ -72,3 +72,29 @@ def test_console_errors_are_caught(chromium, tmp_path):
     page.write_text("<html><head></head><body><script>console.error('boom'); undefinedCall();</script></body></html>")
     errors = console_errors(chromium, page, tmp_path)
     assert errors[0] == "boom" and "undefinedCall" in errors[1] and len(errors) == 2
+
+
+def path_pixels(shot) -> int:
+    """Pixels within a small distance of the path colour."""
+    import matplotlib.image
+
+    from pierguard.viz.html import PATH_COLOUR
+
+    image = matplotlib.image.imread(shot)[..., :3]
+    target = np.array([int(PATH_COLOUR[i:i + 2], 16) for i in (1, 3, 5)]) / 255.0
+    return int(np.count_nonzero(np.abs(image - target).max(axis=-1) < 0.12))
+
+
+def test_the_path_shows_from_the_default_camera(chromium, tmp_path):
+    from test_html import demo_view
+
+    from pierguard.viz.html import scene_figure, write_html
+
+    grid, result, region, page = demo_view(tmp_path)
+    shot = tmp_path / "with.png"
+    run_chromium(chromium, page, tmp_path, f"--screenshot={shot}")
+    bare = write_html(scene_figure(grid, region=region, trees=result.trees), tmp_path / "bare.html")
+    run_chromium(chromium, bare, tmp_path, f"--screenshot={tmp_path / 'without.png'}")
+    # Without the path nothing is drawn in its colour; with it, its whole length shows, piles notwithstanding.
+    assert path_pixels(tmp_path / "without.png") < 50
+    assert path_pixels(shot) > 1500

@@ -42,7 +42,8 @@ def test_view_is_self_contained_with_every_layer(tmp_path):
     html = path.read_text()
     assert not re.search(r"<script[^>]+src=", html) and "Plotly.newPlot" in html
     traces = traces_of(html)
-    assert list(traces) == ["obstacles", "deck", "heuristic region", "tree 1", "tree 2", "path", "start", "goal"]
+    assert list(traces) == ["obstacles", "seabed", "deck", "heuristic region", "tree 1", "tree 2", "path", "start", "goal"]
+    assert traces["tree 1"]["visible"] == "legendonly" and traces["obstacles"]["opacity"] < 1
     drawn = np.column_stack([_column(traces["path"][a]) for a in "xyz"])
     np.testing.assert_allclose(drawn, result.path)
     assert traces["path"]["line"]["color"] == html_module.PATH_COLOUR

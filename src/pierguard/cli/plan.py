@@ -15,7 +15,7 @@ from rich.table import Table
 from pierguard.cli.common import (ClearanceOpt, GoalOpt, JsonOpt, MapArg, OutputOpt, StartOpt, VoxelOpt, clearance_of,
                                   compiling_notice, err, fail, out, problem_from)
 from pierguard.cli.progress import PlanProgress
-from pierguard.errors import NoPathError, PierGuardError
+from pierguard.errors import InvalidProblemError, NoPathError, PierGuardError
 from pierguard.heuristic.resolve import heuristic_volume
 from pierguard.heuristic.runtime import ModelError
 from pierguard.mission.plan_io import plan_record, rounded, write_plan
@@ -134,6 +134,7 @@ def plan(
     as_json: JsonOpt = False,
     output: OutputOpt = None,
     trees: Annotated[bool, typer.Option("--trees", help="Keep the final trees' edges in the plan (for 'pierguard view').")] = False,
+    via: Annotated[Optional[list[str]], typer.Option("--via", help="Pass through X,Y,Z on the way (repeatable, visited in order; each leg planned with the same budget).")] = None,
 ) -> None:
     """Plan a collision-free path with a sampling planner.
 
@@ -151,8 +152,15 @@ def plan(
     if heuristic is not None and not needs:
         raise PierGuardError(f"--heuristic applies to the region planners "
                              f"({', '.join(n for n, p in ALL_PLANNERS.items() if p.needs_heuristic)}), not {name}")
-    problem = problem_from(load_map(map_path), start, goal, clearance, voxel)
+    grid = load_map(map_path)
+    problem = problem_from(grid, start, goal, clearance, voxel)
     budget = Budget.of(max_iter, time_s, target_cost)
+    if via:
+        if trees:
+            raise PierGuardError("--trees keeps one run's trees; it does not go with --via")
+        _plan_legs(grid, problem, [start, *map(_point, via), goal], clearance, voxel, name, budget, seed, heuristic, needs,
+                   postprocess.value, str(map_path), as_json, output)
+        return
     volume, seconds = heuristic_volume(heuristic or "model", problem) if needs else (None, 0.0)
     compiling_notice()
     with PlanProgress(err) as progress:
@@ -162,6 +170,48 @@ def plan(
     if result.interrupted:
         err.print(f"interrupted: {'wrote the best path so far to ' + str(output) if output and result.solved else 'nothing written'}")
         raise typer.Exit(130)
+
+
+def _point(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, z = (float(v) for v in text.replace(" ", ",").split(",") if v)
+    except ValueError:
+        raise PierGuardError(f"--via {text!r}: write X,Y,Z") from None
+    return x, y, z
+
+
+ADDITIVE = ("iterations", "nodes", "time_s", "collision_checks", "rewires", "heuristic_time_s")
+"""Metrics that add up over the legs of a plan with --via; the others are per leg only."""
+
+
+def _plan_legs(grid, problem: Problem, points: list, clearance, voxel: bool, name: str, budget: Budget, seed: int,
+               heuristic: str | None, needs: bool, postprocess: str, source: str, as_json: bool, output: Path | None) -> None:
+    """Plan start -> via points -> goal leg by leg; one plan whose path joins the legs (``legs`` holds each one)."""
+    legs, paths = [], []
+    for number, point in enumerate(points[1:-1], start=1):
+        try:
+            problem_from(grid, point, point, clearance, voxel)
+        except InvalidProblemError as exc:
+            raise PierGuardError(str(exc).replace("start", f"--via {number}", 1)) from None
+    compiling_notice()
+    for a, b in zip(points[:-1], points[1:]):
+        leg = problem_from(grid, a, b, clearance, voxel)
+        volume, seconds = heuristic_volume(heuristic or "model", leg) if needs else (None, 0.0)
+        result = run_planner(leg, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess)
+        report = _with_heuristic_time(_plan_report(leg, result, source), seconds)
+        if report["status"] != "solved":
+            where = ", ".join(f"{v:g}" for v in a) + " -> " + ", ".join(f"{v:g}" for v in b)
+            _emit({**report, "message": f"no path on the leg {where}: {report.get('message') or report['status']}"},
+                  as_json, output)
+            return
+        legs.append({"start": report["start"], "goal": report["goal"], "cost": report["cost"], "metrics": report["metrics"]})
+        paths.append(np.asarray(report["path"]))
+    path = np.vstack([paths[0]] + [p[1:] for p in paths[1:]])
+    metrics = {k: (round(sum(leg["metrics"].get(k) or 0 for leg in legs), 6) if k in ADDITIVE else None)
+               for k in legs[0]["metrics"]}
+    report = {**_record(problem, source), "status": "solved", "planner": name, "cost": float(sum(l["cost"] for l in legs)),
+              "path": rounded(path), "metrics": metrics, "legs": legs, "seed": seed}
+    _emit(report, as_json, output)
 
 
 def planners() -> None:

@@ -108,7 +108,7 @@ def _finish(grid, surface, camera, clearance, launch, join, passes, jobs, name, 
               "unseen_occluded": 0, "unseen_out_of_reach": int(np.count_nonzero(~near)),
               "viewpoints": int(len(points)), "length_m": round(float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))), 3),
               "clearance": clearance, "camera": camera.__dict__, "planning_s": round(time.perf_counter() - began, 2)}
-    return Inspection(waypoints, np.asarray(yaw), np.zeros(len(waypoints)), capture, points, seen_any, report)
+    return Inspection(waypoints, np.asarray(yaw), np.zeros(len(waypoints)), capture, points, surface, seen_any, report)
 
 
 def figure_eight(grid: OccupancyGrid, surface: Surface, piles: tuple[int, int], *, camera: Camera, clearance: float,

@@ -55,6 +55,7 @@ class Inspection:
     tilt: np.ndarray
     capture: np.ndarray
     viewpoints: np.ndarray
+    surface: Surface
     seen: np.ndarray
     report: dict = field(default_factory=dict)
 
@@ -62,7 +63,8 @@ class Inspection:
         """The mission JSON ``pierguard inspect`` writes (``waypoints`` and ``yaw`` are what ``simulate`` reads)."""
         return {"kind": "inspection", "waypoints": np.round(self.waypoints, 6).tolist(),
                 "yaw": np.round(self.yaw, 6).tolist(), "tilt": np.round(self.tilt, 6).tolist(),
-                "capture": self.capture.tolist(), "viewpoints": np.round(self.viewpoints, 6).tolist(), **self.report}
+                "capture": self.capture.tolist(), "viewpoints": np.round(self.viewpoints, 6).tolist(),
+                "surface": np.column_stack([np.round(self.surface.centres, 3), self.seen]).tolist(), **self.report}
 
 
 def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
@@ -193,7 +195,7 @@ def plan_inspection(grid: OccupancyGrid, surface: Surface, *, camera: Camera, cl
         "planning_s": round(time.perf_counter() - began, 2),
     }
     return Inspection(waypoints, np.asarray(yaw), np.asarray(tilt), np.asarray(capture, dtype=bool),
-                      views.positions[chosen][np.array(order[1:], dtype=np.int64) - 1], seen, report)
+                      views.positions[chosen][np.array(order[1:], dtype=np.int64) - 1], surface, seen, report)
 
 
 def grid_join(problem: Problem) -> np.ndarray:

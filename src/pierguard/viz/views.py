@@ -29,7 +29,8 @@ def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heurist
         raise PierGuardError(f"{output}: the view is an .html file")
     if plan is not None:
         check_plan_fits(grid, plan)
-    path = np.array(plan["path"], dtype=np.float64).reshape(-1, 3) if plan else None
+    inspection = plan if plan is not None and plan.get("kind") == "inspection" else None
+    path = np.array(plan.get("path", plan.get("waypoints")), dtype=np.float64).reshape(-1, 3) if plan else None
     trees = [np.array(e, dtype=np.float64).reshape(-1, 2, 3) for e in plan.get("trees", [])] if plan else []
     region = None
     if heuristic:
@@ -39,7 +40,8 @@ def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heurist
     if run is not None and not grid.contains(run["position"]).all():
         raise PierGuardError("the run leaves this map: it was flown on another one")
     endpoints = {"start": np.array(plan["start"]), "goal": np.array(plan["goal"])} if plan else {}
-    write_html(scene_figure(grid, path=path, region=region, trees=trees, run=run, title=title, **endpoints), output)
+    write_html(scene_figure(grid, path=path, region=region, trees=trees, run=run, inspection=inspection, title=title,
+                            **endpoints), output)
     if png is not None:
         from pierguard.viz.figures import plan_and_side
 
