@@ -126,6 +126,8 @@ def plan_inspection(grid: OccupancyGrid, surface: Surface, *, camera: Camera, cl
                     progress: Progress | None = None) -> Inspection:
     """Plan an inspection of ``surface`` from and back to ``launch`` (see the module notes)."""
     began = time.perf_counter()
+    if not (np.isfinite(coverage) and 0 < coverage <= 1):
+        raise PierGuardError(f"--coverage must lie in (0, 1], got {coverage:g}")
     rng = np.random.default_rng(rng)
     checker = CollisionChecker(grid, clearance)
     launch = np.asarray(launch, dtype=np.float64)

@@ -10,7 +10,7 @@ alone so that it works on generated, imported and ``.3dmap`` maps alike:
 - **deck**: the top layers blocked over more than half their area; only its
   downward faces are targets (the underside).
 - **seabed**: in each column, the blocked run that starts at the bottom layer, up to
-  one voxel above the local terrain height (the median of those runs over
+  the local terrain height (the median of those runs over
   :data:`TERRAIN_WINDOW` metres, wider than a pile, so a pile standing on the seabed is
   not taken for it); its faces are not targets.
 - **thin growth** (seagrass): what a horizontal opening with a 2 x 2 voxel footprint
@@ -75,12 +75,12 @@ TERRAIN_WINDOW = 5.0
 
 
 def seabed_mask(grid: OccupancyGrid) -> np.ndarray:
-    """Per column, the blocked run from the bottom layer up to one voxel above the local terrain (the seabed)."""
+    """Per column, the blocked run from the bottom layer up to the local terrain height (the seabed)."""
     occupancy = grid.occupancy
     run = np.cumprod(occupancy, axis=2).sum(axis=2)
     width = max(3, int(np.ceil(TERRAIN_WINDOW / grid.resolution)) | 1)
     terrain = ndimage.median_filter(run, size=width, mode="nearest")
-    top = np.minimum(run, terrain + 1)
+    top = np.minimum(run, terrain)
     return np.arange(occupancy.shape[2])[None, None, :] < top[:, :, None]
 
 
@@ -171,13 +171,14 @@ def pile_targets(grid: OccupancyGrid, piles: np.ndarray) -> Surface:
         x, y, _ = piles[np.flatnonzero(outside)[0]]
         raise TargetError(f"pile at ({x:g}, {y:g}) m lies outside the map")
     centres = grid.index_to_world(np.indices(grid.shape).reshape(3, -1).T).reshape(*grid.shape, 3)
+    standing = grid.occupancy & ~seabed_mask(grid)
     mask = np.zeros(grid.shape, dtype=bool)
     for x, y, radius in piles:
         near = np.hypot(centres[..., 0] - x, centres[..., 1] - y) <= radius + grid.resolution
-        if not np.any(near & grid.occupancy):
+        if not np.any(near & standing):
             raise TargetError(f"no obstacle stands at the pile ({x:g}, {y:g}) m")
-        mask |= near
-    return _nonempty(exposed_faces(grid, mask & grid.occupancy & ~seabed_mask(grid)), "the piles")
+        mask |= near & standing
+    return _nonempty(exposed_faces(grid, mask), "the piles")
 
 
 def box_targets(grid: OccupancyGrid, box: np.ndarray) -> Surface:
