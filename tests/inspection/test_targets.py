@@ -4,8 +4,14 @@ import numpy as np
 import pytest
 from inspection.worlds import small_pier
 
-from pierguard.inspection.targets import (TargetError, box_targets, default_targets, mask_targets, pile_targets,
-                                          structure_mask)
+from pierguard.inspection.targets import (
+    TargetError,
+    box_targets,
+    default_targets,
+    mask_targets,
+    pile_targets,
+    structure_mask,
+)
 
 
 def test_piles_and_deck_underside_are_targets_and_the_seabed_is_not():

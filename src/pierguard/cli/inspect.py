@@ -11,7 +11,15 @@ from typing import Annotated, Optional
 import numpy as np
 import typer
 
-from pierguard.cli.common import ClearanceOpt, bar_callback, clearance_of, compiling_notice, jobs_option, out, progress_bar
+from pierguard.cli.common import (
+    ClearanceOpt,
+    bar_callback,
+    clearance_of,
+    compiling_notice,
+    jobs_option,
+    out,
+    progress_bar,
+)
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.fileio import atomic_write_text, require_file
 from pierguard.heuristic.resolve import heuristic_volume
@@ -64,7 +72,7 @@ def _joiner() -> PlannedJoin:
 
 def inspect(
     map_path: Annotated[Path, typer.Argument(help="Map file (.npz or .3dmap).")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Mission JSON to write.")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Mission JSON to write (required unless --list-piles).")] = None,
     pattern: Annotated[Pattern, typer.Option("--pattern", help="coverage: viewpoints, set cover and a tour (default); "
                                                                "figure-eight around two piles; lawnmower along a pile row.")] = Pattern.coverage,
     coverage: Annotated[float, typer.Option(help="Share of the coverable target surface to see.")] = 0.99,
@@ -87,6 +95,8 @@ def inspect(
         for number, (x, y, radius) in enumerate(pile_list(grid)):
             out.print(f"{number}: x {x:.2f} m, y {y:.2f} m, radius {radius:.2f} m")
         return
+    if output is None:
+        raise PierGuardError("give -o MISSION.json for the mission")
     if output.suffix.lower() != ".json":
         raise PierGuardError(f"{output}: the mission is a .json file")
     clearance_m, source = clearance_of(grid, clearance)

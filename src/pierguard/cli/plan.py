@@ -12,8 +12,21 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from pierguard.cli.common import (ClearanceOpt, GoalOpt, JsonOpt, MapArg, OutputOpt, StartOpt, VoxelOpt, clearance_of,
-                                  compiling_notice, err, fail, out, problem_from)
+from pierguard.cli.common import (
+    ClearanceOpt,
+    GoalOpt,
+    JsonOpt,
+    MapArg,
+    OutputOpt,
+    StartOpt,
+    VoxelOpt,
+    clearance_of,
+    compiling_notice,
+    err,
+    fail,
+    out,
+    problem_from,
+)
 from pierguard.cli.progress import PlanProgress
 from pierguard.errors import InvalidProblemError, NoPathError, PierGuardError
 from pierguard.heuristic.resolve import heuristic_volume
