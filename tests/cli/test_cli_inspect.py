@@ -48,6 +48,16 @@ def test_inspect_export_and_view(monkeypatch, capsys, pier, mission):
     assert code == 0, err
     items = json.loads((pier.parent / "m.plan").read_text())["mission"]["items"]
     assert sum(i["command"] == 203 for i in items) == views
+    code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "json", "-o", pier.parent / "m-out.json")
+    assert code == 0, err
+    exported = json.loads((pier.parent / "m-out.json").read_text())
+    np.testing.assert_allclose(exported["yaw"], document["yaw"])
+    assert exported["capture"] == document["capture"]
+    code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "ros-yaml", "-o", pier.parent / "m.yaml")
+    assert code == 0, err
+    quaternion_z = [float(line.split(":")[1]) for line in (pier.parent / "m.yaml").read_text().splitlines()
+                    if line.startswith("      z:")][1::2]  # position z, then orientation z, per pose
+    np.testing.assert_allclose(quaternion_z, np.sin(np.array(document["yaw"]) / 2), atol=1e-9)
     code, _, err = run(monkeypatch, capsys, "view", pier, "--plan", mission, "-o", pier.parent / "m.html")
     assert code == 0, err
     html = (pier.parent / "m.html").read_text()

@@ -65,10 +65,14 @@ ROS_TOPIC = "/pierguard/path"
 
 
 def to_json(mission: Mission) -> str:
-    """The mission as JSON: waypoints in metres, and geodetic ones when it has an origin."""
+    """The mission as JSON: waypoints in metres, yaw, tilt and captures where it has them, and geodetic points when
+    it has an origin."""
     data = {"name": mission.name, "frame_id": mission.frame_id, "speed": mission.speed,
             "acceptance_radius": mission.acceptance_radius, "waypoints": mission.waypoints.tolist(),
             "times_s": mission.times().tolist()}
+    for name in ("yaw", "tilt", "capture"):
+        if getattr(mission, name) is not None:
+            data[name] = getattr(mission, name).tolist()
     if mission.origin is not None:
         data["geo_origin"] = mission.origin.to_dict()
         data["geodetic"] = mission.geodetic().tolist()
