@@ -16,3 +16,11 @@ def run(monkeypatch, capsys, *args):
     # the first-run compile notice (tested on its own in tests/cli/test_cli_progress.py) depends on test order
     notice = "compiling kernels (first run, about 30 s; cached afterwards)\n"
     return stop.value.code or 0, captured.out, captured.err.replace(notice, "")
+
+
+def one_line_error(code, err, expected=2):
+    """The single ``error:`` line of a refused command, checked to be one line with the expected exit status."""
+    lines = err.strip().splitlines()
+    assert code == expected and len(lines) == 1 and lines[0].startswith("error: "), err
+    assert "Traceback" not in err and ".tmp" not in err and ".partial" not in err
+    return lines[0]

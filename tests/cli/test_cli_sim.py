@@ -4,17 +4,12 @@ import json
 
 import numpy as np
 import pytest
-from cli_helpers import run
+from cli_helpers import one_line_error, run
 from sim.worlds import pier
 
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import save_grid
 
-
-def one_line_error(code, err, expected=2):
-    lines = err.strip().splitlines()
-    assert code == expected and len(lines) == 1 and lines[0].startswith("error: "), err
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

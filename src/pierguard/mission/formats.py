@@ -1,13 +1,4 @@
-"""Mission formats: CSV, JSON, QGC WPL 110, QGroundControl ``.plan``, Headings and camera actions (missions with ``yaw``, ``tilt`` and ``capture``, as
-``pierguard inspect`` writes them): every waypoint carries its heading in the
-NAV_WAYPOINT yaw parameter (degrees clockwise from north), and at each capture point
-the waypoint is followed by MAV_CMD_CONDITION_YAW (115, absolute heading),
-MAV_CMD_DO_MOUNT_CONTROL (205, the camera tilt as pitch in degrees, mode 2 MAVLink
-targeting) and MAV_CMD_DO_DIGICAM_CONTROL (203, shoot). ArduSub acts on all three
-(its mission and camera libraries are ArduPilot's; CONDITION_YAW is how ArduSub turns
-to a heading, as ArduCopter ignores the waypoint's yaw parameter); the newer
-MAV_CMD_IMAGE_START_CAPTURE (2000) needs a MAVLink camera component and is not written.
-ROS ``nav_msgs/Path``.
+"""Mission formats: CSV, JSON, QGC WPL 110, QGroundControl ``.plan``, ROS ``nav_msgs/Path``.
 
 QGC WPL 110 (plain-text missions, read by ArduSub and QGroundControl)
     Tab-separated items ``index current frame command p1 p2 p3 p4 lat lon alt
