@@ -30,6 +30,8 @@ def simulate(
     speed: Annotated[float, typer.Option(help="Cruise speed, m/s.")] = DEFAULT_SPEED,
 ) -> None:
     """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs."""
+    import pymavlink  # noqa: F401  (the .tlog needs it: say so before simulating, not after)
+
     faults = tuple(Fault.parse(text) for text in fault or ())
     grid = load_map(map_path)
     document = read_plan(plan_path) if plan_path.suffix.lower() == ".json" else None
