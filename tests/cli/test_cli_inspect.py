@@ -48,6 +48,11 @@ def test_inspect_export_and_view(monkeypatch, capsys, pier, mission):
     exported = json.loads((pier.parent / "m-out.json").read_text())
     np.testing.assert_allclose(exported["yaw"], document["yaw"])
     assert exported["capture"] == document["capture"]
+    code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "csv", "-o", pier.parent / "m.csv")
+    assert code == 0, err
+    table = np.loadtxt(pier.parent / "m.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table[:, 3], (90.0 - np.degrees(document["yaw"])) % 360, atol=1e-5)
+    assert table[:, 5].sum() == views
     code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "ros-yaml", "-o", pier.parent / "m.yaml")
     assert code == 0, err
     quaternion_z = [float(line.split(":")[1]) for line in (pier.parent / "m.yaml").read_text().splitlines()

@@ -55,6 +55,18 @@ MAV_AUTOPILOT_ARDUPILOTMEGA = 3
 ROS_TOPIC = "/pierguard/path"
 
 
+def to_csv(mission: Mission) -> str:
+    """The waypoints as ``x,y,z`` CSV; missions with headings add ``yaw_deg`` (compass), ``tilt_deg`` and ``capture``."""
+    if mission.yaw is None:
+        return path_csv(mission.waypoints)
+    tilt = np.degrees(mission.tilt) if mission.tilt is not None else np.zeros(len(mission.waypoints))
+    capture = mission.capture if mission.capture is not None else np.zeros(len(mission.waypoints), dtype=bool)
+    lines = ["x,y,z,yaw_deg,tilt_deg,capture"]
+    for (x, y, z), yaw, t, c in zip(mission.waypoints, compass_degrees(mission.yaw), tilt, capture):
+        lines.append(f"{x:.6f},{y:.6f},{z:.6f},{yaw:.6f},{t:.6f},{int(c)}")
+    return "\n".join(lines) + "\n"
+
+
 def to_json(mission: Mission) -> str:
     """The mission as JSON: waypoints in metres, yaw, tilt and captures where it has them, and geodetic points when
     it has an origin."""
@@ -219,7 +231,8 @@ def _text(render: Callable[[Mission], str]) -> Callable[[Mission, Path], Path]:
 
 
 EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
-    Exporter("csv", "x,y,z waypoints in map metres", (".csv",), _text(lambda m: path_csv(m.waypoints))),
+    Exporter("csv", "x,y,z waypoints in map metres (with heading, tilt and captures for inspections)", (".csv",),
+             _text(to_csv)),
     Exporter("json", "waypoints, times and geodetic points", (".json",), _text(to_json)),
     Exporter("wpl", "QGC WPL 110 for ArduSub", (".waypoints", ".wpl", ".txt"), _text(to_wpl)),
     Exporter("plan", "QGroundControl .plan (submarine)", (".plan",),
