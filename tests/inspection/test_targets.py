@@ -50,6 +50,30 @@ def test_user_targets_and_their_errors():
     with pytest.raises(TargetError, match="no exposed surface"):
         mask_targets(grid, np.zeros(grid.shape, dtype=bool))
     boxed = box_targets(grid, np.array([6.0, 8.0, 0.0, 9.0, 10.0, 8.0]))
-    assert len(boxed) == 8 * 11 + 4
+    assert len(boxed) == 8 * 11 + 4 + 6 * 2  # the free pile's sides and top, and the deck's north edge at y = 8 m
     with pytest.raises(TargetError, match="outside the map"):
         box_targets(grid, np.array([50.0, 50, 0, 60, 60, 1]))
+
+
+def test_an_import_shell_is_not_a_target_and_the_deck_below_it_is():
+    from pierguard.world.grid import OccupancyGrid
+
+    occupancy = np.pad(small_pier().occupancy, 1, constant_values=True)  # a one-voxel shell all round
+    grid = OccupancyGrid(occupancy, 0.5)
+    surface = default_targets(grid)
+    inner = np.all((surface.voxels >= 1) & (surface.voxels <= np.array(grid.shape) - 2), axis=1)
+    assert inner.all()
+    # As in the shell-less pier: the deck underside and the pile faces.
+    assert np.count_nonzero(surface.faces[:, 2] == -1) == 32 * 16 - 3 * 4
+    assert len(surface) == len(default_targets(small_pier()))
+
+
+def test_a_box_takes_every_exposed_face_above_the_seabed():
+    from pierguard.world.grid import OccupancyGrid
+
+    occupancy = np.zeros((10, 10, 10), dtype=bool)
+    occupancy[4:6, 4:6, 4:6] = True  # a floating 1 m cube: no structure by the default rule
+    grid = OccupancyGrid(occupancy, 0.5)
+    with pytest.raises(TargetError, match="no structure"):
+        default_targets(grid)
+    assert len(box_targets(grid, np.array([0.0, 0, 0, 5, 5, 5]))) == 6 * 4

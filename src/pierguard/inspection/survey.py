@@ -25,7 +25,7 @@ from pierguard.inspection.tour import lkh, nearest_neighbour, one_tree_bound, pa
 from pierguard.inspection.viewpoints import DEFAULT_STANDOFFS, candidates
 from pierguard.problems.problem import Problem
 from pierguard.progress import Progress
-from pierguard.world.arrays import open_water
+from pierguard.world.arrays import open_water, water_top
 from pierguard.world.grid import OccupancyGrid
 
 Joiner = Callable[[Problem], np.ndarray]
@@ -68,9 +68,9 @@ class Inspection:
 
 
 def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
-    """A launch point in open water: at the clearance below the surface, in the column of water open to the
-    surface (free at the clearance all the way up) nearest the map's origin corner, and at least the clearance
-    inside the map's sides.
+    """A launch point in open water: in the top free layer at least the clearance below the surface, in the column
+    of water open to it (free at the clearance all the way up) nearest the map's origin corner, and at least the
+    clearance inside the map's sides.
 
     Raises
     ------
@@ -81,10 +81,9 @@ def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
     free = ~checker.inflated.occupancy
     centres = grid.index_to_world(np.indices(grid.shape[:2] + (1,)).reshape(3, -1).T)
     heights = grid.origin[2] + grid.resolution * (np.arange(grid.shape[2]) + 0.5)
-    below = np.flatnonzero(heights <= grid.surface_z - clearance)
-    if not len(below):
-        raise PierGuardError("the map has no water below its surface")
-    top = int(below[-1])
+    top = water_top(free, heights, grid.surface_z - clearance, 2 * grid.resolution)
+    if top < 0:
+        raise PierGuardError("the map has no free water just under its surface for a launch point; give --launch X Y Z")
     lo, hi = grid.bounds
     inside = np.all((centres[:, :2] >= lo[:2] + clearance) & (centres[:, :2] <= hi[:2] - clearance), axis=1)
     columns = open_water(free, top)[:, :, top].reshape(-1) & inside

@@ -7,6 +7,8 @@ voxelised pile faces radially, not in four directions). By default the targets
 are the faces of the *structures* and the deck's underside, told apart from voxels
 alone so that it works on generated, imported and ``.3dmap`` maps alike:
 
+- **shell**: a face layer of the map blocked all over (the one-voxel shell ``import``
+  puts around the water) is not a target and is left out of the rules below.
 - **deck**: the top layers blocked over more than half their area; only its
   downward faces are targets (the underside).
 - **seabed**: in each column, the blocked run that starts at the bottom layer, up to
@@ -84,10 +86,25 @@ def seabed_mask(grid: OccupancyGrid) -> np.ndarray:
     return np.arange(occupancy.shape[2])[None, None, :] < top[:, :, None]
 
 
+def shell_mask(occupancy: np.ndarray) -> np.ndarray:
+    """The map's face layers that are blocked all over (an import's shell), as a mask."""
+    shell = np.zeros_like(occupancy)
+    for axis in range(3):
+        for index in (0, occupancy.shape[axis] - 1):
+            layer = [slice(None)] * 3
+            layer[axis] = index
+            if occupancy[tuple(layer)].all():
+                shell[tuple(layer)] = True
+    return shell
+
+
 def structure_mask(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
     """Blocked voxels of the structures (see the module notes) and of the deck, two masks (nx, ny, nz)."""
-    occupancy = grid.occupancy
-    deck = deck_mask(occupancy)
+    shell = shell_mask(grid.occupancy)
+    occupancy = grid.occupancy & ~shell
+    below_shell = occupancy.shape[2] - int(shell[:, :, -1].all())
+    deck = np.zeros_like(occupancy)
+    deck[:, :, :below_shell] = deck_mask(occupancy[:, :, :below_shell])
     rest = occupancy & ~deck & ~seabed_mask(grid)
     thick = ndimage.binary_opening(rest, structure=np.ones((2, 2, 1), dtype=bool))
     labels, count = ndimage.label(thick | deck, structure=np.ones((3, 3, 3), dtype=bool))
@@ -182,14 +199,15 @@ def pile_targets(grid: OccupancyGrid, piles: np.ndarray) -> Surface:
 
 
 def box_targets(grid: OccupancyGrid, box: np.ndarray) -> Surface:
-    """Faces of the structures (default rule) whose centres lie in the box ``(x0, y0, z0, x1, y1, z1)``."""
+    """Exposed faces of every blocked voxel above the seabed whose centres lie in the box ``(x0, y0, z0, x1, y1, z1)``
+    (whatever the structure: the box is the user's choice)."""
     box = np.asarray(box, dtype=np.float64).reshape(2, 3)
     lo, hi = grid.bounds
     if not np.all(np.isfinite(box)) or np.any(box[0] >= box[1]):
         raise TargetError("a target box is X0 Y0 Z0 X1 Y1 Z1 with each lower corner below the upper one")
     if np.any(box[1] < lo) or np.any(box[0] > hi):
         raise TargetError("the target box lies outside the map")
-    surface = default_targets(grid)
+    surface = exposed_faces(grid, grid.occupancy & ~seabed_mask(grid))
     inside = np.all((surface.centres >= box[0]) & (surface.centres <= box[1]), axis=1)
     return _nonempty(surface.subset(inside), "the target box")
 

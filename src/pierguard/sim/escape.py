@@ -17,7 +17,7 @@ from numba import njit
 from pierguard.collision.checker import CollisionChecker
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.problems.problem import Problem
-from pierguard.world.arrays import open_water
+from pierguard.world.arrays import open_water, water_top
 from pierguard.world.grid import OccupancyGrid
 
 
@@ -96,11 +96,11 @@ def escape_route(grid: OccupancyGrid, position: np.ndarray, clearance: float) ->
             raise EscapeError(f"the vehicle is within the clearance of an obstacle with no straight way out within "
                               f"{STEP_OUT:g} m")
         stepped = True
-    centres_z = grid.origin[2] + grid.resolution * (np.arange(grid.shape[2]) + 0.5)
-    below = np.flatnonzero(centres_z <= grid.surface_z)
-    if not len(below):
-        raise EscapeError("the map has no water below its surface")
-    target = open_water(free, int(below[-1]))
+    heights = grid.origin[2] + grid.resolution * (np.arange(grid.shape[2]) + 0.5)
+    top_layer = water_top(free, heights, grid.surface_z, clearance + 2 * grid.resolution)
+    if top_layer < 0:
+        raise EscapeError("no open water is reachable: the map has no free water just under its surface")
+    target = open_water(free, top_layer)
     start = grid.voxel_of(start_point)
     voxel = nearest_target(free, target, np.asarray(start, dtype=np.int64))
     if voxel[0] < 0:

@@ -46,3 +46,12 @@ def open_water(free: np.ndarray, surface_layer: int) -> np.ndarray:
         above &= free[:, :, k]
         column[:, :, k] = above
     return column
+
+
+def water_top(free: np.ndarray, heights: np.ndarray, surface_z: float, reach: float) -> int:
+    """The highest layer of ``free`` (nx, ny, nz) with a free voxel whose centre height (``heights`` (nz,)) lies at
+    most ``reach`` below ``surface_z`` and not above it: the top of the water under the surface (a map's top shell
+    and the clearance below it pushed down); -1 if no such layer (a cave far below the surface does not count)."""
+    near = (heights <= surface_z) & (heights >= surface_z - reach)
+    layers = np.flatnonzero(near & free.any(axis=(0, 1)))
+    return int(layers[-1]) if len(layers) else -1
