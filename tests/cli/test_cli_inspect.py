@@ -10,7 +10,6 @@ from inspection.worlds import small_pier
 from pierguard.world.io import save_grid
 
 
-
 @pytest.fixture(scope="module")
 def pier(tmp_path_factory):
     return save_grid(small_pier(), tmp_path_factory.mktemp("inspect") / "pier.npz")

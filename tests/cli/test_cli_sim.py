@@ -11,7 +11,6 @@ from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import save_grid
 
 
-
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     folder = tmp_path_factory.mktemp("sim")

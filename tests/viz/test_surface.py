@@ -1,7 +1,7 @@
 import numpy as np
 
-from pierguard.viz.html import deck_layers
 from pierguard.viz.surface import exposed_faces, surface
+from pierguard.world.arrays import deck_layers
 
 
 def test_one_voxel_is_a_cube():

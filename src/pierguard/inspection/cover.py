@@ -41,7 +41,7 @@ def greedy_cover(sets: list[np.ndarray], universe: int, share: float) -> list[in
     chosen: list[int] = []
     count = 0
     while count < need:
-        # Lazy evaluation would be faster; the sets are small enough to recount the best few.
+        # Lazy greedy: stale gains are upper bounds, so recount in their order until none can beat the best.
         best, best_gain = -1, 0
         for i in np.argsort(-gains, kind="stable"):
             if gains[i] <= best_gain:

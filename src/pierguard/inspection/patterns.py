@@ -16,7 +16,7 @@ from scipy import ndimage
 from pierguard.collision.checker import CollisionChecker
 from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera, seen
-from pierguard.inspection.survey import Inspection, Joiner, join_segments
+from pierguard.inspection.survey import Inspection, Joiner, join_segments, stitch
 from pierguard.inspection.targets import Surface, structure_mask
 from pierguard.world.grid import OccupancyGrid
 
@@ -79,17 +79,8 @@ def _finish(grid, surface, camera, clearance, launch, join, passes, jobs, name, 
                              f"{bad[0] + 1}; change --standoff or --depth")
     paths = join_segments(grid, stops, clearance, join, jobs)
     yaw_pass = np.concatenate([p[1] for p in passes])
-    tilt_pass = np.zeros(len(points))
-    waypoints, yaw, capture = [stops[:1]], [0.0], [False]
-    for k, path in enumerate(paths):
-        inner = path[1:]
-        travel = np.diff(path, axis=0)
-        heading = np.arctan2(travel[:, 1], travel[:, 0])
-        waypoints.append(inner)
-        is_pass = k < len(points)
-        yaw.extend(list(heading[:-1]) + [yaw_pass[k] if is_pass else heading[-1]])
-        capture.extend([False] * (len(inner) - 1) + [is_pass])
-    waypoints = np.vstack(waypoints)
+    stop_yaw = np.r_[0.0, yaw_pass, 0.0]
+    waypoints, yaw, tilt, capture = stitch(paths, stop_yaw, np.zeros(len(stops)), np.r_[False, np.ones(len(points), bool), False])
     if not checker.path_free(waypoints):
         raise PierGuardError(f"the {name} mission failed the exact collision re-check; it is not returned")
     sight = CollisionChecker(grid, 0.0)
@@ -100,7 +91,6 @@ def _finish(grid, surface, camera, clearance, launch, join, passes, jobs, name, 
     near = np.zeros(len(surface), dtype=bool)
     for position in points:
         near |= np.linalg.norm(surface.centres - position, axis=1) <= camera.max_range
-    capture = np.asarray(capture, dtype=bool)
     report = {"targets": len(surface), "target_area_m2": round(len(surface) * surface.area, 3),
               "coverable": int(near.sum()), "seen": int(seen_any.sum()),
               "coverage_of_coverable": round(float(seen_any.sum() / max(near.sum(), 1)), 5),
@@ -108,7 +98,7 @@ def _finish(grid, surface, camera, clearance, launch, join, passes, jobs, name, 
               "unseen_occluded": 0, "unseen_out_of_reach": int(np.count_nonzero(~near)),
               "viewpoints": int(len(points)), "length_m": round(float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))), 3),
               "clearance": clearance, "camera": camera.__dict__, "planning_s": round(time.perf_counter() - began, 2)}
-    return Inspection(waypoints, np.asarray(yaw), np.zeros(len(waypoints)), capture, points, surface, seen_any, report)
+    return Inspection(waypoints, yaw, tilt, capture, points, surface, seen_any, report)
 
 
 def figure_eight(grid: OccupancyGrid, surface: Surface, piles: tuple[int, int], *, camera: Camera, clearance: float,

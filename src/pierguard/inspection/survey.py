@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pierguard.collision.checker import CollisionChecker
-from pierguard.errors import NoPathError, PierGuardError
+from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera
 from pierguard.inspection.cover import greedy_cover
 from pierguard.inspection.targets import Surface
@@ -65,6 +65,27 @@ class Inspection:
                 "yaw": np.round(self.yaw, 6).tolist(), "tilt": np.round(self.tilt, 6).tolist(),
                 "capture": self.capture.tolist(), "viewpoints": np.round(self.viewpoints, 6).tolist(),
                 "surface": np.column_stack([np.round(self.surface.centres, 3), self.seen]).tolist(), **self.report}
+
+
+def stitch(paths: list[np.ndarray], stop_yaw: np.ndarray, stop_tilt: np.ndarray, seen_at: np.ndarray):
+    """One mission from the paths (each (m, 3)) between consecutive stops ``0..n``.
+
+    Path ``k`` ends at stop ``k + 1``. A stop where ``seen_at`` is set gets its own yaw and
+    tilt and a capture; every other waypoint faces the direction of travel and keeps the
+    camera tilt of the stop before it. Returns waypoints (k, 3), yaw (k,), tilt (k,) and
+    capture (k,) bool.
+    """
+    waypoints, yaw, tilt, capture = [paths[0][:1]], [0.0], [0.0], [False]
+    for k, path in enumerate(paths):
+        inner = path[1:]
+        travel = np.diff(path, axis=0)
+        heading = np.arctan2(travel[:, 1], travel[:, 0])
+        stop = seen_at[k + 1]
+        waypoints.append(inner)
+        yaw.extend(list(heading[:-1]) + [stop_yaw[k + 1] if stop else heading[-1]])
+        tilt.extend([stop_tilt[k]] * (len(inner) - 1) + [stop_tilt[k + 1] if stop else 0.0])
+        capture.extend([False] * (len(inner) - 1) + [bool(stop)])
+    return np.vstack(waypoints), np.asarray(yaw), np.asarray(tilt), np.asarray(capture, dtype=bool)
 
 
 def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
@@ -157,19 +178,10 @@ def plan_inspection(grid: OccupancyGrid, surface: Surface, *, camera: Camera, cl
     bound = one_tree_bound(lower)
     route = stops[order + [0]]
     paths = join_segments(grid, route, clearance, join, jobs, progress)
-    waypoints, yaw, tilt, capture = [route[:1]], [0.0], [0.0], [False]
     stop_yaw = np.r_[0.0, views.yaw[chosen]][order + [0]]
     stop_tilt = np.r_[0.0, views.tilt[chosen]][order + [0]]
-    for k, path in enumerate(paths):
-        inner = path[1:]
-        travel = np.diff(path, axis=0)
-        heading = np.arctan2(travel[:, 1], travel[:, 0])
-        waypoints.append(inner)
-        last = k == len(paths) - 1
-        yaw.extend(list(heading[:-1]) + [heading[-1] if last else stop_yaw[k + 1]])
-        tilt.extend([stop_tilt[k]] * (len(inner) - 1) + [0.0 if last else stop_tilt[k + 1]])
-        capture.extend([False] * (len(inner) - 1) + [not last])
-    waypoints = np.vstack(waypoints)
+    stops_seen = np.r_[False, np.ones(len(chosen), dtype=bool), False]
+    waypoints, yaw, tilt, capture = stitch(paths, stop_yaw, stop_tilt, stops_seen)
     if not checker.path_free(waypoints):
         raise PierGuardError("the inspection tour failed the exact collision re-check; it is not returned")
     targets = len(surface)
@@ -195,13 +207,10 @@ def plan_inspection(grid: OccupancyGrid, surface: Surface, *, camera: Camera, cl
         "camera": camera.__dict__,
         "planning_s": round(time.perf_counter() - began, 2),
     }
-    return Inspection(waypoints, np.asarray(yaw), np.asarray(tilt), np.asarray(capture, dtype=bool),
+    return Inspection(waypoints, yaw, tilt, capture,
                       views.positions[chosen][np.array(order[1:], dtype=np.int64) - 1], surface, seen, report)
 
 
 def grid_join(problem: Problem) -> np.ndarray:
     """A segment by grid A* with shortcutting (exactly re-checked), for tests and as a planner-free joiner."""
-    try:
-        return problem.grid_path().path
-    except NoPathError:
-        raise
+    return problem.grid_path().path

@@ -13,7 +13,7 @@ alone so that it works on generated, imported and ``.3dmap`` maps alike:
   downward faces are targets (the underside).
 - **seabed**: in each column, the blocked run that starts at the bottom layer, up to
   the local terrain height (the median of those runs over
-  :data:`TERRAIN_WINDOW` metres, wider than a pile, so a pile standing on the seabed is
+  :data:`~pierguard.world.arrays.TERRAIN_WINDOW` metres, wider than a pile, so a pile standing on the seabed is
   not taken for it); its faces are not targets.
 - **thin growth** (seagrass): what a horizontal opening with a 2 x 2 voxel footprint
   removes, i.e. anything one voxel thick; not a target.
@@ -33,6 +33,7 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.errors import PierGuardError
+from pierguard.world.arrays import deck_layers, seabed_layers
 from pierguard.world.grid import OccupancyGrid
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
@@ -61,31 +62,6 @@ class Surface:
         return len(self.centres)
 
 
-def deck_mask(occupancy: np.ndarray, cover: float = 0.5) -> np.ndarray:
-    """The top horizontal layers blocked over more than ``cover`` of their area, as a mask."""
-    covered = occupancy.mean(axis=(0, 1)) > cover
-    k = occupancy.shape[2]
-    while k > 0 and covered[k - 1]:
-        k -= 1
-    deck = np.zeros_like(occupancy)
-    deck[:, :, k:] = occupancy[:, :, k:]
-    return deck
-
-
-TERRAIN_WINDOW = 5.0
-"""m: the horizontal window of the terrain-height median."""
-
-
-def seabed_mask(grid: OccupancyGrid) -> np.ndarray:
-    """Per column, the blocked run from the bottom layer up to the local terrain height (the seabed)."""
-    occupancy = grid.occupancy
-    run = np.cumprod(occupancy, axis=2).sum(axis=2)
-    width = max(3, int(np.ceil(TERRAIN_WINDOW / grid.resolution)) | 1)
-    terrain = ndimage.median_filter(run, size=width, mode="nearest")
-    top = np.minimum(run, terrain)
-    return np.arange(occupancy.shape[2])[None, None, :] < top[:, :, None]
-
-
 def shell_mask(occupancy: np.ndarray) -> np.ndarray:
     """The map's face layers that are blocked all over (an import's shell), as a mask."""
     shell = np.zeros_like(occupancy)
@@ -104,8 +80,8 @@ def structure_mask(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
     occupancy = grid.occupancy & ~shell
     below_shell = occupancy.shape[2] - int(shell[:, :, -1].all())
     deck = np.zeros_like(occupancy)
-    deck[:, :, :below_shell] = deck_mask(occupancy[:, :, :below_shell])
-    rest = occupancy & ~deck & ~seabed_mask(grid)
+    deck[:, :, :below_shell] = deck_layers(occupancy[:, :, :below_shell])
+    rest = occupancy & ~deck & ~seabed_layers(grid.occupancy, grid.resolution)
     thick = ndimage.binary_opening(rest, structure=np.ones((2, 2, 1), dtype=bool))
     labels, count = ndimage.label(thick | deck, structure=np.ones((3, 3, 3), dtype=bool))
     keep = np.zeros(count + 1, dtype=bool)
@@ -188,7 +164,7 @@ def pile_targets(grid: OccupancyGrid, piles: np.ndarray) -> Surface:
         x, y, _ = piles[np.flatnonzero(outside)[0]]
         raise TargetError(f"pile at ({x:g}, {y:g}) m lies outside the map")
     centres = grid.index_to_world(np.indices(grid.shape).reshape(3, -1).T).reshape(*grid.shape, 3)
-    standing = grid.occupancy & ~seabed_mask(grid)
+    standing = grid.occupancy & ~seabed_layers(grid.occupancy, grid.resolution)
     mask = np.zeros(grid.shape, dtype=bool)
     for x, y, radius in piles:
         near = np.hypot(centres[..., 0] - x, centres[..., 1] - y) <= radius + grid.resolution
@@ -207,7 +183,7 @@ def box_targets(grid: OccupancyGrid, box: np.ndarray) -> Surface:
         raise TargetError("a target box is X0 Y0 Z0 X1 Y1 Z1 with each lower corner below the upper one")
     if np.any(box[1] < lo) or np.any(box[0] > hi):
         raise TargetError("the target box lies outside the map")
-    surface = exposed_faces(grid, grid.occupancy & ~seabed_mask(grid))
+    surface = exposed_faces(grid, grid.occupancy & ~seabed_layers(grid.occupancy, grid.resolution))
     inside = np.all((surface.centres >= box[0]) & (surface.centres <= box[1]), axis=1)
     return _nonempty(surface.subset(inside), "the target box")
 

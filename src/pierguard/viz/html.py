@@ -18,6 +18,7 @@ import numpy as np
 
 from pierguard.fileio import atomic_write_text
 from pierguard.viz.surface import surface
+from pierguard.world.arrays import deck_layers, seabed_layers
 from pierguard.world.grid import OccupancyGrid
 
 OBSTACLE_COLOUR = "#8a8f98"
@@ -35,26 +36,6 @@ def _mesh(go, mask: np.ndarray, grid: OccupancyGrid, name: str, colour: str, opa
     return go.Mesh3d(x=vertices[:, 0], y=vertices[:, 1], z=vertices[:, 2], i=triangles[:, 0], j=triangles[:, 1],
                      k=triangles[:, 2], color=colour, opacity=opacity, name=name, showlegend=True, flatshading=True,
                      hoverinfo="name")
-
-
-def deck_layers(occupancy: np.ndarray, cover: float = 0.5) -> np.ndarray:
-    """The top horizontal layers blocked over more than ``cover`` of their area (a pier deck), as a mask."""
-    covered = occupancy.mean(axis=(0, 1)) > cover
-    deck = np.zeros_like(occupancy)
-    k = occupancy.shape[2]
-    while k > 0 and covered[k - 1]:
-        k -= 1
-    deck[:, :, k:] = occupancy[:, :, k:]
-    return deck
-
-
-def seabed_layers(occupancy: np.ndarray) -> np.ndarray:
-    """Per column, the blocked run from the bottom layer up to the lowest run height around it (the seabed)."""
-    from scipy import ndimage
-
-    run = np.cumprod(occupancy, axis=2).sum(axis=2)
-    floor = ndimage.minimum_filter(run, size=5, mode="nearest")
-    return np.arange(occupancy.shape[2])[None, None, :] < floor[:, :, None]
 
 
 def _segments(edges: np.ndarray) -> np.ndarray:
@@ -75,7 +56,7 @@ def scene_figure(grid: OccupancyGrid, *, path: np.ndarray | None = None, region:
     import plotly.graph_objects as go
 
     deck = deck_layers(grid.occupancy)
-    seabed = seabed_layers(grid.occupancy) & ~deck
+    seabed = seabed_layers(grid.occupancy, grid.resolution) & ~deck
     data = [_mesh(go, grid.occupancy & ~deck & ~seabed, grid, "obstacles", OBSTACLE_COLOUR, OBSTACLE_OPACITY)]
     if seabed.any():
         data.append(_mesh(go, seabed, grid, "seabed", SEABED_COLOUR, 0.6))

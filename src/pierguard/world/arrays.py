@@ -55,3 +55,29 @@ def water_top(free: np.ndarray, heights: np.ndarray, surface_z: float, reach: fl
     near = (heights <= surface_z) & (heights >= surface_z - reach)
     layers = np.flatnonzero(near & free.any(axis=(0, 1)))
     return int(layers[-1]) if len(layers) else -1
+
+
+def deck_layers(occupancy: np.ndarray, cover: float = 0.5) -> np.ndarray:
+    """The top horizontal layers blocked over more than ``cover`` of their area (a pier deck), as a mask."""
+    covered = occupancy.mean(axis=(0, 1)) > cover
+    deck = np.zeros_like(occupancy)
+    k = occupancy.shape[2]
+    while k > 0 and covered[k - 1]:
+        k -= 1
+    deck[:, :, k:] = occupancy[:, :, k:]
+    return deck
+
+
+TERRAIN_WINDOW = 5.0
+"""m: the horizontal window of the terrain-height median in :func:`seabed_layers`."""
+
+
+def seabed_layers(occupancy: np.ndarray, resolution: float) -> np.ndarray:
+    """Per column, the blocked run from the bottom layer up to the local terrain height: the median of those runs over
+    :data:`TERRAIN_WINDOW` metres, wider than a pile, so a pile standing on the seabed is not taken for it."""
+    from scipy import ndimage
+
+    run = np.cumprod(occupancy, axis=2).sum(axis=2)
+    width = max(3, int(np.ceil(TERRAIN_WINDOW / resolution)) | 1)
+    terrain = ndimage.median_filter(run, size=width, mode="nearest")
+    return np.arange(occupancy.shape[2])[None, None, :] < np.minimum(run, terrain)[:, :, None]
