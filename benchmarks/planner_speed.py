@@ -14,11 +14,18 @@ inflated grid, motion checks every 0.1 voxel, paths re-checked with PierGuard's 
 checker, first solution and 1 % target recorded as they happen).
 Finally the wall time of ``pierguard plan`` on the demo is measured with a cold and
 a warm numba cache.
+
+``--against SRC`` instead compares iterations per second of this checkout with another
+one's ``src`` folder (e.g. a ``git worktree`` of the previous commit), both run in the
+same command, alternating in fresh processes, so a kernel change is judged on the
+same machine at the same time: ``python benchmarks/planner_speed.py --against
+/tmp/old/src``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -92,10 +99,53 @@ def plan_wall_time() -> tuple[float, float]:
     return times[0], times[1]
 
 
+RATE_SCRIPT = """
+import json, sys
+from pierguard.heuristic.labels import corridor
+from pierguard.planners.api import plan
+from pierguard.planners.registry import PLANNERS
+from pierguard.planners.result import Budget
+from pierguard.problems.generate import sample_problems
+from pierguard.world import scenes
+problem = sample_problems(scenes.map2(1, shape=(64, 64, 64)), 1, rng=3, hard=True)[0]
+heuristic = corridor(problem)
+rates = {}
+for name, spec in PLANNERS.items():
+    h = heuristic if spec.needs_heuristic else None
+    plan(problem, name, budget=Budget(max_iterations=200), rng=0, heuristic=h)
+    runs = [plan(problem, name, budget=Budget(max_iterations=20_000), rng=seed, heuristic=h) for seed in range(int(sys.argv[1]))]
+    rates[name] = [r.metrics.iterations / r.metrics.time_s for r in runs]
+print(json.dumps(rates))
+"""
+
+
+def compare(other_src: str, rounds: int, seeds: int) -> None:
+    """Median iterations/s of every planner here and in ``other_src``, alternating fresh processes."""
+    here = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+    rates: dict[str, dict[str, list[float]]] = {"new": {}, "old": {}}
+    for r in range(rounds):
+        for label, src in (("old", other_src), ("new", here)) if r % 2 == 0 else (("new", here), ("old", other_src)):
+            env = {**os.environ, "PYTHONPATH": src}
+            out = subprocess.run([sys.executable, "-c", RATE_SCRIPT, str(seeds)], check=True, capture_output=True,
+                                 text=True, env=env).stdout
+            for name, values in json.loads(out.splitlines()[-1]).items():
+                rates[label].setdefault(name, []).extend(values)
+        print(f"round {r + 1}/{rounds} done", file=sys.stderr)
+    print(f"iterations/s, 20,000-iteration runs on map2 64^3 (seed-3 problem), {rounds} rounds x {seeds} seeds, medians")
+    print(f"{'planner':20s} {'this':>10s} {'other':>10s} {'ratio':>7s}")
+    for name in rates["new"]:
+        new, old = float(np.median(rates["new"][name])), float(np.median(rates["old"][name]))
+        print(f"{name:20s} {new:10,.0f} {old:10,.0f} {new / old:7.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 seeds and 3 s per run instead of 10 and 10 s")
+    parser.add_argument("--against", metavar="SRC", help="compare iterations/s with another checkout's src folder")
     args = parser.parse_args()
+    if args.against:
+        compare(args.against, rounds=2 if args.quick else 4, seeds=3)
+        return
     seeds, time_limit = (3, 3.0) if args.quick else (10, 10.0)
     grid = scenes.map2(1, shape=(64, 64, 64))
     problem = sample_problems(grid, 1, rng=3, hard=True)[0]

@@ -157,11 +157,25 @@ def _fake_clock(monkeypatch, tick: float):
 
 
 def test_time_budget_stops_the_run(window, monkeypatch):
+    from pierguard.planners import strategies
+
     _fake_clock(monkeypatch, 0.001)
-    runs = [plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0) for _ in range(2)]
+    fills = []
+    refill = strategies._Run._refill
+    monkeypatch.setattr(strategies._Run, "_refill", lambda run, n: fills.append(n) or refill(run, n))
+    runs = []
+    for _ in range(2):
+        fills.clear()
+        runs.append(plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0))
     first = runs[0].metrics
-    # about 300 clock readings: one per chunk of at most 256 iterations, one per improvement
-    assert 200 * 256 <= first.iterations <= 300 * 256
+    # the clock is read once at the start, before every fill and after every improvement, and the run
+    # stops at the first reading past 0.3 s: 300 readings, 0.001 s apart
+    assert 1 + len(fills) + len(runs[0].trace) + 1 == 301
+    assert first.time_s == pytest.approx(0.301)
+    # a fill is 16 samples after an improvement and doubles up to 256; every sample but those
+    # left when a solution improves is an iteration
+    assert fills[0] == 16 and max(fills) == 256 and set(fills) <= {16, 32, 64, 128, 256}
+    assert sum(fills) - 255 * len(runs[0].trace) <= first.iterations <= sum(fills)
     assert first.iterations == runs[1].metrics.iterations and first.nodes == runs[1].metrics.nodes
 
 
@@ -186,16 +200,24 @@ def test_turning_cost_is_used_consistently(name, hard_problems):
     assert result.cost > CostModel().path_cost(result.path)
 
 
-def test_the_kernel_is_compiled_before_the_clock_starts(window, monkeypatch):
-    """The first kernel call runs no iteration and comes before the first clock reading, so compilation is not timed."""
+def test_kernels_are_compiled_before_the_clock_starts(window, monkeypatch):
+    """Before the first clock reading the loop runs once without iterating and the sampler draws for both phases
+    (no solution, a solution) on a copy of the generator, so neither compilation is timed nor the stream changed."""
     from pierguard.planners import strategies
+    from pierguard.sampling.samplers import InformedSampler
 
     events = []
-    grow, clock = strategies.core.grow, strategies.time.perf_counter
-    monkeypatch.setattr(strategies.core, "grow", lambda *args: events.append(("grow", args[-1])) or grow(*args))
+    loop, clock, fill = strategies._Run._loop, strategies.time.perf_counter, InformedSampler.fill
+    monkeypatch.setattr(strategies._Run, "_loop", lambda run, n: events.append(("loop", n)) or loop(run, n))
     monkeypatch.setattr(strategies.time, "perf_counter", lambda: events.append(("clock",)) or clock())
-    plan(window, "rrt_star", budget=Budget(max_iterations=600), rng=0)
-    assert events[:2] == [("grow", 0), ("clock",)]
+    monkeypatch.setattr(InformedSampler, "fill", lambda self, out, state, c, path: events.append(("fill", np.isfinite(c)))
+                        or fill(self, out, state, c, path))
+    heuristic = np.ones(window.grid.shape)
+    result = plan(window, "pierguard", budget=Budget(max_iterations=600), rng=0, heuristic=heuristic)
+    assert events[:4] == [("fill", False), ("fill", True), ("loop", 0), ("clock",)]
+    monkeypatch.setattr(strategies._Run, "_warm_up", lambda run: None)
+    again = plan(window, "pierguard", budget=Budget(max_iterations=600), rng=0, heuristic=heuristic)
+    assert np.array_equal(result.path, again.path)
 
 
 def test_results_carry_both_trees_in_metres():
@@ -209,3 +231,26 @@ def test_results_carry_both_trees_in_metres():
         assert (edges >= lo).all() and (edges <= hi).all()
     assert np.allclose(one.trees[0][0, 0], problem.start)
     assert "trees" not in one.to_dict() and len(one.to_dict(trees=True)["trees"][0]) == len(one.trees[0])
+
+
+def test_a_sampler_written_outside_the_package_drives_both_strategies(hard_problems):
+    """The core only consumes samples: a sampler class defined here plans with either strategy, exactly re-checked."""
+    from pierguard.planners.strategies import BiRRTStar, RRTStar
+    from pierguard.sampling import kernels
+    from pierguard.sampling.samplers import InformedSampler, Sampler
+
+    class Halves(Sampler):
+        """Uniform, alternating between the halves of the map nearer the start and the goal."""
+
+        def fill(self, out, state, best_cost, best_path):
+            kernels.fill_uniform(out, state, self.lo, self.hi)
+            mid = (self.start[0] + self.goal[0]) / 2
+            out[0::2, 0] = np.minimum(out[0::2, 0], mid) if self.start[0] < mid else np.maximum(out[0::2, 0], mid)
+
+    problem = hard_problems[0]
+    for strategy in (RRTStar, BiRRTStar):
+        planner = strategy(InformedSampler(problem, Halves(problem)), prune=True, name="halves")
+        result = planner.solve(problem, Budget(max_iterations=6000), rng=1)
+        assert result.solved and result.planner == "halves" and problem.checker.path_free(result.path)
+        again = planner.solve(problem, Budget(max_iterations=6000), rng=1)
+        assert np.array_equal(result.path, again.path)

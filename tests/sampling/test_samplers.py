@@ -2,12 +2,15 @@ import numpy as np
 import pytest
 
 from pierguard.problems.problem import Problem
+from pierguard.sampling import kernels
+from pierguard.sampling.rng import seed_state
 from pierguard.sampling.samplers import (
     CylinderSampler,
     GuildSampler,
     InformedSampler,
     MixtureSampler,
     RegionSampler,
+    Sampler,
     UniformSampler,
 )
 from pierguard.world.grid import OccupancyGrid
@@ -116,7 +119,7 @@ def _in_spheroid(problem, pts, c):
 def test_informed_region_keeps_region_samples_inside_the_informed_set(problem):
     volume = np.zeros(problem.grid.shape)
     volume[:, 10, 10] = 1.0
-    sampler = RegionSampler(problem, volume, informed=True)
+    sampler = InformedSampler(problem, RegionSampler(problem, volume))
     before = draws(sampler, 3000)
     assert np.all(problem.grid.world_to_index(before)[:, 1:] == [10, 10])
     assert not np.all(_in_spheroid(problem, before, 17.0))
@@ -129,7 +132,7 @@ def test_informed_region_keeps_region_samples_inside_the_informed_set(problem):
 def test_informed_region_mixture_draws_its_uniform_share_from_the_informed_set(problem):
     volume = np.zeros(problem.grid.shape)
     volume[:, 10, 10] = 1.0
-    pts = draws(MixtureSampler(RegionSampler(problem, volume, informed=True), mu=0.3), 5000, best=17.0)
+    pts = draws(InformedSampler(problem, MixtureSampler(RegionSampler(problem, volume), mu=0.3)), 5000, best=17.0)
     assert np.all(_in_spheroid(problem, pts, 17.0))
     outside = ~np.all(problem.grid.world_to_index(pts)[:, 1:] == [10, 10], axis=1)
     assert outside.mean() == pytest.approx(0.3, abs=0.02)
@@ -138,7 +141,7 @@ def test_informed_region_mixture_draws_its_uniform_share_from_the_informed_set(p
 def test_informed_region_falls_back_to_the_informed_set_when_they_do_not_meet(problem):
     volume = np.zeros(problem.grid.shape)
     volume[0, 0, 19] = 1.0
-    pts = draws(RegionSampler(problem, volume, informed=True), 500, best=16.0)
+    pts = draws(InformedSampler(problem, RegionSampler(problem, volume)), 500, best=16.0)
     assert np.all(_in_spheroid(problem, pts, 16.0))
     assert not np.any(np.all(problem.grid.world_to_index(pts) == [0, 0, 19], axis=1))
 
@@ -150,9 +153,72 @@ def test_informed_region_falls_back_to_the_informed_set_when_they_do_not_meet(pr
         (lambda p: RegionSampler(p, -np.ones(p.grid.shape)), "non-negative"),
         (lambda p: RegionSampler(p, np.zeros(p.grid.shape)), "no weight"),
         (lambda p: MixtureSampler(UniformSampler(p), 1.5), "mu"),
-        (lambda p: MixtureSampler(MixtureSampler(UniformSampler(p), 0.5), 0.5), "another mixture"),
+        (lambda p: CylinderSampler(p, tube_scale=0.0), "tube_scale"),
     ],
 )
 def test_bad_sampler_arguments(problem, make, message):
     with pytest.raises(ValueError, match=message):
         make(problem)
+
+
+class PlaneSampler(Sampler):
+    """A sampler written outside the package: uniform on the horizontal plane through the end points."""
+
+    def fill(self, out, state, best_cost, best_path):
+        kernels.fill_uniform(out, state, self.lo, self.hi)
+        out[:, 2] = self.start[2]
+
+
+def test_a_new_sampler_is_one_class_and_composes(problem):
+    informed = InformedSampler(problem, PlaneSampler(problem))
+    before = draws(informed, 500)
+    assert np.allclose(before[:, 2], problem.start[2]) and not np.all(_in_spheroid(problem, before, 17.0))
+    after = draws(informed, 2000, best=17.0)
+    assert np.allclose(after[:, 2], problem.start[2]) and np.all(_in_spheroid(problem, after, 17.0))
+    # the plane's ellipse: x spans the major axis, y the minor one (semi-axes 8.5 and sqrt(8.5^2 - 7.75^2))
+    assert after[:, 0].min() < 110.0 - 8.0 and after[:, 0].max() > 110.0 + 8.0
+    assert np.abs(after[:, 1] - 5.25).max() == pytest.approx(np.sqrt(8.5**2 - 7.75**2), abs=0.1)
+
+
+def test_a_mixture_of_mixtures_keeps_its_shares(problem):
+    volume = np.zeros(problem.grid.shape)
+    volume[5, 5, 5] = 1.0
+    region = RegionSampler(problem, volume)
+    nested = MixtureSampler(MixtureSampler(region, 0.5, PlaneSampler(problem)), 0.2)
+    pts = draws(nested, 6000)
+    on_cell = np.all(problem.grid.world_to_index(pts) == [5, 5, 5], axis=1)
+    on_plane = np.isclose(pts[:, 2], problem.start[2])
+    assert on_cell.mean() == pytest.approx(0.8 * 0.5, abs=0.02)
+    assert on_plane.mean() == pytest.approx(0.8 * 0.5, abs=0.02)
+
+
+def test_one_fill_is_deterministic_and_fills_every_row(problem):
+    volume = np.zeros(problem.grid.shape)
+    volume[:, 10, 10] = 1.0
+    sampler = InformedSampler(problem, MixtureSampler(RegionSampler(problem, volume), 0.3))
+    c, path = 17.0 / 0.5, np.zeros((0, 3))
+    outs = []
+    for _ in range(2):
+        out = np.full((300, 3), np.nan)
+        sampler.fill(out, seed_state(4), c, path)
+        outs.append(out)
+    assert np.array_equal(outs[0], outs[1]) and np.isfinite(outs[0]).all()
+    start, goal = sampler.start, sampler.goal
+    assert np.all(np.linalg.norm(outs[0] - start, axis=1) + np.linalg.norm(outs[0] - goal, axis=1) <= c + 1e-9)
+
+
+def test_region_culling_never_drops_a_voxel_that_meets_the_spheroid():
+    rng = np.random.default_rng(7)
+    cells = rng.integers(0, 30, size=(400, 3))
+    offsets = rng.uniform(0, 1, size=(2000, 3))
+    for _ in range(5):
+        f1, f2 = rng.uniform(5, 25, size=3), rng.uniform(5, 25, size=3)
+        c = np.linalg.norm(f2 - f1) * rng.uniform(1.01, 1.3)
+        keep = kernels.cells_near_spheroid(cells, f1, f2, c)
+        for v, cell in enumerate(cells):
+            pts = cell + offsets
+            meets = np.any(np.linalg.norm(pts - f1, axis=1) + np.linalg.norm(pts - f2, axis=1) <= c)
+            assert keep[v] or not meets
+        centres = cells + 0.5
+        far = np.linalg.norm(centres - f1, axis=1) + np.linalg.norm(centres - f2, axis=1) > c + np.sqrt(3.0)
+        assert np.array_equal(keep, ~far)

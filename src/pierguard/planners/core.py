@@ -1,10 +1,14 @@
 """The compiled RRT* iteration shared by every planner (PierGuard paper, Alg. 1-4).
 
-One call of :func:`grow` runs iterations until a budget of iterations is spent, the
-best solution improves, the trees are full, or the spatial hash needs finer cells,
-and returns which. All state lives
-in arrays owned by the caller, so a run is resumable and the caller can time
-events. Positions are voxel coordinates; costs are metres:
+One shared kernel, :func:`extend`, steers a tree towards a sample, chooses the
+parent and rewires; one loop per strategy (:func:`grow_rrt`, :func:`grow_birrt`)
+consumes a buffer of samples that the caller's sampler filled, and returns when
+the buffer is spent, the best solution improves (so the sampler can refill for
+the new cost), the trees are full, or the spatial hash needs finer cells. All
+state lives in named arrays owned by the caller (:class:`Work`, the records
+:data:`PARAMS` and :data:`STATE`), so a run is resumable and the caller can time
+events. The core never knows which sampler it runs. Positions are voxel
+coordinates; costs are metres:
 
 ``c(x1, x2) = beta1 * |x2 - x1| + beta2 * angle(v1, x2 - x1)`` (paper Eq. 2),
 
@@ -41,22 +45,76 @@ Choices where the papers leave details open (used by every planner alike):
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from pierguard.collision.traversal import segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
-from pierguard.sampling.kernels import draw
 from pierguard.search.shortcut import sight_indices
 
-# Float parameters P[...]
-STEP, RES, BETA1, BETA2, GAMMA, CELL, K_RRT, PRUNE, RECONSTRUCT, TUBE, MIN_CELL, NEXT_CELL = range(12)
-# Integer counters C[...]
-ITER, NODES, CHECKS, NPATH, GOAL_NODE, PAIR0, PAIR1, LIVE0, LIVE1, REWIRES = range(10)
-# Float state S[...]
-BEST, PRUNED_AT = range(2)
-# Return codes of grow()
+PARAMS = np.dtype([
+    ("step", np.float64),  # steering step, voxels
+    ("res", np.float64),  # voxel size, metres
+    ("beta1", np.float64),  # Eq. 2 length weight
+    ("beta2", np.float64),  # Eq. 2 turning weight
+    ("gamma", np.float64),  # RRT* ball constant, voxels
+    ("k_rrt", np.float64),  # k-nearest constant (0: the RRT* ball)
+    ("min_cell", np.float64),  # smallest spatial-hash cell, voxels
+    ("prune", np.bool_),  # branch and bound
+    ("reconstruct", np.bool_),  # shortcut every new solution
+])
+"""The fixed parameters of a run (one record)."""
+
+STATE = np.dtype([
+    ("iteration", np.int64),
+    ("nodes", np.int64),  # nodes ever added by extension
+    ("checks", np.int64),  # segment collision checks
+    ("rewires", np.int64),
+    ("n_path", np.int64),  # vertices of the best solution in Work.path
+    ("goal_node", np.int64),  # RRT*: the goal's node, -1 before it is reached
+    ("pair", np.int64, (2,)),  # B-RRT*: the connected nodes of trees 0 and 1, -1 before
+    ("live", np.int64, (2,)),  # live nodes per tree
+    ("cursor", np.int64),  # next unused row of the sample buffer
+    ("best", np.float64),  # c_best, metres (inf before the first solution)
+    ("pruned_at", np.float64),  # c_best at the last pruning
+    ("cell", np.float64),  # spatial-hash cell, voxels
+    ("next_cell", np.float64),  # the finer cell asked for by REHASH
+])
+"""The mutable state of a run (one record)."""
+
 CHUNK_DONE, IMPROVED, FULL, REHASH = 0, 1, 2, 3
+"""Return codes of the strategy loops."""
+
+
+class Work(NamedTuple):
+    """Buffers of the trees' capacity the kernels write into.
+
+    Attributes
+    ----------
+    path : ndarray of float64, shape (2 * cap + 2, 3)
+        The best solution, voxel coordinates (``STATE.n_path`` rows).
+    near : ndarray of int64, shape (cap,)
+        Near-set node indices.
+    keys : ndarray of float64, shape (cap,)
+        Sort keys of the near set.
+    flags : ndarray of int8, shape (cap,)
+        Collision result per near node: 0 unknown, 1 free, 2 blocked.
+    stack : ndarray of int64, shape (cap,)
+        Depth-first stack of cost propagation.
+    """
+
+    path: np.ndarray
+    near: np.ndarray
+    keys: np.ndarray
+    flags: np.ndarray
+    stack: np.ndarray
+
+    @classmethod
+    def empty(cls, capacity: int) -> Work:
+        return cls(np.zeros((2 * capacity + 2, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
+                   np.zeros(capacity, np.int8), np.zeros(capacity, np.int64))
 
 
 @njit(cache=True, inline="always")
@@ -70,46 +128,33 @@ def _angle(u0, u1, u2, v0, v1, v2):
 
 
 @njit(cache=True)
-def edge_cost(T, t, a, q, P):
+def edge_cost(T, t, a, q, prm):
     """Cost of the edge from node ``a`` of tree ``t`` to point ``q``."""
-    pos, par = T[0], T[1]
+    pos, par = T.pos, T.parent
     d0, d1, d2 = q[0] - pos[t, a, 0], q[1] - pos[t, a, 1], q[2] - pos[t, a, 2]
-    c = P[BETA1] * P[RES] * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    if P[BETA2] > 0.0 and par[t, a] >= 0:
+    c = prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if prm.beta2 > 0.0 and par[t, a] >= 0:
         g = par[t, a]
-        c += P[BETA2] * _angle(pos[t, a, 0] - pos[t, g, 0], pos[t, a, 1] - pos[t, g, 1], pos[t, a, 2] - pos[t, g, 2], d0, d1, d2)
+        c += prm.beta2 * _angle(pos[t, a, 0] - pos[t, g, 0], pos[t, a, 1] - pos[t, g, 1], pos[t, a, 2] - pos[t, g, 2],
+                                d0, d1, d2)
     return c
 
 
 @njit(cache=True)
-def polyline_cost(path, n, P):
-    """Cost (metres, Eq. 2) of the first ``n`` vertices of ``path`` (voxel coordinates)."""
-    c = 0.0
-    for s in range(n - 1):
-        d = path[s + 1] - path[s]
-        c += P[BETA1] * P[RES] * np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        if P[BETA2] > 0.0 and s > 0:
-            e = path[s] - path[s - 1]
-            c += P[BETA2] * _angle(e[0], e[1], e[2], d[0], d[1], d[2])
-    return c
-
-
-@njit(cache=True)
-def _propagate(T, t, root, P, stack):
+def _propagate(T, t, root, prm, stack):
     """Recompute the costs of all descendants of ``root`` in tree ``t``."""
-    first, sib, cst, pos = T[2], T[3], T[5], T[0]
     top = 0
     stack[top] = root
     top += 1
     while top > 0:
         top -= 1
         n = stack[top]
-        c = first[t, n]
+        c = T.first_child[t, n]
         while c >= 0:
-            cst[t, c] = cst[t, n] + edge_cost(T, t, n, pos[t, c], P)
+            T.cost[t, c] = T.cost[t, n] + edge_cost(T, t, n, T.pos[t, c], prm)
             stack[top] = c
             top += 1
-            c = sib[t, c]
+            c = T.next_sibling[t, c]
 
 
 @njit(cache=True)
@@ -125,10 +170,10 @@ def _sort_by(keys, items, m):
 
 
 @njit(cache=True)
-def near_radius(live, P):
+def near_radius(live, prm):
     """The RRT* ball radius for a tree of ``live`` nodes (voxels)."""
     n = max(live, 2)
-    return min(P[STEP], P[GAMMA] * (np.log(n) / n) ** (1.0 / 3.0))
+    return min(prm.step, prm.gamma * (np.log(n) / n) ** (1.0 / 3.0))
 
 
 @njit(cache=True)
@@ -138,25 +183,24 @@ def gamma_for(measure):
 
 
 @njit(cache=True)
-def _near_set(T, t, p, nn, live, P, idx, out_n):
+def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
     """Near set of ``p`` in tree ``t`` (ball or k-nearest) with ``nn`` included; returns its size."""
     n = max(live, 2)
-    if P[K_RRT] > 0.0:
-        k = int(np.ceil(P[K_RRT] * np.log(n)))
-        radius = P[STEP]
-        m = near(T, t, p, radius, P[CELL], idx)
+    if prm.k_rrt > 0.0:
+        k = int(np.ceil(prm.k_rrt * np.log(n)))
+        radius = prm.step
+        m = near(T, t, p, radius, cell, idx)
         while m < min(k, live) and radius < 1e6:
             radius *= 2.0
-            m = near(T, t, p, radius, P[CELL], idx)
+            m = near(T, t, p, radius, cell, idx)
         if m > k:
-            pos = T[0]
             for a in range(m):
-                d = pos[t, idx[a]] - p
-                out_n[a] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-            _sort_by(out_n, idx, m)
+                d = T.pos[t, idx[a]] - p
+                scratch[a] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            _sort_by(scratch, idx, m)
             m = k
     else:
-        m = near(T, t, p, near_radius(live, P), P[CELL], idx)
+        m = near(T, t, p, near_radius(live, prm), cell, idx)
     for a in range(m):
         if idx[a] == nn:
             return m
@@ -167,219 +211,269 @@ def _near_set(T, t, p, nn, live, P, idx, out_n):
 
 
 @njit(cache=True)
-def _extract(T, C, bidirectional, path):
-    """Write the current best tree solution (start to goal) into ``path``; return its length."""
-    pos, par = T[0], T[1]
-    m = 0
-    n = C[PAIR0] if bidirectional else C[GOAL_NODE]
-    while n >= 0:
-        path[m] = pos[0, n]
-        m += 1
-        n = par[0, n]
+def _service(T, prm, s):
+    """FULL when a tree has no free slot, REHASH when the near radius outgrew the hash cell, else CHUNK_DONE."""
+    cap = T.pos.shape[1]
+    if T.count[0] >= cap - 2 or T.count[1] >= cap - 2:
+        return FULL
+    wanted = max(prm.min_cell, near_radius(max(s.live[0], s.live[1]), prm))
+    if prm.k_rrt == 0.0 and wanted < 0.5 * s.cell:
+        s.next_cell = wanted
+        return REHASH
+    return CHUNK_DONE
+
+
+@njit(cache=True)
+def extend(blocked, T, t, x_rand, target, prm, s, w):
+    """Steer tree ``t`` towards ``x_rand``, add the new node under its best parent and rewire around it.
+
+    The near set is walked in order of cost-to-come through each candidate; the
+    first collision-free parent whose cost plus ``beta1`` times the distance to
+    ``target`` beats ``c_best`` is taken (Alg. 3, l. 1-17), then near nodes are
+    reparented through the new node where cheaper (l. 18-26). Returns the new
+    node, or -1 when none was added.
+    """
+    pos, cst = T.pos, T.cost
+    nn = nearest(T, t, x_rand, s.cell, s.live[t])
+    d = x_rand - pos[t, nn]
+    dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    if dist == 0.0:
+        return -1
+    x_new = pos[t, nn] + d * min(1.0, prm.step / dist)
+    idx, keys, flags = w.near, w.keys, w.flags
+    m = _near_set(T, t, x_new, nn, s.live[t], prm, s.cell, idx, keys)
+    for a in range(m):
+        keys[a] = cst[t, idx[a]] + edge_cost(T, t, idx[a], x_new, prm)
+        flags[a] = 0
+    _sort_by(keys, idx, m)
+    h = target - x_new
+    to_go = prm.beta1 * prm.res * np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+    chosen = -1
+    for a in range(m):
+        if keys[a] + to_go >= s.best:
+            break
+        s.checks += 1
+        if segment_free(blocked, pos[t, idx[a]], x_new):
+            flags[a] = 1
+            chosen = a
+            break
+        flags[a] = 2
+    if chosen < 0:
+        return -1
+    new = add_node(T, t, x_new, idx[chosen], keys[chosen], s.cell)
+    s.nodes += 1
+    s.live[t] += 1
+    for a in range(m):
+        n = idx[a]
+        if a == chosen or n == 0:
+            continue
+        via = cst[t, new] + edge_cost(T, t, new, pos[t, n], prm)
+        if via >= cst[t, n] * (1.0 - 1e-12):
+            continue
+        if flags[a] == 0:
+            s.checks += 1
+            flags[a] = 1 if segment_free(blocked, x_new, pos[t, n]) else 2
+        if flags[a] == 1:
+            detach(T, t, n)
+            attach(T, t, n, new)
+            cst[t, n] = via
+            _propagate(T, t, n, prm, w.stack)
+            s.rewires += 1
+    return new
+
+
+@njit(cache=True)
+def _reverse(path, m):
     for a in range(m // 2):
         tmp = path[a].copy()
         path[a] = path[m - 1 - a]
         path[m - 1 - a] = tmp
-    if bidirectional:
-        n = C[PAIR1]
-        while n >= 0:
-            path[m] = pos[1, n]
-            m += 1
-            n = par[1, n]
+
+
+@njit(cache=True)
+def _root_path(T, t, n, path, m):
+    """Append node ``n`` of tree ``t`` and its ancestors to ``path`` from row ``m``; return the new row count."""
+    while n >= 0:
+        path[m] = T.pos[t, n]
+        m += 1
+        n = T.parent[t, n]
     return m
 
 
 @njit(cache=True)
-def _reconstruct(blocked, path, m, C):
-    """Greedy shortcut of ``path[:m]`` in place (RBI-RRT* path reconstruction); new length."""
-    keep, checks = sight_indices(blocked, path, m)
-    C[CHECKS] += checks
-    for k in range(len(keep)):
-        path[k] = path[keep[k]]
-    return len(keep)
+def _accept(blocked, T, prm, s, w, m, best, start, goal, n_trees):
+    """Record the solution in ``w.path[:m]`` of cost ``best``: shortcut it (RBI-RRT*) and prune when enabled."""
+    if prm.reconstruct:
+        keep, checks = sight_indices(blocked, w.path, m)
+        s.checks += checks
+        shortened = 0.0
+        for k in range(len(keep) - 1):
+            d = w.path[keep[k + 1]] - w.path[keep[k]]
+            shortened += prm.beta1 * prm.res * np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            if prm.beta2 > 0.0 and k > 0:
+                e = w.path[keep[k]] - w.path[keep[k - 1]]
+                shortened += prm.beta2 * _angle(e[0], e[1], e[2], d[0], d[1], d[2])
+        if shortened <= best:
+            for k in range(len(keep)):
+                w.path[k] = w.path[keep[k]]
+            m, best = len(keep), shortened
+    s.n_path = m
+    s.best = best
+    if prm.prune and s.best < s.pruned_at * (1.0 - 0.005):
+        _prune(T, s, n_trees, start, goal, prm)
 
 
 @njit(cache=True)
-def _tree_best(T, C, bidirectional, P):
-    """Current cost of the tree's best solution (``inf`` when none)."""
-    cst, alive = T[5], T[6]
-    if not bidirectional:
-        g = C[GOAL_NODE]
-        return cst[0, g] if g >= 0 and alive[0, g] else np.inf
-    a, b = C[PAIR0], C[PAIR1]
-    if a < 0 or not alive[0, a] or not alive[1, b]:
-        return np.inf
-    return _pair_cost(T, a, b, P)
-
-
-@njit(cache=True)
-def _pair_cost(T, a, b, P):
-    """Cost of the path through node ``a`` of tree 0 and node ``b`` of tree 1."""
-    pos, par, cst = T[0], T[1], T[5]
-    c = cst[0, a] + cst[1, b] + edge_cost(T, 0, a, pos[1, b], P)
-    if P[BETA2] > 0.0 and par[1, b] >= 0:
-        g = par[1, b]
-        d = pos[1, b] - pos[0, a]
-        e = pos[1, g] - pos[1, b]
-        c += P[BETA2] * _angle(d[0], d[1], d[2], e[0], e[1], e[2])
-    return c
-
-
-@njit(cache=True)
-def _prune(T, C, S, bidirectional, start, goal, P):
+def _prune(T, s, n_trees, start, goal, prm):
     """Branch and bound: kill nodes that cannot lead to a solution cheaper than ``c_best``."""
-    pos, par, cst, alive, count = T[0], T[1], T[5], T[6], T[7]
-    bound = S[BEST] * (1.0 + 1e-9)
-    for t in range(2 if bidirectional else 1):
+    pos, par, cst, alive, count = T.pos, T.parent, T.cost, T.alive, T.count
+    bound = s.best * (1.0 + 1e-9)
+    for t in range(n_trees):
         target = goal if t == 0 else start
         for n in range(1, count[t]):
             if not alive[t, n]:
                 continue
             d = pos[t, n] - target
-            if cst[t, n] + P[BETA1] * P[RES] * np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > bound:
+            if cst[t, n] + prm.beta1 * prm.res * np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > bound:
                 alive[t, n] = False
-                C[LIVE0 + t] -= 1
+                s.live[t] -= 1
         for n in range(1, count[t]):
             if not alive[t, n] and alive[t, par[t, n]]:
                 detach(T, t, n)
-        rebuild_hash(T, t, P[CELL])
-    S[PRUNED_AT] = S[BEST]
+        rebuild_hash(T, t, s.cell)
+    s.pruned_at = s.best
 
 
 @njit(cache=True)
-def grow(blocked, T, bidirectional, kind, mu, cdf, cells, rng, P, C, S, start, goal, lo, hi, path, idx, keys, flags, stack, n_iters):
-    """Run up to ``n_iters`` iterations; return CHUNK_DONE, IMPROVED, FULL or REHASH.
+def _reach_goal(blocked, T, new, goal, prm, s, w):
+    """RRT*: add the goal under ``new`` when it is within a step and in sight, or reparent it when cheaper."""
+    h = goal - T.pos[0, new]
+    if np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) > prm.step:
+        return
+    g = s.goal_node
+    via = T.cost[0, new] + edge_cost(T, 0, new, goal, prm)
+    if g >= 0 and via >= T.cost[0, g] * (1.0 - 1e-12):
+        return
+    s.checks += 1
+    if not segment_free(blocked, T.pos[0, new], goal):
+        return
+    if g < 0:
+        s.goal_node = add_node(T, 0, goal, new, via, s.cell)
+        s.live[0] += 1
+    else:
+        detach(T, 0, g)
+        attach(T, 0, g, new)
+        T.cost[0, g] = via
+        _propagate(T, 0, g, prm, w.stack)
 
-    FULL: the trees need more slots (the caller grows them and calls again); REHASH:
-    the near radius shrank past the hash cell (the caller rebuilds the hash at
-    ``P[NEXT_CELL]`` and calls again).
+
+@njit(cache=True, nogil=True)
+def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
+    """RRT* (Karaman & Frazzoli 2011) over ``samples[cursor:n]``; returns a code of this module.
 
     Parameters
     ----------
     blocked : ndarray of bool, shape (nx, ny, nz)
         Inflated occupancy.
-    T : tuple of arrays
-        :meth:`pierguard.planners.tree.Trees.arrays`.
-    bidirectional : bool
-        B-RRT* (two trees) or RRT* (tree 0 only).
-    kind, mu, cdf, cells
-        The sampler (see :func:`pierguard.sampling.kernels.draw`).
-    rng : ndarray of uint64, shape (4,)
-        Generator state.
-    P, C, S : ndarray
-        Parameters, counters and state (indices at the top of this module).
-    start, goal, lo, hi : ndarray, shape (3,)
-        End points and sampling box, voxel coordinates.
-    path : ndarray, shape (m, 3)
-        Receives the best solution; ``C[NPATH]`` its vertex count.
-    idx, keys, flags, stack : ndarray
-        Scratch buffers of the trees' capacity (int64, float64, int8, int64).
-    n_iters : int
-        Iteration budget of this call.
+    T : TreeArrays
+        Tree 0 is grown from ``start``.
+    params, state : ndarray of :data:`PARAMS` and :data:`STATE`, shape (1,)
+    w : Work
+    start, goal : ndarray, shape (3,)
+        End points, voxel coordinates.
+    samples : ndarray, shape (>= n, 3)
+        The sampler's buffer, voxel coordinates; one row per iteration.
+    n : int
+        Rows of ``samples`` that are valid.
     """
-    pos, cst, count = T[0], T[5], T[7]
-    cap = pos.shape[1]
-    step = P[STEP]
-    for _ in range(n_iters):
-        if count[0] >= cap - 2 or count[1] >= cap - 2:
-            return FULL
-        wanted = max(P[MIN_CELL], near_radius(max(C[LIVE0], C[LIVE1]), P))
-        if P[K_RRT] == 0.0 and wanted < 0.5 * P[CELL]:
-            P[NEXT_CELL] = wanted
-            return REHASH
-        ta = C[ITER] % 2 if bidirectional else 0
-        tb = 1 - ta
-        C[ITER] += 1
-        target = (start if ta == 1 else goal)
-        c_len = S[BEST] / (P[BETA1] * P[RES])
-        x_rand = draw(kind, mu, rng, lo, hi, start, goal, c_len, path, C[NPATH], cdf, cells, P[TUBE])
-        nn = nearest(T, ta, x_rand, P[CELL], C[LIVE0 + ta])
-        d = x_rand - pos[ta, nn]
-        dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        if dist == 0.0:
+    prm, s = params[0], state[0]
+    while s.cursor < n:
+        code = _service(T, prm, s)
+        if code != CHUNK_DONE:
+            return code
+        x_rand = samples[s.cursor]
+        s.cursor += 1
+        s.iteration += 1
+        new = extend(blocked, T, 0, x_rand, goal, prm, s, w)
+        if new < 0:
             continue
-        x_new = pos[ta, nn] + d * min(1.0, step / dist)
-        m = _near_set(T, ta, x_new, nn, C[LIVE0 + ta], P, idx, keys)
-        for a in range(m):
-            keys[a] = cst[ta, idx[a]] + edge_cost(T, ta, idx[a], x_new, P)
-            flags[a] = 0
-        _sort_by(keys, idx, m)
-        h = target - x_new
-        to_go = P[BETA1] * P[RES] * np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
-        chosen = -1
-        for a in range(m):
-            if keys[a] + to_go >= S[BEST]:
-                break
-            C[CHECKS] += 1
-            if segment_free(blocked, pos[ta, idx[a]], x_new):
-                flags[a] = 1
-                chosen = a
-                break
-            flags[a] = 2
-        if chosen < 0:
+        _reach_goal(blocked, T, new, goal, prm, s, w)
+        g = s.goal_node
+        best = T.cost[0, g] if g >= 0 and T.alive[0, g] else np.inf
+        if best < s.best * (1.0 - 1e-12):
+            m = _root_path(T, 0, g, w.path, 0)
+            _reverse(w.path, m)
+            _accept(blocked, T, prm, s, w, m, best, start, goal, 1)
+            return IMPROVED
+    return CHUNK_DONE
+
+
+@njit(cache=True)
+def _pair_cost(T, a, b, prm):
+    """Cost of the path through node ``a`` of tree 0 and node ``b`` of tree 1."""
+    pos = T.pos
+    c = T.cost[0, a] + T.cost[1, b] + edge_cost(T, 0, a, pos[1, b], prm)
+    if prm.beta2 > 0.0 and T.parent[1, b] >= 0:
+        g = T.parent[1, b]
+        d = pos[1, b] - pos[0, a]
+        e = pos[1, g] - pos[1, b]
+        c += prm.beta2 * _angle(d[0], d[1], d[2], e[0], e[1], e[2])
+    return c
+
+
+@njit(cache=True)
+def _pair_best(T, s, prm):
+    """Current cost of the connection between the trees (``inf`` when none)."""
+    a, b = s.pair[0], s.pair[1]
+    if a < 0 or not T.alive[0, a] or not T.alive[1, b]:
+        return np.inf
+    return _pair_cost(T, a, b, prm)
+
+
+@njit(cache=True)
+def _connect(blocked, T, ta, new, prm, s, w):
+    """B-RRT*: try the other tree's nodes near ``new`` in order of total cost; keep the first cheaper connection."""
+    tb = 1 - ta
+    idx, keys = w.near, w.keys
+    m = near(T, tb, T.pos[ta, new], near_radius(s.live[tb], prm), s.cell, idx)
+    for a in range(m):
+        pa, pb = (new, idx[a]) if ta == 0 else (idx[a], new)
+        keys[a] = _pair_cost(T, pa, pb, prm)
+    _sort_by(keys, idx, m)
+    bound = min(s.best, _pair_best(T, s, prm)) * (1.0 - 1e-12)
+    for a in range(m):
+        if keys[a] >= bound:
+            break
+        s.checks += 1
+        if segment_free(blocked, T.pos[ta, new], T.pos[tb, idx[a]]):
+            s.pair[ta], s.pair[tb] = new, idx[a]
+            return
+
+
+@njit(cache=True, nogil=True)
+def grow_birrt(blocked, T, params, state, w, start, goal, samples, n):
+    """B-RRT* (Jordan & Perez 2013; PierGuard Alg. 4): the trees from ``start`` and ``goal`` extend in turn.
+
+    Arguments as :func:`grow_rrt`; tree 1 is grown from ``goal``.
+    """
+    prm, s = params[0], state[0]
+    while s.cursor < n:
+        code = _service(T, prm, s)
+        if code != CHUNK_DONE:
+            return code
+        ta = s.iteration % 2
+        x_rand = samples[s.cursor]
+        s.cursor += 1
+        s.iteration += 1
+        new = extend(blocked, T, ta, x_rand, start if ta == 1 else goal, prm, s, w)
+        if new < 0:
             continue
-        new = add_node(T, ta, x_new, idx[chosen], keys[chosen], P[CELL])
-        C[NODES] += 1
-        C[LIVE0 + ta] += 1
-        for a in range(m):
-            n = idx[a]
-            if a == chosen or n == 0:
-                continue
-            via = cst[ta, new] + edge_cost(T, ta, new, pos[ta, n], P)
-            if via >= cst[ta, n] * (1.0 - 1e-12):
-                continue
-            if flags[a] == 0:
-                C[CHECKS] += 1
-                flags[a] = 1 if segment_free(blocked, x_new, pos[ta, n]) else 2
-            if flags[a] == 1:
-                detach(T, ta, n)
-                attach(T, ta, n, new)
-                cst[ta, n] = via
-                _propagate(T, ta, n, P, stack)
-                C[REWIRES] += 1
-        if not bidirectional:
-            h = goal - x_new
-            if np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) <= step:
-                g = C[GOAL_NODE]
-                via = cst[0, new] + edge_cost(T, 0, new, goal, P)
-                if g < 0 or via < cst[0, g] * (1.0 - 1e-12):
-                    C[CHECKS] += 1
-                    if segment_free(blocked, x_new, goal):
-                        if g < 0:
-                            C[GOAL_NODE] = add_node(T, 0, goal, new, via, P[CELL])
-                            C[LIVE0] += 1
-                        else:
-                            detach(T, 0, g)
-                            attach(T, 0, g, new)
-                            cst[0, g] = via
-                            _propagate(T, 0, g, P, stack)
-        else:
-            m = near(T, tb, x_new, near_radius(C[LIVE0 + tb], P), P[CELL], idx)
-            for a in range(m):
-                pa, pb = (new, idx[a]) if ta == 0 else (idx[a], new)
-                keys[a] = _pair_cost(T, pa, pb, P)
-            _sort_by(keys, idx, m)
-            current = _tree_best(T, C, bidirectional, P)
-            for a in range(m):
-                if keys[a] >= min(S[BEST], current) * (1.0 - 1e-12):
-                    break
-                C[CHECKS] += 1
-                if segment_free(blocked, x_new, pos[tb, idx[a]]):
-                    C[PAIR0], C[PAIR1] = (new, idx[a]) if ta == 0 else (idx[a], new)
-                    break
-        best = _tree_best(T, C, bidirectional, P)
-        if best < S[BEST] * (1.0 - 1e-12):
-            m = _extract(T, C, bidirectional, path)
-            if P[RECONSTRUCT] > 0.0:
-                short = _reconstruct(blocked, path, m, C)
-                shortened = polyline_cost(path, short, P)
-                if shortened <= best:
-                    m, best = short, shortened
-                else:
-                    m = _extract(T, C, bidirectional, path)
-            C[NPATH] = m
-            S[BEST] = best
-            if P[PRUNE] > 0.0 and S[BEST] < S[PRUNED_AT] * (1.0 - 0.005):
-                _prune(T, C, S, bidirectional, start, goal, P)
+        _connect(blocked, T, ta, new, prm, s, w)
+        best = _pair_best(T, s, prm)
+        if best < s.best * (1.0 - 1e-12):
+            m = _root_path(T, 0, s.pair[0], w.path, 0)
+            _reverse(w.path, m)
+            m = _root_path(T, 1, s.pair[1], w.path, m)
+            _accept(blocked, T, prm, s, w, m, best, start, goal, 2)
             return IMPROVED
     return CHUNK_DONE

@@ -48,7 +48,7 @@ def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
 
 
 def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
-    return MixtureSampler(RegionSampler(problem, heuristic, informed=True), MU)
+    return InformedSampler(problem, MixtureSampler(RegionSampler(problem, heuristic), MU))
 
 
 PLANNERS: dict[str, PlannerSpec] = {

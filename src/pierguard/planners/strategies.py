@@ -24,6 +24,10 @@ from pierguard.sampling.samplers import Sampler
 K_RRT = 2.0 ** 4 * np.e * (1.0 + 1.0 / 3.0)
 """Karaman & Frazzoli's k-nearest constant 2^(d+1) e (1 + 1/d) for d = 3."""
 _CHUNK = 256
+"""Most samples the sampler fills per call (iterations between returns to Python)."""
+_FIRST_CHUNK = 16
+"""Samples filled right after an improvement; the size then doubles up to ``_CHUNK``, so
+samples drawn for a cost that is improved on at once are few."""
 INITIAL_CAPACITY = 1 << 15
 """Tree slots allocated at the start; the trees double as they fill."""
 BYTES_PER_NODE = 208
@@ -94,6 +98,8 @@ class TreePlanner:
     """
 
     bidirectional = False
+    loop = staticmethod(core.grow_rrt)
+    """The compiled strategy loop (:mod:`pierguard.planners.core`)."""
 
     def __init__(
         self,
@@ -135,89 +141,105 @@ class RRTStar(TreePlanner):
     """Unidirectional RRT* (Karaman & Frazzoli 2011) with a pluggable sampler."""
 
     bidirectional = False
+    loop = staticmethod(core.grow_rrt)
 
 
 class BiRRTStar(TreePlanner):
     """Bidirectional RRT* (B-RRT*, Jordan & Perez 2013; PierGuard Alg. 4) with a pluggable sampler."""
 
     bidirectional = True
+    loop = staticmethod(core.grow_birrt)
 
 
 class _Run:
-    """The state of one solve: arrays for the compiled core and the bookkeeping around it."""
+    """The state of one solve: named arrays for the compiled core and the bookkeeping around it."""
 
     def __init__(self, planner: TreePlanner, problem: Problem, budget: Budget, rng_state: np.ndarray) -> None:
         grid = problem.grid
         self.planner, self.problem, self.budget, self.rng = planner, problem, budget, rng_state
+        self.sampler = planner.sampler
         self.blocked = problem.checker.blocked
         self.start = grid.world_to_voxel(problem.start)
         self.goal = grid.world_to_voxel(problem.goal)
         step = (planner.step if planner.step is not None else default_step(problem)) / grid.resolution
         if not step > 0:
             raise ValueError(f"step must be positive, got {planner.step}")
-        spec = planner.sampler.spec()
-        self.spec = spec
         measure = float(self.blocked.size - np.count_nonzero(self.blocked))
-        min_cell = max(1.0, (self.blocked.size / MAX_HASH_CELLS) ** (1.0 / 3.0))
-        self.P = np.zeros(12)
-        self.P[[core.STEP, core.RES, core.BETA1, core.BETA2, core.GAMMA, core.CELL, core.MIN_CELL]] = [
-            step, grid.resolution, planner.cost.beta1, planner.cost.beta2, core.gamma_for(measure), step, min_cell,
-        ]
-        self.P[core.K_RRT] = K_RRT if planner.k_nearest else 0.0
-        self.P[core.PRUNE] = float(planner.prune)
-        self.P[core.RECONSTRUCT] = float(planner.reconstruct)
-        self.P[core.TUBE] = spec.tube_scale
-        self.C = np.zeros(10, np.int64)
-        self.C[[core.GOAL_NODE, core.PAIR0, core.PAIR1]] = -1
-        self.S = np.array([np.inf, np.inf])
+        self.params = np.zeros(1, core.PARAMS)
+        prm = self.params[0]
+        prm["step"], prm["res"], prm["beta1"], prm["beta2"] = step, grid.resolution, planner.cost.beta1, planner.cost.beta2
+        prm["gamma"] = core.gamma_for(measure)
+        prm["k_rrt"] = K_RRT if planner.k_nearest else 0.0
+        prm["min_cell"] = max(1.0, (self.blocked.size / MAX_HASH_CELLS) ** (1.0 / 3.0))
+        prm["prune"], prm["reconstruct"] = planner.prune, planner.reconstruct
+        self.state = np.zeros(1, core.STATE)
+        st = self.state[0]
+        st["goal_node"], st["pair"] = -1, -1
+        st["best"], st["pruned_at"], st["cell"] = np.inf, np.inf, step
         limit = budget.max_iterations
         self.trees = Trees.empty(min(limit + 8, INITIAL_CAPACITY) if limit is not None else INITIAL_CAPACITY, grid.shape, step)
         add_node(self.trees.arrays(), 0, self.start, -1, 0.0, step)
-        self.C[core.LIVE0] = 1
+        st["live"][0] = 1
         if planner.bidirectional:
             add_node(self.trees.arrays(), 1, self.goal, -1, 0.0, step)
-            self.C[core.LIVE1] = 1
-        self._buffers()
-        self.lo, self.hi = np.zeros(3), np.array(grid.shape, dtype=np.float64)
+            st["live"][1] = 1
+        self.work = core.Work.empty(self.trees.capacity)
+        self.samples = np.zeros((_CHUNK, 3))
+        self.n_samples = 0
+        self.chunk = _FIRST_CHUNK
 
-    def _buffers(self) -> None:
-        cap = self.trees.capacity
-        old = getattr(self, "path", None)
-        self.path = np.zeros((2 * cap + 2, 3))
-        if old is not None:
-            self.path[: len(old)] = old
-        self.idx = np.zeros(cap, np.int64)
-        self.keys = np.zeros(cap)
-        self.flags = np.zeros(cap, np.int8)
-        self.stack = np.zeros(cap, np.int64)
+    def _grown(self) -> None:
+        """Double the trees and their work buffers, keeping the best path."""
+        self.trees = self.trees.grown()
+        old = self.work.path
+        self.work = core.Work.empty(self.trees.capacity)
+        self.work.path[: len(old)] = old
 
-    def _grow(self, n_iters: int) -> int:
-        return core.grow(
-            self.blocked, self.trees.arrays(), self.planner.bidirectional, self.spec.kind, self.spec.mu,
-            self.spec.cdf, self.spec.cells, self.rng, self.P, self.C, self.S, self.start, self.goal, self.lo, self.hi,
-            self.path, self.idx, self.keys, self.flags, self.stack, n_iters,
-        )
+    def _refill(self, n: int) -> None:
+        """Ask the sampler for ``n`` samples given the current best solution."""
+        st = self.state[0]
+        scale = self.planner.cost.beta1 * self.problem.grid.resolution
+        best_path = self.work.path[: int(st["n_path"])]
+        self.sampler.fill(self.samples[:n], self.rng, float(st["best"]) / scale, best_path)
+        self.n_samples, st["cursor"] = n, 0
+
+    def _warm_up(self) -> None:
+        """Compile (or load) every kernel the run will call, on copies, before the clock starts."""
+        rng = self.rng.copy()
+        path = np.stack([self.start, self.goal])
+        out = np.zeros((2, 3))
+        self.sampler.fill(out, rng, np.inf, path[:0])
+        self.sampler.fill(out, rng, 1.5 * float(np.linalg.norm(self.goal - self.start)) + 2.0, path)
+        self._loop(0)
+
+    def _loop(self, n: int) -> int:
+        return self.planner.loop(self.blocked, self.trees.arrays(), self.params, self.state, self.work,
+                                 self.start, self.goal, self.samples, n)
 
     def execute(self, seed: int | None, progress: Callable[[int, float, float], None] | None = None) -> PlanResult:
         budget = self.budget
+        st = self.state[0]
         trace: list[tuple[int, int, float, float]] = []
         optimal: tuple[int, int, float] | None = None
         notes: list[str] = []
         interrupted = False
-        self._grow(0)
+        self._warm_up()
         began = time.perf_counter()
         try:
             while True:
-                iterations = int(self.C[core.ITER])
-                if budget.max_iterations is not None and iterations >= budget.max_iterations:
-                    break
-                now = time.perf_counter() - began
-                if budget.max_time_s is not None and now >= budget.max_time_s:
-                    break
-                if progress is not None:
-                    progress(iterations, now, float(self.S[core.BEST]))
-                chunk = _CHUNK if budget.max_iterations is None else min(_CHUNK, budget.max_iterations - iterations)
-                code = self._grow(chunk)
+                iterations = int(st["iteration"])
+                if st["cursor"] >= self.n_samples:
+                    if budget.max_iterations is not None and iterations >= budget.max_iterations:
+                        break
+                    now = time.perf_counter() - began
+                    if budget.max_time_s is not None and now >= budget.max_time_s:
+                        break
+                    if progress is not None:
+                        progress(iterations, now, float(st["best"]))
+                    chunk = self.chunk if budget.max_iterations is None else min(self.chunk, budget.max_iterations - iterations)
+                    self._refill(chunk)
+                    self.chunk = min(2 * self.chunk, _CHUNK)
+                code = self._loop(self.n_samples)
                 if code == core.FULL:
                     try:
                         need = 3 * self.trees.capacity * BYTES_PER_NODE  # old and doubled arrays at once
@@ -225,23 +247,23 @@ class _Run:
                     except ResourceLimitError as exc:
                         notes.append(f"stopped at {iterations:,} iterations: {exc}")
                         break
-                    self.trees = self.trees.grown()
-                    self._buffers()
+                    self._grown()
                     continue
                 if code == core.REHASH:
-                    self.P[core.CELL] = self.P[core.NEXT_CELL]
-                    self.trees = self.trees.rehashed(self.P[core.CELL], self.problem.grid.shape)
+                    st["cell"] = st["next_cell"]
+                    self.trees = self.trees.rehashed(float(st["cell"]), self.problem.grid.shape)
                     continue
                 if code == core.IMPROVED:
+                    self.n_samples, self.chunk = 0, _FIRST_CHUNK  # the sampler draws again for the new solution
                     now = time.perf_counter() - began
-                    best = float(self.S[core.BEST])
-                    trace.append((int(self.C[core.ITER]), int(self.C[core.NODES]), now, best))
+                    best = float(st["best"])
+                    trace.append((int(st["iteration"]), int(st["nodes"]), now, best))
                     if budget.target_cost is not None and best <= budget.target_cost and optimal is None:
-                        optimal = (int(self.C[core.ITER]), int(self.C[core.NODES]), now)
+                        optimal = (int(st["iteration"]), int(st["nodes"]), now)
                         break
         except KeyboardInterrupt:
             interrupted = True
-            notes.append(f"interrupted after {int(self.C[core.ITER]):,} iterations")
+            notes.append(f"interrupted after {int(st['iteration']):,} iterations")
         elapsed = time.perf_counter() - began
         metrics = Metrics(
             initial_iteration=trace[0][0] if trace else None,
@@ -251,11 +273,11 @@ class _Run:
             optimal_iteration=optimal[0] if optimal else None,
             optimal_nodes=optimal[1] if optimal else None,
             optimal_time_s=optimal[2] if optimal else None,
-            iterations=int(self.C[core.ITER]),
-            nodes=int(self.C[core.NODES]),
+            iterations=int(st["iteration"]),
+            nodes=int(st["nodes"]),
             time_s=elapsed,
-            collision_checks=int(self.C[core.CHECKS]),
-            rewires=int(self.C[core.REWIRES]),
+            collision_checks=int(st["checks"]),
+            rewires=int(st["rewires"]),
         )
         trace_array = np.array(trace, dtype=np.float64).reshape(-1, 4)
         grid = self.problem.grid
@@ -264,7 +286,7 @@ class _Run:
             notes.insert(0, f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)")
             return PlanResult(Status.NO_SOLUTION, np.empty((0, 3)), np.inf, self.planner.name, metrics, trace_array,
                               "; ".join(notes), seed, trees, interrupted)
-        voxel_path = self.path[: int(self.C[core.NPATH])]
+        voxel_path = self.work.path[: int(st["n_path"])]
         path = grid.origin + grid.resolution * voxel_path
         path[0], path[-1] = self.problem.start, self.problem.goal
         return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array,

@@ -9,9 +9,25 @@ are marked dead and skipped, and :func:`rebuild_hash` drops them from the lists.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+
+class TreeArrays(NamedTuple):
+    """The arrays of :class:`Trees` as the compiled kernels take them (fields as there)."""
+
+    pos: np.ndarray
+    parent: np.ndarray
+    first_child: np.ndarray
+    next_sibling: np.ndarray
+    next_in_cell: np.ndarray
+    cost: np.ndarray
+    alive: np.ndarray
+    count: np.ndarray
+    head: np.ndarray
+    cells: np.ndarray
 
 
 @dataclass
@@ -95,10 +111,10 @@ class Trees:
             rebuild_hash(trees.arrays(), t, trees.cell)
         return trees
 
-    def arrays(self) -> tuple:
-        """The arrays in the order the compiled kernels take them."""
-        return (self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell,
-                self.cost, self.alive, self.count, self.head, self.cells)
+    def arrays(self) -> TreeArrays:
+        """The arrays as the compiled kernels take them."""
+        return TreeArrays(self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell,
+                          self.cost, self.alive, self.count, self.head, self.cells)
 
 
 @njit(cache=True, inline="always")
@@ -113,33 +129,31 @@ def cell_of(p, cell, cells):
 @njit(cache=True)
 def add_node(T, t, p, parent, cost, cell):
     """Append a node to tree ``t`` under ``parent`` (-1 for a root); return its index."""
-    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
-    n = count[t]
-    count[t] += 1
-    pos[t, n, 0], pos[t, n, 1], pos[t, n, 2] = p[0], p[1], p[2]
-    par[t, n] = parent
-    cst[t, n] = cost
-    alive[t, n] = True
-    first[t, n] = -1
+    n = T.count[t]
+    T.count[t] += 1
+    T.pos[t, n, 0], T.pos[t, n, 1], T.pos[t, n, 2] = p[0], p[1], p[2]
+    T.parent[t, n] = parent
+    T.cost[t, n] = cost
+    T.alive[t, n] = True
+    T.first_child[t, n] = -1
     if parent >= 0:
-        sib[t, n] = first[t, parent]
-        first[t, parent] = n
-    c = cell_of(p, cell, cells)
-    nxt[t, n] = head[t, c]
-    head[t, c] = n
+        T.next_sibling[t, n] = T.first_child[t, parent]
+        T.first_child[t, parent] = n
+    c = cell_of(p, cell, T.cells)
+    T.next_in_cell[t, n] = T.head[t, c]
+    T.head[t, c] = n
     return n
 
 
 @njit(cache=True)
 def rebuild_hash(T, t, cell):
     """Relink tree ``t``'s hash lists over its live nodes only."""
-    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
-    head[t, :] = -1
-    for n in range(count[t]):
-        if alive[t, n]:
-            c = cell_of(pos[t, n], cell, cells)
-            nxt[t, n] = head[t, c]
-            head[t, c] = n
+    T.head[t, :] = -1
+    for n in range(T.count[t]):
+        if T.alive[t, n]:
+            c = cell_of(T.pos[t, n], cell, T.cells)
+            T.next_in_cell[t, n] = T.head[t, c]
+            T.head[t, c] = n
 
 
 @njit(cache=True)
@@ -153,7 +167,7 @@ def _dist2(pos, t, n, p):
 @njit(cache=True)
 def nearest(T, t, p, cell, live):
     """Index of tree ``t``'s live node nearest to ``p`` (shell search, linear fallback)."""
-    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    cells = T.cells
     ci = min(max(int(p[0] / cell), 0), cells[0] - 1)
     cj = min(max(int(p[1] / cell), 0), cells[1] - 1)
     ck = min(max(int(p[2] / cell), 0), cells[2] - 1)
@@ -168,21 +182,21 @@ def nearest(T, t, p, cell, live):
                     if max(abs(i - ci), max(abs(j - cj), abs(k - ck))) != r:
                         continue
                     visited += 1
-                    n = head[t, (i * cells[1] + j) * cells[2] + k]
+                    n = T.head[t, (i * cells[1] + j) * cells[2] + k]
                     while n >= 0:
-                        if alive[t, n]:
-                            d2 = _dist2(pos, t, n, p)
+                        if T.alive[t, n]:
+                            d2 = _dist2(T.pos, t, n, p)
                             if d2 < best_d2 or (d2 == best_d2 and n < best):
                                 best_d2 = d2
                                 best = n
-                        n = nxt[t, n]
+                        n = T.next_in_cell[t, n]
         if best >= 0 and best_d2 <= (r * cell) ** 2:
             return best
         if visited > 4 * live:
             break
-    for n in range(count[t]):
-        if alive[t, n]:
-            d2 = _dist2(pos, t, n, p)
+    for n in range(T.count[t]):
+        if T.alive[t, n]:
+            d2 = _dist2(T.pos, t, n, p)
             if d2 < best_d2 or (d2 == best_d2 and n < best):
                 best_d2 = d2
                 best = n
@@ -192,7 +206,7 @@ def nearest(T, t, p, cell, live):
 @njit(cache=True)
 def near(T, t, p, radius, cell, out):
     """Write the live nodes of tree ``t`` within ``radius`` of ``p`` into ``out``; return their count."""
-    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
+    cells = T.cells
     lo_i = min(max(int((p[0] - radius) / cell), 0), cells[0] - 1)
     hi_i = min(max(int((p[0] + radius) / cell), 0), cells[0] - 1)
     lo_j = min(max(int((p[1] - radius) / cell), 0), cells[1] - 1)
@@ -204,37 +218,35 @@ def near(T, t, p, radius, cell, out):
     for i in range(lo_i, hi_i + 1):
         for j in range(lo_j, hi_j + 1):
             for k in range(lo_k, hi_k + 1):
-                n = head[t, (i * cells[1] + j) * cells[2] + k]
+                n = T.head[t, (i * cells[1] + j) * cells[2] + k]
                 while n >= 0:
-                    if alive[t, n] and _dist2(pos, t, n, p) <= r2 and m < out.shape[0]:
+                    if T.alive[t, n] and _dist2(T.pos, t, n, p) <= r2 and m < out.shape[0]:
                         out[m] = n
                         m += 1
-                    n = nxt[t, n]
+                    n = T.next_in_cell[t, n]
     return m
 
 
 @njit(cache=True)
 def detach(T, t, n):
     """Unlink node ``n`` from its parent's child list."""
-    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
-    p = par[t, n]
+    p = T.parent[t, n]
     if p < 0:
         return
-    c = first[t, p]
+    c = T.first_child[t, p]
     if c == n:
-        first[t, p] = sib[t, n]
+        T.first_child[t, p] = T.next_sibling[t, n]
         return
     while c >= 0:
-        if sib[t, c] == n:
-            sib[t, c] = sib[t, n]
+        if T.next_sibling[t, c] == n:
+            T.next_sibling[t, c] = T.next_sibling[t, n]
             return
-        c = sib[t, c]
+        c = T.next_sibling[t, c]
 
 
 @njit(cache=True)
 def attach(T, t, n, parent):
     """Make ``parent`` the parent of node ``n`` (which must be detached)."""
-    pos, par, first, sib, nxt, cst, alive, count, head, cells = T
-    par[t, n] = parent
-    sib[t, n] = first[t, parent]
-    first[t, parent] = n
+    T.parent[t, n] = parent
+    T.next_sibling[t, n] = T.first_child[t, parent]
+    T.first_child[t, parent] = n

@@ -1,8 +1,10 @@
 """Compiled sampling kernels, all in continuous voxel coordinates.
 
-One entry point, :func:`draw`, serves every sampler so the compiled tree loops can
-call it with plain arrays. ``mu > 0`` makes it a mixture: with probability ``mu`` a
-uniform sample, otherwise one from ``kind`` (Alg. 2 of the PierGuard paper).
+Each ``fill_*`` kernel writes ``out[:n]`` (shape (m, 3)) from one distribution and
+advances the generator ``state`` (shape (4,) uint64) in place; the samplers of
+:mod:`pierguard.sampling.samplers` call them, one kernel per sampler, and the
+combinators (mixture, informed intersection) are built from :func:`choose` and
+:func:`keep_informed`.
 """
 
 from __future__ import annotations
@@ -12,8 +14,8 @@ from numba import njit
 
 from pierguard.sampling.rng import uniform, unit_ball
 
-UNIFORM, INFORMED, CYLINDER, GUILD, REGION, INFORMED_REGION = 0, 1, 2, 3, 4, 5
-_TRIES = 64
+TRIES = 64
+"""Rejection rounds before a kernel falls back to a direct draw."""
 
 
 @njit(cache=True)
@@ -62,7 +64,7 @@ def _spheroid(state, f1, f2, c, lo, hi):
     d = np.linalg.norm(f2 - f1)
     box_volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
     if c <= d or spheroid_volume(f1, f2, c) >= box_volume or d == 0.0:
-        for _ in range(_TRIES):
+        for _ in range(TRIES):
             p = _uniform(state, lo, hi)
             if np.linalg.norm(p - f1) + np.linalg.norm(p - f2) <= c:
                 return p
@@ -70,7 +72,7 @@ def _spheroid(state, f1, f2, c, lo, hi):
     rot = _basis(f2 - f1)
     radii = np.array([c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0])
     centre = (f1 + f2) / 2.0
-    for _ in range(_TRIES):
+    for _ in range(TRIES):
         p = rot @ (radii * unit_ball(state)) + centre
         if _in_box(p, lo, hi):
             return p
@@ -89,7 +91,7 @@ def _tube(state, path, n_path, radius, lo, hi):
     for s in range(n_path - 1):
         lengths[s] = np.linalg.norm(path[s + 1] - path[s])
         total += lengths[s]
-    for _ in range(_TRIES):
+    for _ in range(TRIES):
         u = uniform(state) * total
         s = 0
         while s < n_path - 2 and u > lengths[s]:
@@ -133,70 +135,92 @@ def _beacons(state, start, goal, c_best, path, n_path, lo, hi):
 
 
 @njit(cache=True)
-def _region(state, cdf, cells):
-    """A voxel of ``cells`` drawn in proportion to its probability, then a uniform point inside it."""
-    u = uniform(state) * cdf[cdf.shape[0] - 1]
-    n = min(np.searchsorted(cdf, u, side="right"), cdf.shape[0] - 1)
-    return np.array([cells[n, 0] + uniform(state), cells[n, 1] + uniform(state), cells[n, 2] + uniform(state)])
+def fill_uniform(out, state, lo, hi):
+    """Rows of ``out`` (m, 3) uniform over the box ``[lo, hi)``."""
+    for s in range(out.shape[0]):
+        out[s] = _uniform(state, lo, hi)
 
 
 @njit(cache=True)
-def _informed_region(state, cdf, cells, start, goal, c_best, lo, hi):
-    """A region sample inside the informed set; a direct informed sample when the two barely meet.
-
-    Region voxels are drawn as in :func:`_region` and kept when the point lies in the
-    prolate spheroid of diameter ``c_best``: every state that can improve the solution
-    is in that spheroid (Gammell et al. 2018), so samples outside it are wasted.
-    """
-    for _ in range(_TRIES):
-        p = _region(state, cdf, cells)
-        if np.linalg.norm(p - start) + np.linalg.norm(p - goal) <= c_best:
-            return p
-    return _spheroid(state, start, goal, c_best, lo, hi)
+def fill_spheroid(out, state, f1, f2, c, lo, hi):
+    """The prolate spheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box (uniform when ``c`` is inf)."""
+    for s in range(out.shape[0]):
+        out[s] = _spheroid(state, f1, f2, c, lo, hi) if np.isfinite(c) else _uniform(state, lo, hi)
 
 
 @njit(cache=True)
-def draw(kind, mu, state, lo, hi, start, goal, c_best, path, n_path, cdf, cells, tube_scale):
-    """One sample (shape (3,), voxel coordinates) from sampler ``kind``.
+def fill_tube(out, state, path, n_path, radius, lo, hi):
+    """The union of cylinders of ``radius`` around the first ``n_path`` vertices of ``path``."""
+    for s in range(out.shape[0]):
+        out[s] = _tube(state, path, n_path, radius, lo, hi)
 
-    Parameters
-    ----------
-    kind : int
-        UNIFORM, INFORMED, CYLINDER, GUILD, REGION or INFORMED_REGION.
-    mu : float
-        Probability of a uniform sample instead (0 for none); for INFORMED_REGION the
-        uniform share is drawn from the informed set once a solution exists.
-    state : ndarray of uint64, shape (4,)
-        Generator state, advanced in place.
-    lo, hi : ndarray, shape (3,)
-        Sampling box.
-    start, goal : ndarray, shape (3,)
-        Problem end points (the informed foci).
-    c_best : float
-        Length of the best solution so far, voxel units (``inf`` when none).
-    path : ndarray, shape (m, 3)
-        Best solution's vertices; the first ``n_path`` rows are used.
-    cdf : ndarray, shape (n,)
-        Cumulative probabilities of the region's voxels (REGION and INFORMED_REGION).
-    cells : ndarray of int64, shape (n, 3)
-        Those voxels' indices.
-    tube_scale : float
-        CYLINDER radius as a fraction of the informed set's minor diameter.
+
+@njit(cache=True)
+def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
+    """GuILD local subsets through beacons on ``path`` (:func:`_beacons`)."""
+    for s in range(out.shape[0]):
+        out[s] = _beacons(state, start, goal, c, path, n_path, lo, hi)
+
+
+@njit(cache=True)
+def fill_region(out, state, cdf, cells):
+    """A voxel of ``cells`` (m, 3) drawn in proportion to its probability (``cdf``, cumulative), then uniform inside."""
+    total = cdf[cdf.shape[0] - 1]
+    for s in range(out.shape[0]):
+        v = min(np.searchsorted(cdf, uniform(state) * total, side="right"), cdf.shape[0] - 1)
+        out[s, 0] = cells[v, 0] + uniform(state)
+        out[s, 1] = cells[v, 1] + uniform(state)
+        out[s, 2] = cells[v, 2] + uniform(state)
+
+
+@njit(cache=True)
+def choose(state, share, pick):
+    """Set each entry of ``pick`` True with probability ``share``; return how many are True."""
+    k = 0
+    for s in range(pick.shape[0]):
+        pick[s] = uniform(state) < share
+        k += pick[s]
+    return k
+
+
+@njit(cache=True)
+def scatter(out, pick, first, second):
+    """``out[s]`` from ``first`` where ``pick[s]`` else from ``second``, each read in order."""
+    a = b = 0
+    for s in range(out.shape[0]):
+        if pick[s]:
+            out[s] = first[a]
+            a += 1
+        else:
+            out[s] = second[b]
+            b += 1
+
+
+@njit(cache=True)
+def keep_informed(points, f1, f2, c, out, m):
+    """Append to ``out`` (from row ``m``) the rows of ``points`` inside the spheroid; return the new row count."""
+    for s in range(points.shape[0]):
+        if m >= out.shape[0]:
+            break
+        p = points[s]
+        if np.linalg.norm(p - f1) + np.linalg.norm(p - f2) <= c:
+            out[m] = p
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def cells_near_spheroid(cells, f1, f2, c):
+    """Mask (m,) of the unit voxels ``cells`` (m, 3) that can meet the spheroid of diameter ``c``.
+
+    A point of a voxel lies within half its diagonal of the centre, so a voxel
+    whose centre has a focal-distance sum above ``c + sqrt(3)`` cannot meet it.
     """
-    if kind == INFORMED_REGION and np.isfinite(c_best):
-        if mu > 0.0 and uniform(state) < mu:
-            return _spheroid(state, start, goal, c_best, lo, hi)
-        return _informed_region(state, cdf, cells, start, goal, c_best, lo, hi)
-    if mu > 0.0 and uniform(state) < mu:
-        return _uniform(state, lo, hi)
-    if kind == REGION or kind == INFORMED_REGION:
-        return _region(state, cdf, cells)
-    if kind == UNIFORM or not np.isfinite(c_best):
-        return _uniform(state, lo, hi)
-    if kind == INFORMED:
-        return _spheroid(state, start, goal, c_best, lo, hi)
-    if kind == CYLINDER:
-        d = np.linalg.norm(goal - start)
-        radius = max(1.0, tube_scale * np.sqrt(max(c_best * c_best - d * d, 0.0)))
-        return _tube(state, path, n_path, radius, lo, hi)
-    return _beacons(state, start, goal, c_best, path, n_path, lo, hi)
+    keep = np.empty(cells.shape[0], np.bool_)
+    bound = c + np.sqrt(3.0)
+    for v in range(cells.shape[0]):
+        x, y, z = cells[v, 0] + 0.5, cells[v, 1] + 0.5, cells[v, 2] + 0.5
+        d1 = np.sqrt((x - f1[0]) ** 2 + (y - f1[1]) ** 2 + (z - f1[2]) ** 2)
+        d2 = np.sqrt((x - f2[0]) ** 2 + (y - f2[1]) ** 2 + (z - f2[2]) ** 2)
+        keep[v] = d1 + d2 <= bound
+    return keep

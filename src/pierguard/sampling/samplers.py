@@ -1,35 +1,34 @@
-"""Samplers: where a tree planner draws its next random state.
+"""Samplers: where a tree planner draws its next random states.
 
-Every sampler is bound to a problem and follows one contract::
+Every sampler is bound to a problem and fills a buffer per call::
 
-    sampler.sample(rng, best_cost, best_path=None) -> ndarray (3,)   # metres
+    sampler.fill(out, state, best_cost, best_path)
 
-``best_cost`` is the length in metres of the best solution so far (``inf`` before
-the first) and ``best_path`` its vertices, shape (m, 3) metres, which the
-solution-shaped samplers (cylinder, GuILD) need. The compiled planners read the
-same sampler through :meth:`Sampler.spec`, so both paths run one kernel.
+``out`` (n, 3) receives n samples in continuous voxel coordinates; ``state`` is the
+run's generator (:mod:`pierguard.sampling.rng`, advanced in place); ``best_cost`` is
+the best solution's length in voxels (``inf`` before the first) and ``best_path``
+its vertices (m, 3) in voxels (m = 0 before the first). The tree core calls ``fill``
+between chunks of iterations and again after every improvement, so a sampler sees
+the current solution whenever it draws, and the core never knows which sampler it
+runs. A new sampler is one subclass with ``fill`` and, for speed, a small compiled
+kernel (:mod:`pierguard.sampling.kernels`).
+
+Combinators take any samplers: :class:`MixtureSampler` (a share from one, the rest
+from the other; PierGuard Alg. 2) and :class:`InformedSampler` (only states inside
+the informed set once a solution exists; Gammell et al. 2018), which asks its inner
+sampler for :meth:`Sampler.fill_informed` so a sampler can intersect faster than
+by rejection.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from pierguard.problems.problem import Problem
 from pierguard.sampling import kernels
 from pierguard.sampling.rng import seed_state
-
-@dataclass(frozen=True)
-class SamplerSpec:
-    """What the compiled loop needs: kernel ``kind``, uniform share ``mu``, region CDF and voxels, tube scale."""
-
-    kind: int
-    mu: float = 0.0
-    cdf: np.ndarray = field(default_factory=lambda: np.zeros(1))
-    cells: np.ndarray = field(default_factory=lambda: np.zeros((1, 3), np.int64))
-    tube_scale: float = 0.5
 
 
 class Sampler(ABC):
@@ -46,42 +45,76 @@ class Sampler(ABC):
         self.goal = grid.world_to_voxel(problem.goal)
 
     @abstractmethod
-    def spec(self) -> SamplerSpec:
-        """The kernel parameters of this sampler."""
+    def fill(self, out: np.ndarray, state: np.ndarray, best_cost: float, best_path: np.ndarray) -> None:
+        """Write ``len(out)`` samples (voxel coordinates) into ``out`` (n, 3); see the module notes."""
 
-    def sample(self, rng: int | np.random.Generator | None, best_cost: float = np.inf, best_path: np.ndarray | None = None) -> np.ndarray:
-        """One sample in metres, shape (3,); see the module notes for the arguments."""
+    def fill_informed(self, out: np.ndarray, state: np.ndarray, best_cost: float, best_path: np.ndarray) -> None:
+        """Like :meth:`fill`, keeping only samples inside the informed set of ``best_cost`` (finite).
+
+        By rejection, :data:`~pierguard.sampling.kernels.TRIES` rounds at most; what
+        is still missing then comes from the informed set directly.
+        """
+        scratch = np.empty_like(out)
+        m = 0
+        for _ in range(kernels.TRIES):
+            rest = scratch[: len(out) - m]
+            self.fill(rest, state, best_cost, best_path)
+            m = kernels.keep_informed(rest, self.start, self.goal, best_cost, out, m)
+            if m == len(out):
+                return
+        kernels.fill_spheroid(out[m:], state, self.start, self.goal, best_cost, self.lo, self.hi)
+
+    def sample(self, rng: int | np.random.Generator | None, best_cost: float = np.inf,
+               best_path: np.ndarray | None = None) -> np.ndarray:
+        """One sample in metres, shape (3,), for a best solution of ``best_cost`` metres through ``best_path`` (m, 3) metres."""
         grid = self.problem.grid
-        spec = self.spec()
-        path = np.zeros((2, 3)) if best_path is None else grid.world_to_voxel(np.asarray(best_path, dtype=np.float64))
-        point = kernels.draw(
-            spec.kind, spec.mu, seed_state(rng), self.lo, self.hi, self.start, self.goal,
-            float(best_cost) / grid.resolution, path, len(path) if best_path is not None else 0,
-            spec.cdf, spec.cells, spec.tube_scale,
-        )
-        return grid.origin + grid.resolution * point
+        path = np.zeros((0, 3)) if best_path is None else grid.world_to_voxel(np.asarray(best_path, dtype=np.float64))
+        out = np.empty((1, 3))
+        self.fill(out, seed_state(rng), float(best_cost) / grid.resolution, path)
+        return grid.origin + grid.resolution * out[0]
 
 
 class UniformSampler(Sampler):
-    """Uniform over the map's box (Karaman & Frazzoli 2011)."""
+    """Uniform over the map's box (Karaman & Frazzoli 2011); its informed intersection is drawn directly."""
 
     name = "uniform"
 
-    def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.UNIFORM)
+    def fill(self, out, state, best_cost, best_path):
+        kernels.fill_uniform(out, state, self.lo, self.hi)
+
+    def fill_informed(self, out, state, best_cost, best_path):
+        kernels.fill_spheroid(out, state, self.start, self.goal, best_cost, self.lo, self.hi)
 
 
 class InformedSampler(Sampler):
-    """Direct sampling of the L2-informed set, a prolate hyperspheroid (Gammell et al. 2018).
+    """The informed set of the current solution (Gammell, Barfoot & Srinivasa 2018).
 
-    Uniform until the first solution; then the spheroid with foci at start and goal
-    and diameter ``best_cost``, intersected with the map's box.
+    Before the first solution it is ``inner``; after, ``inner`` kept inside the
+    prolate spheroid with foci at start and goal and diameter ``best_cost``. Without
+    ``inner`` the spheroid (intersected with the map's box) is sampled directly:
+    Informed RRT*'s sampler.
+
+    Parameters
+    ----------
+    problem : Problem
+    inner : Sampler, optional
+        Any sampler bound to the same problem (uniform over the map by default).
     """
 
     name = "informed"
 
-    def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.INFORMED)
+    def __init__(self, problem: Problem, inner: Sampler | None = None) -> None:
+        super().__init__(problem)
+        self.inner = inner if inner is not None else UniformSampler(problem)
+
+    def fill(self, out, state, best_cost, best_path):
+        if np.isfinite(best_cost):
+            self.inner.fill_informed(out, state, best_cost, best_path)
+        else:
+            self.inner.fill(out, state, best_cost, best_path)
+
+    def fill_informed(self, out, state, best_cost, best_path):
+        self.inner.fill_informed(out, state, best_cost, best_path)
 
 
 class CylinderSampler(Sampler):
@@ -96,10 +129,17 @@ class CylinderSampler(Sampler):
 
     def __init__(self, problem: Problem, tube_scale: float = 0.5) -> None:
         super().__init__(problem)
+        if not float(tube_scale) > 0:
+            raise ValueError(f"tube_scale must be positive, got {tube_scale}")
         self.tube_scale = float(tube_scale)
 
-    def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.CYLINDER, tube_scale=self.tube_scale)
+    def fill(self, out, state, best_cost, best_path):
+        if not np.isfinite(best_cost) or len(best_path) < 2:
+            kernels.fill_uniform(out, state, self.lo, self.hi)
+            return
+        d = float(np.linalg.norm(self.goal - self.start))
+        radius = max(1.0, self.tube_scale * np.sqrt(max(best_cost * best_cost - d * d, 0.0)))
+        kernels.fill_tube(out, state, best_path, len(best_path), radius, self.lo, self.hi)
 
 
 class GuildSampler(Sampler):
@@ -112,15 +152,20 @@ class GuildSampler(Sampler):
 
     name = "guild"
 
-    def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.GUILD)
+    def fill(self, out, state, best_cost, best_path):
+        if not np.isfinite(best_cost):
+            kernels.fill_uniform(out, state, self.lo, self.hi)
+            return
+        kernels.fill_beacons(out, state, self.start, self.goal, best_cost, best_path, len(best_path), self.lo, self.hi)
 
 
 class RegionSampler(Sampler):
     """Samples a probability volume: a voxel in proportion to its value, then uniform inside.
 
     Only the voxels with weight are kept: the CDF and its voxel list are as long as
-    the region (a few per cent of the map), not the map.
+    the region (a few per cent of the map), not the map. Its informed intersection
+    first drops the voxels that cannot meet the informed set (once per cost), so
+    late in a run, when that set is thin, few draws are rejected.
 
     Parameters
     ----------
@@ -129,17 +174,12 @@ class RegionSampler(Sampler):
     volume : ndarray of float, shape (nx, ny, nz)
         Non-negative weights, e.g. a heuristic network's probabilities; voxels blocked
         in the inflated map are dropped.
-    informed : bool
-        Once a solution exists, keep only samples inside its informed set (the prolate
-        spheroid of Gammell et al. 2018), which holds every state that can improve it;
-        a mixture's uniform share is then drawn from that set too.
     """
 
     name = "region"
 
-    def __init__(self, problem: Problem, volume: np.ndarray, informed: bool = False) -> None:
+    def __init__(self, problem: Problem, volume: np.ndarray) -> None:
         super().__init__(problem)
-        self.informed = bool(informed)
         volume = np.asarray(volume, dtype=np.float64)
         if volume.shape != problem.grid.shape:
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
@@ -149,34 +189,69 @@ class RegionSampler(Sampler):
         self.cells = np.argwhere(weights > 0)
         if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
-        self.cdf = np.cumsum(weights[tuple(self.cells.T)])
+        self.weights = weights[tuple(self.cells.T)]
+        self.cdf = np.cumsum(self.weights)
+        self._culled: tuple[float, np.ndarray, np.ndarray] | None = None
 
-    def spec(self) -> SamplerSpec:
-        return SamplerSpec(kernels.INFORMED_REGION if self.informed else kernels.REGION, cdf=self.cdf, cells=self.cells)
+    def fill(self, out, state, best_cost, best_path):
+        kernels.fill_region(out, state, self.cdf, self.cells)
+
+    def fill_informed(self, out, state, best_cost, best_path):
+        if self._culled is None or self._culled[0] != best_cost:
+            keep = kernels.cells_near_spheroid(self.cells, self.start, self.goal, best_cost)
+            self._culled = (best_cost, np.cumsum(self.weights[keep]), self.cells[keep])
+        _, cdf, cells = self._culled
+        if len(cells) == 0:
+            kernels.fill_spheroid(out, state, self.start, self.goal, best_cost, self.lo, self.hi)
+            return
+        scratch = np.empty_like(out)
+        m = 0
+        for _ in range(kernels.TRIES):
+            rest = scratch[: len(out) - m]
+            kernels.fill_region(rest, state, cdf, cells)
+            m = kernels.keep_informed(rest, self.start, self.goal, best_cost, out, m)
+            if m == len(out):
+                return
+        kernels.fill_spheroid(out[m:], state, self.start, self.goal, best_cost, self.lo, self.hi)
 
 
 class MixtureSampler(Sampler):
-    """Uniform with probability ``mu``, otherwise ``inner`` (PierGuard Alg. 2).
+    """``other`` with probability ``mu``, otherwise ``inner`` (PierGuard Alg. 2).
 
     Parameters
     ----------
     inner : Sampler
-        Any non-mixture sampler bound to the same problem.
+        Any sampler bound to the problem.
     mu : float
-        Probability of a uniform sample, in [0, 1].
+        Probability of a sample from ``other``, in [0, 1].
+    other : Sampler, optional
+        Uniform over the map by default (the paper's mixture).
+
+    Its informed intersection is the mixture of its parts' intersections with the
+    same shares, so the ``mu`` share keeps covering the whole informed set.
     """
 
     name = "mixture"
 
-    def __init__(self, inner: Sampler, mu: float) -> None:
+    def __init__(self, inner: Sampler, mu: float, other: Sampler | None = None) -> None:
         super().__init__(inner.problem)
-        if isinstance(inner, MixtureSampler):
-            raise ValueError("a mixture's inner sampler cannot be another mixture")
         if not 0.0 <= float(mu) <= 1.0:
             raise ValueError(f"mu must lie in [0, 1], got {mu}")
         self.inner = inner
         self.mu = float(mu)
+        self.other = other if other is not None else UniformSampler(inner.problem)
 
-    def spec(self) -> SamplerSpec:
-        inner = self.inner.spec()
-        return SamplerSpec(inner.kind, self.mu, inner.cdf, inner.cells, inner.tube_scale)
+    def _split(self, out, state, best_cost, best_path, informed):
+        pick = np.empty(len(out), np.bool_)
+        k = kernels.choose(state, self.mu, pick)
+        first, second = np.empty((k, 3)), np.empty((len(out) - k, 3))
+        for part, buffer in ((self.other, first), (self.inner, second)):
+            if len(buffer):
+                (part.fill_informed if informed else part.fill)(buffer, state, best_cost, best_path)
+        kernels.scatter(out, pick, first, second)
+
+    def fill(self, out, state, best_cost, best_path):
+        self._split(out, state, best_cost, best_path, informed=False)
+
+    def fill_informed(self, out, state, best_cost, best_path):
+        self._split(out, state, best_cost, best_path, informed=True)
