@@ -35,9 +35,9 @@ import time
 import numpy as np
 
 from pierguard.bench.ompl import OMPL_PLANNERS, run_ompl
+from pierguard.bench.reference import reference_optimum
 from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
-from pierguard.bench.reference import reference_optimum
 from pierguard.planners.registry import PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems

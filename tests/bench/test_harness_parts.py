@@ -152,7 +152,10 @@ def test_suite_with_ompl_writes_rows_traces_and_tables(tmp_path):
                              "problems": [{"name": "m", "scene": "map1", "scene_seed": 1, "shape": [24, 24, 12]}]})
     rows = read_runs(run_suite(suite, tmp_path, jobs=1))
     assert [(r["planner"], r["status"]) for r in rows] == [("pierguard", "solved"), ("ompl:RRTConnect", "solved")]
-    assert float(rows[0]["heuristic_time_s"]) > 0 and rows[1]["heuristic_time_s"] == "0.0"
+    # the region is computed while the trees grow: a run that reaches the target before the region is
+    # needed never pays for it
+    assert rows[1]["heuristic_time_s"] == "0.0" and rows[1]["heuristic_ready_s"] == ""
+    assert rows[0]["heuristic_ready_s"] == "" or float(rows[0]["heuristic_time_s"]) > 0
     assert sorted(p.name for p in (tmp_path / "traces").iterdir()) == ["m-0.ompl-RRTConnect.0.csv", "m-0.pierguard.0.csv"]
     run_suite(suite, tmp_path, jobs=1)
     sessions = json.loads((tmp_path / "sessions.json").read_text())

@@ -6,6 +6,7 @@ from pierguard.sampling import kernels
 from pierguard.sampling.rng import seed_state
 from pierguard.sampling.samplers import (
     CylinderSampler,
+    DeferredSampler,
     GuildSampler,
     InformedSampler,
     MixtureSampler,
@@ -222,3 +223,54 @@ def test_region_culling_never_drops_a_voxel_that_meets_the_spheroid():
         centres = cells + 0.5
         far = np.linalg.norm(centres - f1, axis=1) + np.linalg.norm(centres - f2, axis=1) > c + np.sqrt(3.0)
         assert np.array_equal(keep, ~far)
+
+
+def test_deferred_sampler_waits_then_switches_where_told(problem):
+    calls = []
+
+    def make():
+        calls.append(1)
+        return PlaneSampler(problem)
+
+    deferred = DeferredSampler(problem, make, UniformSampler(problem), start_after=64, switch_after=96)
+    state, path = seed_state(0), np.zeros((0, 3))
+    rows = []
+    for _ in range(8):
+        out = np.empty((32, 3))
+        deferred.fill(out, state, np.inf, path)
+        rows.append(out)
+        if len(rows) == 2:
+            assert calls == []  # 64 samples drawn, no solution yet: the build has not started
+    on_plane = [np.allclose(r[:, 2], deferred.start[2]) for r in rows]
+    assert on_plane == [False, False, False, True, True, True, True, True] and calls == [1]
+    report = deferred.finish()
+    assert report["deferred_samples"] == 96 and report["deferred_build_s"] >= 0
+
+
+def test_deferred_sampler_starts_at_the_first_solution_and_reports_failures(problem):
+    def broken():
+        raise RuntimeError("model file vanished")
+
+    deferred = DeferredSampler(problem, broken, UniformSampler(problem), start_after=10**9, switch_after=0)
+    out, state = np.empty((4, 3)), seed_state(0)
+    deferred.fill(out, state, np.inf, np.zeros((0, 3)))
+    assert deferred.finish() == {}
+    with pytest.raises(RuntimeError, match="vanished"):
+        deferred.fill(out, state, 40.0, np.zeros((0, 3)))
+
+
+def test_a_region_computed_during_the_run_replays_with_switch_after():
+    from pierguard.planners.api import plan
+    from pierguard.planners.result import Budget
+    from pierguard.problems.generate import sample_problems
+    from pierguard.world import scenes
+
+    problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
+    volume = np.ones(problem.grid.shape)
+    free = plan(problem, "pierguard", budget=Budget(max_iterations=3000), rng=2, heuristic=lambda: volume)
+    switched = free.metrics.sampler["deferred_samples"]
+    again = [plan(problem, "pierguard", budget=Budget(max_iterations=3000), rng=2, heuristic=lambda: volume,
+                  switch_after=switched) for _ in range(2)]
+    assert np.array_equal(again[0].path, again[1].path) and np.array_equal(again[0].path, free.path)
+    assert again[0].metrics.sampler["deferred_samples"] == switched and problem.checker.path_free(free.path)
+    assert "region sampled from sample" in free.message

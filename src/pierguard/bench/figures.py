@@ -87,7 +87,6 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
             for r in (r for r in runs if r["planner"] == planner):
                 path = trace_path(folder / "traces", r["problem"], planner, r["seed"])
                 trace = read_trace(path)
-                trace[:, 2] += float(r["heuristic_time_s"] or 0.0)
                 curves.append(best_cost_at(trace, times) / float(r["reference"]))
             unsolved = np.array(curves)
             q1, median, q3 = np.percentile(np.where(np.isfinite(unsolved), unsolved, UNSOLVED), [25, 50, 75], axis=0)

@@ -169,7 +169,7 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
     row = {
         "status": "solved" if solved else "no_solution", "cost": cost if solved else None,
         **{column: seen.get(column) for column in RUN_COLUMNS},  # nodes and checks: OMPL does not count them
-        "iterations": count(), "time_s": elapsed, "heuristic_time_s": 0.0,
+        "iterations": count(), "time_s": elapsed, "heuristic_time_s": 0.0, "heuristic_ready_s": None,
         "path_valid": bool(problem.checker.path_free(path)) if solved else None,
     }
     return row, np.array(trace, dtype=np.float64).reshape(-1, 4)

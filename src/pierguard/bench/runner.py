@@ -17,8 +17,11 @@ An output folder holds
 
 Rows are appended and flushed one by one; a run killed at any moment and started
 again skips the runs already recorded (a torn last line is dropped) and computes the
-rest. The region planners use the shipped heuristic model, its inference time being
-reported in ``heuristic_time_s`` and included in ``optimal_time_s``.
+rest. The region planners use the shipped heuristic model, computed on a worker thread
+while the trees grow (:class:`pierguard.sampling.samplers.DeferredSampler`): the
+planner's clock runs from before the inference starts, so every time column includes
+it; ``heuristic_time_s`` is the inference's own duration and ``heuristic_ready_s`` when
+the region took over (empty when the run ended first).
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ from pierguard.problems.problem import Problem
 from pierguard.progress import stage_counter
 from pierguard.world.grid import OccupancyGrid
 
-COLUMNS = ("problem", "planner", "seed", "status", "cost", *RUN_COLUMNS, "heuristic_time_s", "path_valid", "reference",
+COLUMNS = ("problem", "planner", "seed", "status", "cost", *RUN_COLUMNS, "heuristic_time_s", "heuristic_ready_s", "path_valid", "reference",
            "eps", "target")
 
 
@@ -131,24 +134,18 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
                "reference": reference, "eps": eps, "target": target}
         _write_trace(trace_path(traces, problem.name, planner, seed), trace)
         return row
-    heuristic, infer = None, 0.0
+    heuristic = None
     if ALL_PLANNERS[planner].needs_heuristic:
         model = _model(threads)
-        began = time.perf_counter()
-        heuristic = model.heuristic(problem)
-        infer = time.perf_counter() - began
+        heuristic = functools.partial(model.heuristic, problem)
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)
     result = plan(problem, planner, budget=budget, rng=seed, heuristic=heuristic)
     m = result.metrics
     row = {"problem": problem.name, "planner": planner, "seed": seed, "status": result.status.value,
            "cost": result.cost if result.solved else None, **{k: getattr(m, k) for k in RUN_COLUMNS},
-           "heuristic_time_s": infer,
+           "heuristic_time_s": m.sampler.get("deferred_build_s", 0.0), "heuristic_ready_s": m.sampler.get("deferred_ready_s"),
            "path_valid": problem.checker.path_free(result.path) if result.solved else None,
            "reference": reference, "eps": eps, "target": target}
-    if row["optimal_time_s"] is not None:
-        row["optimal_time_s"] += infer
-    if row["initial_time_s"] is not None:
-        row["initial_time_s"] += infer
     _write_trace(trace_path(traces, problem.name, planner, seed), result.trace)
     return row
 

@@ -22,7 +22,8 @@ def plan(
     *,
     budget: Budget = Budget(),
     rng: int | np.random.Generator | None = None,
-    heuristic: np.ndarray | None = None,
+    heuristic: np.ndarray | Callable[[], np.ndarray] | None = None,
+    switch_after: int | None = None,
     postprocess: str = "none",
     step: float | None = None,
     k_nearest: bool = False,
@@ -40,8 +41,14 @@ def plan(
         Iteration, time and target-cost limits.
     rng : int or Generator, optional
         Seed; the same seed gives the same tree and path.
-    heuristic : ndarray, shape (nx, ny, nz), optional
-        Probability volume for the region-based planners.
+    heuristic : ndarray, shape (nx, ny, nz), or callable, optional
+        Probability volume for the region-based planners, or a function returning it,
+        which then runs on a worker thread while the trees grow (see
+        :func:`pierguard.planners.registry.build`).
+    switch_after : int, optional
+        With a heuristic function: sample the region from the first fill after this
+        many samples, waiting for it if need be (the run is then fixed by ``rng``);
+        by default as soon as it is ready.
     postprocess : {"none", "shortcut", "smooth"}
         Applied to the solution after the method's own refinement; ``smooth``
         shortcuts first. The paper's metrics always describe the tree's solution.
@@ -57,7 +64,8 @@ def plan(
     """
     if postprocess not in POSTPROCESS:
         raise ValueError(f"postprocess must be one of {', '.join(POSTPROCESS)}, got {postprocess!r}")
-    result = build(planner, problem, heuristic, step=step, k_nearest=k_nearest, cost=cost).solve(problem, budget, rng, progress)
+    result = build(planner, problem, heuristic, step=step, k_nearest=k_nearest, cost=cost,
+                   switch_after=switch_after).solve(problem, budget, rng, progress)
     if not result.solved:
         return result
     checker = problem.checker

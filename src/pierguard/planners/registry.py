@@ -16,8 +16,16 @@ import numpy as np
 from pierguard.planners.postprocess import dwa_refine
 from pierguard.planners.strategies import BiRRTStar, CostModel, RRTStar, TreePlanner
 from pierguard.problems.problem import Problem
-from pierguard.sampling import CylinderSampler, GuildSampler, InformedSampler, MixtureSampler, RegionSampler
-from pierguard.sampling import Sampler, UniformSampler
+from pierguard.sampling import (
+    CylinderSampler,
+    DeferredSampler,
+    GuildSampler,
+    InformedSampler,
+    MixtureSampler,
+    RegionSampler,
+    Sampler,
+    UniformSampler,
+)
 
 MU = 0.1
 """Share of uniform samples in the region-based planners (PierGuard Alg. 2, l. 1).
@@ -41,6 +49,8 @@ class PlannerSpec:
     reconstruct: bool = False
     refine: Callable | None = None
     needs_heuristic: bool = False
+    waiting: Callable[[Problem], Sampler] = UniformSampler
+    """What a region-based recipe samples while its heuristic is still being computed."""
 
 
 def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
@@ -73,7 +83,7 @@ PLANNERS: dict[str, PlannerSpec] = {
         PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region (mu uniform) inside the informed "
                     "set, branch and bound, path reconstruction",
                     "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024", BiRRTStar, _informed_region,
-                    reconstruct=True, needs_heuristic=True),
+                    reconstruct=True, needs_heuristic=True, waiting=InformedSampler),
     )
 }
 """The nine planners, in the column order of the paper's Table I.
@@ -94,7 +104,8 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "region (mu uniform over the map), branch and bound", "Wang et al., PierGuard",
                     BiRRTStar, _region, needs_heuristic=True),
         PlannerSpec("pierguard_informed", "pierguard_paper with samples kept inside the informed set",
-                    "Wang et al., PierGuard; Gammell et al. 2018", BiRRTStar, _informed_region, needs_heuristic=True),
+                    "Wang et al., PierGuard; Gammell et al. 2018", BiRRTStar, _informed_region, needs_heuristic=True,
+                    waiting=InformedSampler),
         PlannerSpec("pierguard_reconstruct", "pierguard_paper with path reconstruction",
                     "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
                     needs_heuristic=True),
@@ -115,9 +126,15 @@ def resolve(planner: str | PlannerSpec) -> PlannerSpec:
     return ALL_PLANNERS[planner]
 
 
-def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | None = None, *, step: float | None = None,
-          k_nearest: bool = False, cost: CostModel = CostModel()) -> TreePlanner:
+def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | Callable[[], np.ndarray] | None = None,
+          *, step: float | None = None, k_nearest: bool = False, cost: CostModel = CostModel(),
+          switch_after: int | None = None) -> TreePlanner:
     """The planner (a registered name or a custom :class:`PlannerSpec`) set up for ``problem``.
+
+    ``heuristic`` is the probability volume (nx, ny, nz), or a function returning it:
+    that function then runs on a worker thread while the trees grow, the recipe
+    samples ``spec.waiting`` meanwhile (:class:`~pierguard.sampling.samplers.DeferredSampler`,
+    whose ``switch_after`` makes the switch fixed by the seed).
 
     Raises
     ------
@@ -130,6 +147,11 @@ def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | 
     name = spec.name
     if spec.needs_heuristic and heuristic is None:
         raise ValueError(f"planner {name} samples a heuristic region and needs one")
-    sampler = spec.sampler(problem, heuristic)
+    if spec.needs_heuristic and callable(heuristic):
+        compute = heuristic
+        sampler = DeferredSampler(problem, lambda: spec.sampler(problem, compute()), spec.waiting(problem),
+                                  switch_after=switch_after)
+    else:
+        sampler = spec.sampler(problem, heuristic)
     return spec.strategy(sampler, step=step, prune=spec.prune, reconstruct=spec.reconstruct,
                          k_nearest=k_nearest, cost=cost, name=name)

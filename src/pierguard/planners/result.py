@@ -85,6 +85,8 @@ class Metrics:
     time_s: float = 0.0
     collision_checks: int = 0
     rewires: int = 0
+    sampler: dict = field(default_factory=dict)
+    """What the sampler reported at the end (:meth:`pierguard.sampling.samplers.Sampler.finish`)."""
 
 
 RUN_COLUMNS = ("initial_iteration", "initial_nodes", "initial_time_s", "initial_cost", "optimal_iteration",

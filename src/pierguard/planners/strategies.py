@@ -204,12 +204,9 @@ class _Run:
         self.n_samples, st["cursor"] = n, 0
 
     def _warm_up(self) -> None:
-        """Compile (or load) every kernel the run will call, on copies, before the clock starts."""
-        rng = self.rng.copy()
-        path = np.stack([self.start, self.goal])
-        out = np.zeros((2, 3))
-        self.sampler.fill(out, rng, np.inf, path[:0])
-        self.sampler.fill(out, rng, 1.5 * float(np.linalg.norm(self.goal - self.start)) + 2.0, path)
+        """Compile (or load) every kernel the run will call, the sampler drawing from a copy of the generator,
+        before the clock starts."""
+        self.sampler.warm_up(self.rng.copy())
         self._loop(0)
 
     def _loop(self, n: int) -> int:
@@ -225,6 +222,7 @@ class _Run:
         interrupted = False
         self._warm_up()
         began = time.perf_counter()
+        self.sampler.begin()
         try:
             while True:
                 iterations = int(st["iteration"])
@@ -265,6 +263,10 @@ class _Run:
             interrupted = True
             notes.append(f"interrupted after {int(st['iteration']):,} iterations")
         elapsed = time.perf_counter() - began
+        report = self.sampler.finish()
+        if "deferred_samples" in report:
+            notes.append(f"region sampled from sample {report['deferred_samples']:,} on, ready after "
+                         f"{report['deferred_ready_s'] * 1e3:.1f} ms" + (" (waited for)" if report["deferred_waited"] else ""))
         metrics = Metrics(
             initial_iteration=trace[0][0] if trace else None,
             initial_nodes=trace[0][1] if trace else None,
@@ -278,6 +280,7 @@ class _Run:
             time_s=elapsed,
             collision_checks=int(st["checks"]),
             rewires=int(st["rewires"]),
+            sampler=report,
         )
         trace_array = np.array(trace, dtype=np.float64).reshape(-1, 4)
         grid = self.problem.grid

@@ -22,7 +22,11 @@ by rejection.
 
 from __future__ import annotations
 
+import functools
+import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 
@@ -64,6 +68,22 @@ class Sampler(ABC):
                 return
         kernels.fill_spheroid(out[m:], state, self.start, self.goal, best_cost, self.lo, self.hi)
 
+    def warm_up(self, state: np.ndarray) -> None:
+        """Compile (or load) the kernels a run will call: fills before and after a first solution from ``state``
+        (pass a copy; it is advanced)."""
+        _warm_kernels()
+        out = np.zeros((2, 3))
+        path = np.stack([self.start, self.goal])
+        self.fill(out, state, np.inf, path[:0])
+        self.fill(out, state, 1.5 * float(np.linalg.norm(self.goal - self.start)) + 2.0, path)
+
+    def begin(self) -> None:
+        """Called when the run's clock starts (before the first :meth:`fill`); nothing by default."""
+
+    def finish(self) -> dict:
+        """Called when the run ends; what the sampler has to report (nothing by default)."""
+        return {}
+
     def sample(self, rng: int | np.random.Generator | None, best_cost: float = np.inf,
                best_path: np.ndarray | None = None) -> np.ndarray:
         """One sample in metres, shape (3,), for a best solution of ``best_cost`` metres through ``best_path`` (m, 3) metres."""
@@ -72,6 +92,24 @@ class Sampler(ABC):
         out = np.empty((1, 3))
         self.fill(out, seed_state(rng), float(best_cost) / grid.resolution, path)
         return grid.origin + grid.resolution * out[0]
+
+
+@functools.cache
+def _warm_kernels() -> None:
+    """Call every sampling kernel once on tiny arrays, so none is compiled while a run is timed."""
+    state, lo, hi = seed_state(0), np.zeros(3), np.ones(3)
+    out, f1, f2 = np.zeros((1, 3)), np.zeros(3), np.full(3, 0.5)
+    path = np.stack([f1, f2, hi])
+    kernels.fill_uniform(out, state, lo, hi)
+    kernels.fill_spheroid(out, state, f1, f2, 1.0, lo, hi)
+    kernels.fill_tube(out, state, path, 3, 1.0, lo, hi)
+    kernels.fill_beacons(out, state, f1, hi, 3.0, path, 3, lo, hi)
+    kernels.fill_region(out, state, np.ones(1), np.zeros((1, 3), np.int64))
+    pick = np.zeros(1, np.bool_)
+    kernels.choose(state, 0.5, pick)
+    kernels.scatter(out, pick, out, out)
+    kernels.keep_informed(out, f1, f2, 1.0, out, 0)
+    kernels.cells_near_spheroid(np.zeros((1, 3), np.int64), f1, f2, 1.0)
 
 
 class UniformSampler(Sampler):
@@ -255,3 +293,93 @@ class MixtureSampler(Sampler):
 
     def fill_informed(self, out, state, best_cost, best_path):
         self._split(out, state, best_cost, best_path, informed=True)
+
+
+@functools.cache
+def _worker() -> ThreadPoolExecutor:
+    """The one worker thread deferred samplers build on (started once; a thread costs ~0.2 ms to start)."""
+    return ThreadPoolExecutor(max_workers=1, thread_name_prefix="pierguard-deferred")
+
+
+class DeferredSampler(Sampler):
+    """``waiting`` until the sampler that ``make`` builds on a worker thread is ready, then that one.
+
+    This lets an expensive sampler (the network's heuristic region) be computed while
+    the trees already grow. The build starts at the first fill after a first solution
+    exists or ``start_after`` samples were drawn, whichever comes first, so it does not
+    compete with the search for the first solution on an easy problem (two cores).
+
+    Parameters
+    ----------
+    problem : Problem
+    make : callable
+        ``make() -> Sampler``, run on a worker thread; what it raises is raised by the
+        fill that switches.
+    waiting : Sampler
+        Drawn from until the switch.
+    start_after : int
+        Samples after which the build starts even without a solution (0: at once).
+    switch_after : int, optional
+        Switch at the first fill after this many samples, waiting for ``make`` if it
+        is not done then: the run is then fixed by its seed. By default switch at the
+        first fill after ``make`` finished, which depends on the machine's speed;
+        :meth:`finish` reports the sample count at which that happened, and passing
+        it back as ``switch_after`` replays the run exactly.
+    """
+
+    name = "deferred"
+
+    def __init__(self, problem: Problem, make: Callable[[], Sampler], waiting: Sampler, start_after: int = 2000,
+                 switch_after: int | None = None) -> None:
+        super().__init__(problem)
+        if start_after < 0 or (switch_after is not None and switch_after < 0):
+            raise ValueError(f"start_after and switch_after must be non-negative, got {start_after}, {switch_after}")
+        self.make, self.waiting = make, waiting
+        self.start_after, self.switch_after = start_after, switch_after
+        self.begin()
+
+    def warm_up(self, state: np.ndarray) -> None:
+        self.waiting.warm_up(state)
+
+    def begin(self) -> None:
+        self.active: Sampler | None = None
+        self._future: Future | None = None
+        self._drawn, self._report = 0, {}
+        self._began = time.perf_counter()
+
+    def _build(self) -> tuple[Sampler, float, float]:
+        began = time.perf_counter()
+        return self.make(), began - self._began, time.perf_counter() - began
+
+    def _current(self, best_cost: float) -> Sampler:
+        if self.active is not None:
+            return self.active
+        if self._future is None and (np.isfinite(best_cost) or self._drawn >= self.start_after):
+            self._future = _worker().submit(self._build)
+        if self._future is None:
+            return self.waiting
+        ready = self._future.done()
+        if (self.switch_after is None and not ready) or (self.switch_after is not None and self._drawn < self.switch_after):
+            return self.waiting
+        self.active = self._future.result()[0]
+        self._report = {"deferred_samples": self._drawn, "deferred_ready_s": time.perf_counter() - self._began,
+                        "deferred_waited": not ready}
+        return self.active
+
+    def fill(self, out, state, best_cost, best_path):
+        self._current(best_cost).fill(out, state, best_cost, best_path)
+        self._drawn += len(out)
+
+    def fill_informed(self, out, state, best_cost, best_path):
+        self._current(best_cost).fill_informed(out, state, best_cost, best_path)
+        self._drawn += len(out)
+
+    def finish(self) -> dict:
+        """``deferred_started_s`` and ``deferred_build_s`` (clock start to the build's start, and its duration) once
+        the build started, and ``deferred_samples`` (drawn before the switch), ``deferred_ready_s`` (clock start to the
+        switch) and ``deferred_waited`` once it switched. A build still running is waited for, so no work is left
+        behind; what it raised is raised here when the run never switched."""
+        if self._future is None:
+            return {}
+        _, started, build_s = self._future.result()
+        return {"deferred_started_s": started, "deferred_build_s": build_s, **self._report}
