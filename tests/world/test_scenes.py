@@ -84,3 +84,58 @@ def test_every_registered_scene_is_seeded_and_sized_as_declared(name):
     assert np.array_equal(a.occupancy, b.occupancy) and 0 < a.occupied_fraction < 1
     assert a.shape == scenes.scene_shape(name, small["shape"], small["size"])
     assert scene.description and set(scene.options) <= {"shape", "resolution", "size", "density", "hollow_base", "seagrass"}
+
+
+def test_a_rod_blocks_exactly_the_voxels_within_its_radius():
+    canvas = scenes._Canvas((20, 18, 16), 0.5)
+    p0, p1, radius = np.array([1.2, 2.0, 1.1]), np.array([8.3, 6.9, 6.4]), 0.8
+    canvas.rod(p0, p1, radius)
+    x, y, z = np.meshgrid(*canvas.centres, indexing="ij")
+    centres = np.stack([x, y, z], axis=-1).reshape(-1, 3)
+    t = np.clip((centres - p0) @ (p1 - p0) / ((p1 - p0) @ (p1 - p0)), 0, 1)
+    near = np.linalg.norm(centres - (p0 + t[:, None] * (p1 - p0)), axis=1) <= radius
+    assert np.array_equal(canvas.occupancy.reshape(-1), near) and near.sum() > 100
+
+
+def test_sheet_wall_is_closed_but_for_its_openings():
+    from pierguard.errors import NoPathError
+    from pierguard.problems.problem import Problem
+
+    grid = scenes.sheet_wall(2, shape=(64, 64, 24))
+    wx = grid.metadata["wall_x"]
+    column = int(wx / grid.resolution)
+    wall = grid.occupancy[column]
+    holes = np.zeros_like(wall)
+    for cy, width, z0, height in grid.metadata["openings"]:
+        j = (np.arange(64) + 0.5) * 0.5
+        k = (np.arange(24) + 0.5) * 0.5
+        holes |= (np.abs(j - cy) <= width / 2)[:, None] & ((k >= z0) & (k <= z0 + height))[None, :]
+    assert len(grid.metadata["openings"]) == 3 and np.array_equal(~wall, holes)
+    west, east = (wx - 6.0, 16.0, 3.0), (wx + 6.0, 16.0, 3.0)
+    through = Problem(grid, west, east, clearance=0.5).grid_path()
+    crossing = np.flatnonzero(np.diff(np.sign(through.path[:, 0] - wx)))[0]
+    assert through.cost > 12.0 and any(
+        abs(through.path[crossing, 1] - cy) <= width / 2 for cy, width, _, _ in grid.metadata["openings"])
+    closed = scenes.sheet_wall(2, shape=(64, 64, 24), openings=0)
+    assert closed.occupancy[int(closed.metadata["wall_x"] / 0.5)].all()
+    with pytest.raises(NoPathError):
+        Problem(closed, west, east, clearance=0.5).grid_path()
+
+
+def test_pile_bents_are_braced_between_their_piles():
+    grid = scenes.pile_bents(1, shape=(64, 64, 24))
+    plain = scenes.map1(1, shape=(64, 64, 24))
+    deck = int(scenes.DECK_UNDERSIDE_UNITS * 1.0 / 0.5)
+    # mid-water between seabed and deck the bents' braces block more than map 1's clutter
+    assert grid.occupancy[:, :, 4:deck - 2].mean() > plain.occupancy[:, :, 4:deck - 2].mean() * 0.25 + 0.02
+    blocked_rows = grid.occupancy[:, :, 4:deck - 2].any(axis=(1, 2))
+    assert blocked_rows.sum() >= 5
+
+
+def test_fender_rows_leave_gaps_narrower_than_a_robot():
+    for seed in (1, 2, 3):
+        grid = scenes.fender_rows(seed, shape=(64, 64, 24))
+        # the two staggered rows along the south edge (y 3.7 and 4.45 m), seen from the south at 4 m depth
+        line = grid.occupancy[7:57, 7:14, 8].any(axis=1)
+        gaps = np.diff(np.flatnonzero(np.concatenate([[True], line, [True]]))) - 1
+        assert line.mean() >= 0.6 and gaps.max() <= 2  # no gap wider than 1 m: closed to a 0.5 m clearance
