@@ -22,7 +22,7 @@
     builtin = "map1"                # map1 or map2 (pierguard.bench.builtins)
     [[problems]]                    # ... a scene with sampled problems ...
     name = "dense"
-    scene = "map1"                  # map1, map2, random, demo
+    scene = "map1"                  # a registered scene (pierguard generate --help)
     scene_seed = 1
     count = 2                       # problems sampled on it (seeded by problem_seed)
     problem_seed = 3
@@ -32,6 +32,10 @@
     map = "maps/harbour.npz"
     start = [1.0, 2.0, 3.0]
     goal = [20.0, 5.0, 3.0]
+    [[problems]]                    # ... a map file with sampled problems (count, problem_seed, hard) ...
+    name = "scan"
+    map = "maps/demo_scan.npz"
+    count = 2
     [[problems]]                    # ... or a Moving AI scenario file (voxel end points)
     name = "A1"
     scen = "maps/A1.3dmap.3dscen"
@@ -170,4 +174,7 @@ class Suite:
             return [Problem(grid, centre(s.start), centre(s.goal), clearance, metadata={"scen_optimal": s.optimal_length})
                     for s in scenarios[first:last]]
         grid = load_map(self.folder / entry["map"])
+        if "start" not in entry and "count" in entry:
+            return sample_problems(grid, int(entry["count"]), int(entry.get("problem_seed", 0)), clearance=clearance,
+                                   hard=bool(entry.get("hard", False)), optimum=estimate_optimum)
         return [Problem(grid, entry["start"], entry["goal"], clearance)]
