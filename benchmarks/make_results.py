@@ -1,7 +1,7 @@
 """Assemble ``benchmarks/RESULTS.md`` from finished benchmark folders.
 
     python benchmarks/make_results.py --paper results/paper --scalability results/scalability \\
-        --ablation runs/ablation --notes benchmarks/results-notes.md
+        --generalisation results/generalisation --ablation runs/ablation --notes benchmarks/results-notes.md
 
 Copies the figures into ``benchmarks/figures/`` and writes the tables, the target
 checks, the commands, the machine and the date. The notes file holds the reading of
@@ -24,6 +24,7 @@ HERE = Path(__file__).parent
 COMMANDS = {
     "paper": "pierguard bench benchmarks/suites/paper.toml --out results/paper --jobs 1",
     "scalability": "pierguard bench benchmarks/suites/scalability.toml --out results/scalability --jobs 2",
+    "generalisation": "pierguard bench benchmarks/suites/generalisation.toml --out results/generalisation --jobs 1",
     "ablation": "pierguard ablation --data data/ds30k --config configs/ablation.toml --out runs/ablation --problems 10 --seeds 5",
 }
 
@@ -52,6 +53,14 @@ def _references(folder: Path) -> list[str]:
     return lines
 
 
+def _trained_families() -> str:
+    from pierguard.heuristic.dataset import FAMILIES
+    from pierguard.heuristic.runtime import shipped_card
+
+    families = shipped_card().get("data", {}).get("spec", {}).get("families", FAMILIES)
+    return ", ".join(f"`{f}`" for f in families) + " maps (64^3 at 0.5 m)"
+
+
 def _figures(folder: Path, prefix: str) -> list[str]:
     target = HERE / "figures"
     target.mkdir(exist_ok=True)
@@ -67,6 +76,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--paper", type=Path, required=True)
     parser.add_argument("--scalability", type=Path, required=True)
+    parser.add_argument("--generalisation", type=Path, required=True)
     parser.add_argument("--ablation", type=Path, required=True)
     parser.add_argument("--notes", type=Path, required=True)
     args = parser.parse_args()
@@ -76,7 +86,8 @@ def main() -> None:
         "# Benchmark results", "",
         f"One full run on {_machine()}, {today}. Regenerate this page with "
         "`python benchmarks/make_results.py --paper results/paper --scalability results/scalability "
-        "--ablation runs/ablation --notes benchmarks/results-notes.md` after the three commands below.", "",
+        "--generalisation results/generalisation --ablation runs/ablation --notes benchmarks/results-notes.md` "
+        "after the four commands below.", "",
         read(args.notes), "",
         "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}` ({_sessions(args.paper)})", "",
         read(args.paper / "table1.md"), "",
@@ -88,6 +99,15 @@ def main() -> None:
         read(args.scalability / "scalability.md"), "",
         "### Reference optima", "", *_references(args.scalability), "",
         "### Ratios to PierGuard", "", read(args.scalability / "ratios.md"), "",
+        "## Generalisation: scene families the shipped model never saw", "",
+        f"`{COMMANDS['generalisation']}` ({_sessions(args.generalisation)})", "",
+        f"The shipped model was trained on {_trained_families()}; of the families below only `random_boxes` "
+        "(random boxes at 20 %, on 1 m voxels) is close to one of them. One table per family (the suite entry), "
+        "then the times with OMPL side by side.", "",
+        read(args.generalisation / "table1.md"), "",
+        "### Reference optima", "", *_references(args.generalisation), "",
+        "### Time to first solution and to the optimum, OMPL side by side", "", read(args.generalisation / "times.md"), "",
+        "### Ratios to PierGuard and the targets", "", read(args.generalisation / "ratios.md"), "",
         "## Table II: loss ablation", "", f"`{COMMANDS['ablation']}`", "",
         read(args.ablation / "ablation.md"), "",
     ]

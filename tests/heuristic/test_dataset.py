@@ -75,7 +75,9 @@ def test_other_spec_in_the_same_folder_is_refused(built):
         ds.build(ds.DatasetSpec(samples=22, size=16, seed=6, problems_per_map=2, maps_per_shard=3), built)
 
 
-@pytest.mark.parametrize("kwargs", [{"samples": 0}, {"samples": 4, "size": 4}, {"samples": 4, "seed": -1}])
+@pytest.mark.parametrize("kwargs", [{"samples": 0}, {"samples": 4, "size": 4}, {"samples": 4, "seed": -1},
+                                    {"samples": 4, "families": ("map1", "harbour")}, {"samples": 4, "families": ()},
+                                    {"samples": 4, "families": ("map1", "map1")}])
 def test_bad_specs(kwargs):
     with pytest.raises(ds.DatasetError):
         ds.DatasetSpec(**kwargs)
@@ -98,3 +100,20 @@ def test_build_killed_midway_resumes_byte_identical(built, tmp_path):
     assert not json.loads((tmp_path / ds.MANIFEST).read_text())["complete"]
     ds.build(SPEC, tmp_path, jobs=1)
     assert _bytes(tmp_path) == _bytes(built)
+
+
+def test_chosen_families_are_drawn_recorded_and_verified(tmp_path):
+    spec = ds.DatasetSpec(samples=24, size=32, seed=2, problems_per_map=2, maps_per_shard=4,
+                          families=("sheet_wall", "pile_bents", "map1"))
+    manifest = ds.build(spec, tmp_path, jobs=1)
+    assert manifest["spec"]["families"] == ["sheet_wall", "pile_bents", "map1"]
+    assert ds.verify(tmp_path)["samples"] == 24
+    samples = list(ds.iter_samples(tmp_path))
+    expected = [spec.families[ds.make_map(spec, k)[0]] for k in range(spec.maps)]
+    assert [s.family for s in samples] == [f for f in expected for _ in range(2)]
+    assert {"sheet_wall", "pile_bents"} <= {s.family for s in samples}
+
+
+def test_the_default_families_leave_old_manifests_unchanged(built):
+    held = json.loads((built / ds.MANIFEST).read_text())
+    assert "families" not in held["spec"] and ds.verify(built)["samples"] == 22

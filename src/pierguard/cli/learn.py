@@ -22,9 +22,12 @@ def dataset_build(
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     dilation: Annotated[int, typer.Option(help="Label dilation in voxels.")] = ds.DEFAULT_DILATION,
     jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
+    families: Annotated[str, typer.Option(help=f"Comma-separated map families, from {', '.join(ds.FAMILY_BUILDERS)}.")]
+    = ",".join(ds.FAMILIES),
 ) -> None:
     """Generate maps, problems, A* paths and dilated masks as compressed shards (resumable)."""
-    spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation)
+    spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation,
+                          families=tuple(f.strip() for f in families.split(",") if f.strip()))
     workers = jobs_option(jobs)
     started = time.perf_counter()
     with progress_bar() as bar:

@@ -3,8 +3,8 @@
 A dataset is a folder of shards and a ``manifest.json`` (PierGuard Sec. V.A: about
 30,000 samples, 80 % for training and validation, 20 % on unseen maps for testing).
 
-Map ``k`` (a global index) draws its family (map 1, map 2, random 10 %, random 30 %)
-and its layout from ``SeedSequence([seed, k])``; it carries
+Map ``k`` (a global index) draws its family (by default map 1, map 2, random 10 %,
+random 30 %; any of :data:`FAMILY_BUILDERS`) and its layout from ``SeedSequence([seed, k])``; it carries
 :attr:`DatasetSpec.problems_per_map` problems, half of them hard when the map allows
 (see :func:`pierguard.problems.generate.sample_problems`). Every fifth map
 (``k % 5 == 4``) belongs to the test split, so test maps are never seen in training.
@@ -21,7 +21,7 @@ Shard arrays (``numpy.load(..., allow_pickle=False)``):
 
 ==================  ===============  ==============================================
 ``map_occupancy``   uint8 (m, b)     inflated occupancy, C order, ``packbits``
-``map_family``      uint8 (m,)       index into :data:`FAMILIES`
+``map_family``      uint8 (m,)       index into the spec's ``families``
 ``map_index``       int64 (m,)       global map index ``k``
 ``sample_map``      int32 (n,)       row of the sample's map in this shard
 ``split``           uint8 (n,)       0 train, 1 test
@@ -56,6 +56,7 @@ from pierguard.world.grid import OccupancyGrid
 GENERATOR_VERSION = 1
 FORMAT = "pierguard-dataset"
 FAMILIES = ("map1", "map2", "random10", "random30")
+"""The map families of a dataset unless its spec names others (the shipped model's)."""
 MANIFEST = "manifest.json"
 TEST_EVERY = 5
 DEFAULT_DILATION = 4
@@ -79,8 +80,13 @@ class DatasetSpec:
     dilation: int = DEFAULT_DILATION
     resolution: float = 0.5
     clearance: float = DEFAULT_CLEARANCE
+    families: tuple[str, ...] = FAMILIES
 
     def __post_init__(self) -> None:
+        unknown = [f for f in self.families if f not in FAMILY_BUILDERS]
+        if not self.families or unknown or len(set(self.families)) != len(self.families):
+            raise DatasetError(f"--families must name distinct families of {', '.join(FAMILY_BUILDERS)}; "
+                               f"got {', '.join(self.families) or 'none'}")
         if self.samples < 1:
             raise DatasetError(f"--samples must be at least 1, got {self.samples}")
         if not 8 <= self.size <= 256:
@@ -103,17 +109,25 @@ class DatasetSpec:
 
 
 def make_map(spec: DatasetSpec, k: int, attempt: int = 0) -> tuple[int, OccupancyGrid]:
-    """Family index and raw grid of global map ``k`` (``attempt`` > 0: a redraw)."""
+    """Index into ``spec.families`` and raw grid of global map ``k`` (``attempt`` > 0: a redraw)."""
     rng = np.random.default_rng(np.random.SeedSequence([spec.seed, k] + ([attempt] if attempt else [])))
-    family = int(rng.integers(len(FAMILIES)))
-    shape = (spec.size,) * 3
-    if family == 0:
-        grid = scenes.map1(rng, shape=shape, resolution=spec.resolution)
-    elif family == 1:
-        grid = scenes.map2(rng, shape=shape, resolution=spec.resolution)
-    else:
-        grid = scenes.random_map(rng, size=spec.size, density=0.1 if family == 2 else 0.3, resolution=spec.resolution)
-    return family, grid
+    family = int(rng.integers(len(spec.families)))
+    return family, FAMILY_BUILDERS[spec.families[family]](rng, spec)
+
+
+def _scene(name: str) -> Callable[[np.random.Generator, DatasetSpec], OccupancyGrid]:
+    return lambda rng, spec: scenes.SCENES[name].make(rng, shape=(spec.size,) * 3, resolution=spec.resolution)
+
+
+def _random(density: float) -> Callable[[np.random.Generator, DatasetSpec], OccupancyGrid]:
+    return lambda rng, spec: scenes.random_map(rng, size=spec.size, density=density, resolution=spec.resolution)
+
+
+FAMILY_BUILDERS: dict[str, Callable[[np.random.Generator, DatasetSpec], OccupancyGrid]] = {
+    "map1": _scene("map1"), "map2": _scene("map2"), "random10": _random(0.1), "random30": _random(0.3),
+    "sheet_wall": _scene("sheet_wall"), "pile_bents": _scene("pile_bents"), "fender_rows": _scene("fender_rows"),
+}
+"""The map families a dataset can draw from: name -> ``build(rng, spec)``, cubic maps of ``spec.size``."""
 
 
 def _problems(spec: DatasetSpec, grid: OccupancyGrid, k: int, count: int) -> list[Problem]:
@@ -192,7 +206,11 @@ def _write_shard(spec: DatasetSpec, shard: int, out: Path) -> int:
 
 
 def _spec_json(spec: DatasetSpec) -> dict:
-    return {"format": FORMAT, "generator_version": GENERATOR_VERSION, "spec": dataclasses.asdict(spec)}
+    fields = dataclasses.asdict(spec)
+    fields["families"] = list(spec.families)
+    if spec.families == FAMILIES:
+        del fields["families"]  # datasets built before families could be chosen keep their manifests
+    return {"format": FORMAT, "generator_version": GENERATOR_VERSION, "spec": fields}
 
 
 def _check_folder(out: Path, spec: DatasetSpec) -> None:
@@ -298,7 +316,10 @@ def verify(folder: str | os.PathLike) -> dict:
     """
     folder = Path(folder)
     manifest = read_manifest(folder)
-    spec = DatasetSpec(**manifest["spec"])
+    fields = dict(manifest["spec"])
+    if "families" in fields:
+        fields["families"] = tuple(fields["families"])
+    spec = DatasetSpec(**fields)
     voxels = spec.size**3
     if len(manifest["shards"]) != spec.shards:
         raise DatasetError(f"{folder}: {len(manifest['shards'])} shards listed, the spec makes {spec.shards}")
@@ -350,6 +371,7 @@ def iter_samples(folder: str | os.PathLike, split: str | None = None, limit: int
     folder = Path(folder)
     manifest = read_manifest(folder)
     size = manifest["spec"]["size"]
+    families = tuple(manifest["spec"].get("families", FAMILIES))
     shape = (size, size, size)
     wanted = {"train": 0, "test": 1, None: None}[split]
     given = 0
@@ -371,7 +393,7 @@ def iter_samples(folder: str | os.PathLike, split: str | None = None, limit: int
                 goal=data["goal"][i].astype(np.int64),
                 path=data["path_voxels"][o[i]:o[i + 1]].astype(np.int64),
                 mask=np.unpackbits(data["mask"][i], count=size**3).reshape(shape).astype(bool),
-                family=FAMILIES[int(data["map_family"][row])],
+                family=families[int(data["map_family"][row])],
                 map_index=int(data["map_index"][row]),
             )
             given += 1

@@ -234,7 +234,8 @@ def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, 
         history.append(metrics)
         export_onnx(net, out / "model.onnx", {"threshold": DEFAULT_THRESHOLD, "dilation": manifest["spec"]["dilation"],
                                               "loss": config.loss.kind, "epochs": epoch + 1,
-                                              "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"]})
+                                              "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"],
+                                              "families": ",".join(manifest["spec"].get("families", ds.FAMILIES))})
         _save_checkpoint(checkpoint, net, optimiser, epoch + 1, history)
         atomic_write_text(out / "metrics.jsonl", "".join(json.dumps(m, sort_keys=True) + "\n" for m in history))
     return history
