@@ -44,8 +44,25 @@ def test_variants_switch_off_one_device_each():
     ours = PLANNERS["pierguard"]
     assert ours.reconstruct and ours.needs_heuristic
     assert [(v.reconstruct, v.strategy is ours.strategy) for v in VARIANTS.values()] == [
-        (False, True), (False, True), (True, True)]
+        (False, True), (False, True), (True, True), (True, True)]
     assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
+    from pierguard.sampling import GuildSampler, InformedSampler, MixtureSampler, RegionSampler, UniformSampler
+
+    problem = sample_problems(scenes.map1(1, shape=(16, 16, 8)), 1, 0)[0]
+    volume = np.ones(problem.grid.shape)
+
+    def shape(sampler):
+        if isinstance(sampler, InformedSampler):
+            return ("informed", shape(sampler.inner))
+        if isinstance(sampler, MixtureSampler):
+            return ("mixture", sampler.mu, shape(sampler.inner), shape(sampler.other))
+        return {RegionSampler: "region", GuildSampler: "guild", UniformSampler: "uniform"}[type(sampler)]
+
+    built = {name: shape(ALL_PLANNERS[name].sampler(problem, volume)) for name in ("pierguard", *VARIANTS)}
+    paper = ("mixture", 0.1, "region", "uniform")
+    assert built == {"pierguard": ("informed", ("mixture", 0.1, ("mixture", 0.3, "region", "guild"), "uniform")),
+                     "pierguard_paper": paper, "pierguard_informed": ("informed", paper), "pierguard_reconstruct": paper,
+                     "pierguard_global": ("informed", paper)}
 
 
 def test_hard_filter_uses_the_given_optimum_estimate():

@@ -51,4 +51,4 @@ def test_the_run_columns_are_the_metrics_in_order():
 
     from pierguard.planners.result import RUN_COLUMNS, Metrics
 
-    assert RUN_COLUMNS == tuple(f.name for f in fields(Metrics) if f.name != "rewires")
+    assert RUN_COLUMNS == tuple(f.name for f in fields(Metrics) if f.name not in ("rewires", "sampler"))

@@ -57,8 +57,20 @@ def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     return MixtureSampler(RegionSampler(problem, heuristic), MU)
 
 
+LOCAL = 0.3
+"""Share of GuILD local-subset samples among PierGuard's non-uniform samples (27 % of all).
+
+Measured on the generalisation and paper problems (``benchmarks/RESULTS.md``,
+``pierguard_global`` is the recipe without them)."""
+
+
 def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     return InformedSampler(problem, MixtureSampler(RegionSampler(problem, heuristic), MU))
+
+
+def _local_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+    region = MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
+    return InformedSampler(problem, MixtureSampler(region, MU))
 
 
 PLANNERS: dict[str, PlannerSpec] = {
@@ -80,21 +92,20 @@ PLANNERS: dict[str, PlannerSpec] = {
                     "Chen et al., 2024", BiRRTStar, lambda p, h: InformedSampler(p), reconstruct=True),
         PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
                     "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
-        PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region (mu uniform) inside the informed "
-                    "set, branch and bound, path reconstruction",
-                    "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024", BiRRTStar, _informed_region,
-                    reconstruct=True, needs_heuristic=True, waiting=InformedSampler),
+        PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region and GuILD local subsets around "
+                    "the solution (mu uniform), all inside the informed set, branch and bound, path reconstruction",
+                    "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024", BiRRTStar,
+                    _local_region, reconstruct=True, needs_heuristic=True, waiting=InformedSampler),
     )
 }
 """The nine planners, in the column order of the paper's Table I.
 
-``pierguard`` is the paper's Alg. 1-4 with two published devices added: once a
+``pierguard`` is the paper's Alg. 1-4 with three published devices added: once a
 solution exists its samples (region and uniform share alike) are kept inside the
-informed set, and every new solution is shortcut (RBI-RRT*'s reconstruction). On
-eight hard map1/map2 problems outside the benchmark (scene seeds 4, 6, 7) x 4 seeds
-the mean optimal iteration falls from 11,658 (paper recipe) to 6,075 (informed
-only), 6,679 (reconstruction only) and 3,453 (both); ``benchmarks/RESULTS.md``
-measures the same :data:`VARIANTS` on the benchmark problems.
+informed set (Gammell et al. 2018), a share of them comes from GuILD's local subsets
+around the current solution (Scalise et al. 2023), and every new solution is shortcut
+(RBI-RRT*'s reconstruction). ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
+each with devices switched off, on the benchmark problems.
 """
 
 VARIANTS: dict[str, PlannerSpec] = {
@@ -109,6 +120,10 @@ VARIANTS: dict[str, PlannerSpec] = {
         PlannerSpec("pierguard_reconstruct", "pierguard_paper with path reconstruction",
                     "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
                     needs_heuristic=True),
+        PlannerSpec("pierguard_global", "pierguard without GuILD local subsets: the region and the uniform share "
+                    "inside the informed set, path reconstruction", "Wang et al., PierGuard; Gammell et al. 2018; "
+                    "Chen et al. 2024", BiRRTStar, _informed_region, reconstruct=True, needs_heuristic=True,
+                    waiting=InformedSampler),
     )
 }
 """Named recipes outside Table I: PierGuard with each of its devices switched off."""
