@@ -4,7 +4,10 @@ Run: ``python benchmarks/heuristic_gain.py`` (``--quick``: fewer problems and se
 
 1. Inference: median wall time of the shipped model's region for a 64^3 map
    (encoding, onnxruntime, resampling and masking), against the dilated A* corridor
-   built for the same problem in the same process.
+   built for the same problem in the same process; then the same split into its
+   stages on maps of other shapes (the network always sees its own cube, so only
+   pooling and resampling scale with the map), with one and two onnxruntime threads,
+   and the first call of a fresh session.
 2. Gain: iterations and time (inference included) to 1 % of a reference optimum
    (:func:`pierguard.bench.reference.reference_optimum`) for ``pierguard`` with the
    shipped model and ``rrt_star_connect`` (the same B-RRT* with uniform sampling), with
@@ -19,13 +22,17 @@ import time
 
 import numpy as np
 
+from pierguard.bench.reference import reference_optimum
+from pierguard.heuristic.encoding import encode
 from pierguard.heuristic.labels import corridor
+from pierguard.heuristic.region import region_volume
 from pierguard.heuristic.runtime import shipped_model
 from pierguard.planners.api import plan
-from pierguard.bench.reference import reference_optimum
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
+from pierguard.sampling.samplers import RegionSampler
 from pierguard.world import scenes
+from pierguard.world.arrays import resample_nearest
 
 
 def median_time(fn, repeats: int) -> float:
@@ -35,6 +42,46 @@ def median_time(fn, repeats: int) -> float:
         fn()
         times.append(time.perf_counter() - began)
     return float(np.median(times))
+
+
+def stages(model, problem, repeats: int = 15) -> dict[str, float]:
+    """Median milliseconds of each stage of ``model.heuristic(problem)``, plus building its sampler."""
+    blocked = problem.checker.blocked
+    start, goal = problem.checker.inflated.voxel_of(problem.start), problem.checker.inflated.voxel_of(problem.goal)
+    found: dict[str, list[float]] = {}
+    for _ in range(repeats):
+        marks = [time.perf_counter()]
+        e1, e2 = encode(blocked, start, goal, model.grid)
+        marks.append(time.perf_counter())
+        out = model.run(e1[None], e2[None])[0, 0]
+        marks.append(time.perf_counter())
+        probability = resample_nearest(out, blocked.shape)
+        marks.append(time.perf_counter())
+        volume = region_volume(probability, blocked, start, goal, model.threshold)
+        marks.append(time.perf_counter())
+        RegionSampler(problem, volume)
+        marks.append(time.perf_counter())
+        for name, a, b in zip(("encode", "network", "resample", "region", "sampler"), marks, marks[1:]):
+            found.setdefault(name, []).append(1e3 * (b - a))
+    return {name: float(np.median(v)) for name, v in found.items()}
+
+
+def by_shape() -> None:
+    """Where the region's time goes on maps of several shapes, with 1 and 2 inference threads."""
+    print("\nregion stages by map shape, median ms (network input is always the model's cube):")
+    print(f"{'map':<14}{'threads':>8}{'encode':>8}{'network':>9}{'resample':>9}{'region':>8}{'sampler':>8}{'total':>8}")
+    for threads in (1, 2):
+        model = shipped_model(threads=threads)
+        for shape in ((64, 64, 64), (64, 64, 24), (128, 128, 32)):
+            problem = sample_problems(scenes.map2(1, shape=shape), 1, rng=3, hard=True)[0]
+            fresh = shipped_model(threads=threads)
+            began = time.perf_counter()
+            fresh.heuristic(problem)
+            first = 1e3 * (time.perf_counter() - began)
+            t = stages(model, problem)
+            print(f"{'x'.join(map(str, shape)):<14}{threads:>8}" + "".join(f"{t[k]:>{w}.1f}" for k, w in
+                  zip(("encode", "network", "resample", "region", "sampler"), (8, 9, 9, 8, 8)))
+                  + f"{sum(t.values()):>8.1f}   first call of a fresh session {first:.1f}")
 
 
 def main() -> None:
@@ -50,6 +97,7 @@ def main() -> None:
     t_astar = median_time(lambda: corridor(problems[0]), 20)
     print(f"inference on 64^3 (grid {model.grid}^3): model region {1e3 * t_model:.1f} ms, "
           f"A* corridor {1e3 * t_astar:.1f} ms, ratio corridor/model {t_astar / t_model:.2f}")
+    by_shape()
 
     rows: dict[str, dict[str, list]] = {}
     for problem in problems:
