@@ -25,8 +25,8 @@ Choices where the papers leave details open (used by every planner alike):
   the optimum on the benchmark maps (see ``benchmarks/RESULTS.md``), so it is not done;
 * the spatial hash's cells shrink with the near radius (down to ``MIN_CELL``), so a
   query meets a bounded number of nodes however dense the tree;
-* choose-parent walks the near set sorted by cost-to-come and takes the first
-  collision-free parent with ``c_near + CostToGo(x_new) < c_best`` (Alg. 3, l. 1-17),
+* choose-parent walks the near set in order of cost-to-come (selecting the next
+  cheapest each step, not sorting it whole) and takes the first collision-free parent with ``c_near + CostToGo(x_new) < c_best`` (Alg. 3, l. 1-17),
   ``CostToGo`` being ``beta1`` times the distance to the other tree's root (or goal);
 * rewiring reparents near nodes through ``x_new`` when cheaper (Alg. 3, l. 18-26) and
   recomputes every descendant's cost exactly;
@@ -157,16 +157,30 @@ def _propagate(T, t, root, prm, stack):
             c = T.next_sibling[t, c]
 
 
+@njit(cache=True, inline="always")
+def _next_smallest(keys, items, a, m):
+    """Swap the smallest of ``keys[a:m]`` (the first of equals) and its item into position ``a``.
+
+    Walking a near set in cost order this way costs O(m) per candidate tried, and
+    usually one or two are tried; a dense near set (a focused sampler late in a run
+    puts hundreds of nodes in the ball) made a full insertion sort, O(m^2), the
+    dominant cost of an iteration.
+    """
+    best = a
+    for b in range(a + 1, m):
+        if keys[b] < keys[best]:
+            best = b
+    if best != a:
+        keys[a], keys[best] = keys[best], keys[a]
+        items[a], items[best] = items[best], items[a]
+
+
 @njit(cache=True)
-def _sort_by(keys, items, m):
-    """Insertion sort of ``items[:m]`` by ``keys[:m]`` (stable, in place)."""
-    for a in range(1, m):
-        key, item = keys[a], items[a]
-        b = a - 1
-        while b >= 0 and keys[b] > key:
-            keys[b + 1], items[b + 1] = keys[b], items[b]
-            b -= 1
-        keys[b + 1], items[b + 1] = key, item
+def _keep_nearest(dist2, items, m, k):
+    """Reorder ``items[:m]`` so its first ``k`` are the nearest by ``dist2`` (ties by position)."""
+    order = np.argsort(dist2[:m], kind="mergesort")
+    kept = items[:m][order[:k]].copy()
+    items[:k] = kept
 
 
 @njit(cache=True)
@@ -197,7 +211,7 @@ def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
             for a in range(m):
                 d = T.pos[t, idx[a]] - p
                 scratch[a] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-            _sort_by(scratch, idx, m)
+            _keep_nearest(scratch, idx, m, k)
             m = k
     else:
         m = near(T, t, p, near_radius(live, prm), cell, idx)
@@ -245,11 +259,11 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
     for a in range(m):
         keys[a] = cst[t, idx[a]] + edge_cost(T, t, idx[a], x_new, prm)
         flags[a] = 0
-    _sort_by(keys, idx, m)
     h = target - x_new
     to_go = prm.beta1 * prm.res * np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
     chosen = -1
     for a in range(m):
+        _next_smallest(keys, idx, a, m)
         if keys[a] + to_go >= s.best:
             break
         s.checks += 1
@@ -439,9 +453,9 @@ def _connect(blocked, T, ta, new, prm, s, w):
     for a in range(m):
         pa, pb = (new, idx[a]) if ta == 0 else (idx[a], new)
         keys[a] = _pair_cost(T, pa, pb, prm)
-    _sort_by(keys, idx, m)
     bound = min(s.best, _pair_best(T, s, prm)) * (1.0 - 1e-12)
     for a in range(m):
+        _next_smallest(keys, idx, a, m)
         if keys[a] >= bound:
             break
         s.checks += 1
