@@ -44,7 +44,7 @@ def test_variants_switch_off_one_device_each():
     ours = PLANNERS["pierguard"]
     assert ours.reconstruct and ours.needs_heuristic
     assert [(v.reconstruct, v.strategy is ours.strategy) for v in VARIANTS.values()] == [
-        (False, True), (False, True), (True, True), (True, True)]
+        (False, True), (False, True), (True, True), (True, True), (True, True)]
     assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
     from pierguard.sampling import GuildSampler, InformedSampler, MixtureSampler, RegionSampler, UniformSampler
 
@@ -59,6 +59,8 @@ def test_variants_switch_off_one_device_each():
         return {RegionSampler: "region", GuildSampler: "guild", UniformSampler: "uniform"}[type(sampler)]
 
     built = {name: shape(ALL_PLANNERS[name].sampler(problem, volume)) for name in ("pierguard", *VARIANTS)}
+    assert built.pop("pierguard_corridor") == built["pierguard"]
+    assert {n for n, v in ALL_PLANNERS.items() if v.heuristic_source != "model"} == {"pierguard_corridor"}
     paper = ("mixture", 0.1, "region", "uniform")
     assert built == {"pierguard": ("informed", ("mixture", 0.1, ("mixture", 0.3, "region", "guild"), "uniform")),
                      "pierguard_paper": paper, "pierguard_informed": ("informed", paper), "pierguard_reconstruct": paper,

@@ -18,7 +18,8 @@ An output folder holds
 Rows are appended and flushed one by one; a run killed at any moment and started
 again skips the runs already recorded (a torn last line is dropped) and computes the
 rest. The region planners use the shipped heuristic model, computed on a worker thread
-while the trees grow (:class:`pierguard.sampling.samplers.DeferredSampler`): the
+while the trees grow (:class:`pierguard.sampling.samplers.DeferredSampler`; recipes whose
+``heuristic_source`` is ``corridor`` compute the A* corridor there instead): the
 planner's clock runs from before the inference starts, so every time column includes
 it; ``heuristic_time_s`` is the inference's own duration and ``heuristic_ready_s`` when
 the region took over (empty when the run ended first).
@@ -46,6 +47,7 @@ from pierguard.bench.ompl import is_ompl, run_ompl
 from pierguard.bench.reference import REFERENCE_PLANNERS, reference_optimum
 from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
+from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
 from pierguard.planners.registry import ALL_PLANNERS
 from pierguard.planners.result import RUN_COLUMNS, Budget
@@ -135,7 +137,10 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
         _write_trace(trace_path(traces, problem.name, planner, seed), trace)
         return row
     heuristic = None
-    if ALL_PLANNERS[planner].needs_heuristic:
+    spec = ALL_PLANNERS[planner]
+    if spec.needs_heuristic and spec.heuristic_source == "corridor":
+        heuristic = functools.partial(corridor, problem)
+    elif spec.needs_heuristic:
         model = _model(threads)
         heuristic = functools.partial(model.heuristic, problem)
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)

@@ -174,7 +174,7 @@ def plan(
         _plan_legs(grid, problem, [start, *map(_point, via), goal], clearance, voxel, name, budget, seed, heuristic, needs,
                    postprocess.value, str(map_path), as_json, output)
         return
-    volume, seconds = heuristic_volume(heuristic or "model", problem) if needs else (None, 0.0)
+    volume, seconds = heuristic_volume(heuristic or ALL_PLANNERS[name].heuristic_source, problem) if needs else (None, 0.0)
     compiling_notice()
     with PlanProgress(err) as progress:
         result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value,
@@ -209,7 +209,7 @@ def _plan_legs(grid, problem: Problem, points: list, clearance, voxel: bool, nam
     compiling_notice()
     for a, b in zip(points[:-1], points[1:]):
         leg = problem_from(grid, a, b, clearance, voxel)
-        volume, seconds = heuristic_volume(heuristic or "model", leg) if needs else (None, 0.0)
+        volume, seconds = heuristic_volume(heuristic or ALL_PLANNERS[name].heuristic_source, leg) if needs else (None, 0.0)
         result = run_planner(leg, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess)
         report = _with_heuristic_time(_plan_report(leg, result, source), seconds)
         if report["status"] != "solved":

@@ -51,6 +51,9 @@ class PlannerSpec:
     needs_heuristic: bool = False
     waiting: Callable[[Problem], Sampler] = UniformSampler
     """What a region-based recipe samples while its heuristic is still being computed."""
+    heuristic_source: str = "model"
+    """Where benchmarks take a region-based recipe's volume from: ``model`` (the shipped network) or
+    ``corridor`` (the problem's dilated A* path, computed at run time: the oracle the network imitates)."""
 
 
 def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
@@ -124,6 +127,10 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "inside the informed set, path reconstruction", "Wang et al., PierGuard; Gammell et al. 2018; "
                     "Chen et al. 2024", BiRRTStar, _informed_region, reconstruct=True, needs_heuristic=True,
                     waiting=InformedSampler),
+        PlannerSpec("pierguard_corridor", "pierguard guided by the A* corridor computed at run time instead of the "
+                    "network (in benchmarks; elsewhere any volume given)", "Wang et al., PierGuard", BiRRTStar,
+                    _local_region, reconstruct=True, needs_heuristic=True, waiting=InformedSampler,
+                    heuristic_source="corridor"),
     )
 }
 """Named recipes outside Table I: PierGuard with each of its devices switched off."""
