@@ -21,7 +21,7 @@ from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicMo
 MODELS = Path(__file__).resolve().parents[1] / "src" / "pierguard" / "heuristic" / "models"
 
 
-def card(run: Path, data: Path, wall_time_s: float | None) -> dict:
+def card(run: Path, data: Path, wall_time_s: float | None, config_file: str = "configs/pierguard-g32.toml") -> dict:
     """The model card of training run ``run`` on dataset ``data``."""
     config = json.loads((run / "config.json").read_text(encoding="utf-8"))
     history = [json.loads(line) for line in (run / "metrics.jsonl").read_text(encoding="utf-8").splitlines()]
@@ -40,8 +40,9 @@ def card(run: Path, data: Path, wall_time_s: float | None) -> dict:
                  "test": manifest["test"], "generator_version": manifest["generator_version"]},
         "commands": [
             f"pierguard dataset build --out DATA --samples {manifest['spec']['samples']} --size {manifest['spec']['size']} "
-            f"--seed {manifest['spec']['seed']}",
-            "pierguard train --data DATA --config configs/pierguard-g32.toml --out RUN",
+            f"--seed {manifest['spec']['seed']}"
+            + (f" --families {','.join(manifest['spec']['families'])}" if "families" in manifest["spec"] else ""),
+            f"pierguard train --data DATA --config {config_file} --out RUN",
             "pierguard calibrate --data DATA --run RUN",
         ],
         "calibration": calibration,
@@ -73,7 +74,8 @@ The heuristic-region network shipped with PierGuard and used by `pierguard plan
 * **Loss**: `{info['loss']['kind']}` (lambda {info['loss']['lam']}, alpha1 {info['loss']['alpha1']},
   alpha2 {info['loss']['alpha2']}).
 * **Data**: {info['data']['samples']} samples at {info['data']['spec']['size']}^3
-  (seed {info['data']['spec']['seed']}, dilation {info['data']['spec']['dilation']} voxels),
+  (seed {info['data']['spec']['seed']}, dilation {info['data']['spec']['dilation']} voxels) of the map families
+  {', '.join(info['data']['spec'].get('families', ds.FAMILIES))},
   {info['data']['train']} train / {info['data']['test']} test on unseen maps; trained on the
   first {info['train']['max_train'] or info['data']['train']} training samples, measured on the first
   {last['test_samples']} test samples.
@@ -117,9 +119,10 @@ At {found['threshold']} on {test['samples']} test problems (unseen maps): connec
 """
 
 
-def install(run: Path, data: Path, wall_time_s: float | None = None, models: Path = MODELS) -> dict:
+def install(run: Path, data: Path, wall_time_s: float | None = None, models: Path = MODELS,
+            config_file: str = "configs/pierguard-g32.toml") -> dict:
     """Copy the run's model into ``models`` (the package's by default) and write both cards; return the card."""
-    info = card(run, data, wall_time_s)
+    info = card(run, data, wall_time_s, config_file)
     model = (run / "model.onnx").read_bytes()
     atomic_write(models / SHIPPED_MODEL, lambda handle: handle.write(model))
     atomic_write_text(models / SHIPPED_CARD, json.dumps(info, indent=1, sort_keys=True))
@@ -133,8 +136,9 @@ def main() -> None:
     parser.add_argument("data", type=Path)
     parser.add_argument("--wall-time", type=float, default=None, help="Wall time of the training command, seconds.")
     parser.add_argument("--models", type=Path, default=MODELS, help="Folder to install into (default: the package's).")
+    parser.add_argument("--config", default="configs/pierguard-g32.toml", help="The training config, as the card cites it.")
     args = parser.parse_args()
-    info = install(args.run, args.data, args.wall_time, args.models)
+    info = install(args.run, args.data, args.wall_time, args.models, args.config)
     measured = info["calibration"]["test"] if info["calibration"] else info["metrics"][-1]
     print(f"installed {SHIPPED_MODEL} ({info['epochs']} epochs, threshold {info['threshold']}, "
           f"test connectivity {100 * measured['connectivity']:.1f} %)")
