@@ -58,11 +58,16 @@ class Sampler(ABC):
         By rejection, :data:`~pierguard.sampling.kernels.TRIES` rounds at most; what
         is still missing then comes from the informed set directly.
         """
+        self._by_rejection(out, state, best_cost, lambda buffer: self.fill(buffer, state, best_cost, best_path))
+
+    def _by_rejection(self, out: np.ndarray, state: np.ndarray, best_cost: float,
+                      draw: Callable[[np.ndarray], None]) -> None:
+        """Fill ``out`` with the samples ``draw(buffer)`` puts inside the informed set of ``best_cost``."""
         scratch = np.empty_like(out)
         m = 0
         for _ in range(kernels.TRIES):
             rest = scratch[: len(out) - m]
-            self.fill(rest, state, best_cost, best_path)
+            draw(rest)
             m = kernels.keep_informed(rest, self.start, self.goal, best_cost, out, m)
             if m == len(out):
                 return
@@ -242,15 +247,7 @@ class RegionSampler(Sampler):
         if len(cells) == 0:
             kernels.fill_spheroid(out, state, self.start, self.goal, best_cost, self.lo, self.hi)
             return
-        scratch = np.empty_like(out)
-        m = 0
-        for _ in range(kernels.TRIES):
-            rest = scratch[: len(out) - m]
-            kernels.fill_region(rest, state, cdf, cells)
-            m = kernels.keep_informed(rest, self.start, self.goal, best_cost, out, m)
-            if m == len(out):
-                return
-        kernels.fill_spheroid(out[m:], state, self.start, self.goal, best_cost, self.lo, self.hi)
+        self._by_rejection(out, state, best_cost, lambda buffer: kernels.fill_region(buffer, state, cdf, cells))
 
 
 class MixtureSampler(Sampler):
