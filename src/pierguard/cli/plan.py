@@ -82,7 +82,8 @@ def _print_plan(report: dict, as_json: bool) -> None:
     table.add_row("clearance", f"{report['clearance']:g} m ({CLEARANCE_SOURCES[report['clearance_source']]})")
     table.add_row("waypoints", str(len(report["path"])))
     for key, value in report["metrics"].items():
-        table.add_row(key, str(value))
+        if not isinstance(value, dict):  # the sampler's report is in the note
+            table.add_row(key, str(value))
     if report.get("message"):
         table.add_row("note", report["message"])
     out.print(table)
