@@ -8,7 +8,7 @@ def filled(count, seed=0, shape=(20, 20, 20), cell=2.5):
     rng = np.random.default_rng(seed)
     trees = Trees.empty(count + 1, shape, cell)
     points = rng.uniform(0, shape, size=(count, 3))
-    T = trees.arrays()
+    T = trees
     add_node(T, 0, points[0], -1, 0.0, cell)
     for n in range(1, count):
         add_node(T, 0, points[n], int(rng.integers(0, n)), float(n), cell)
@@ -20,12 +20,12 @@ def test_nearest_matches_brute_force_including_far_queries():
     rng = np.random.default_rng(1)
     for q in np.vstack([rng.uniform(0, 20, size=(300, 3)), rng.uniform(-30, 50, size=(50, 3))]):
         d = np.linalg.norm(points - q, axis=1)
-        assert nearest(trees.arrays(), 0, q, trees.cell, 300) == int(np.argmin(d))
+        assert nearest(trees, 0, q, trees.cell, 300) == int(np.argmin(d))
 
 
 def test_nearest_in_a_tiny_tree_far_away():
     trees, points = filled(2)
-    assert nearest(trees.arrays(), 0, np.array([19.9, 19.9, 19.9]), trees.cell, 2) == int(np.argmin(np.linalg.norm(points - 19.9, axis=1)))
+    assert nearest(trees, 0, np.array([19.9, 19.9, 19.9]), trees.cell, 2) == int(np.argmin(np.linalg.norm(points - 19.9, axis=1)))
 
 
 def test_near_matches_brute_force():
@@ -33,7 +33,7 @@ def test_near_matches_brute_force():
     out = np.zeros(400, np.int64)
     rng = np.random.default_rng(2)
     for q, r in zip(rng.uniform(0, 20, size=(200, 3)), rng.uniform(0.5, 6, size=200)):
-        m = near(trees.arrays(), 0, q, r, trees.cell, out)
+        m = near(trees, 0, q, r, trees.cell, out)
         assert sorted(out[:m].tolist()) == np.flatnonzero(np.linalg.norm(points - q, axis=1) <= r).tolist()
 
 
@@ -41,13 +41,13 @@ def test_dead_nodes_are_skipped_after_rebuild():
     trees, points = filled(200, seed=4)
     dead = np.arange(1, 200, 2)
     trees.alive[0, dead] = False
-    rebuild_hash(trees.arrays(), 0, trees.cell)
+    rebuild_hash(trees, 0, trees.cell)
     live = np.setdiff1d(np.arange(200), dead)
     out = np.zeros(200, np.int64)
     for q in np.random.default_rng(5).uniform(0, 20, size=(100, 3)):
         d = np.linalg.norm(points[live] - q, axis=1)
-        assert nearest(trees.arrays(), 0, q, trees.cell, len(live)) == live[np.argmin(d)]
-        m = near(trees.arrays(), 0, q, 4.0, trees.cell, out)
+        assert nearest(trees, 0, q, trees.cell, len(live)) == live[np.argmin(d)]
+        m = near(trees, 0, q, 4.0, trees.cell, out)
         assert sorted(out[:m].tolist()) == live[d <= 4.0].tolist()
 
 
@@ -61,7 +61,7 @@ def children(trees, n):
 
 def test_detach_and_attach_keep_child_lists_consistent():
     trees = Trees.empty(8, (4, 4, 4), 1.0)
-    T = trees.arrays()
+    T = trees
     for n, parent in enumerate([-1, 0, 0, 0, 1, 1]):
         add_node(T, 0, np.full(3, 0.5 + n * 0.1), parent, 0.0, 1.0)
     assert children(trees, 0) == [1, 2, 3] and children(trees, 1) == [4, 5]
@@ -78,7 +78,7 @@ def test_growing_keeps_nodes_and_queries():
     bigger = trees.grown()
     assert bigger.capacity == 2 * trees.capacity
     q = np.array([10.0, 10.0, 10.0])
-    assert nearest(bigger.arrays(), 0, q, bigger.cell, 50) == int(np.argmin(np.linalg.norm(points - q, axis=1)))
+    assert nearest(bigger, 0, q, bigger.cell, 50) == int(np.argmin(np.linalg.norm(points - q, axis=1)))
 
 
 def test_edges_join_each_live_child_to_its_parent():

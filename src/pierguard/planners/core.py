@@ -389,7 +389,7 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
     ----------
     blocked : ndarray of bool, shape (nx, ny, nz)
         Inflated occupancy.
-    T : TreeArrays
+    T : Trees
         Tree 0 is grown from ``start``.
     params, state : ndarray of :data:`PARAMS` and :data:`STATE`, shape (1,)
     w : Work

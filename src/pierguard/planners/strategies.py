@@ -178,10 +178,10 @@ class _Run:
         st["best"], st["pruned_at"], st["cell"] = np.inf, np.inf, step
         limit = budget.max_iterations
         self.trees = Trees.empty(min(limit + 8, INITIAL_CAPACITY) if limit is not None else INITIAL_CAPACITY, grid.shape, step)
-        add_node(self.trees.arrays(), 0, self.start, -1, 0.0, step)
+        add_node(self.trees, 0, self.start, -1, 0.0, step)
         st["live"][0] = 1
         if planner.bidirectional:
-            add_node(self.trees.arrays(), 1, self.goal, -1, 0.0, step)
+            add_node(self.trees, 1, self.goal, -1, 0.0, step)
             st["live"][1] = 1
         self.work = core.Work.empty(self.trees.capacity)
         self.samples = np.zeros((_CHUNK, 3))
@@ -210,7 +210,7 @@ class _Run:
         self._loop(0)
 
     def _loop(self, n: int) -> int:
-        return self.planner.loop(self.blocked, self.trees.arrays(), self.params, self.state, self.work,
+        return self.planner.loop(self.blocked, self.trees, self.params, self.state, self.work,
                                  self.start, self.goal, self.samples, n)
 
     def execute(self, seed: int | None, progress: Callable[[int, float, float], None] | None = None) -> PlanResult:

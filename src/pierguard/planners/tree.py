@@ -8,31 +8,14 @@ are marked dead and skipped, and :func:`rebuild_hash` drops them from the lists.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 
-class TreeArrays(NamedTuple):
-    """The arrays of :class:`Trees` as the compiled kernels take them (fields as there)."""
-
-    pos: np.ndarray
-    parent: np.ndarray
-    first_child: np.ndarray
-    next_sibling: np.ndarray
-    next_in_cell: np.ndarray
-    cost: np.ndarray
-    alive: np.ndarray
-    count: np.ndarray
-    head: np.ndarray
-    cells: np.ndarray
-
-
-@dataclass
-class Trees:
-    """The arrays of two trees; see the module notes.
+class Trees(NamedTuple):
+    """The arrays of two trees, as the compiled kernels take them; see the module notes.
 
     Attributes
     ----------
@@ -46,6 +29,8 @@ class Trees:
         First node of each hash cell, -1 when empty.
     cells : ndarray of int64, shape (3,)
         Hash grid dimensions.
+    cell : float
+        Hash cell edge, voxels.
     """
 
     pos: np.ndarray
@@ -108,13 +93,8 @@ class Trees:
         trees = Trees(self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell, self.cost,
                       self.alive, self.count, np.full((2, int(np.prod(cells))), -1, np.int64), cells, float(cell))
         for t in range(2):
-            rebuild_hash(trees.arrays(), t, trees.cell)
+            rebuild_hash(trees, t, trees.cell)
         return trees
-
-    def arrays(self) -> TreeArrays:
-        """The arrays as the compiled kernels take them."""
-        return TreeArrays(self.pos, self.parent, self.first_child, self.next_sibling, self.next_in_cell,
-                          self.cost, self.alive, self.count, self.head, self.cells)
 
 
 @njit(cache=True, inline="always")
