@@ -165,16 +165,40 @@ def test_times_ratios_and_targets():
 MINIMAL = {"problems": [{"name": "m", "builtin": "map1"}]}
 
 
+@pytest.mark.parametrize("planner", ["pierguard", "pierguard_corridor"])
+def test_runner_hands_the_region_to_the_run_to_compute_and_records_it(planner, monkeypatch, tmp_path):
+    """The runner passes a function (computed on the worker thread inside the planner's clock), the model's
+    region or the A* corridor by the recipe's source, and its row carries the sampler's own report."""
+    from pierguard.bench import runner
+    from pierguard.heuristic.labels import corridor
+
+    problem = sample_problems(scenes.map1(1, shape=(24, 24, 12)), 1, 0, hard=True)[0]
+    seen = {}
+    real_plan = runner.plan
+
+    def recording(problem, name, **kwargs):
+        seen["heuristic"] = kwargs["heuristic"]
+        result = real_plan(problem, name, **{**kwargs, "budget": Budget(max_iterations=3000)})
+        seen["report"] = result.metrics.sampler
+        return result
+
+    monkeypatch.setattr(runner, "plan", recording)
+    row = runner.run_one(problem, planner, 0, Budget(max_iterations=3000), 1.0, 0.01, tmp_path)
+    volume = seen["heuristic"]()
+    expected = corridor(problem) if planner == "pierguard_corridor" else runner._model(1).heuristic(problem)
+    assert callable(seen["heuristic"]) and np.array_equal(volume, expected)
+    assert {"deferred_started_s", "deferred_build_s"} <= set(seen["report"])  # 3,000 samples: the build started
+    assert row["heuristic_time_s"] == seen["report"]["deferred_build_s"]
+    assert row["heuristic_ready_s"] == seen["report"].get("deferred_ready_s")
+
+
 def test_suite_with_ompl_writes_rows_traces_and_tables(tmp_path):
     suite = Suite.from_dict({"seeds": 1, "planners": ["pierguard", "ompl:RRTConnect"], "budget": {"max_time_s": 1.0},
                              "reference": {"seeds": 1, "seconds": 0.2},
                              "problems": [{"name": "m", "scene": "map1", "scene_seed": 1, "shape": [24, 24, 12]}]})
     rows = read_runs(run_suite(suite, tmp_path, jobs=1))
     assert [(r["planner"], r["status"]) for r in rows] == [("pierguard", "solved"), ("ompl:RRTConnect", "solved")]
-    # the region is computed while the trees grow: a run that reaches the target before the region is
-    # needed never pays for it
     assert rows[1]["heuristic_time_s"] == "0.0" and rows[1]["heuristic_ready_s"] == ""
-    assert rows[0]["heuristic_ready_s"] == "" or float(rows[0]["heuristic_time_s"]) > 0
     assert sorted(p.name for p in (tmp_path / "traces").iterdir()) == ["m-0.ompl-RRTConnect.0.csv", "m-0.pierguard.0.csv"]
     run_suite(suite, tmp_path, jobs=1)
     sessions = json.loads((tmp_path / "sessions.json").read_text())

@@ -143,39 +143,44 @@ def test_unreachable_goal_ends_at_the_budget(name):
     assert result.metrics.initial_iteration is None and "no solution" in result.message
 
 
-def _fake_clock(monkeypatch, tick: float):
-    """Make the planners' clock advance ``tick`` seconds per reading, so time budgets are deterministic."""
+def _fake_clock(monkeypatch, tick: float) -> list[int]:
+    """Make the planners' clock advance ``tick`` seconds per reading, so time budgets are deterministic;
+    returns a one-item list counting the readings."""
     from pierguard.planners import strategies
 
-    now = [0.0]
+    readings = [0]
 
     def perf_counter():
-        now[0] += tick
-        return now[0]
+        readings[0] += 1
+        return tick * readings[0]
 
     monkeypatch.setattr(strategies.time, "perf_counter", perf_counter)
+    return readings
 
 
 def test_time_budget_stops_the_run(window, monkeypatch):
     from pierguard.planners import strategies
 
-    _fake_clock(monkeypatch, 0.001)
-    fills = []
+    readings = _fake_clock(monkeypatch, 0.001)
+    fills: list[int] = []
     refill = strategies._Run._refill
     monkeypatch.setattr(strategies._Run, "_refill", lambda run, n: fills.append(n) or refill(run, n))
-    runs = []
+    runs, counted = [], []
     for _ in range(2):
         fills.clear()
+        readings[0] = 0
         runs.append(plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0))
-    first = runs[0].metrics
-    # the clock is read once at the start, before every fill and after every improvement, and the run
-    # stops at the first reading past 0.3 s: 300 readings, 0.001 s apart
-    assert 1 + len(fills) + len(runs[0].trace) + 1 == 301
+        counted.append((list(fills), readings[0]))
+    first, (first_fills, first_readings) = runs[0].metrics, counted[0]
+    # the clock is read at the start, before every fill, after every improvement, once more when the
+    # budget check stops the run (the first reading 0.3 s after the start: the 301st) and at the end
+    assert first_readings == 302 == 1 + len(first_fills) + len(runs[0].trace) + 2
     assert first.time_s == pytest.approx(0.301)
     # a fill is 16 samples after an improvement and doubles up to 256; every sample but those
     # left when a solution improves is an iteration
-    assert fills[0] == 16 and max(fills) == 256 and set(fills) <= {16, 32, 64, 128, 256}
-    assert sum(fills) - 255 * len(runs[0].trace) <= first.iterations <= sum(fills)
+    assert first_fills[0] == 16 and max(first_fills) == 256 and set(first_fills) <= {16, 32, 64, 128, 256}
+    assert sum(first_fills) - 255 * len(runs[0].trace) <= first.iterations <= sum(first_fills)
+    assert counted[1] == counted[0]
     assert first.iterations == runs[1].metrics.iterations and first.nodes == runs[1].metrics.nodes
 
 
