@@ -326,18 +326,16 @@ def sheet_wall(
             canvas.cylinder(px, py, rng.uniform(0.8, 1.2) * canvas.unit_h, 0.0, deck)
     thickness = max(canvas.unit_h, 2 * resolution)
     wx = rng.uniform(0.35, 0.65) * ex
-    wall = _Canvas(shape, resolution)
-    wall.box(wx - thickness / 2, wx + thickness / 2, 0.0, ey, 0.0, ez)
+    slab = canvas._range(0, wx - thickness, wx + thickness)  # the wall and half its thickness each side
+    canvas.occupancy[slab] = False
+    canvas.box(wx - thickness / 2, wx + thickness / 2, 0.0, ey, 0.0, ez)
     holes = []
     for _ in range(int(openings)):
         width, height = rng.uniform(4.0, 7.0) * canvas.unit_h, rng.uniform(2.0, 4.0) * canvas.unit_v
         cy = rng.uniform(y0 + width / 2, y1 - width / 2)
         z0 = rng.uniform(bed + resolution, max(bed + resolution, deck - height - resolution))
-        wall.occupancy[wall._range(0, wx - thickness, wx + thickness), wall._range(1, cy - width / 2, cy + width / 2),
-                       wall._range(2, z0, z0 + height)] = False
+        canvas.occupancy[slab, canvas._range(1, cy - width / 2, cy + width / 2), canvas._range(2, z0, z0 + height)] = False
         holes.append([round(float(cy), 3), round(float(width), 3), round(float(z0), 3), round(float(height), 3)])
-    slab = wall._range(0, wx - thickness, wx + thickness)  # the wall and half its thickness each side
-    canvas.occupancy[slab] = wall.occupancy[slab]
     return canvas.grid({"generator": "sheet_wall", "seed": seed, "wall_x": round(float(wx), 3), "openings": holes})
 
 
