@@ -36,6 +36,7 @@ def card(run: Path, data: Path, wall_time_s: float | None, config_file: str = "c
         "loss": config["loss"],
         "train": config["train"],
         "threshold": model.threshold,
+        "lowering": model.metadata.get("lowering"),
         "data": {"spec": manifest["spec"], "samples": manifest["samples"], "train": manifest["train"],
                  "test": manifest["test"], "generator_version": manifest["generator_version"]},
         "commands": [
@@ -93,8 +94,18 @@ The heuristic-region network shipped with PierGuard and used by `pierguard plan
 {rows}
 
 {_calibration_text(info)}
-SHA-256 of the model file: `{info['sha256']}`.
+{_lowering_text(info)}SHA-256 of the model file: `{info['sha256']}`.
 """
+
+
+def _lowering_text(info: dict) -> str:
+    if not info.get("lowering"):
+        return ""
+    by = info.get("lowered_by")
+    how = (f" by\n`{by['command']}` after training (largest output difference from the original "
+           f"{by['max_abs_difference']:.1e})") if by else " at export"
+    return (f"Its 3-D convolutions are computed as 2-D convolutions over depth slices (`{info['lowering']}`,\n"
+            f"`pierguard.heuristic.lowering`): the same network, lowered{how}.\n\n")
 
 
 def _calibration_text(info: dict) -> str:

@@ -1,7 +1,9 @@
 """Export a trained :class:`~pierguard.heuristic.network.HeuristicNet` to ONNX (``train`` extra).
 
 The graph takes ``e1`` and ``e2`` (N, 1, g, g, g) float32 and returns ``probability``
-(N, 1, g, g, g), the sigmoid of the logits. Its metadata (:data:`MODEL_FORMAT`,
+(N, 1, g, g, g), the sigmoid of the logits, with its 3-D convolutions lowered to 2-D
+ones over depth slices (:mod:`pierguard.heuristic.lowering`: the same function, faster
+under onnxruntime). Its metadata (:data:`MODEL_FORMAT`,
 version, grid, blob width, threshold, dilation, loss, epochs) lets the runtime refuse
 a model made for something else. The export is checked against torch on one input.
 """
@@ -19,6 +21,7 @@ import onnx
 import torch
 
 from pierguard.fileio import atomic_write
+from pierguard.heuristic.lowering import lower
 from pierguard.heuristic.network import HeuristicNet
 from pierguard.heuristic.runtime import MODEL_FORMAT, MODEL_VERSION, HeuristicModel
 
@@ -57,7 +60,7 @@ def export_onnx(net: HeuristicNet, path: str | os.PathLike, metadata: dict) -> P
     meta = {"format": MODEL_FORMAT, "version": str(MODEL_VERSION), "grid": str(grid),
             **{k: v if isinstance(v, str) else json.dumps(v) for k, v in metadata.items()}}
     onnx.helper.set_model_props(model, meta)
-    data = model.SerializeToString()
+    data = lower(model).SerializeToString()
     with torch.no_grad():
         expected = torch.sigmoid(net(*sample)).numpy()
     got = HeuristicModel.from_bytes(data, "exported model").run(sample[0].numpy(), sample[1].numpy())
