@@ -1,6 +1,8 @@
 """What the shipped heuristic model costs and what it buys, on hard 64^3 map2 problems.
 
-Run: ``python benchmarks/heuristic_gain.py`` (``--quick``: fewer problems and seeds).
+Run: ``python benchmarks/heuristic_gain.py`` (``--quick``: fewer problems and seeds;
+``--stages``: part 1 only; ``--model FILE``: another model than the shipped one, e.g.
+the unlowered original to compare in alternating processes).
 
 1. Inference: median wall time of the shipped model's region for a 64^3 map
    (encoding, onnxruntime, resampling and masking), against the dilated A* corridor
@@ -26,7 +28,7 @@ from pierguard.bench.reference import reference_optimum
 from pierguard.heuristic.encoding import encode
 from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.region import region_volume
-from pierguard.heuristic.runtime import shipped_model
+from pierguard.heuristic.runtime import HeuristicModel, shipped_model
 from pierguard.planners.api import plan
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
@@ -66,15 +68,16 @@ def stages(model, problem, repeats: int = 15) -> dict[str, float]:
     return {name: float(np.median(v)) for name, v in found.items()}
 
 
-def by_shape() -> None:
-    """Where the region's time goes on maps of several shapes, with 1 and 2 inference threads."""
+def by_shape(load) -> None:
+    """Where the region's time goes on maps of several shapes, with 1 and 2 inference threads; ``load(threads)``
+    gives a model."""
     print("\nregion stages by map shape, median ms (network input is always the model's cube):")
     print(f"{'map':<14}{'threads':>8}{'encode':>8}{'network':>9}{'resample':>9}{'region':>8}{'sampler':>8}{'total':>8}")
     for threads in (1, 2):
-        model = shipped_model(threads=threads)
+        model = load(threads)
         for shape in ((64, 64, 64), (64, 64, 24), (128, 128, 32)):
             problem = sample_problems(scenes.map2(1, shape=shape), 1, rng=3, hard=True)[0]
-            fresh = shipped_model(threads=threads)
+            fresh = load(threads)
             began = time.perf_counter()
             fresh.heuristic(problem)
             first = 1e3 * (time.perf_counter() - began)
@@ -87,9 +90,12 @@ def by_shape() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--stages", action="store_true", help="Only the inference costs (part 1).")
+    parser.add_argument("--model", default=None, help="An ONNX model file instead of the shipped model.")
     args = parser.parse_args()
     n_problems, seeds, limit = (2, 3, 5.0) if args.quick else (5, 10, 10.0)
-    model = shipped_model()
+    load = (lambda threads: HeuristicModel(args.model, threads)) if args.model else (lambda threads: shipped_model(threads))
+    model = load(2)
     problems = [sample_problems(scenes.map2(m), 1, rng=3, hard=True)[0] for m in range(1, 1 + n_problems)]
 
     model.heuristic(problems[0])
@@ -97,7 +103,9 @@ def main() -> None:
     t_astar = median_time(lambda: corridor(problems[0]), 20)
     print(f"inference on 64^3 (grid {model.grid}^3): model region {1e3 * t_model:.1f} ms, "
           f"A* corridor {1e3 * t_astar:.1f} ms, ratio corridor/model {t_astar / t_model:.2f}")
-    by_shape()
+    by_shape(load)
+    if args.stages:
+        return
 
     rows: dict[str, dict[str, list]] = {}
     for problem in problems:

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from pierguard.heuristic.encoding import BLOB_SIGMA, encode, endpoint_blobs, to_network_coords
-from pierguard.world.arrays import pool_max, resample_nearest
+from pierguard.world.arrays import network_index, pool_max, resample_nearest
 
 
 def test_pool_max_halves_by_blocks():
@@ -16,6 +16,25 @@ def test_pool_max_halves_by_blocks():
 def test_pool_max_upsamples_by_nearest_copy():
     volume = np.arange(3, dtype=float).reshape(3, 1, 1)
     assert pool_max(volume, (6, 2, 1))[:, 0, 0].tolist() == [0, 0, 1, 1, 2, 2]
+
+
+def _pool_by_reduceat(volume, shape):
+    out = volume
+    for axis, size in enumerate(shape):
+        out = np.maximum.reduceat(out, (np.arange(size) * out.shape[axis]) // size, axis=axis)
+    return out
+
+
+@pytest.mark.parametrize("shape, to", [((64, 64, 24), (32, 32, 32)), ((20, 40, 8), (32, 32, 32)), ((7, 5, 9), (3, 5, 2)),
+                                       ((33, 31, 64), (8, 16, 32))])
+@pytest.mark.parametrize("dtype", [bool, np.float32, np.int64])
+def test_pool_max_and_resample_equal_their_numpy_definitions(shape, to, dtype):
+    volume = (np.random.default_rng(1).random(shape) * 10).astype(dtype)
+    pooled = pool_max(volume, to)
+    assert pooled.dtype == volume.dtype
+    np.testing.assert_array_equal(pooled, _pool_by_reduceat(volume, to))
+    index = [network_index(np.arange(n), n, g) for n, g in zip(shape, to)]
+    np.testing.assert_array_equal(resample_nearest(pooled, shape), pooled[np.ix_(*index)])
 
 
 @pytest.mark.parametrize("shape", [(64, 64, 24), (32, 32, 32), (20, 40, 8)])

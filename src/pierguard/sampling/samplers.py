@@ -228,11 +228,11 @@ class RegionSampler(Sampler):
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
         if not np.all(np.isfinite(volume)) or np.any(volume < 0):
             raise ValueError("region volume must be finite and non-negative")
-        weights = np.where(problem.checker.blocked, 0.0, volume)
-        self.cells = np.argwhere(weights > 0)
-        if len(self.cells) == 0:
+        flat = np.flatnonzero((volume > 0) & ~problem.checker.blocked)
+        if len(flat) == 0:
             raise ValueError("region volume has no weight in free space")
-        self.weights = weights[tuple(self.cells.T)]
+        self.cells = np.stack(np.unravel_index(flat, volume.shape), axis=1)
+        self.weights = volume.ravel()[flat]
         self.cdf = np.cumsum(self.weights)
         self._culled: tuple[float, np.ndarray, np.ndarray] | None = None
 

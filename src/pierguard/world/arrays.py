@@ -9,17 +9,35 @@ output voxel whose block holds it.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
 def _starts(n_in: int, n_out: int) -> np.ndarray:
     return (np.arange(n_out, dtype=np.int64) * n_in) // n_out
 
 
+@njit(cache=True)
+def _block_max(volume, block0, block1, block2, out):
+    """``out[block0[a], block1[b], block2[c]]`` = the largest ``volume[a, b, c]``; ``out`` starts at the minimum."""
+    for a in range(volume.shape[0]):
+        i = block0[a]
+        for b in range(volume.shape[1]):
+            j = block1[b]
+            for c in range(volume.shape[2]):
+                value = volume[a, b, c]
+                if value > out[i, j, block2[c]]:
+                    out[i, j, block2[c]] = value
+
+
 def pool_max(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
-    """Block maximum of ``volume`` (nx, ny, nz) onto ``shape``; see the module notes."""
-    out = np.asarray(volume)
+    """Block maximum of ``volume`` (nx, ny, nz) onto ``shape``, same dtype; see the module notes."""
+    volume = np.asarray(volume)
     for axis, size in enumerate(shape):
-        out = np.maximum.reduceat(out, _starts(out.shape[axis], int(size)), axis=axis)
+        if volume.shape[axis] < size:  # blocks of one voxel, copied
+            volume = volume.take(_starts(volume.shape[axis], int(size)), axis=axis)
+    lowest = False if volume.dtype == bool else (np.iinfo(volume.dtype).min if volume.dtype.kind in "iu" else -np.inf)
+    out = np.full(tuple(int(n) for n in shape), lowest, dtype=volume.dtype)
+    _block_max(np.ascontiguousarray(volume), *(network_index(np.arange(n), n, m) for n, m in zip(volume.shape, shape)), out)
     return out
 
 
@@ -33,8 +51,10 @@ def network_index(index: np.ndarray, n: int, grid: int) -> np.ndarray:
 
 def resample_nearest(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
     """A network volume (g, g, g) read back at each voxel of a map of ``shape``, through :func:`network_index`."""
-    index = [network_index(np.arange(n), n, g) for n, g in zip(shape, volume.shape)]
-    return volume[np.ix_(*index)]
+    out = np.asarray(volume)
+    for axis, (n, g) in enumerate(zip(shape, volume.shape)):
+        out = out.take(network_index(np.arange(n), n, g), axis=axis)
+    return out
 
 
 def open_water(free: np.ndarray, surface_layer: int) -> np.ndarray:
