@@ -274,3 +274,19 @@ def test_a_region_computed_during_the_run_replays_with_switch_after():
     assert np.array_equal(again[0].path, again[1].path) and np.array_equal(again[0].path, free.path)
     assert again[0].metrics.sampler["deferred_samples"] == switched and problem.checker.path_free(free.path)
     assert "region sampled from sample" in free.message
+
+
+def test_pierguard_waits_for_its_region_on_guild_subsets_inside_the_informed_set(problem):
+    from pierguard.planners.registry import MU, build
+
+    planner = build("pierguard", problem, heuristic=lambda: np.ones(problem.grid.shape), switch_after=10**9)
+    path = np.stack([planner.sampler.start, [20.0, 14.0, 0.5], planner.sampler.goal])
+    c = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) * 1.01
+    expected = InformedSampler(problem, MixtureSampler(GuildSampler(problem), MU))
+    for best, route in ((np.inf, path[:0]), (c, path)):
+        got, want = np.empty((256, 3)), np.empty((256, 3))
+        planner.sampler.fill(got, seed_state(5), best, route)
+        expected.fill(want, seed_state(5), best, route)
+        assert np.array_equal(got, want)
+    report = planner.sampler.finish()  # the build started at the solution; the switch never came
+    assert "deferred_samples" not in report and report["deferred_build_s"] >= 0

@@ -201,11 +201,12 @@ def _record_session(out: Path, suite: Suite, jobs: int, threads: int) -> None:
 def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
               progress: Callable[[str, int, int], None] | None = None) -> Path:
     """Run (or resume) ``suite`` into folder ``out`` on ``jobs`` worker processes (all cores
-    by default; the heuristic model gets the cores left over); return the path of ``runs.csv``."""
+    by default; the heuristic model, computed while the planner runs, gets the cores left over
+    beside each worker's planner, at least one thread); return the path of ``runs.csv``."""
     out = Path(out)
     cores = os.cpu_count() or 1
     jobs = max(1, jobs or cores)
-    threads = max(1, cores // jobs)
+    threads = max(1, cores // jobs - 1)  # a region built while a planner runs leaves that planner its core
     (out / "traces").mkdir(parents=True, exist_ok=True)
     problems = suite.problems()
     refs = references(suite, problems, out, stage_counter(progress, "references", len(problems)))

@@ -76,6 +76,11 @@ def _local_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     return InformedSampler(problem, MixtureSampler(region, MU))
 
 
+def _local(problem: Problem) -> Sampler:
+    """:func:`_local_region` without its region: GuILD's local subsets take the region's share."""
+    return InformedSampler(problem, MixtureSampler(GuildSampler(problem), MU))
+
+
 PLANNERS: dict[str, PlannerSpec] = {
     spec.name: spec
     for spec in (
@@ -98,7 +103,7 @@ PLANNERS: dict[str, PlannerSpec] = {
         PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region and GuILD local subsets around "
                     "the solution (mu uniform), all inside the informed set, branch and bound, path reconstruction",
                     "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024", BiRRTStar,
-                    _local_region, reconstruct=True, needs_heuristic=True, waiting=InformedSampler),
+                    _local_region, reconstruct=True, needs_heuristic=True, waiting=_local),
     )
 }
 """The nine planners, in the column order of the paper's Table I.
@@ -107,7 +112,8 @@ PLANNERS: dict[str, PlannerSpec] = {
 solution exists its samples (region and uniform share alike) are kept inside the
 informed set (Gammell et al. 2018), a share of them comes from GuILD's local subsets
 around the current solution (Scalise et al. 2023), and every new solution is shortcut
-(RBI-RRT*'s reconstruction). ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
+(RBI-RRT*'s reconstruction). While its region is being computed (a heuristic given as
+a function), GuILD's subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
 each with devices switched off, on the benchmark problems.
 """
 
@@ -129,7 +135,7 @@ VARIANTS: dict[str, PlannerSpec] = {
                     waiting=InformedSampler),
         PlannerSpec("pierguard_corridor", "pierguard guided by the A* corridor computed at run time instead of the "
                     "network (in benchmarks; elsewhere any volume given)", "Wang et al., PierGuard", BiRRTStar,
-                    _local_region, reconstruct=True, needs_heuristic=True, waiting=InformedSampler,
+                    _local_region, reconstruct=True, needs_heuristic=True, waiting=_local,
                     heuristic_source="corridor"),
     )
 }

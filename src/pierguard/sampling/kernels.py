@@ -18,12 +18,12 @@ TRIES = 64
 """Rejection rounds before a kernel falls back to a direct draw."""
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _in_box(p, lo, hi):
     return lo[0] <= p[0] < hi[0] and lo[1] <= p[1] < hi[1] and lo[2] <= p[2] < hi[2]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _uniform(state, lo, hi):
     p = np.empty(3)
     for a in range(3):
@@ -31,7 +31,7 @@ def _uniform(state, lo, hi):
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _basis(axis):
     """Rotation (3, 3) whose first column is the unit vector ``axis``."""
     a = axis / np.linalg.norm(axis)
@@ -44,7 +44,7 @@ def _basis(axis):
     return rot
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def spheroid_volume(f1, f2, c):
     """Volume of the prolate spheroid ``{x: |x - f1| + |x - f2| <= c}``."""
     d = np.linalg.norm(f2 - f1)
@@ -53,7 +53,7 @@ def spheroid_volume(f1, f2, c):
     return 4.0 / 3.0 * np.pi * (c / 2.0) * (c * c - d * d) / 4.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _spheroid(state, f1, f2, c, lo, hi):
     """Direct sample of the prolate hyperspheroid with foci ``f1``, ``f2`` and diameter ``c``.
 
@@ -79,7 +79,7 @@ def _spheroid(state, f1, f2, c, lo, hi):
     return _uniform(state, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _tube(state, path, n_path, radius, lo, hi):
     """Uniform over the union of cylinders of ``radius`` around the path's segments.
 
@@ -108,7 +108,7 @@ def _tube(state, path, n_path, radius, lo, hi):
     return _uniform(state, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _beacons(state, start, goal, c_best, path, n_path, lo, hi):
     """GuILD local subsets (Scalise et al. 2023): two spheroids through a beacon.
 
@@ -134,35 +134,35 @@ def _beacons(state, start, goal, c_best, path, n_path, lo, hi):
     return _spheroid(state, path[b], goal, from_beacon, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_uniform(out, state, lo, hi):
     """Rows of ``out`` (m, 3) uniform over the box ``[lo, hi)``."""
     for s in range(out.shape[0]):
         out[s] = _uniform(state, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_spheroid(out, state, f1, f2, c, lo, hi):
     """The prolate spheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box (uniform when ``c`` is inf)."""
     for s in range(out.shape[0]):
         out[s] = _spheroid(state, f1, f2, c, lo, hi) if np.isfinite(c) else _uniform(state, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_tube(out, state, path, n_path, radius, lo, hi):
     """The union of cylinders of ``radius`` around the first ``n_path`` vertices of ``path``."""
     for s in range(out.shape[0]):
         out[s] = _tube(state, path, n_path, radius, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
     """GuILD local subsets through beacons on ``path`` (:func:`_beacons`)."""
     for s in range(out.shape[0]):
         out[s] = _beacons(state, start, goal, c, path, n_path, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fill_region(out, state, cdf, cells):
     """A voxel of ``cells`` (m, 3) drawn in proportion to its probability (``cdf``, cumulative), then uniform inside."""
     total = cdf[cdf.shape[0] - 1]
@@ -173,7 +173,7 @@ def fill_region(out, state, cdf, cells):
         out[s, 2] = cells[v, 2] + uniform(state)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def choose(state, share, pick):
     """Set each entry of ``pick`` True with probability ``share``; return how many are True."""
     k = 0
@@ -183,7 +183,7 @@ def choose(state, share, pick):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def scatter(out, pick, first, second):
     """``out[s]`` from ``first`` where ``pick[s]`` else from ``second``, each read in order."""
     a = b = 0
@@ -196,7 +196,7 @@ def scatter(out, pick, first, second):
             b += 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def keep_informed(points, f1, f2, c, out, m):
     """Append to ``out`` (from row ``m``) the rows of ``points`` inside the spheroid; return the new row count."""
     for s in range(points.shape[0]):
@@ -209,7 +209,7 @@ def keep_informed(points, f1, f2, c, out, m):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def cells_near_spheroid(cells, f1, f2, c):
     """Mask (m,) of the unit voxels ``cells`` (m, 3) that can meet the spheroid of diameter ``c``.
 
