@@ -116,7 +116,7 @@ def _sift_down(heap, where, count, f, h, node):
     _place(heap, where, i, f, h, node)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, counters):
     """Resumable A* over a padded grid flattened in C order.
 
