@@ -290,3 +290,30 @@ def test_pierguard_waits_for_its_region_on_guild_subsets_inside_the_informed_set
         assert np.array_equal(got, want)
     report = planner.sampler.finish()  # the build started at the solution; the switch never came
     assert "deferred_samples" not in report and report["deferred_build_s"] >= 0
+
+
+def test_a_mixture_of_uniform_parts_follows_the_uniform_stream_until_solved(problem):
+    mixture = InformedSampler(problem, MixtureSampler(GuildSampler(problem), 0.1, CylinderSampler(problem)))
+    assert mixture.uniform_until_solved and not MixtureSampler(RegionSampler(problem, np.ones(problem.grid.shape)),
+                                                               0.1).uniform_until_solved
+    path = np.stack([mixture.start, [20.0, 14.0, 0.5], mixture.goal])
+    for best, route, same in ((np.inf, path[:0], True), (45.0, path, False)):
+        got, want = np.empty((64, 3)), np.empty((64, 3))
+        mixture.fill(got, seed_state(3), best, route)
+        UniformSampler(problem).fill(want, seed_state(3), best, route)
+        assert np.array_equal(got, want) == same
+
+
+def test_pierguard_finds_its_first_solution_exactly_as_rrt_star_connect_while_its_region_is_computed():
+    from pierguard.planners.api import plan
+    from pierguard.planners.result import Budget
+    from pierguard.problems.generate import sample_problems
+    from pierguard.world import scenes
+
+    problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
+    for seed in range(3):
+        ours = plan(problem, "pierguard", budget=Budget(max_iterations=2000), rng=seed,
+                    heuristic=lambda: np.ones(problem.grid.shape), switch_after=10**9)
+        theirs = plan(problem, "rrt_star_connect", budget=Budget(max_iterations=2000), rng=seed)
+        assert ours.metrics.initial_iteration == theirs.metrics.initial_iteration is not None
+        assert ours.metrics.initial_nodes == theirs.metrics.initial_nodes

@@ -39,6 +39,9 @@ class Sampler(ABC):
     """Base class: binds a problem's box and end points in voxel coordinates."""
 
     name = "sampler"
+    uniform_until_solved = False
+    """Whether the sampler draws :class:`UniformSampler`'s samples, from the same generator state, until a first
+    solution exists (a mixture of such samplers then draws no shares and follows the same stream)."""
 
     def __init__(self, problem: Problem) -> None:
         grid = problem.grid
@@ -121,6 +124,7 @@ class UniformSampler(Sampler):
     """Uniform over the map's box (Karaman & Frazzoli 2011); its informed intersection is drawn directly."""
 
     name = "uniform"
+    uniform_until_solved = True
 
     def fill(self, out, state, best_cost, best_path):
         kernels.fill_uniform(out, state, self.lo, self.hi)
@@ -150,6 +154,10 @@ class InformedSampler(Sampler):
         super().__init__(problem)
         self.inner = inner if inner is not None else UniformSampler(problem)
 
+    @property
+    def uniform_until_solved(self) -> bool:
+        return self.inner.uniform_until_solved
+
     def fill(self, out, state, best_cost, best_path):
         if np.isfinite(best_cost):
             self.inner.fill_informed(out, state, best_cost, best_path)
@@ -169,6 +177,7 @@ class CylinderSampler(Sampler):
     """
 
     name = "cylinder"
+    uniform_until_solved = True
 
     def __init__(self, problem: Problem, tube_scale: float = 0.5) -> None:
         super().__init__(problem)
@@ -194,6 +203,7 @@ class GuildSampler(Sampler):
     """
 
     name = "guild"
+    uniform_until_solved = True
 
     def fill(self, out, state, best_cost, best_path):
         if not np.isfinite(best_cost):
@@ -263,7 +273,9 @@ class MixtureSampler(Sampler):
         Uniform over the map by default (the paper's mixture).
 
     Its informed intersection is the mixture of its parts' intersections with the
-    same shares, so the ``mu`` share keeps covering the whole informed set.
+    same shares, so the ``mu`` share keeps covering the whole informed set. While both
+    parts are uniform (before a first solution, see :attr:`Sampler.uniform_until_solved`)
+    it draws no shares: its stream is then the uniform sampler's.
     """
 
     name = "mixture"
@@ -285,7 +297,14 @@ class MixtureSampler(Sampler):
                 (part.fill_informed if informed else part.fill)(buffer, state, best_cost, best_path)
         kernels.scatter(out, pick, first, second)
 
+    @property
+    def uniform_until_solved(self) -> bool:
+        return self.inner.uniform_until_solved and self.other.uniform_until_solved
+
     def fill(self, out, state, best_cost, best_path):
+        if not np.isfinite(best_cost) and self.uniform_until_solved:
+            kernels.fill_uniform(out, state, self.lo, self.hi)
+            return
         self._split(out, state, best_cost, best_path, informed=False)
 
     def fill_informed(self, out, state, best_cost, best_path):
