@@ -37,6 +37,22 @@ class _Probability(torch.nn.Module):
         return torch.sigmoid(self.net(e1, e2))
 
 
+def torch_graph(net: HeuristicNet, sample: tuple[torch.Tensor, torch.Tensor], metadata: dict) -> onnx.ModelProto:
+    """``net`` (in eval mode) traced on ``sample`` as torch writes it, before lowering, with PierGuard's
+    metadata and ``metadata``."""
+    buffer = io.BytesIO()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        torch.onnx.export(_Probability(net).eval(), sample, buffer, input_names=["e1", "e2"], output_names=["probability"],
+                          dynamic_axes={"e1": {0: "batch"}, "e2": {0: "batch"}, "probability": {0: "batch"}},
+                          opset_version=OPSET, dynamo=False)
+    model = onnx.load_from_string(buffer.getvalue())
+    meta = {"format": MODEL_FORMAT, "version": str(MODEL_VERSION), "grid": str(net.config.grid),
+            **{k: v if isinstance(v, str) else json.dumps(v) for k, v in metadata.items()}}
+    onnx.helper.set_model_props(model, meta)
+    return model
+
+
 def export_onnx(net: HeuristicNet, path: str | os.PathLike, metadata: dict) -> Path:
     """Write ``net`` (in eval mode) as ONNX to ``path`` atomically, with ``metadata``; return the path.
 
@@ -50,17 +66,7 @@ def export_onnx(net: HeuristicNet, path: str | os.PathLike, metadata: dict) -> P
     net.eval()
     generator = torch.Generator().manual_seed(0)
     sample = (torch.rand(1, 1, grid, grid, grid, generator=generator), torch.rand(1, 1, grid, grid, grid, generator=generator))
-    buffer = io.BytesIO()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        torch.onnx.export(_Probability(net).eval(), sample, buffer, input_names=["e1", "e2"], output_names=["probability"],
-                          dynamic_axes={"e1": {0: "batch"}, "e2": {0: "batch"}, "probability": {0: "batch"}},
-                          opset_version=OPSET, dynamo=False)
-    model = onnx.load_from_string(buffer.getvalue())
-    meta = {"format": MODEL_FORMAT, "version": str(MODEL_VERSION), "grid": str(grid),
-            **{k: v if isinstance(v, str) else json.dumps(v) for k, v in metadata.items()}}
-    onnx.helper.set_model_props(model, meta)
-    data = lower(model).SerializeToString()
+    data = lower(torch_graph(net, sample, metadata)).SerializeToString()
     with torch.no_grad():
         expected = torch.sigmoid(net(*sample)).numpy()
     got = HeuristicModel.from_bytes(data, "exported model").run(sample[0].numpy(), sample[1].numpy())
