@@ -154,4 +154,3 @@ def lower(model: onnx.ModelProto) -> onnx.ModelProto:
     onnx.helper.set_model_props(model, {**props, "lowering": LOWERING})
     onnx.checker.check_model(model)
     return model
-

@@ -18,7 +18,7 @@ def _starts(n_in: int, n_out: int) -> np.ndarray:
 
 @njit(cache=True)
 def _block_max(volume, block0, block1, block2, out):
-    """``out[block0[a], block1[b], block2[c]]`` = the largest ``volume[a, b, c]``; ``out`` starts at the minimum."""
+    """Raise ``out[block0[a], block1[b], block2[c]]`` to ``volume[a, b, c]`` where that is larger."""
     for a in range(volume.shape[0]):
         i = block0[a]
         for b in range(volume.shape[1]):
@@ -35,8 +35,9 @@ def pool_max(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
     for axis, size in enumerate(shape):
         if volume.shape[axis] < size:  # blocks of one voxel, copied
             volume = volume.take(_starts(volume.shape[axis], int(size)), axis=axis)
-    lowest = False if volume.dtype == bool else (np.iinfo(volume.dtype).min if volume.dtype.kind in "iu" else -np.inf)
-    out = np.full(tuple(int(n) for n in shape), lowest, dtype=volume.dtype)
+    out = volume  # each output voxel starts at the first voxel of its block
+    for axis, size in enumerate(shape):
+        out = out.take(_starts(volume.shape[axis], int(size)), axis=axis)
     _block_max(np.ascontiguousarray(volume), *(network_index(np.arange(n), n, m) for n, m in zip(volume.shape, shape)), out)
     return out
 
