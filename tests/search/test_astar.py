@@ -1,9 +1,12 @@
+import heapq
+import threading
+
 import numpy as np
 import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from pierguard.search.astar import MOVE_COSTS, MOVES, astar
+from pierguard.search.astar import MOVE_COSTS, MOVE_MASKS, MOVES, astar
 
 SQRT2, SQRT3 = np.sqrt(2), np.sqrt(3)
 
@@ -70,6 +73,79 @@ def test_costs_equal_dijkstra_exactly_on_random_maps():
         else:
             assert result.path.shape == (0, 3) and result.cost == np.inf
     assert checked > 150
+
+
+def reference_astar(blocked, start, goal):
+    """Textbook A* with one heap of ``(f, h, flat index)`` and lazy deletion: the
+    module's documented order (ties in f to the smaller h, then the smaller index),
+    written without buckets, bit packing or kept arrays. Returns (path, expansions)."""
+    shape = blocked.shape
+    boxes = [
+        [(a - 1, b - 1, c - 1) for a in range(3) for b in range(3) for c in range(3) if mask >> (a * 9 + b * 3 + c) & 1]
+        for mask in MOVE_MASKS
+    ]
+
+    def h(p):
+        lo, mid, hi = sorted(abs(int(p[i]) - int(goal[i])) for i in range(3))
+        return SQRT3 * lo + SQRT2 * (mid - lo) + (hi - mid)
+
+    def free(p):
+        return all(0 <= p[i] < shape[i] for i in range(3)) and not blocked[p]
+
+    start, goal = tuple(int(v) for v in start), tuple(int(v) for v in goal)
+    g, parent, closed = {start: 0.0}, {start: None}, set()
+    heap = [(h(start), h(start), np.ravel_multi_index(start, shape), start)]
+    expansions = 0
+    while heap:
+        _, _, _, node = heapq.heappop(heap)
+        if node in closed:
+            continue
+        closed.add(node)
+        expansions += 1
+        if node == goal:
+            path = [node]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])
+            return np.array(path[::-1]), expansions
+        for move, box, cost in zip(MOVES, boxes, MOVE_COSTS):
+            if not all(free((node[0] + a, node[1] + b, node[2] + c)) for a, b, c in box):
+                continue
+            nb = (node[0] + int(move[0]), node[1] + int(move[1]), node[2] + int(move[2]))
+            cand = g[node] + cost
+            if nb in closed or cand >= g.get(nb, np.inf):
+                continue
+            g[nb], parent[nb] = cand, node
+            heapq.heappush(heap, (cand + h(nb), h(nb), np.ravel_multi_index(nb, shape), nb))
+    return np.empty((0, 3), np.int64), expansions
+
+
+def test_path_and_expansions_equal_a_textbook_astar_exactly():
+    rng = np.random.default_rng(77)
+    for _ in range(60):
+        shape = tuple(int(n) for n in rng.integers(4, 18, size=3))
+        blocked = rng.random(shape) < rng.uniform(0.0, 0.4)
+        free = np.argwhere(~blocked)
+        start, goal = free[rng.choice(len(free), 2, replace=False)]
+        path, expansions = reference_astar(blocked, start, goal)
+        result = astar(blocked, start, goal)
+        assert result.expansions == expansions
+        assert np.array_equal(result.path, path)
+
+
+def test_kept_arrays_do_not_carry_one_search_into_the_next():
+    """A thread's second search on a grid of the same shape equals a first search."""
+    rng = np.random.default_rng(5)
+    maps = [rng.random((20, 20, 20)) < d for d in (0.35, 0.1, 0.3)]
+    for blocked in maps:
+        blocked[0, 0, 0] = blocked[-1, -1, -1] = False
+    in_turn = [astar(blocked, (0, 0, 0), (19, 19, 19)) for blocked in maps]
+    for blocked, second in zip(maps, in_turn):
+        first = []
+        thread = threading.Thread(target=lambda: first.append(astar(blocked, (0, 0, 0), (19, 19, 19))))
+        thread.start()
+        thread.join()
+        assert first[0].expansions == second.expansions and first[0].cost == second.cost
+        assert np.array_equal(first[0].path, second.path)
 
 
 def test_no_corner_cutting_in_a_plane():

@@ -7,10 +7,15 @@ of the Moving AI voxel benchmarks; under the contact rule of
 the two voxel centres is free". The heuristic is the 3-D octile distance, which is
 consistent, so the first expansion of the goal is optimal. Ties in ``f`` go to the
 smaller ``h`` (the deeper node), then to the smaller flat voxel index.
+
+Each thread keeps its search arrays between calls on grids of up to
+``KEEP_VOXELS`` padded voxels (the label generator and the references search one map
+many times); the map itself is copied in on every call.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +48,7 @@ def _moves() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 MOVES, MOVE_COSTS, MOVE_MASKS = _moves()
+KEEP_VOXELS = 1 << 23
 
 
 @njit(cache=True, inline="always")
@@ -68,38 +74,36 @@ def _before(f1, h1, n1, f2, h2, n2):
 _BLOCKED = np.uint8(1)
 _CLOSED = np.uint8(2)
 _SEEN = np.uint8(4)
-_FOUND, _EXHAUSTED, _HEAP_FULL = 0, 1, 2
+_MOVE_SHIFT = 3
+_NO_MOVE = 31
+_WIDTH = 0.0625
+_PER_WIDTH = 1.0 / _WIDTH
+_RING = 1 << int(np.ceil(np.log2(2 * SQRT3 * _PER_WIDTH + 2)))
+_FOUND, _EXHAUSTED, _FULL = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
-def _shift(heap, where, dst, src):
-    """Copy heap slot ``src`` into slot ``dst`` and record the entry's new slot."""
+def _shift(heap, dst, src):
+    """Copy heap slot ``src`` into slot ``dst``."""
     heap[dst, 0], heap[dst, 1], heap[dst, 2] = heap[src, 0], heap[src, 1], heap[src, 2]
-    where[np.int64(heap[dst, 2])] = dst
 
 
 @njit(cache=True, inline="always")
-def _place(heap, where, i, f, h, node):
-    """Write entry ``(f, h, node)`` into heap slot ``i``."""
-    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
-    where[node] = i
-
-
-@njit(cache=True, inline="always")
-def _sift_up(heap, where, i, f, h, node):
-    """Move entry ``(f, h, node)`` up from slot ``i`` of the binary heap."""
+def _push(heap, count, f, h, node):
+    """Insert entry ``(f, h, node)`` into the binary heap of ``count`` entries."""
+    i = count
     while i > 0:
         up = (i - 1) >> 1
         if not _before(f, h, node, heap[up, 0], heap[up, 1], heap[up, 2]):
             break
-        _shift(heap, where, i, up)
+        _shift(heap, i, up)
         i = up
-    _place(heap, where, i, f, h, node)
+    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
 
 
 @njit(cache=True, inline="always")
-def _sift_down(heap, where, count, f, h, node):
-    """Place entry ``(f, h, node)`` from the root down a heap of ``count`` entries."""
+def _sift_down(heap, count, f, h, node):
+    """Place entry ``(f, h, node)`` from the root down a binary heap of ``count`` entries."""
     i = 0
     while True:
         child = 2 * i + 1
@@ -111,21 +115,32 @@ def _sift_down(heap, where, count, f, h, node):
             child += 1
         if not _before(heap[child, 0], heap[child, 1], heap[child, 2], f, h, node):
             break
-        _shift(heap, where, i, child)
+        _shift(heap, i, child)
         i = child
-    _place(heap, where, i, f, h, node)
+    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
 
 
 @njit(cache=True, nogil=True)
-def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, counters):
+def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links, heads, sizes, counters):
     """Resumable A* over a padded grid flattened in C order.
 
-    ``state`` holds ``_BLOCKED``, ``_CLOSED`` and ``_SEEN`` bits per voxel; ``g``,
-    ``parent`` (move index) and ``where`` (heap slot) are per voxel and meaningful only
-    where ``_SEEN`` is set, so they need no initialisation. A seen voxel that is not
-    closed is in the indexed binary heap ``heap``, whose rows are ``(f, h, node)``;
-    ``counters = [heap_count, expansions]``. Returns ``_FOUND``, ``_EXHAUSTED`` or
-    ``_HEAP_FULL``; after the last, grow ``heap`` and call again.
+    ``state`` holds per voxel the ``_BLOCKED``, ``_CLOSED`` and ``_SEEN`` bits and, above
+    ``_MOVE_SHIFT``, the index of the move that reached it (``_NO_MOVE`` for the
+    start); ``g`` is meaningful only where ``_SEEN`` is set, so it needs no
+    initialisation.
+
+    The open list is a ring of ``_RING`` buckets of ``f`` (bucket ``b`` holds
+    ``base + b * _WIDTH <= f < base + (b + 1) * _WIDTH``). The current bucket is the
+    binary heap ``heap`` of rows ``(f, h, node)``; later ones are linked lists of rows
+    of ``pool`` (``links`` the next row, ``heads`` / ``sizes`` per ring slot). The
+    heuristic is consistent, so a child's ``f`` lies within ``2 sqrt(3)`` of its
+    parent's and the ring never wraps onto a live bucket. Superseded entries stay
+    (lazy deletion): a voxel's live entry (``f == g + h``) orders before its stale
+    ones, so a stale one surfaces after the voxel is closed and is dropped, or is
+    dropped as its bucket becomes current; the expansion order is that of one
+    heap over all live entries. ``counters = [heap_count, expansions,
+    pool_used, bucket]``. Returns ``_FOUND``, ``_EXHAUSTED`` or ``_FULL``; after
+    the last, grow ``heap`` and ``pool`` and call again.
     """
     nx, ny, nz = shape
     sx = ny * nz
@@ -139,19 +154,44 @@ def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, cou
             for c in range(3):
                 box[a * 9 + b * 3 + c] = (a - 1) * sx + (b - 1) * sy + (c - 1)
     cap = heap.shape[0]
+    pool_cap = pool.shape[0]
+    ring = _RING - 1
     gi, gj, gk = goal[0], goal[1], goal[2]
     t = gi * sx + gj * sy + gk
-    count = counters[0]
-    expansions = counters[1]
+    count, expansions, used, bucket = counters[0], counters[1], counters[2], counters[3]
     status = _EXHAUSTED
-    while count > 0:
-        if count + 26 > cap:
-            status = _HEAP_FULL
+    while True:
+        if count == 0:
+            step = 1
+            while step < _RING and heads[(bucket + step) & ring] < 0:
+                step += 1
+            if step == _RING:
+                status = _EXHAUSTED
+                break
+            slot = (bucket + step) & ring
+            if sizes[slot] + 26 > cap:
+                status = _FULL
+                break
+            bucket += step
+            e = heads[slot]
+            while e >= 0:
+                f, h, nb = pool[e, 0], pool[e, 1], np.int64(pool[e, 2])
+                if not state[nb] & _CLOSED and g[nb] + h == f:
+                    _push(heap, count, f, h, nb)
+                    count += 1
+                e = links[e]
+            heads[slot] = -1
+            sizes[slot] = 0
+            continue
+        if count + 26 > cap or used + 26 > pool_cap:
+            status = _FULL
             break
         node = np.int64(heap[0, 2])
         count -= 1
         if count > 0:
-            _sift_down(heap, where, count, heap[count, 0], heap[count, 1], np.int64(heap[count, 2]))
+            _sift_down(heap, count, heap[count, 0], heap[count, 1], heap[count, 2])
+        if state[node] & _CLOSED:
+            continue
         state[node] |= _CLOSED
         expansions += 1
         if node == t:
@@ -159,8 +199,7 @@ def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, cou
             break
         free = 0
         for b in range(27):
-            if not state[node + box[b]] & _BLOCKED:
-                free |= 1 << b
+            free |= np.int64(~state[node + box[b]] & _BLOCKED) << b
         ni = node // sx
         nj = (node // sy) % ny
         nk = node % nz
@@ -173,25 +212,29 @@ def _search(state, shape, goal, moves, costs, masks, g, parent, where, heap, cou
             if seen & _CLOSED:
                 continue
             cand = gn + costs[m]
-            if seen & _SEEN:
-                if cand >= g[nb]:
-                    continue
-                slot = np.int64(where[nb])
-            else:
-                state[nb] = seen | _SEEN
-                slot = count
-                count += 1
+            if seen & _SEEN and cand >= g[nb]:
+                continue
+            state[nb] = (seen & 7) | _SEEN | (m << _MOVE_SHIFT)
             g[nb] = cand
-            parent[nb] = m
             h = _octile(ni + moves[m, 0], nj + moves[m, 1], nk + moves[m, 2], gi, gj, gk)
-            _sift_up(heap, where, slot, cand + h, h, nb)
-    counters[0] = count
-    counters[1] = expansions
+            f = cand + h
+            later = np.int64((f - base) * _PER_WIDTH) - bucket
+            if later <= 0:
+                _push(heap, count, f, h, nb)
+                count += 1
+            else:
+                slot = (bucket + later) & ring
+                pool[used, 0], pool[used, 1], pool[used, 2] = f, h, nb
+                links[used] = heads[slot]
+                heads[slot] = used
+                sizes[slot] += 1
+                used += 1
+    counters[0], counters[1], counters[2], counters[3] = count, expansions, used, bucket
     return status
 
 
 @njit(cache=True)
-def _trace(parent, goal, moves, shape):
+def _trace(state, goal, moves, shape):
     """Voxel path (padded indices) from the start to ``goal`` following parent moves."""
     nx, ny, nz = shape
     sx = ny * nz
@@ -202,8 +245,8 @@ def _trace(parent, goal, moves, shape):
         j = (node // nz) % ny
         k = node % nz
         steps.append((i, j, k))
-        m = parent[node]
-        if m < 0:
+        m = state[node] >> _MOVE_SHIFT
+        if m == _NO_MOVE:
             break
         node -= moves[m, 0] * sx + moves[m, 1] * nz + moves[m, 2]
     path = np.empty((len(steps), 3), np.int64)
@@ -244,11 +287,46 @@ class AStarResult:
         return tuple(int(np.count_nonzero(kinds == n)) for n in (1, 2, 3))
 
 
-def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capacity: int = 1 << 16) -> AStarResult:
+class _Workspace(threading.local):
+    """One thread's search arrays: the padded grid and costs for the last grid
+    shape searched, and the open list's arrays."""
+
+    shape: tuple[int, int, int] | None = None
+    grid: tuple[np.ndarray, np.ndarray] | None = None
+    open_list: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+
+_WORKSPACE = _Workspace()
+
+
+def _grid_arrays(shape: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """``(padded, g)`` for a padded grid of ``shape``.
+
+    ``padded`` (uint8, shape ``shape``) has its one-voxel border blocked and its
+    interior to be filled by the caller; the search writes only to free voxels, so a
+    kept border stays blocked. ``g`` (float64) has one entry per voxel. Kept for the
+    thread when the grid has at most ``KEEP_VOXELS`` voxels.
+    """
+    if _WORKSPACE.shape == shape:
+        return _WORKSPACE.grid
+    padded = np.ones(shape, np.uint8)
+    arrays = (padded, np.empty(padded.size))
+    if padded.size <= KEEP_VOXELS:
+        _WORKSPACE.shape, _WORKSPACE.grid = shape, arrays
+    return arrays
+
+
+def _open_list(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(heap, pool, links)`` of ``capacity`` rows (see :func:`_search`)."""
+    return np.empty((capacity, 3)), np.empty((capacity, 3)), np.empty(capacity, np.int64)
+
+
+def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capacity: int | None = None) -> AStarResult:
     """Shortest 26-connected voxel path without corner cutting.
 
-    Memory is about 14 bytes per voxel (cost, parent move, heap slot and state), so
-    Moving AI's largest maps (~9e7 voxels) need about 1.3 GB.
+    Memory is about 9 bytes per voxel (cost, and a byte of state and parent move), so
+    Moving AI's largest maps (~9e7 voxels) need about 0.8 GB; grids of up to
+    ``KEEP_VOXELS`` padded voxels keep theirs for the thread's next search.
 
     Parameters
     ----------
@@ -256,8 +334,9 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
         Blocked voxels (an inflated occupancy for a robot with clearance).
     start, goal : array_like of int, shape (3,)
         Free voxel indices.
-    heap_capacity : int
-        Initial open-list capacity; it doubles as needed.
+    heap_capacity : int, optional
+        Initial open-list capacity, fresh arrays; it doubles as needed. By default
+        the thread's kept open list (65,536 rows at first, kept as it grows).
 
     Returns
     -------
@@ -275,27 +354,35 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
         if np.any(p < 0) or np.any(p >= np.array(blocked.shape)) or blocked[tuple(p)]:
             raise ValueError(f"{label} voxel {tuple(int(v) for v in p)} is outside the grid or blocked")
         ends.append(p + 1)
-    state = np.pad(blocked, 1, constant_values=True).view(np.uint8).ravel()
     shape = tuple(n + 2 for n in blocked.shape)
+    padded, g = _grid_arrays(shape)
+    keep = heap_capacity is None
+    if keep and _WORKSPACE.open_list is None:
+        _WORKSPACE.open_list = _open_list(1 << 16)
+    heap, pool, links = _WORKSPACE.open_list if keep else _open_list(max(32, int(heap_capacity)))
+    padded[1:-1, 1:-1, 1:-1] = blocked.view(np.uint8)
+    state = padded.reshape(-1)
     sx, sy = shape[1] * shape[2], shape[2]
     s_flat = int(ends[0] @ (sx, sy, 1))
-    g = np.empty(state.size)
-    parent = np.empty(state.size, np.int8)
-    where = np.empty(state.size, np.int64 if state.size >= 2**31 else np.int32)
-    heap = np.empty((max(32, int(heap_capacity)), 3))
+    heads, sizes = np.full(_RING, -1, np.int64), np.zeros(_RING, np.int64)
     h0 = float(_octile(*ends[0], *ends[1]))
     heap[0] = (h0, h0, s_flat)
-    g[s_flat], parent[s_flat], where[s_flat] = 0.0, -1, 0
-    state[s_flat] |= _SEEN
-    counters = np.array([1, 0], np.int64)
+    g[s_flat] = 0.0
+    state[s_flat] |= _SEEN | (_NO_MOVE << _MOVE_SHIFT)
+    counters = np.array([1, 0, 0, 0], np.int64)
     while True:
-        status = _search(state, shape, ends[1], MOVES, MOVE_COSTS, MOVE_MASKS, g, parent, where, heap, counters)
-        if status != _HEAP_FULL:
+        status = _search(
+            state, shape, ends[1], MOVES, MOVE_COSTS, MOVE_MASKS, g, h0, heap, pool, links, heads, sizes, counters
+        )
+        if status != _FULL:
             break
         heap = np.concatenate([heap, np.empty_like(heap)])
+        pool, links = np.concatenate([pool, np.empty_like(pool)]), np.concatenate([links, np.empty_like(links)])
+        if keep:
+            _WORKSPACE.open_list = (heap, pool, links)
     expansions = int(counters[1])
     if status == _EXHAUSTED:
         return AStarResult(False, float("inf"), np.empty((0, 3), np.int64), expansions)
     goal_flat = int(ends[1] @ (sx, sy, 1))
-    path = _trace(parent, ends[1], MOVES, shape) - 1
+    path = _trace(state, ends[1], MOVES, shape) - 1
     return AStarResult(True, float(g[goal_flat]), path, expansions)
