@@ -133,7 +133,7 @@ def compare(other_src: str, rounds: int, seeds: int) -> None:
         print(f"round {r + 1}/{rounds} done", file=sys.stderr)
     print(f"iterations/s, 20,000-iteration runs on map2 64^3 (seed-3 problem), {rounds} rounds x {seeds} seeds, medians")
     print(f"{'planner':20s} {'this':>10s} {'other':>10s} {'ratio':>7s}")
-    for name in rates["new"]:
+    for name in (name for name in rates["new"] if name in rates["old"]):
         new, old = float(np.median(rates["new"][name])), float(np.median(rates["old"][name]))
         print(f"{name:20s} {new:10,.0f} {old:10,.0f} {new / old:7.2f}")
 

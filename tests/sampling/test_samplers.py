@@ -317,3 +317,45 @@ def test_pierguard_finds_its_first_solution_exactly_as_rrt_star_connect_while_it
         theirs = plan(problem, "rrt_star_connect", budget=Budget(max_iterations=2000), rng=seed)
         assert ours.metrics.initial_iteration == theirs.metrics.initial_iteration is not None
         assert ours.metrics.initial_nodes == theirs.metrics.initial_nodes
+
+
+class _Recording(UniformSampler):
+    """The uniform sampler, recording every buffer it fills."""
+
+    def __init__(self, problem, ignores_solution):
+        super().__init__(problem)
+        self.ignores_solution = ignores_solution
+        self.buffers = []
+
+    def begin(self):
+        self.buffers = []  # the warm-up's fills drew from a copy of the generator
+
+    def fill(self, out, state, best_cost, best_path):
+        super().fill(out, state, best_cost, best_path)
+        self.buffers.append(out.copy())
+
+
+def test_a_sampler_that_ignores_the_solution_keeps_its_buffer_across_improvements():
+    from pierguard.planners.result import Budget
+    from pierguard.planners.strategies import BiRRTStar
+    from pierguard.problems.generate import sample_problems
+    from pierguard.world import scenes
+
+    problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
+    assert UniformSampler(problem).ignores_solution and MixtureSampler(UniformSampler(problem), 0.5).ignores_solution
+    assert not InformedSampler(problem).ignores_solution and not MixtureSampler(GuildSampler(problem), 0.1).ignores_solution
+    runs = {}
+    for ignores in (True, False):
+        sampler = _Recording(problem, ignores)
+        result = BiRRTStar(sampler, prune=True).solve(problem, Budget(max_iterations=3000), rng=4)
+        assert len(result.trace) >= 2  # improvements after the first solution
+        filled = np.concatenate(sampler.buffers)
+        runs[ignores] = (result, filled)
+        stream = np.empty_like(filled)
+        kernels.fill_uniform(stream, seed_state(4), sampler.lo, sampler.hi)
+        assert np.array_equal(filled, stream)  # one stream of the generator, buffer after buffer
+    kept, kept_filled = runs[True]
+    redrawn, redrawn_filled = runs[False]
+    assert len(kept_filled) == kept.metrics.iterations  # every sample drawn was used
+    assert len(redrawn_filled) > redrawn.metrics.iterations  # the rest of a buffer is dropped at each improvement
+    assert kept.metrics.initial_iteration == redrawn.metrics.initial_iteration

@@ -64,7 +64,7 @@ PARAMS = np.dtype([
     ("min_cell", np.float64),  # smallest spatial-hash cell, voxels
     ("prune", np.bool_),  # branch and bound
     ("reconstruct", np.bool_),  # shortcut every new solution
-])
+], align=True)
 """The fixed parameters of a run (one record)."""
 
 STATE = np.dtype([
@@ -81,7 +81,7 @@ STATE = np.dtype([
     ("pruned_at", np.float64),  # c_best at the last pruning
     ("cell", np.float64),  # spatial-hash cell, voxels
     ("next_cell", np.float64),  # the finer cell asked for by REHASH
-])
+], align=True)
 """The mutable state of a run (one record)."""
 
 CHUNK_DONE, IMPROVED, FULL, REHASH = 0, 1, 2, 3
@@ -103,6 +103,8 @@ class Work(NamedTuple):
         Collision result per near node: 0 unknown, 1 free, 2 blocked.
     stack : ndarray of int64, shape (cap,)
         Depth-first stack of cost propagation.
+    x_new : ndarray of float64, shape (3,)
+        The steered point of the current extension.
     """
 
     path: np.ndarray
@@ -110,11 +112,12 @@ class Work(NamedTuple):
     keys: np.ndarray
     flags: np.ndarray
     stack: np.ndarray
+    x_new: np.ndarray
 
     @classmethod
     def empty(cls, capacity: int) -> Work:
         return cls(np.zeros((2 * capacity + 2, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
-                   np.zeros(capacity, np.int8), np.zeros(capacity, np.int64))
+                   np.zeros(capacity, np.int8), np.zeros(capacity, np.int64), np.zeros(3))
 
 
 @njit(cache=True, inline="always")
@@ -130,7 +133,7 @@ def _angle(u0, u1, u2, v0, v1, v2):
 @njit(cache=True)
 def edge_cost(T, t, a, q, prm):
     """Cost of the edge from node ``a`` of tree ``t`` to point ``q``."""
-    pos, par = T.pos, T.parent
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     d0, d1, d2 = q[0] - pos[t, a, 0], q[1] - pos[t, a, 1], q[2] - pos[t, a, 2]
     c = prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if prm.beta2 > 0.0 and par[t, a] >= 0:
@@ -143,18 +146,19 @@ def edge_cost(T, t, a, q, prm):
 @njit(cache=True)
 def _propagate(T, t, root, prm, stack):
     """Recompute the costs of all descendants of ``root`` in tree ``t``."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     top = 0
     stack[top] = root
     top += 1
     while top > 0:
         top -= 1
         n = stack[top]
-        c = T.first_child[t, n]
+        c = first[t, n]
         while c >= 0:
-            T.cost[t, c] = T.cost[t, n] + edge_cost(T, t, n, T.pos[t, c], prm)
+            cst[t, c] = cst[t, n] + edge_cost(T, t, n, pos[t, c], prm)
             stack[top] = c
             top += 1
-            c = T.next_sibling[t, c]
+            c = sib[t, c]
 
 
 @njit(cache=True, inline="always")
@@ -196,9 +200,10 @@ def gamma_for(measure):
     return 1.1 * (2.0 * (1.0 + 1.0 / 3.0)) ** (1.0 / 3.0) * (max(measure, 1.0) / (4.0 / 3.0 * np.pi)) ** (1.0 / 3.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
     """Near set of ``p`` in tree ``t`` (ball or k-nearest) with ``nn`` included; returns its size."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     n = max(live, 2)
     if prm.k_rrt > 0.0:
         k = int(np.ceil(prm.k_rrt * np.log(n)))
@@ -209,7 +214,7 @@ def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
             m = near(T, t, p, radius, cell, idx)
         if m > k:
             for a in range(m):
-                d = T.pos[t, idx[a]] - p
+                d = pos[t, idx[a]] - p
                 scratch[a] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             _keep_nearest(scratch, idx, m, k)
             m = k
@@ -224,11 +229,12 @@ def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _service(T, prm, s):
     """FULL when a tree has no free slot, REHASH when the near radius outgrew the hash cell, else CHUNK_DONE."""
-    cap = T.pos.shape[1]
-    if T.count[0] >= cap - 2 or T.count[1] >= cap - 2:
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    cap = pos.shape[1]
+    if count[0] >= cap - 2 or count[1] >= cap - 2:
         return FULL
     wanted = max(prm.min_cell, near_radius(max(s.live[0], s.live[1]), prm))
     if prm.k_rrt == 0.0 and wanted < 0.5 * s.cell:
@@ -237,7 +243,7 @@ def _service(T, prm, s):
     return CHUNK_DONE
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def extend(blocked, T, t, x_rand, target, prm, s, w):
     """Steer tree ``t`` towards ``x_rand``, add the new node under its best parent and rewire around it.
 
@@ -247,20 +253,22 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
     reparented through the new node where cheaper (l. 18-26). Returns the new
     node, or -1 when none was added.
     """
-    pos, cst = T.pos, T.cost
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     nn = nearest(T, t, x_rand, s.cell, s.live[t])
-    d = x_rand - pos[t, nn]
-    dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    d0, d1, d2 = x_rand[0] - pos[t, nn, 0], x_rand[1] - pos[t, nn, 1], x_rand[2] - pos[t, nn, 2]
+    dist = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     if dist == 0.0:
         return -1
-    x_new = pos[t, nn] + d * min(1.0, prm.step / dist)
+    f = min(1.0, prm.step / dist)
+    x_new = w.x_new
+    x_new[0], x_new[1], x_new[2] = pos[t, nn, 0] + d0 * f, pos[t, nn, 1] + d1 * f, pos[t, nn, 2] + d2 * f
     idx, keys, flags = w.near, w.keys, w.flags
     m = _near_set(T, t, x_new, nn, s.live[t], prm, s.cell, idx, keys)
     for a in range(m):
         keys[a] = cst[t, idx[a]] + edge_cost(T, t, idx[a], x_new, prm)
         flags[a] = 0
-    h = target - x_new
-    to_go = prm.beta1 * prm.res * np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+    h0, h1, h2 = target[0] - x_new[0], target[1] - x_new[1], target[2] - x_new[2]
+    to_go = prm.beta1 * prm.res * np.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
     chosen = -1
     for a in range(m):
         _next_smallest(keys, idx, a, m)
@@ -307,10 +315,11 @@ def _reverse(path, m):
 @njit(cache=True)
 def _root_path(T, t, n, path, m):
     """Append node ``n`` of tree ``t`` and its ancestors to ``path`` from row ``m``; return the new row count."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     while n >= 0:
-        path[m] = T.pos[t, n]
+        path[m] = pos[t, n]
         m += 1
-        n = T.parent[t, n]
+        n = par[t, n]
     return m
 
 
@@ -340,7 +349,7 @@ def _accept(blocked, T, prm, s, w, m, best, start, goal, n_trees):
 @njit(cache=True)
 def _prune(T, s, n_trees, start, goal, prm):
     """Branch and bound: kill nodes that cannot lead to a solution cheaper than ``c_best``."""
-    pos, par, cst, alive, count = T.pos, T.parent, T.cost, T.alive, T.count
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     bound = s.best * (1.0 + 1e-9)
     for t in range(n_trees):
         target = goal if t == 0 else start
@@ -358,18 +367,19 @@ def _prune(T, s, n_trees, start, goal, prm):
     s.pruned_at = s.best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _reach_goal(blocked, T, new, goal, prm, s, w):
     """RRT*: add the goal under ``new`` when it is within a step and in sight, or reparent it when cheaper."""
-    h = goal - T.pos[0, new]
-    if np.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) > prm.step:
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    h0, h1, h2 = goal[0] - pos[0, new, 0], goal[1] - pos[0, new, 1], goal[2] - pos[0, new, 2]
+    if np.sqrt(h0 * h0 + h1 * h1 + h2 * h2) > prm.step:
         return
     g = s.goal_node
-    via = T.cost[0, new] + edge_cost(T, 0, new, goal, prm)
-    if g >= 0 and via >= T.cost[0, g] * (1.0 - 1e-12):
+    via = cst[0, new] + edge_cost(T, 0, new, goal, prm)
+    if g >= 0 and via >= cst[0, g] * (1.0 - 1e-12):
         return
     s.checks += 1
-    if not segment_free(blocked, T.pos[0, new], goal):
+    if not segment_free(blocked, pos[0, new], goal):
         return
     if g < 0:
         s.goal_node = add_node(T, 0, goal, new, via, s.cell)
@@ -377,7 +387,7 @@ def _reach_goal(blocked, T, new, goal, prm, s, w):
     else:
         detach(T, 0, g)
         attach(T, 0, g, new)
-        T.cost[0, g] = via
+        cst[0, g] = via
         _propagate(T, 0, g, prm, w.stack)
 
 
@@ -400,6 +410,7 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
     n : int
         Rows of ``samples`` that are valid.
     """
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     prm, s = params[0], state[0]
     while s.cursor < n:
         code = _service(T, prm, s)
@@ -413,7 +424,7 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
             continue
         _reach_goal(blocked, T, new, goal, prm, s, w)
         g = s.goal_node
-        best = T.cost[0, g] if g >= 0 and T.alive[0, g] else np.inf
+        best = cst[0, g] if g >= 0 and alive[0, g] else np.inf
         if best < s.best * (1.0 - 1e-12):
             m = _root_path(T, 0, g, w.path, 0)
             _reverse(w.path, m)
@@ -425,10 +436,10 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
 @njit(cache=True)
 def _pair_cost(T, a, b, prm):
     """Cost of the path through node ``a`` of tree 0 and node ``b`` of tree 1."""
-    pos = T.pos
-    c = T.cost[0, a] + T.cost[1, b] + edge_cost(T, 0, a, pos[1, b], prm)
-    if prm.beta2 > 0.0 and T.parent[1, b] >= 0:
-        g = T.parent[1, b]
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    c = cst[0, a] + cst[1, b] + edge_cost(T, 0, a, pos[1, b], prm)
+    if prm.beta2 > 0.0 and par[1, b] >= 0:
+        g = par[1, b]
         d = pos[1, b] - pos[0, a]
         e = pos[1, g] - pos[1, b]
         c += prm.beta2 * _angle(d[0], d[1], d[2], e[0], e[1], e[2])
@@ -438,8 +449,9 @@ def _pair_cost(T, a, b, prm):
 @njit(cache=True)
 def _pair_best(T, s, prm):
     """Current cost of the connection between the trees (``inf`` when none)."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     a, b = s.pair[0], s.pair[1]
-    if a < 0 or not T.alive[0, a] or not T.alive[1, b]:
+    if a < 0 or not alive[0, a] or not alive[1, b]:
         return np.inf
     return _pair_cost(T, a, b, prm)
 
@@ -447,9 +459,10 @@ def _pair_best(T, s, prm):
 @njit(cache=True)
 def _connect(blocked, T, ta, new, prm, s, w):
     """B-RRT*: try the other tree's nodes near ``new`` in order of total cost; keep the first cheaper connection."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     tb = 1 - ta
     idx, keys = w.near, w.keys
-    m = near(T, tb, T.pos[ta, new], near_radius(s.live[tb], prm), s.cell, idx)
+    m = near(T, tb, pos[ta, new], near_radius(s.live[tb], prm), s.cell, idx)
     for a in range(m):
         pa, pb = (new, idx[a]) if ta == 0 else (idx[a], new)
         keys[a] = _pair_cost(T, pa, pb, prm)
@@ -459,7 +472,7 @@ def _connect(blocked, T, ta, new, prm, s, w):
         if keys[a] >= bound:
             break
         s.checks += 1
-        if segment_free(blocked, T.pos[ta, new], T.pos[tb, idx[a]]):
+        if segment_free(blocked, pos[ta, new], pos[tb, idx[a]]):
             s.pair[ta], s.pair[tb] = new, idx[a]
             return
 

@@ -252,7 +252,8 @@ class _Run:
                     self.trees = self.trees.rehashed(float(st["cell"]), self.problem.grid.shape)
                     continue
                 if code == core.IMPROVED:
-                    self.n_samples, self.chunk = 0, _FIRST_CHUNK  # the sampler draws again for the new solution
+                    if not self.sampler.ignores_solution:
+                        self.n_samples, self.chunk = 0, _FIRST_CHUNK  # the sampler draws again for the new solution
                     now = time.perf_counter() - began
                     best = float(st["best"])
                     trace.append((int(st["iteration"]), int(st["nodes"]), now, best))

@@ -31,6 +31,10 @@ class Trees(NamedTuple):
         Hash grid dimensions.
     cell : float
         Hash cell edge, voxels.
+
+    Kernels unpack the whole tuple on entry (``pos, par, first, sib, nxt, cst, alive,
+    count, head, cells, _ = T``): numba compiles their loops faster that way than
+    with attribute access inside them.
     """
 
     pos: np.ndarray
@@ -109,31 +113,33 @@ def cell_of(p, cell, cells):
 @njit(cache=True)
 def add_node(T, t, p, parent, cost, cell):
     """Append a node to tree ``t`` under ``parent`` (-1 for a root); return its index."""
-    n = T.count[t]
-    T.count[t] += 1
-    T.pos[t, n, 0], T.pos[t, n, 1], T.pos[t, n, 2] = p[0], p[1], p[2]
-    T.parent[t, n] = parent
-    T.cost[t, n] = cost
-    T.alive[t, n] = True
-    T.first_child[t, n] = -1
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    n = count[t]
+    count[t] += 1
+    pos[t, n, 0], pos[t, n, 1], pos[t, n, 2] = p[0], p[1], p[2]
+    par[t, n] = parent
+    cst[t, n] = cost
+    alive[t, n] = True
+    first[t, n] = -1
     if parent >= 0:
-        T.next_sibling[t, n] = T.first_child[t, parent]
-        T.first_child[t, parent] = n
-    c = cell_of(p, cell, T.cells)
-    T.next_in_cell[t, n] = T.head[t, c]
-    T.head[t, c] = n
+        sib[t, n] = first[t, parent]
+        first[t, parent] = n
+    c = cell_of(p, cell, cells)
+    nxt[t, n] = head[t, c]
+    head[t, c] = n
     return n
 
 
 @njit(cache=True)
 def rebuild_hash(T, t, cell):
     """Relink tree ``t``'s hash lists over its live nodes only."""
-    T.head[t, :] = -1
-    for n in range(T.count[t]):
-        if T.alive[t, n]:
-            c = cell_of(T.pos[t, n], cell, T.cells)
-            T.next_in_cell[t, n] = T.head[t, c]
-            T.head[t, c] = n
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    head[t, :] = -1
+    for n in range(count[t]):
+        if alive[t, n]:
+            c = cell_of(pos[t, n], cell, cells)
+            nxt[t, n] = head[t, c]
+            head[t, c] = n
 
 
 @njit(cache=True)
@@ -147,7 +153,7 @@ def _dist2(pos, t, n, p):
 @njit(cache=True)
 def nearest(T, t, p, cell, live):
     """Index of tree ``t``'s live node nearest to ``p`` (shell search, linear fallback)."""
-    cells = T.cells
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     ci = min(max(int(p[0] / cell), 0), cells[0] - 1)
     cj = min(max(int(p[1] / cell), 0), cells[1] - 1)
     ck = min(max(int(p[2] / cell), 0), cells[2] - 1)
@@ -162,21 +168,21 @@ def nearest(T, t, p, cell, live):
                     if max(abs(i - ci), max(abs(j - cj), abs(k - ck))) != r:
                         continue
                     visited += 1
-                    n = T.head[t, (i * cells[1] + j) * cells[2] + k]
+                    n = head[t, (i * cells[1] + j) * cells[2] + k]
                     while n >= 0:
-                        if T.alive[t, n]:
-                            d2 = _dist2(T.pos, t, n, p)
+                        if alive[t, n]:
+                            d2 = _dist2(pos, t, n, p)
                             if d2 < best_d2 or (d2 == best_d2 and n < best):
                                 best_d2 = d2
                                 best = n
-                        n = T.next_in_cell[t, n]
+                        n = nxt[t, n]
         if best >= 0 and best_d2 <= (r * cell) ** 2:
             return best
         if visited > 4 * live:
             break
-    for n in range(T.count[t]):
-        if T.alive[t, n]:
-            d2 = _dist2(T.pos, t, n, p)
+    for n in range(count[t]):
+        if alive[t, n]:
+            d2 = _dist2(pos, t, n, p)
             if d2 < best_d2 or (d2 == best_d2 and n < best):
                 best_d2 = d2
                 best = n
@@ -186,7 +192,7 @@ def nearest(T, t, p, cell, live):
 @njit(cache=True)
 def near(T, t, p, radius, cell, out):
     """Write the live nodes of tree ``t`` within ``radius`` of ``p`` into ``out``; return their count."""
-    cells = T.cells
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     lo_i = min(max(int((p[0] - radius) / cell), 0), cells[0] - 1)
     hi_i = min(max(int((p[0] + radius) / cell), 0), cells[0] - 1)
     lo_j = min(max(int((p[1] - radius) / cell), 0), cells[1] - 1)
@@ -198,35 +204,37 @@ def near(T, t, p, radius, cell, out):
     for i in range(lo_i, hi_i + 1):
         for j in range(lo_j, hi_j + 1):
             for k in range(lo_k, hi_k + 1):
-                n = T.head[t, (i * cells[1] + j) * cells[2] + k]
+                n = head[t, (i * cells[1] + j) * cells[2] + k]
                 while n >= 0:
-                    if T.alive[t, n] and _dist2(T.pos, t, n, p) <= r2 and m < out.shape[0]:
+                    if alive[t, n] and _dist2(pos, t, n, p) <= r2 and m < out.shape[0]:
                         out[m] = n
                         m += 1
-                    n = T.next_in_cell[t, n]
+                    n = nxt[t, n]
     return m
 
 
 @njit(cache=True)
 def detach(T, t, n):
     """Unlink node ``n`` from its parent's child list."""
-    p = T.parent[t, n]
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    p = par[t, n]
     if p < 0:
         return
-    c = T.first_child[t, p]
+    c = first[t, p]
     if c == n:
-        T.first_child[t, p] = T.next_sibling[t, n]
+        first[t, p] = sib[t, n]
         return
     while c >= 0:
-        if T.next_sibling[t, c] == n:
-            T.next_sibling[t, c] = T.next_sibling[t, n]
+        if sib[t, c] == n:
+            sib[t, c] = sib[t, n]
             return
-        c = T.next_sibling[t, c]
+        c = sib[t, c]
 
 
 @njit(cache=True)
 def attach(T, t, n, parent):
     """Make ``parent`` the parent of node ``n`` (which must be detached)."""
-    T.parent[t, n] = parent
-    T.next_sibling[t, n] = T.first_child[t, parent]
-    T.first_child[t, parent] = n
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    par[t, n] = parent
+    sib[t, n] = first[t, parent]
+    first[t, parent] = n

@@ -42,6 +42,9 @@ class Sampler(ABC):
     uniform_until_solved = False
     """Whether the sampler draws :class:`UniformSampler`'s samples, from the same generator state, until a first
     solution exists (a mixture of such samplers then draws no shares and follows the same stream)."""
+    ignores_solution = False
+    """Whether :meth:`fill` never reads ``best_cost`` or ``best_path``: the run then keeps a filled buffer
+    across improvements instead of drawing again, and the samples are one stream of the generator."""
 
     def __init__(self, problem: Problem) -> None:
         grid = problem.grid
@@ -125,6 +128,7 @@ class UniformSampler(Sampler):
 
     name = "uniform"
     uniform_until_solved = True
+    ignores_solution = True
 
     def fill(self, out, state, best_cost, best_path):
         kernels.fill_uniform(out, state, self.lo, self.hi)
@@ -300,6 +304,10 @@ class MixtureSampler(Sampler):
     @property
     def uniform_until_solved(self) -> bool:
         return self.inner.uniform_until_solved and self.other.uniform_until_solved
+
+    @property
+    def ignores_solution(self) -> bool:
+        return self.inner.ignores_solution and self.other.ignores_solution
 
     def fill(self, out, state, best_cost, best_path):
         if not np.isfinite(best_cost) and self.uniform_until_solved:
