@@ -39,8 +39,10 @@ Choices where the papers leave details open (used by every planner alike):
 * branch-and-bound pruning (when enabled) kills nodes whose cost-to-come plus
   ``beta1`` times the distance to the other root exceeds ``c_best``, after every
   0.5 % improvement;
-* path reconstruction (when enabled, RBI-RRT*) shortcuts every new solution and keeps
-  the shorter path as the best solution.
+* path reconstruction (when enabled, RBI-RRT*) shortcuts every new solution, keeps the
+  shorter path as the best solution and rewires the trees along it (each kept vertex
+  the parent of the next), so the trees hold the best solution and branch and bound
+  never prunes the tree's own way to it.
 """
 
 from __future__ import annotations
@@ -105,6 +107,8 @@ class Work(NamedTuple):
         Depth-first stack of cost propagation.
     x_new : ndarray of float64, shape (3,)
         The steered point of the current extension.
+    nodes : ndarray of int64, shape (2 * cap + 2,)
+        The tree node of each row of ``path`` while a new solution is accepted.
     """
 
     path: np.ndarray
@@ -113,11 +117,13 @@ class Work(NamedTuple):
     flags: np.ndarray
     stack: np.ndarray
     x_new: np.ndarray
+    nodes: np.ndarray
 
     @classmethod
     def empty(cls, capacity: int) -> Work:
         return cls(np.zeros((2 * capacity + 2, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
-                   np.zeros(capacity, np.int8), np.zeros(capacity, np.int64), np.zeros(3))
+                   np.zeros(capacity, np.int8), np.zeros(capacity, np.int64), np.zeros(3),
+                   np.zeros(2 * capacity + 2, np.int64))
 
 
 @njit(cache=True, inline="always")
@@ -305,27 +311,82 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
 
 
 @njit(cache=True)
-def _reverse(path, m):
+def _reverse(w, m):
+    """Reverse the first ``m`` rows of ``w.path`` and ``w.nodes``."""
+    path, nodes = w.path, w.nodes
     for a in range(m // 2):
-        tmp = path[a].copy()
-        path[a] = path[m - 1 - a]
-        path[m - 1 - a] = tmp
+        b = m - 1 - a
+        for c in range(3):
+            path[a, c], path[b, c] = path[b, c], path[a, c]
+        nodes[a], nodes[b] = nodes[b], nodes[a]
 
 
 @njit(cache=True)
-def _root_path(T, t, n, path, m):
-    """Append node ``n`` of tree ``t`` and its ancestors to ``path`` from row ``m``; return the new row count."""
+def _root_path(T, t, n, w, m):
+    """Append node ``n`` of tree ``t`` and its ancestors to ``w.path`` (and ``w.nodes``) from row ``m``;
+    return the new row count."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     while n >= 0:
-        path[m] = pos[t, n]
+        w.path[m] = pos[t, n]
+        w.nodes[m] = n
         m += 1
         n = par[t, n]
     return m
 
 
 @njit(cache=True)
-def _accept(blocked, T, prm, s, w, m, best, start, goal, n_trees):
-    """Record the solution in ``w.path[:m]`` of cost ``best``: shortcut it (RBI-RRT*) and prune when enabled."""
+def _solution(T, s, prm, w, n_trees):
+    """Write the trees' current solution into ``w.path`` (start first); return its rows and cost."""
+    if n_trees == 1:
+        m = _root_path(T, 0, s.goal_node, w, 0)
+        _reverse(w, m)
+        return m, T.cost[0, s.goal_node]
+    m = _root_path(T, 0, s.pair[0], w, 0)
+    _reverse(w, m)
+    return _root_path(T, 1, s.pair[1], w, m), _pair_cost(T, s.pair[0], s.pair[1], prm)
+
+
+@njit(cache=True)
+def _adopt(T, prm, s, w, keep, split):
+    """Rewire the trees along the shortcut ``keep`` of the solution in ``w.path``.
+
+    Rows below ``split`` are tree 0's nodes from its root, the rest tree 1's towards
+    its root. Each kept vertex becomes the parent of the next kept one away from its
+    root (each segment was checked free by the shortcut), and a kept segment across
+    ``split`` becomes the trees' connection, so the trees hold the shortened solution
+    and branch and bound keeps it.
+    """
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    nodes = w.nodes
+    for k in range(len(keep) - 1):
+        a, b = keep[k], keep[k + 1]
+        if b < split:
+            _reparent(T, 0, nodes[b], nodes[a], prm, s, w)
+        elif a < split:
+            s.pair[0], s.pair[1] = nodes[a], nodes[b]
+    for k in range(len(keep) - 2, -1, -1):
+        a, b = keep[k], keep[k + 1]
+        if a >= split:
+            _reparent(T, 1, nodes[a], nodes[b], prm, s, w)
+
+
+@njit(cache=True, inline="always")
+def _reparent(T, t, n, parent, prm, s, w):
+    """Make ``parent`` (an ancestor of node ``n`` in tree ``t``) its parent and re-cost its subtree."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    if par[t, n] == parent:
+        return
+    detach(T, t, n)
+    attach(T, t, n, parent)
+    cst[t, n] = cst[t, parent] + edge_cost(T, t, parent, pos[t, n], prm)
+    _propagate(T, t, n, prm, w.stack)
+    s.rewires += 1
+
+
+@njit(cache=True)
+def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
+    """Record the solution in ``w.path[:m]`` (rows below ``split`` from tree 0) of cost ``best``: shortcut it
+    (RBI-RRT*) and prune when enabled."""
     if prm.reconstruct:
         keep, checks = sight_indices(blocked, w.path, m)
         s.checks += checks
@@ -337,9 +398,8 @@ def _accept(blocked, T, prm, s, w, m, best, start, goal, n_trees):
                 e = w.path[keep[k]] - w.path[keep[k - 1]]
                 shortened += prm.beta2 * _angle(e[0], e[1], e[2], d[0], d[1], d[2])
         if shortened <= best:
-            for k in range(len(keep)):
-                w.path[k] = w.path[keep[k]]
-            m, best = len(keep), shortened
+            _adopt(T, prm, s, w, keep, split)
+            m, best = _solution(T, s, prm, w, n_trees)
     s.n_path = m
     s.best = best
     if prm.prune and s.best < s.pruned_at * (1.0 - 0.005):
@@ -426,9 +486,9 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
         g = s.goal_node
         best = cst[0, g] if g >= 0 and alive[0, g] else np.inf
         if best < s.best * (1.0 - 1e-12):
-            m = _root_path(T, 0, g, w.path, 0)
-            _reverse(w.path, m)
-            _accept(blocked, T, prm, s, w, m, best, start, goal, 1)
+            m = _root_path(T, 0, g, w, 0)
+            _reverse(w, m)
+            _accept(blocked, T, prm, s, w, m, m, best, start, goal, 1)
             return IMPROVED
     return CHUNK_DONE
 
@@ -498,9 +558,9 @@ def grow_birrt(blocked, T, params, state, w, start, goal, samples, n):
         _connect(blocked, T, ta, new, prm, s, w)
         best = _pair_best(T, s, prm)
         if best < s.best * (1.0 - 1e-12):
-            m = _root_path(T, 0, s.pair[0], w.path, 0)
-            _reverse(w.path, m)
-            m = _root_path(T, 1, s.pair[1], w.path, m)
-            _accept(blocked, T, prm, s, w, m, best, start, goal, 2)
+            split = _root_path(T, 0, s.pair[0], w, 0)
+            _reverse(w, split)
+            m = _root_path(T, 1, s.pair[1], w, split)
+            _accept(blocked, T, prm, s, w, m, split, best, start, goal, 2)
             return IMPROVED
     return CHUNK_DONE
