@@ -1,6 +1,9 @@
 """Speed of the foundation's hot loops: A* expansions/s and segment checks/s.
 
-Run: ``python benchmarks/foundation_speed.py`` (add ``--quick`` for a short run).
+Run: ``python benchmarks/foundation_speed.py`` (add ``--quick`` for a short run;
+``--astar-against FILE`` also times another version of ``pierguard/search/astar.py``,
+e.g. ``git show HEAD~1:src/pierguard/search/astar.py > /tmp/astar_old.py``, on the same
+problems in the same process, and checks that it expands as many voxels).
 
 Maps: a 64^3 ``map2`` scene (0.5 m voxels) inflated by the default 0.5 m clearance and a
 128^3 random map at 30 % density (1 m voxels) for a point robot (clearance 0, as in the
@@ -14,7 +17,9 @@ from __future__ import annotations
 
 import argparse
 import heapq
+import importlib.util
 import math
+import sys
 import time
 
 import numpy as np
@@ -92,10 +97,21 @@ def median_time(fn, repeats):
     return float(np.median(times)), value
 
 
+def load_astar(path: str):
+    """The ``astar`` function of another version of the A* module, loaded from its file."""
+    spec = importlib.util.spec_from_file_location("astar_against", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclass looks its module up
+    spec.loader.exec_module(module)
+    return module.astar
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and segments")
+    parser.add_argument("--astar-against", metavar="FILE", help="another astar.py to time on the same problems")
     args = parser.parse_args()
+    other = load_astar(args.astar_against) if args.astar_against else None
     repeats = 3 if args.quick else 7
     count = 200_000 if args.quick else 1_000_000
     rng = np.random.default_rng(0)
@@ -114,6 +130,15 @@ def main() -> None:
             seconds, result = median_time(lambda: astar(blocked, start, goal), repeats)
             rates.append(result.expansions / seconds)
         expansion_rate = float(np.median(rates))
+        if other is not None:
+            other(blocked, *ends[0])
+            other_rates = []
+            for (start, goal), rate in zip(ends, rates):
+                seconds, result = median_time(lambda: other(blocked, start, goal), repeats)
+                assert result.expansions == astar(blocked, start, goal).expansions, "the versions expand differently"
+                other_rates.append(result.expansions / seconds)
+            print(f"  {name}: A* exp/s per problem {', '.join(f'{r:,.0f}' for r in rates)}; other version "
+                  f"{', '.join(f'{r:,.0f}' for r in other_rates)}; median ratio {expansion_rate / np.median(other_rates):.2f}")
         python_rate = python_astar_rate(blocked, *ends[0], budget_s=3.0 if args.quick else 10.0)
 
         a, b = segments(grid, blocked, count, 2.0, rng)

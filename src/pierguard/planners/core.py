@@ -356,7 +356,6 @@ def _adopt(T, prm, s, w, keep, split):
     ``split`` becomes the trees' connection, so the trees hold the shortened solution
     and branch and bound keeps it.
     """
-    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     nodes = w.nodes
     for k in range(len(keep) - 1):
         a, b = keep[k], keep[k + 1]
