@@ -54,29 +54,47 @@ def spheroid_volume(f1, f2, c):
 
 
 @njit(cache=True, nogil=True)
-def _spheroid(state, f1, f2, c, lo, hi):
-    """Direct sample of the prolate hyperspheroid with foci ``f1``, ``f2`` and diameter ``c``.
+def _frame(f1, f2, c, lo, hi):
+    """How :func:`_draw` samples the prolate hyperspheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box.
 
-    Gammell, Barfoot & Srinivasa (2018), Informed sampling for asymptotically optimal
-    path planning, Alg. 1-2: x = C L x_ball + centre. Whichever of the spheroid and the
-    box is smaller is sampled and the other is used to reject.
+    Returns ``(direct, rot (3, 3), radii (3,), centre (3,))``: whichever of the
+    spheroid and the box is smaller is sampled and the other is used to reject; the
+    spheroid (``direct``) as ``x = C L x_ball + centre`` (Gammell, Barfoot &
+    Srinivasa 2018, Informed sampling for asymptotically optimal path planning,
+    Alg. 1-2).
     """
     d = np.linalg.norm(f2 - f1)
     box_volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
+    rot, radii, centre = np.empty((3, 3)), np.empty(3), np.empty(3)
     if c <= d or spheroid_volume(f1, f2, c) >= box_volume or d == 0.0:
+        return False, rot, radii, centre
+    rot = _basis(f2 - f1)
+    radii = np.array([c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0])
+    centre = (f1 + f2) / 2.0
+    return True, rot, radii, centre
+
+
+@njit(cache=True, nogil=True)
+def _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi):
+    """One sample of the spheroid of :func:`_frame`'s result (uniform in the box if rejection fails)."""
+    if not direct:
         for _ in range(TRIES):
             p = _uniform(state, lo, hi)
             if np.linalg.norm(p - f1) + np.linalg.norm(p - f2) <= c:
                 return p
         return _uniform(state, lo, hi)
-    rot = _basis(f2 - f1)
-    radii = np.array([c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0])
-    centre = (f1 + f2) / 2.0
     for _ in range(TRIES):
         p = rot @ (radii * unit_ball(state)) + centre
         if _in_box(p, lo, hi):
             return p
     return _uniform(state, lo, hi)
+
+
+@njit(cache=True, nogil=True)
+def _spheroid(state, f1, f2, c, lo, hi):
+    """Direct sample of the prolate hyperspheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box."""
+    direct, rot, radii, centre = _frame(f1, f2, c, lo, hi)
+    return _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi)
 
 
 @njit(cache=True, nogil=True)
@@ -109,32 +127,6 @@ def _tube(state, path, n_path, radius, lo, hi):
 
 
 @njit(cache=True, nogil=True)
-def _beacons(state, start, goal, c_best, path, n_path, lo, hi):
-    """GuILD local subsets (Scalise et al. 2023): two spheroids through a beacon.
-
-    The beacon is a uniformly drawn interior vertex of the current solution; the
-    subsets are the spheroids start-beacon and beacon-goal whose diameters are the
-    solution's lengths to and from the beacon, chosen in proportion to their volumes.
-    """
-    if n_path < 3:
-        return _spheroid(state, start, goal, c_best, lo, hi)
-    b = 1 + int(uniform(state) * (n_path - 2))
-    to_beacon = 0.0
-    for s in range(b):
-        to_beacon += np.linalg.norm(path[s + 1] - path[s])
-    from_beacon = 0.0
-    for s in range(b, n_path - 1):
-        from_beacon += np.linalg.norm(path[s + 1] - path[s])
-    v1 = spheroid_volume(start, path[b], to_beacon)
-    v2 = spheroid_volume(path[b], goal, from_beacon)
-    if v1 + v2 <= 0.0:
-        return _spheroid(state, start, goal, c_best, lo, hi)
-    if uniform(state) * (v1 + v2) < v1:
-        return _spheroid(state, start, path[b], to_beacon, lo, hi)
-    return _spheroid(state, path[b], goal, from_beacon, lo, hi)
-
-
-@njit(cache=True, nogil=True)
 def fill_uniform(out, state, lo, hi):
     """Rows of ``out`` (m, 3) uniform over the box ``[lo, hi)``."""
     for s in range(out.shape[0]):
@@ -144,8 +136,12 @@ def fill_uniform(out, state, lo, hi):
 @njit(cache=True, nogil=True)
 def fill_spheroid(out, state, f1, f2, c, lo, hi):
     """The prolate spheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box (uniform when ``c`` is inf)."""
+    if not np.isfinite(c):
+        fill_uniform(out, state, lo, hi)
+        return
+    direct, rot, radii, centre = _frame(f1, f2, c, lo, hi)
     for s in range(out.shape[0]):
-        out[s] = _spheroid(state, f1, f2, c, lo, hi) if np.isfinite(c) else _uniform(state, lo, hi)
+        out[s] = _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi)
 
 
 @njit(cache=True, nogil=True)
@@ -157,9 +153,46 @@ def fill_tube(out, state, path, n_path, radius, lo, hi):
 
 @njit(cache=True, nogil=True)
 def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
-    """GuILD local subsets through beacons on ``path`` (:func:`_beacons`)."""
+    """GuILD local subsets (Scalise et al. 2023): two spheroids through a beacon.
+
+    The beacon is a uniformly drawn interior vertex of the solution ``path[:n_path]``
+    (of length ``c``); the subsets are the spheroids start-beacon and beacon-goal
+    whose diameters are the solution's lengths to and from the beacon, chosen in
+    proportion to their volumes. Lengths and volumes are computed once per call and
+    each spheroid's frame when its beacon is first drawn.
+    """
+    whole = _frame(start, goal, c, lo, hi)
+    if n_path < 3:
+        for s in range(out.shape[0]):
+            out[s] = _draw(state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
+        return
+    lengths = np.empty(n_path - 1)
+    for s in range(n_path - 1):
+        lengths[s] = np.linalg.norm(path[s + 1] - path[s])
+    to_beacon, from_beacon = np.zeros(n_path), np.zeros(n_path)
+    v1, v2 = np.zeros(n_path), np.zeros(n_path)
+    for b in range(1, n_path - 1):
+        for s in range(b):
+            to_beacon[b] += lengths[s]
+        for s in range(b, n_path - 1):
+            from_beacon[b] += lengths[s]
+        v1[b] = spheroid_volume(start, path[b], to_beacon[b])
+        v2[b] = spheroid_volume(path[b], goal, from_beacon[b])
+    framed = np.zeros((n_path, 2), np.bool_)
+    direct = np.zeros((n_path, 2), np.bool_)
+    rot, radii, centre = np.empty((n_path, 2, 3, 3)), np.empty((n_path, 2, 3)), np.empty((n_path, 2, 3))
     for s in range(out.shape[0]):
-        out[s] = _beacons(state, start, goal, c, path, n_path, lo, hi)
+        b = 1 + int(uniform(state) * (n_path - 2))
+        if v1[b] + v2[b] <= 0.0:
+            out[s] = _draw(state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
+            continue
+        side = 0 if uniform(state) * (v1[b] + v2[b]) < v1[b] else 1
+        f1, f2 = (start, path[b]) if side == 0 else (path[b], goal)
+        length = to_beacon[b] if side == 0 else from_beacon[b]
+        if not framed[b, side]:
+            direct[b, side], rot[b, side], radii[b, side], centre[b, side] = _frame(f1, f2, length, lo, hi)
+            framed[b, side] = True
+        out[s] = _draw(state, direct[b, side], rot[b, side], radii[b, side], centre[b, side], f1, f2, length, lo, hi)
 
 
 @njit(cache=True, nogil=True)
