@@ -77,9 +77,9 @@ def test_informed_samples_lie_inside_the_prolate_spheroid(f1, f2, stretch, seed)
     assume(d > 1e-2)  # distinct foci: the spheroid is sampled directly, never by rejection from the box
     c = d * stretch
     lo, hi = (f1 + f2) / 2 - c, (f1 + f2) / 2 + c  # a box holding the whole spheroid
-    state = seed_state(seed)
-    for _ in range(20):
-        p = kernels._spheroid(state, f1, f2, c, lo, hi)
+    points = np.empty((20, 3))
+    kernels.fill_spheroid(points, seed_state(seed), f1, f2, c, lo, hi)
+    for p in points:
         assert np.linalg.norm(p - f1) + np.linalg.norm(p - f2) <= c * (1 + 1e-9) + 1e-9
         assert np.all(p >= lo) and np.all(p <= hi)
 

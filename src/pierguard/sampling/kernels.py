@@ -91,13 +91,6 @@ def _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi):
 
 
 @njit(cache=True, nogil=True)
-def _spheroid(state, f1, f2, c, lo, hi):
-    """Direct sample of the prolate hyperspheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box."""
-    direct, rot, radii, centre = _frame(f1, f2, c, lo, hi)
-    return _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi)
-
-
-@njit(cache=True, nogil=True)
 def _tube(state, path, n_path, radius, lo, hi):
     """Uniform over the union of cylinders of ``radius`` around the path's segments.
 

@@ -49,6 +49,8 @@ def _moves() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 MOVES, MOVE_COSTS, MOVE_MASKS = _moves()
 KEEP_VOXELS = 1 << 23
+OPEN_ROWS = 1 << 16
+"""Rows of a thread's open list when it is first made."""
 
 
 @njit(cache=True, inline="always")
@@ -336,7 +338,7 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
         Free voxel indices.
     heap_capacity : int, optional
         Initial open-list capacity, fresh arrays; it doubles as needed. By default
-        the thread's kept open list (65,536 rows at first, kept as it grows).
+        the thread's kept open list (``OPEN_ROWS`` rows at first, kept as it grows).
 
     Returns
     -------
@@ -358,7 +360,7 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
     padded, g = _grid_arrays(shape)
     keep = heap_capacity is None
     if keep and _WORKSPACE.open_list is None:
-        _WORKSPACE.open_list = _open_list(1 << 16)
+        _WORKSPACE.open_list = _open_list(OPEN_ROWS)
     heap, pool, links = _WORKSPACE.open_list if keep else _open_list(max(32, int(heap_capacity)))
     padded[1:-1, 1:-1, 1:-1] = blocked.view(np.uint8)
     state = padded.reshape(-1)
