@@ -93,6 +93,21 @@ def test_points_free_follows_the_closed_rule():
     assert traversal.points_free(occ, pts).tolist() == [True, False, True, False, False]
 
 
+def test_a_blocked_point_blocks_every_segment_ending_there():
+    """The planner core ends an extension at a steered point that is not free: exact only if no segment to
+    such a point is free. Points on a half-voxel lattice sit on faces, edges and corners as well."""
+    rng = np.random.default_rng(5)
+    occ = rng.random((5, 5, 5)) < 0.25
+    points = np.vstack([rng.integers(0, 11, size=(400, 3)) / 2.0, rng.uniform(0, 5, size=(400, 3))])
+    free = traversal.points_free(occ, points)
+    assert 0 < free.sum() < len(points)
+    for p, ok in zip(points, free):
+        assert traversal.segment_free(occ, p, p) == ok
+        if not ok:
+            for q in rng.uniform(0, 5, size=(5, 3)):
+                assert not traversal.segment_free(occ, q, p)
+
+
 def test_random_segments_match_brute_force():
     rng = np.random.default_rng(12)
     for _ in range(3000):

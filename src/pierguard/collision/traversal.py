@@ -169,14 +169,23 @@ def segments_free(occ, a, b):
     return result
 
 
+@njit(cache=True, inline="always")
+def point_free(occ, p):
+    """Whether every voxel whose closed cube holds ``p`` (voxel coordinates, shape (3,)) is inside and free.
+
+    Every segment ending at ``p`` touches those voxels, so none is free when this is False.
+    """
+    lx, hx = _axis_cells(p[0])
+    ly, hy = _axis_cells(p[1])
+    lz, hz = _axis_cells(p[2])
+    return not _box(occ, lx, hx, ly, hy, lz, hz, None, 0)[1]
+
+
 @njit(cache=True)
 def points_free(occ, p):
     """Validity of points, shape (n, 3) -> bool (n,): every voxel whose closed cube holds it is free."""
     n = p.shape[0]
     result = np.empty(n, dtype=np.bool_)
     for s in range(n):
-        lx, hx = _axis_cells(p[s, 0])
-        ly, hy = _axis_cells(p[s, 1])
-        lz, hz = _axis_cells(p[s, 2])
-        result[s] = not _box(occ, lx, hx, ly, hy, lz, hz, None, 0)[1]
+        result[s] = point_free(occ, p[s])
     return result

@@ -52,7 +52,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from pierguard.collision.traversal import segment_free
+from pierguard.collision.traversal import point_free, segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
 from pierguard.search.shortcut import sight_indices
 
@@ -253,7 +253,9 @@ def _service(T, prm, s):
 def extend(blocked, T, t, x_rand, target, prm, s, w):
     """Steer tree ``t`` towards ``x_rand``, add the new node under its best parent and rewire around it.
 
-    The near set is walked in order of cost-to-come through each candidate; the
+    A steered point in a blocked voxel ends the extension at once (every segment to
+    it would be blocked, so the trees are those of checking each candidate). The
+    near set is walked in order of cost-to-come through each candidate; the
     first collision-free parent whose cost plus ``beta1`` times the distance to
     ``target`` beats ``c_best`` is taken (Alg. 3, l. 1-17), then near nodes are
     reparented through the new node where cheaper (l. 18-26). Returns the new
@@ -268,6 +270,8 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
     f = min(1.0, prm.step / dist)
     x_new = w.x_new
     x_new[0], x_new[1], x_new[2] = pos[t, nn, 0] + d0 * f, pos[t, nn, 1] + d1 * f, pos[t, nn, 2] + d2 * f
+    if not point_free(blocked, x_new):
+        return -1
     idx, keys, flags = w.near, w.keys, w.flags
     m = _near_set(T, t, x_new, nn, s.live[t], prm, s.cell, idx, keys)
     for a in range(m):
