@@ -23,21 +23,27 @@ def _in_box(p, lo, hi):
     return lo[0] <= p[0] < hi[0] and lo[1] <= p[1] < hi[1] and lo[2] <= p[2] < hi[2]
 
 
-@njit(cache=True, nogil=True)
-def _uniform(state, lo, hi):
-    p = np.empty(3)
+@njit(cache=True, nogil=True, inline="always")
+def _dist(p, q):
+    """Euclidean distance of two points, shape (3,) (no temporaries)."""
+    d0, d1, d2 = p[0] - q[0], p[1] - q[1], p[2] - q[2]
+    return np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _uniform(out, s, state, lo, hi):
+    """Write a uniform point of the box into ``out[s]``."""
     for a in range(3):
-        p[a] = lo[a] + (hi[a] - lo[a]) * uniform(state)
-    return p
+        out[s, a] = lo[a] + (hi[a] - lo[a]) * uniform(state)
 
 
 @njit(cache=True, nogil=True)
 def _basis(axis):
     """Rotation (3, 3) whose first column is the unit vector ``axis``."""
-    a = axis / np.linalg.norm(axis)
+    a = axis / np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
     helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     b = np.cross(a, helper)
-    b /= np.linalg.norm(b)
+    b /= np.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
     c = np.cross(a, b)
     rot = np.empty((3, 3))
     rot[:, 0], rot[:, 1], rot[:, 2] = a, b, c
@@ -47,7 +53,7 @@ def _basis(axis):
 @njit(cache=True, nogil=True)
 def spheroid_volume(f1, f2, c):
     """Volume of the prolate spheroid ``{x: |x - f1| + |x - f2| <= c}``."""
-    d = np.linalg.norm(f2 - f1)
+    d = _dist(f2, f1)
     if c <= d:
         return 0.0
     return 4.0 / 3.0 * np.pi * (c / 2.0) * (c * c - d * d) / 4.0
@@ -63,7 +69,7 @@ def _frame(f1, f2, c, lo, hi):
     Srinivasa 2018, Informed sampling for asymptotically optimal path planning,
     Alg. 1-2).
     """
-    d = np.linalg.norm(f2 - f1)
+    d = _dist(f2, f1)
     box_volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
     rot, radii, centre = np.empty((3, 3)), np.empty(3), np.empty(3)
     if c <= d or spheroid_volume(f1, f2, c) >= box_volume or d == 0.0:
@@ -75,55 +81,62 @@ def _frame(f1, f2, c, lo, hi):
 
 
 @njit(cache=True, nogil=True)
-def _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi):
-    """One sample of the spheroid of :func:`_frame`'s result (uniform in the box if rejection fails)."""
+def _draw(out, s, state, direct, rot, radii, centre, f1, f2, c, lo, hi):
+    """Write one sample of the spheroid of :func:`_frame`'s result into ``out[s]`` (uniform in the box if
+    rejection fails)."""
+    p = out[s]
     if not direct:
         for _ in range(TRIES):
-            p = _uniform(state, lo, hi)
-            if np.linalg.norm(p - f1) + np.linalg.norm(p - f2) <= c:
-                return p
-        return _uniform(state, lo, hi)
+            _uniform(out, s, state, lo, hi)
+            if _dist(p, f1) + _dist(p, f2) <= c:
+                return
+        _uniform(out, s, state, lo, hi)
+        return
     for _ in range(TRIES):
-        p = rot @ (radii * unit_ball(state)) + centre
+        x, y, z = unit_ball(state)
+        x, y, z = radii[0] * x, radii[1] * y, radii[2] * z
+        for a in range(3):
+            p[a] = rot[a, 0] * x + rot[a, 1] * y + rot[a, 2] * z + centre[a]
         if _in_box(p, lo, hi):
-            return p
-    return _uniform(state, lo, hi)
+            return
+    _uniform(out, s, state, lo, hi)
 
 
 @njit(cache=True, nogil=True)
-def _tube(state, path, n_path, radius, lo, hi):
-    """Uniform over the union of cylinders of ``radius`` around the path's segments.
+def _tube(out, s, state, path, lengths, total, radius, lo, hi):
+    """Write a point uniform over the union of cylinders of ``radius`` around the path's segments into ``out[s]``.
 
-    The segment is drawn in proportion to its length, the point uniformly along it and
-    the offset uniformly in the perpendicular disc.
+    The segment is drawn in proportion to its length (``lengths``, summing to
+    ``total``), the point uniformly along it and the offset uniformly in the
+    perpendicular disc.
     """
-    lengths = np.empty(n_path - 1)
-    total = 0.0
-    for s in range(n_path - 1):
-        lengths[s] = np.linalg.norm(path[s + 1] - path[s])
-        total += lengths[s]
+    n = lengths.shape[0]
+    p = out[s]
     for _ in range(TRIES):
         u = uniform(state) * total
-        s = 0
-        while s < n_path - 2 and u > lengths[s]:
-            u -= lengths[s]
-            s += 1
-        if lengths[s] == 0.0:
+        k = 0
+        while k < n - 1 and u > lengths[k]:
+            u -= lengths[k]
+            k += 1
+        if lengths[k] == 0.0:
             continue
-        rot = _basis(path[s + 1] - path[s])
+        rot = _basis(path[k + 1] - path[k])
         r = radius * np.sqrt(uniform(state))
         phi = 2.0 * np.pi * uniform(state)
-        p = path[s] + (path[s + 1] - path[s]) * uniform(state) + r * (np.cos(phi) * rot[:, 1] + np.sin(phi) * rot[:, 2])
+        t = uniform(state)
+        cos, sin = r * np.cos(phi), r * np.sin(phi)
+        for a in range(3):
+            p[a] = path[k, a] + (path[k + 1, a] - path[k, a]) * t + (cos * rot[a, 1] + sin * rot[a, 2])
         if _in_box(p, lo, hi):
-            return p
-    return _uniform(state, lo, hi)
+            return
+    _uniform(out, s, state, lo, hi)
 
 
 @njit(cache=True, nogil=True)
 def fill_uniform(out, state, lo, hi):
     """Rows of ``out`` (m, 3) uniform over the box ``[lo, hi)``."""
     for s in range(out.shape[0]):
-        out[s] = _uniform(state, lo, hi)
+        _uniform(out, s, state, lo, hi)
 
 
 @njit(cache=True, nogil=True)
@@ -134,14 +147,19 @@ def fill_spheroid(out, state, f1, f2, c, lo, hi):
         return
     direct, rot, radii, centre = _frame(f1, f2, c, lo, hi)
     for s in range(out.shape[0]):
-        out[s] = _draw(state, direct, rot, radii, centre, f1, f2, c, lo, hi)
+        _draw(out, s, state, direct, rot, radii, centre, f1, f2, c, lo, hi)
 
 
 @njit(cache=True, nogil=True)
 def fill_tube(out, state, path, n_path, radius, lo, hi):
     """The union of cylinders of ``radius`` around the first ``n_path`` vertices of ``path``."""
+    lengths = np.empty(n_path - 1)
+    total = 0.0
+    for k in range(n_path - 1):
+        lengths[k] = _dist(path[k + 1], path[k])
+        total += lengths[k]
     for s in range(out.shape[0]):
-        out[s] = _tube(state, path, n_path, radius, lo, hi)
+        _tube(out, s, state, path, lengths, total, radius, lo, hi)
 
 
 @njit(cache=True, nogil=True)
@@ -157,11 +175,11 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
     whole = _frame(start, goal, c, lo, hi)
     if n_path < 3:
         for s in range(out.shape[0]):
-            out[s] = _draw(state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
+            _draw(out, s, state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
         return
     lengths = np.empty(n_path - 1)
     for s in range(n_path - 1):
-        lengths[s] = np.linalg.norm(path[s + 1] - path[s])
+        lengths[s] = _dist(path[s + 1], path[s])
     to_beacon, from_beacon = np.zeros(n_path), np.zeros(n_path)
     v1, v2 = np.zeros(n_path), np.zeros(n_path)
     for b in range(1, n_path - 1):
@@ -177,7 +195,7 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
     for s in range(out.shape[0]):
         b = 1 + int(uniform(state) * (n_path - 2))
         if v1[b] + v2[b] <= 0.0:
-            out[s] = _draw(state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
+            _draw(out, s, state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
             continue
         side = 0 if uniform(state) * (v1[b] + v2[b]) < v1[b] else 1
         f1, f2 = (start, path[b]) if side == 0 else (path[b], goal)
@@ -185,7 +203,7 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
         if not framed[b, side]:
             direct[b, side], rot[b, side], radii[b, side], centre[b, side] = _frame(f1, f2, length, lo, hi)
             framed[b, side] = True
-        out[s] = _draw(state, direct[b, side], rot[b, side], radii[b, side], centre[b, side], f1, f2, length, lo, hi)
+        _draw(out, s, state, direct[b, side], rot[b, side], radii[b, side], centre[b, side], f1, f2, length, lo, hi)
 
 
 @njit(cache=True, nogil=True)
@@ -229,7 +247,7 @@ def keep_informed(points, f1, f2, c, out, m):
         if m >= out.shape[0]:
             break
         p = points[s]
-        if np.linalg.norm(p - f1) + np.linalg.norm(p - f2) <= c:
+        if _dist(p, f1) + _dist(p, f2) <= c:
             out[m] = p
             m += 1
     return m

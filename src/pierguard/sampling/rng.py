@@ -39,13 +39,13 @@ def uniform(state):
 
 @njit(cache=True)
 def unit_ball(state):
-    """A point uniform in the unit 3-ball (rejection from the cube), shape (3,)."""
+    """A point ``(x, y, z)`` uniform in the unit 3-ball (rejection from the cube)."""
     while True:
         x = 2.0 * uniform(state) - 1.0
         y = 2.0 * uniform(state) - 1.0
         z = 2.0 * uniform(state) - 1.0
         if x * x + y * y + z * z <= 1.0:
-            return np.array([x, y, z])
+            return x, y, z
 
 
 def seed_state(rng: int | np.random.Generator | None) -> np.ndarray:
