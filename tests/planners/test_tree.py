@@ -23,6 +23,20 @@ def test_nearest_matches_brute_force_including_far_queries():
         assert nearest(trees, 0, q, trees.cell, 300) == int(np.argmin(d))
 
 
+@pytest.mark.parametrize("cell", [0.7, 2.5, 7.0])
+def test_nearest_matches_brute_force_in_clusters_at_every_cell_size(cell):
+    """Clustered nodes put the nearest one rings away or just across a cell face: the shell search must stop
+    only when no unscanned cell can hold a nearer node."""
+    rng = np.random.default_rng(8)
+    centres = rng.uniform(0, 20, size=(6, 3))
+    points = np.clip(centres[rng.integers(0, 6, 600)] + rng.normal(0, 0.8, size=(600, 3)), 0, 19.99)
+    trees = Trees.empty(601, (20, 20, 20), cell)
+    for n, p in enumerate(points):
+        add_node(trees, 0, p, -1 if n == 0 else n - 1, 0.0, cell)
+    for q in np.vstack([rng.uniform(0, 20, size=(400, 3)), centres + rng.normal(0, 2.0, size=(6, 3))]):
+        assert nearest(trees, 0, q, cell, 600) == int(np.argmin(np.linalg.norm(points - q, axis=1)))
+
+
 def test_nearest_in_a_tiny_tree_far_away():
     trees, points = filled(2)
     assert nearest(trees, 0, np.array([19.9, 19.9, 19.9]), trees.cell, 2) == int(np.argmin(np.linalg.norm(points - 19.9, axis=1)))

@@ -150,34 +150,72 @@ def _dist2(pos, t, n, p):
     return dx * dx + dy * dy + dz * dz
 
 
+@njit(cache=True, inline="always")
+def _scan_cell(T, t, p, c, best, best_d2):
+    """The nearer of ``best`` (at squared distance ``best_d2``) and tree ``t``'s live nodes in hash cell ``c``
+    (ties to the smaller index)."""
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    n = head[t, c]
+    while n >= 0:
+        if alive[t, n]:
+            d2 = _dist2(pos, t, n, p)
+            if d2 < best_d2 or (d2 == best_d2 and n < best):
+                best_d2 = d2
+                best = n
+        n = nxt[t, n]
+    return best, best_d2
+
+
+@njit(cache=True, inline="always")
+def _gap(u, lo, hi, cell, cells):
+    """Distance from coordinate ``u`` to the unscanned cells beyond ``lo..hi`` on one axis (inf when none)."""
+    g = np.inf
+    if lo > 0:
+        g = u - lo * cell
+    if hi < cells - 1:
+        g = min(g, (hi + 1) * cell - u)
+    return g
+
+
 @njit(cache=True)
 def nearest(T, t, p, cell, live):
-    """Index of tree ``t``'s live node nearest to ``p`` (shell search, linear fallback)."""
+    """Index of tree ``t``'s live node nearest to ``p`` (ties to the smaller index).
+
+    Shell search: the hash cells at Chebyshev distance ``r`` from ``p``'s cell, ring
+    after ring (only the ring's faces are enumerated), until the best node is no
+    farther than the cells not yet scanned; a linear scan once the rings have
+    visited more cells than four per live node.
+    """
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
-    ci = min(max(int(p[0] / cell), 0), cells[0] - 1)
-    cj = min(max(int(p[1] / cell), 0), cells[1] - 1)
-    ck = min(max(int(p[2] / cell), 0), cells[2] - 1)
+    n0, n1, n2 = cells[0], cells[1], cells[2]
+    ci = min(max(int(p[0] / cell), 0), n0 - 1)
+    cj = min(max(int(p[1] / cell), 0), n1 - 1)
+    ck = min(max(int(p[2] / cell), 0), n2 - 1)
     best = -1
     best_d2 = np.inf
     visited = 0
-    limit = max(cells[0], max(cells[1], cells[2]))
+    limit = max(n0, max(n1, n2))
     for r in range(limit + 1):
-        for i in range(max(ci - r, 0), min(ci + r, cells[0] - 1) + 1):
-            for j in range(max(cj - r, 0), min(cj + r, cells[1] - 1) + 1):
-                for k in range(max(ck - r, 0), min(ck + r, cells[2] - 1) + 1):
-                    if max(abs(i - ci), max(abs(j - cj), abs(k - ck))) != r:
-                        continue
-                    visited += 1
-                    n = head[t, (i * cells[1] + j) * cells[2] + k]
-                    while n >= 0:
-                        if alive[t, n]:
-                            d2 = _dist2(pos, t, n, p)
-                            if d2 < best_d2 or (d2 == best_d2 and n < best):
-                                best_d2 = d2
-                                best = n
-                        n = nxt[t, n]
-        if best >= 0 and best_d2 <= (r * cell) ** 2:
-            return best
+        for i in range(max(ci - r, 0), min(ci + r, n0 - 1) + 1):
+            face_i = i == ci - r or i == ci + r
+            for j in range(max(cj - r, 0), min(cj + r, n1 - 1) + 1):
+                row = (i * n1 + j) * n2
+                if face_i or j == cj - r or j == cj + r:
+                    for k in range(max(ck - r, 0), min(ck + r, n2 - 1) + 1):
+                        visited += 1
+                        best, best_d2 = _scan_cell(T, t, p, row + k, best, best_d2)
+                else:
+                    if ck - r >= 0:
+                        visited += 1
+                        best, best_d2 = _scan_cell(T, t, p, row + ck - r, best, best_d2)
+                    if r > 0 and ck + r < n2:
+                        visited += 1
+                        best, best_d2 = _scan_cell(T, t, p, row + ck + r, best, best_d2)
+        if best >= 0:
+            gap = min(_gap(p[0], ci - r, ci + r, cell, n0),
+                      min(_gap(p[1], cj - r, cj + r, cell, n1), _gap(p[2], ck - r, ck + r, cell, n2)))
+            if best_d2 <= gap * gap:
+                return best
         if visited > 4 * live:
             break
     for n in range(count[t]):
