@@ -521,15 +521,29 @@ def _pair_best(T, s, prm):
 
 @njit(cache=True)
 def _connect(blocked, T, ta, new, prm, s, w):
-    """B-RRT*: try the other tree's nodes near ``new`` in order of total cost; keep the first cheaper connection."""
+    """B-RRT*: try the other tree's nodes near ``new`` in order of total cost; keep the first cheaper connection.
+
+    Nodes whose connection cannot beat the bound are dropped as the near set is
+    read (their cost without the turning term is already too high), so only the
+    candidates that would be tried are sorted.
+    """
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     tb = 1 - ta
     idx, keys = w.near, w.keys
     m = near(T, tb, pos[ta, new], near_radius(s.live[tb], prm), s.cell, idx)
+    bound = min(s.best, _pair_best(T, s, prm)) * (1.0 - 1e-12)
+    kept = 0
     for a in range(m):
         pa, pb = (new, idx[a]) if ta == 0 else (idx[a], new)
-        keys[a] = _pair_cost(T, pa, pb, prm)
-    bound = min(s.best, _pair_best(T, s, prm)) * (1.0 - 1e-12)
+        d0, d1, d2 = pos[1, pb, 0] - pos[0, pa, 0], pos[1, pb, 1] - pos[0, pa, 1], pos[1, pb, 2] - pos[0, pa, 2]
+        length = prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        c = cst[0, pa] + cst[1, pb] + length
+        if c >= bound:
+            continue
+        idx[kept] = idx[a]
+        keys[kept] = _pair_cost(T, pa, pb, prm) if prm.beta2 > 0.0 else c
+        kept += 1
+    m = kept
     for a in range(m):
         _next_smallest(keys, idx, a, m)
         if keys[a] >= bound:
