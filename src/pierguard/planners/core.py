@@ -103,6 +103,8 @@ class Work(NamedTuple):
         Sort keys of the near set.
     flags : ndarray of int8, shape (cap,)
         Collision result per near node: 0 unknown, 1 free, 2 blocked.
+    lengths : ndarray of float64, shape (cap,)
+        Edge length cost (``beta1`` times metres) between each near node and the new point.
     stack : ndarray of int64, shape (cap,)
         Depth-first stack of cost propagation.
     x_new : ndarray of float64, shape (3,)
@@ -115,6 +117,7 @@ class Work(NamedTuple):
     near: np.ndarray
     keys: np.ndarray
     flags: np.ndarray
+    lengths: np.ndarray
     stack: np.ndarray
     x_new: np.ndarray
     nodes: np.ndarray
@@ -122,7 +125,7 @@ class Work(NamedTuple):
     @classmethod
     def empty(cls, capacity: int) -> Work:
         return cls(np.zeros((2 * capacity + 2, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
-                   np.zeros(capacity, np.int8), np.zeros(capacity, np.int64), np.zeros(3),
+                   np.zeros(capacity, np.int8), np.zeros(capacity), np.zeros(capacity, np.int64), np.zeros(3),
                    np.zeros(2 * capacity + 2, np.int64))
 
 
@@ -169,7 +172,8 @@ def _propagate(T, t, root, prm, stack):
 
 @njit(cache=True, inline="always")
 def _next_smallest(keys, items, a, m):
-    """Swap the smallest of ``keys[a:m]`` (the first of equals) and its item into position ``a``.
+    """Swap the smallest of ``keys[a:m]`` (the first of equals) and its item into position ``a``; return the
+    position it came from.
 
     Walking a near set in cost order this way costs O(m) per candidate tried, and
     usually one or two are tried; a dense near set (a focused sampler late in a run
@@ -183,6 +187,7 @@ def _next_smallest(keys, items, a, m):
     if best != a:
         keys[a], keys[best] = keys[best], keys[a]
         items[a], items[best] = items[best], items[a]
+    return best
 
 
 @njit(cache=True)
@@ -272,16 +277,20 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
     x_new[0], x_new[1], x_new[2] = pos[t, nn, 0] + d0 * f, pos[t, nn, 1] + d1 * f, pos[t, nn, 2] + d2 * f
     if not point_free(blocked, x_new):
         return -1
-    idx, keys, flags = w.near, w.keys, w.flags
+    idx, keys, flags, lengths = w.near, w.keys, w.flags, w.lengths
     m = _near_set(T, t, x_new, nn, s.live[t], prm, s.cell, idx, keys)
     for a in range(m):
-        keys[a] = cst[t, idx[a]] + edge_cost(T, t, idx[a], x_new, prm)
+        n = idx[a]
+        e0, e1, e2 = x_new[0] - pos[t, n, 0], x_new[1] - pos[t, n, 1], x_new[2] - pos[t, n, 2]
+        lengths[a] = prm.beta1 * prm.res * np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        keys[a] = cst[t, n] + (lengths[a] if prm.beta2 == 0.0 else edge_cost(T, t, n, x_new, prm))
         flags[a] = 0
     h0, h1, h2 = target[0] - x_new[0], target[1] - x_new[1], target[2] - x_new[2]
     to_go = prm.beta1 * prm.res * np.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
     chosen = -1
     for a in range(m):
-        _next_smallest(keys, idx, a, m)
+        b = _next_smallest(keys, idx, a, m)
+        lengths[a], lengths[b] = lengths[b], lengths[a]
         if keys[a] + to_go >= s.best:
             break
         s.checks += 1
@@ -299,7 +308,7 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
         n = idx[a]
         if a == chosen or n == 0:
             continue
-        via = cst[t, new] + edge_cost(T, t, new, pos[t, n], prm)
+        via = cst[t, new] + (lengths[a] if prm.beta2 == 0.0 else edge_cost(T, t, new, pos[t, n], prm))
         if via >= cst[t, n] * (1.0 - 1e-12):
             continue
         if flags[a] == 0:
