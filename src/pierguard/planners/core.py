@@ -139,7 +139,7 @@ def _angle(u0, u1, u2, v0, v1, v2):
     return np.arccos(min(1.0, max(-1.0, c)))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def edge_cost(T, t, a, q, prm):
     """Cost of the edge from node ``a`` of tree ``t`` to point ``q``."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
@@ -505,7 +505,7 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
     return CHUNK_DONE
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pair_cost(T, a, b, prm):
     """Cost of the path through node ``a`` of tree 0 and node ``b`` of tree 1."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
@@ -518,7 +518,7 @@ def _pair_cost(T, a, b, prm):
     return c
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pair_best(T, s, prm):
     """Current cost of the connection between the trees (``inf`` when none)."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
