@@ -47,6 +47,9 @@ def _one_conv(shape, c_out, *, stride=1, dilation=1, pads=None, group=1, bias=Tr
     ((3, 2, 9, 5, 6), 3, 1, 2, True),
     ((1, 4, 12, 8, 8), 6, 1, 4, True),
     ((1, 1, 3, 4, 4), 2, 1, 4, True),
+    ((1, 3, 10, 7, 6), 4, 2, 2, True),
+    ((2, 2, 11, 7, 7), 3, 3, 1, True),
+    ((1, 2, 2, 5, 5), 3, 3, 2, False),
 ])
 def test_a_lowered_convolution_equals_the_3d_one(shape, c_out, stride, dilation, bias):
     model = _one_conv(shape, c_out, stride=stride, dilation=dilation, bias=bias)

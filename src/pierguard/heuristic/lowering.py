@@ -8,12 +8,16 @@ stride ``s``, dilation ``d`` and padding ``d`` is a sum over its three depth tap
     y[:, :, i] = sum_t conv2d_t(x[:, :, s i + (t - 1) d]),   t = 0, 1, 2,
 
 with ``conv2d_t`` the 2-D convolution by the kernel's depth slice ``t`` and a
-missing slice (outside the volume) counted as zero. :func:`lower` computes the three
-``conv2d_t`` of every input slice at once, as one 2-D convolution with ``3 c_out``
-output channels over the slices stacked as a batch, then adds the taps' shifted
-slices; the bias is added once. The result equals the 3-D convolution up to float
-rounding. Other nodes are kept; transposes between consecutive lowered nodes cancel
-in onnxruntime's graph optimiser.
+missing slice (outside the volume) counted as zero. The input slices a tap reads
+are those of one residue ``r = (t - 1) d mod s``; :func:`lower` computes the taps of
+each residue at once, as one 2-D convolution with ``c_out`` output channels per tap
+over that residue's slices (every ``s``-th, from ``r``) stacked as a batch, then adds
+the taps' shifted slices. With stride 1 this is one convolution of ``3 c_out``
+channels over all slices; with stride 2 the centre tap reads the even slices and
+the outer taps the odd ones, so no tap is computed for a slice it does not use.
+The bias goes with the centre tap, which every output slice has. The result equals
+the 3-D convolution up to float rounding. Other nodes are kept; transposes between
+consecutive lowered nodes cancel in onnxruntime's graph optimiser.
 """
 
 from __future__ import annotations
@@ -54,10 +58,12 @@ def _lowerable(node: onnx.NodeProto, constants: dict, shapes: dict) -> bool:
             and a.get("auto_pad", b"NOTSET") in (b"NOTSET", "NOTSET") and -1 not in shapes[node.input[0]][1:])
 
 
-def _tap_rows(out_depth: int, in_depth: int, stride: int, offset: int) -> tuple[int, int] | None:
-    """Output slices ``[lo, hi)`` whose tap at input slice ``stride i + offset`` lies inside the volume; None if none."""
-    rows = [i for i in range(out_depth) if 0 <= stride * i + offset < in_depth]
-    return (rows[0], rows[-1] + 1) if rows else None
+def _phases(depth: int, stride: int, dilation: int) -> dict[int, list[int]]:
+    """Depth taps ``t`` grouped by the residue ``r`` of their input slices ``s i + (t - 1) d`` modulo the stride."""
+    found: dict[int, list[int]] = {}
+    for t in range(3):
+        found.setdefault(((t - 1) * dilation) % stride, []).append(t)
+    return {r: taps for r, taps in sorted(found.items()) if r < depth}
 
 
 class _Builder:
@@ -91,32 +97,35 @@ def _lower_conv(node: onnx.NodeProto, weight: np.ndarray, bias: np.ndarray | Non
     out_depth, out_height, out_width = ((n - 1) // stride + 1 for n in (depth, height, width))
     b = _Builder(node.name or node.output[0])
     slices = b.node("Transpose", [node.input[0]], "to_slices", perm=_TO_SLICES)
-    batch = b.node("Reshape", [slices, b.constant("batch_shape", [-1, c_in, height, width])], "as_batch")
-    taps_weight = np.concatenate([weight[:, :, t] for t in range(3)], axis=0)
-    taps = b.node("Conv", [batch, b.constant("weight", taps_weight)], "taps", kernel_shape=[3, 3], strides=[stride] * 2,
-                  dilations=[dilation] * 2, pads=[dilation] * 4)
-    taps = b.node("Reshape", [taps, b.constant("taps_shape", [-1, depth, 3, c_out, out_height, out_width])], "taps_split")
     terms = []
-    for t in range(3):
-        offset = (t - 1) * dilation
-        rows = _tap_rows(out_depth, depth, stride, offset)
-        if rows is None:
-            continue
-        lo, hi = rows
-        term = b.node("Slice", [taps, b.constant(f"start{t}", [stride * lo + offset, t]),
-                                b.constant(f"end{t}", [stride * (hi - 1) + offset + 1, t + 1]),
-                                b.constant(f"axes{t}", [1, 2]), b.constant(f"steps{t}", [stride, 1])], f"tap{t}")
-        if lo > 0 or hi < out_depth:
-            term = b.node("Pad", [term, b.constant(f"pad{t}", [0, lo, 0, 0, 0, 0, 0, out_depth - hi, 0, 0, 0, 0])],
-                          f"tap{t}_padded")
-        terms.append(term)
-    total = b.node("Sum", terms, "sum")
+    for r, taps in _phases(depth, stride, dilation).items():
+        phase = slices
+        if stride > 1:
+            phase = b.node("Slice", [slices, b.constant(f"phase{r}_start", [r]), b.constant(f"phase{r}_end", [depth]),
+                                     b.constant(f"phase{r}_axes", [1]), b.constant(f"phase{r}_steps", [stride])], f"phase{r}")
+        rows = len(range(r, depth, stride))
+        batch = b.node("Reshape", [phase, b.constant(f"phase{r}_batch_shape", [-1, c_in, height, width])], f"phase{r}_batch")
+        inputs = [batch, b.constant(f"phase{r}_weight", np.concatenate([weight[:, :, t] for t in taps], axis=0))]
+        if bias is not None and 1 in taps:
+            inputs.append(b.constant(f"phase{r}_bias", np.concatenate([bias * (t == 1) for t in taps]).astype(bias.dtype)))
+        out = b.node("Conv", inputs, f"phase{r}_taps", kernel_shape=[3, 3], strides=[stride] * 2,
+                     dilations=[dilation] * 2, pads=[dilation] * 4)
+        out = b.node("Reshape", [out, b.constant(f"phase{r}_split_shape", [-1, rows, len(taps), c_out, out_height, out_width])],
+                     f"phase{r}_split")
+        for k, t in enumerate(taps):
+            shift = ((t - 1) * dilation - r) // stride
+            lo, hi = max(0, -shift), min(out_depth, rows - shift)
+            if lo >= hi:
+                continue
+            term = b.node("Slice", [out, b.constant(f"tap{t}_start", [lo + shift, k]), b.constant(f"tap{t}_end", [hi + shift, k + 1]),
+                                    b.constant(f"tap{t}_axes", [1, 2])], f"tap{t}")
+            if lo > 0 or hi < out_depth:
+                term = b.node("Pad", [term, b.constant(f"tap{t}_pad", [0, lo, 0, 0, 0, 0, 0, out_depth - hi, 0, 0, 0, 0])],
+                              f"tap{t}_padded")
+            terms.append(term)
+    total = b.node("Sum", terms, "sum") if len(terms) > 1 else terms[0]
     total = b.node("Reshape", [total, b.constant("out_shape", [-1, out_depth, c_out, out_height, out_width])], "unsplit")
-    if bias is None:
-        b.node("Transpose", [total], "to_volume", output=node.output[0], perm=_TO_SLICES)
-    else:
-        volume = b.node("Transpose", [total], "to_volume", perm=_TO_SLICES)
-        b.node("Add", [volume, b.constant("bias", bias.reshape(-1, 1, 1, 1))], "bias", output=node.output[0])
+    b.node("Transpose", [total], "to_volume", output=node.output[0], perm=_TO_SLICES)
     return b
 
 
