@@ -61,6 +61,18 @@ def _trained_families() -> str:
     return ", ".join(f"`{f}`" for f in families) + " maps (64^3 at 0.5 m)"
 
 
+def _suite_families() -> str:
+    """Which of the generalisation suite's families the shipped model saw in training."""
+    from pierguard.heuristic.runtime import shipped_card
+
+    trained = set(shipped_card().get("data", {}).get("spec", {}).get("families", ()))
+    structures = ("sheet_wall", "pile_bents", "fender_rows")
+    seen = [f"`{f}`" for f in structures if f in trained]
+    held = [f"`{f}`" for f in structures if f not in trained] + ["`demo_scan` (the demo pier imported from its scan)"]
+    return (f"of the families below it saw {' and '.join(seen) or 'none'} and never saw {' and '.join(held)}; "
+            "`random_boxes` (random boxes at 20 %, on 1 m voxels) lies between two of its families.")
+
+
 def _figures(folder: Path, prefix: str) -> list[str]:
     target = HERE / "figures"
     target.mkdir(exist_ok=True)
@@ -99,11 +111,10 @@ def main() -> None:
         read(args.scalability / "scalability.md"), "",
         "### Reference optima", "", *_references(args.scalability), "",
         "### Ratios to PierGuard", "", read(args.scalability / "ratios.md"), "",
-        "## Generalisation: scene families the shipped model never saw", "",
+        "## Generalisation: pier structure families, seen in training and held out", "",
         f"`{COMMANDS['generalisation']}` ({_sessions(args.generalisation)})", "",
-        f"The shipped model was trained on {_trained_families()}; of the families below only `random_boxes` "
-        "(random boxes at 20 %, on 1 m voxels) is close to one of them. One table per family (the suite entry), "
-        "then the times with OMPL side by side.", "",
+        f"The shipped model was trained on {_trained_families()}; {_suite_families()} One table per family "
+        "(the suite entry), then the times with OMPL side by side.", "",
         read(args.generalisation / "table1.md"), "",
         "### Reference optima", "", *_references(args.generalisation), "",
         "### Time to first solution and to the optimum, OMPL side by side", "", read(args.generalisation / "times.md"), "",
