@@ -53,19 +53,21 @@ def _references(folder: Path) -> list[str]:
     return lines
 
 
-def _trained_families() -> str:
+def _shipped_families() -> list[str]:
+    """The map families the shipped model was trained on, from its card (old cards: the default families)."""
     from pierguard.heuristic.dataset import FAMILIES
     from pierguard.heuristic.runtime import shipped_card
 
-    families = shipped_card().get("data", {}).get("spec", {}).get("families", FAMILIES)
-    return ", ".join(f"`{f}`" for f in families) + " maps (64^3 at 0.5 m)"
+    return list(shipped_card().get("data", {}).get("spec", {}).get("families", FAMILIES))
+
+
+def _trained_families() -> str:
+    return ", ".join(f"`{f}`" for f in _shipped_families()) + " maps (64^3 at 0.5 m)"
 
 
 def _suite_families() -> str:
     """Which of the generalisation suite's families the shipped model saw in training."""
-    from pierguard.heuristic.runtime import shipped_card
-
-    trained = set(shipped_card().get("data", {}).get("spec", {}).get("families", ()))
+    trained = set(_shipped_families())
     structures = ("sheet_wall", "pile_bents", "fender_rows")
     seen = [f"`{f}`" for f in structures if f in trained]
     held = [f"`{f}`" for f in structures if f not in trained] + ["`demo_scan` (the demo pier imported from its scan)"]
