@@ -133,3 +133,19 @@ def test_every_live_node_costs_its_parent_plus_the_edge(name, iterations, hard_p
         assert np.all(trees.cost[t, roots] == 0.0)
         checked += len(live)
     assert checked >= 10
+
+
+def test_k_nearest_keeps_the_nearest_in_stable_order():
+    """The near set's k-nearest cut equals a stable sort by distance, ties kept in near-set order."""
+    from pierguard.planners.core import _keep_nearest
+
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        m = int(rng.integers(1, 300))
+        k = int(rng.integers(1, m + 1))
+        dist2 = np.concatenate([rng.integers(0, 8, m).astype(float), rng.uniform(size=5)])  # ties, and rows past m
+        items = rng.permutation(1000)[:m]
+        kept = items.copy()
+        _keep_nearest(dist2, kept, m, k)
+        assert np.array_equal(kept[:k], items[np.argsort(dist2[:m], kind="stable")[:k]])
+        assert np.array_equal(kept[k:], items[k:])

@@ -359,3 +359,17 @@ def test_a_sampler_that_ignores_the_solution_keeps_its_buffer_across_improvement
     assert len(kept_filled) == kept.metrics.iterations  # every sample drawn was used
     assert len(redrawn_filled) > redrawn.metrics.iterations  # the rest of a buffer is dropped at each improvement
     assert kept.metrics.initial_iteration == redrawn.metrics.initial_iteration
+
+
+def test_the_spheroid_frame_equals_numpys_cross_products_exactly():
+    """The scalar rotation is bit for bit the normalised axis, ``a x h`` and ``a x (a x h)`` of NumPy."""
+    rng = np.random.default_rng(5)
+    axes = np.vstack([rng.normal(size=(200, 3)), np.eye(3), [[0.95, 0.1, 0.0], [-3.0, 0.0, 0.0]]])
+    for axis in axes:
+        a = axis / np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+        helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        b = np.cross(a, helper)
+        b /= np.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
+        rot = kernels._basis(*axis)
+        assert np.array_equal(rot, np.stack([a, b, np.cross(a, b)], axis=1))
+        assert np.allclose(rot.T @ rot, np.eye(3), atol=1e-12)

@@ -192,10 +192,30 @@ def _next_smallest(keys, items, a, m):
 
 @njit(cache=True)
 def _keep_nearest(dist2, items, m, k):
-    """Reorder ``items[:m]`` so its first ``k`` are the nearest by ``dist2`` (ties by position)."""
-    order = np.argsort(dist2[:m], kind="mergesort")
-    kept = items[:m][order[:k]].copy()
-    items[:k] = kept
+    """Reorder ``items[:m]`` so its first ``k`` are the nearest by ``dist2`` (ties by position).
+
+    A bottom-up merge sort of the positions, stable like ``np.argsort(kind="mergesort")``,
+    which compiles far more slowly on a first run.
+    """
+    order, spare = np.arange(m), np.empty(m, np.int64)
+    width = 1
+    while width < m:
+        for lo in range(0, m, 2 * width):
+            mid, hi = min(lo + width, m), min(lo + 2 * width, m)
+            a, b = lo, mid
+            for c in range(lo, hi):
+                if b >= hi or (a < mid and dist2[order[a]] <= dist2[order[b]]):
+                    spare[c] = order[a]
+                    a += 1
+                else:
+                    spare[c] = order[b]
+                    b += 1
+        order, spare = spare, order
+        width *= 2
+    for c in range(k):
+        spare[c] = items[order[c]]
+    for c in range(k):
+        items[c] = spare[c]
 
 
 @njit(cache=True)
@@ -225,8 +245,8 @@ def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
             m = near(T, t, p, radius, cell, idx)
         if m > k:
             for a in range(m):
-                d = pos[t, idx[a]] - p
-                scratch[a] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+                d0, d1, d2 = pos[t, idx[a], 0] - p[0], pos[t, idx[a], 1] - p[1], pos[t, idx[a], 2] - p[2]
+                scratch[a] = d0 * d0 + d1 * d1 + d2 * d2
             _keep_nearest(scratch, idx, m, k)
             m = k
     else:
@@ -340,7 +360,7 @@ def _root_path(T, t, n, w, m):
     return the new row count."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     while n >= 0:
-        w.path[m] = pos[t, n]
+        w.path[m, 0], w.path[m, 1], w.path[m, 2] = pos[t, n, 0], pos[t, n, 1], pos[t, n, 2]
         w.nodes[m] = n
         m += 1
         n = par[t, n]
@@ -382,7 +402,7 @@ def _adopt(T, prm, s, w, keep, split):
             _reparent(T, 1, nodes[a], nodes[b], prm, s, w)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _reparent(T, t, n, parent, prm, s, w):
     """Make ``parent`` (an ancestor of node ``n`` in tree ``t``) its parent and re-cost its subtree."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
@@ -404,11 +424,12 @@ def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
         s.checks += checks
         shortened = 0.0
         for k in range(len(keep) - 1):
-            d = w.path[keep[k + 1]] - w.path[keep[k]]
-            shortened += prm.beta1 * prm.res * np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            q, r = w.path[keep[k]], w.path[keep[k + 1]]
+            d0, d1, d2 = r[0] - q[0], r[1] - q[1], r[2] - q[2]
+            shortened += prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             if prm.beta2 > 0.0 and k > 0:
-                e = w.path[keep[k]] - w.path[keep[k - 1]]
-                shortened += prm.beta2 * _angle(e[0], e[1], e[2], d[0], d[1], d[2])
+                o = w.path[keep[k - 1]]
+                shortened += prm.beta2 * _angle(q[0] - o[0], q[1] - o[1], q[2] - o[2], d0, d1, d2)
         if shortened <= best:
             _adopt(T, prm, s, w, keep, split)
             m, best = _solution(T, s, prm, w, n_trees)
@@ -428,8 +449,8 @@ def _prune(T, s, n_trees, start, goal, prm):
         for n in range(1, count[t]):
             if not alive[t, n]:
                 continue
-            d = pos[t, n] - target
-            if cst[t, n] + prm.beta1 * prm.res * np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > bound:
+            d0, d1, d2 = pos[t, n, 0] - target[0], pos[t, n, 1] - target[1], pos[t, n, 2] - target[2]
+            if cst[t, n] + prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > bound:
                 alive[t, n] = False
                 s.live[t] -= 1
         for n in range(1, count[t]):
@@ -512,9 +533,8 @@ def _pair_cost(T, a, b, prm):
     c = cst[0, a] + cst[1, b] + edge_cost(T, 0, a, pos[1, b], prm)
     if prm.beta2 > 0.0 and par[1, b] >= 0:
         g = par[1, b]
-        d = pos[1, b] - pos[0, a]
-        e = pos[1, g] - pos[1, b]
-        c += prm.beta2 * _angle(d[0], d[1], d[2], e[0], e[1], e[2])
+        c += prm.beta2 * _angle(pos[1, b, 0] - pos[0, a, 0], pos[1, b, 1] - pos[0, a, 1], pos[1, b, 2] - pos[0, a, 2],
+                                pos[1, g, 0] - pos[1, b, 0], pos[1, g, 1] - pos[1, b, 1], pos[1, g, 2] - pos[1, b, 2])
     return c
 
 

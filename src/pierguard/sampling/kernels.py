@@ -38,15 +38,24 @@ def _uniform(out, s, state, lo, hi):
 
 
 @njit(cache=True, nogil=True)
-def _basis(axis):
-    """Rotation (3, 3) whose first column is the unit vector ``axis``."""
-    a = axis / np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    b = np.cross(a, helper)
-    b /= np.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
-    c = np.cross(a, b)
+def _basis(x, y, z):
+    """Rotation (3, 3) whose first column is the unit vector along ``(x, y, z)``, the others ``a x h`` and
+    ``a x (a x h)`` normalised, ``h`` the x axis (the y axis when ``a`` is near it).
+
+    Written out in scalars, in ``np.cross``'s order of operations: numba compiles
+    array arithmetic on 3-vectors with shape checks and their error messages, which
+    lengthen a first run's compilation.
+    """
+    n = np.sqrt(x ** 2 + y ** 2 + z ** 2)
+    a0, a1, a2 = x / n, y / n, z / n
+    h0, h1, h2 = (1.0, 0.0, 0.0) if abs(a0) < 0.9 else (0.0, 1.0, 0.0)
+    b0, b1, b2 = a1 * h2 - a2 * h1, a2 * h0 - a0 * h2, a0 * h1 - a1 * h0
+    m = np.sqrt(b0 ** 2 + b1 ** 2 + b2 ** 2)
+    b0, b1, b2 = b0 / m, b1 / m, b2 / m
     rot = np.empty((3, 3))
-    rot[:, 0], rot[:, 1], rot[:, 2] = a, b, c
+    rot[0, 0], rot[1, 0], rot[2, 0] = a0, a1, a2
+    rot[0, 1], rot[1, 1], rot[2, 1] = b0, b1, b2
+    rot[0, 2], rot[1, 2], rot[2, 2] = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
     return rot
 
 
@@ -74,9 +83,10 @@ def _frame(f1, f2, c, lo, hi):
     rot, radii, centre = np.empty((3, 3)), np.empty(3), np.empty(3)
     if c <= d or spheroid_volume(f1, f2, c) >= box_volume or d == 0.0:
         return False, rot, radii, centre
-    rot = _basis(f2 - f1)
-    radii = np.array([c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0])
-    centre = (f1 + f2) / 2.0
+    rot = _basis(f2[0] - f1[0], f2[1] - f1[1], f2[2] - f1[2])
+    radii[0], radii[1], radii[2] = c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0
+    for a in range(3):
+        centre[a] = (f1[a] + f2[a]) / 2.0
     return True, rot, radii, centre
 
 
@@ -120,7 +130,7 @@ def _tube(out, s, state, path, lengths, total, radius, lo, hi):
             k += 1
         if lengths[k] == 0.0:
             continue
-        rot = _basis(path[k + 1] - path[k])
+        rot = _basis(path[k + 1, 0] - path[k, 0], path[k + 1, 1] - path[k, 1], path[k + 1, 2] - path[k, 2])
         r = radius * np.sqrt(uniform(state))
         phi = 2.0 * np.pi * uniform(state)
         t = uniform(state)
@@ -201,7 +211,11 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
         f1, f2 = (start, path[b]) if side == 0 else (path[b], goal)
         length = to_beacon[b] if side == 0 else from_beacon[b]
         if not framed[b, side]:
-            direct[b, side], rot[b, side], radii[b, side], centre[b, side] = _frame(f1, f2, length, lo, hi)
+            direct[b, side], frot, fradii, fcentre = _frame(f1, f2, length, lo, hi)
+            for a in range(3):
+                radii[b, side, a], centre[b, side, a] = fradii[a], fcentre[a]
+                for e in range(3):
+                    rot[b, side, a, e] = frot[a, e]
             framed[b, side] = True
         _draw(out, s, state, direct[b, side], rot[b, side], radii[b, side], centre[b, side], f1, f2, length, lo, hi)
 
@@ -233,10 +247,12 @@ def scatter(out, pick, first, second):
     a = b = 0
     for s in range(out.shape[0]):
         if pick[s]:
-            out[s] = first[a]
+            for c in range(out.shape[1]):
+                out[s, c] = first[a, c]
             a += 1
         else:
-            out[s] = second[b]
+            for c in range(out.shape[1]):
+                out[s, c] = second[b, c]
             b += 1
 
 
@@ -248,7 +264,8 @@ def keep_informed(points, f1, f2, c, out, m):
             break
         p = points[s]
         if _dist(p, f1) + _dist(p, f2) <= c:
-            out[m] = p
+            for a in range(out.shape[1]):
+                out[m, a] = p[a]
             m += 1
     return m
 
