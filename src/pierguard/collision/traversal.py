@@ -24,7 +24,7 @@ from numba import njit
 EPS = 1e-9
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _axis_cells(u):
     """Cells ``lo..hi`` whose closed span holds coordinate ``u`` (two on a boundary)."""
     r = np.floor(u + 0.5)
@@ -34,7 +34,7 @@ def _axis_cells(u):
     return f, f
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _axis_setup(a, b):
     """One axis's DDA state: (moving, cell, step, t_max, t_delta, lo, hi)."""
     d = b - a
@@ -52,7 +52,7 @@ def _axis_setup(a, b):
     return True, cell, step, (bound - a) / d, 1.0 / abs(d), l0, h0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _event_cells(moving, cell, step, t_max, t_event, tol, lo, hi):
     """Cells of one axis at the event time ``t_event``, and whether it crosses there."""
     if not moving:

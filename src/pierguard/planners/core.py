@@ -89,6 +89,11 @@ STATE = np.dtype([
 CHUNK_DONE, IMPROVED, FULL, REHASH = 0, 1, 2, 3
 """Return codes of the strategy loops."""
 
+START, GOAL = np.int64(0), np.int64(1)
+"""The trees grown from the start and from the goal."""
+ONE_TREE, TWO_TREES, NO_ROWS = np.int64(1), np.int64(2), np.int64(0)
+"""Constant arguments of the kernels, as int64: numba compiles a callee once per literal it is passed."""
+
 
 class Work(NamedTuple):
     """Buffers of the trees' capacity the kernels write into.
@@ -371,12 +376,12 @@ def _root_path(T, t, n, w, m):
 def _solution(T, s, prm, w, n_trees):
     """Write the trees' current solution into ``w.path`` (start first); return its rows and cost."""
     if n_trees == 1:
-        m = _root_path(T, 0, s.goal_node, w, 0)
+        m = _root_path(T, START, s.goal_node, w, NO_ROWS)
         _reverse(w, m)
         return m, T.cost[0, s.goal_node]
-    m = _root_path(T, 0, s.pair[0], w, 0)
+    m = _root_path(T, START, s.pair[0], w, NO_ROWS)
     _reverse(w, m)
-    return _root_path(T, 1, s.pair[1], w, m), _pair_cost(T, s.pair[0], s.pair[1], prm)
+    return _root_path(T, GOAL, s.pair[1], w, m), _pair_cost(T, s.pair[0], s.pair[1], prm)
 
 
 @njit(cache=True)
@@ -393,13 +398,13 @@ def _adopt(T, prm, s, w, keep, split):
     for k in range(len(keep) - 1):
         a, b = keep[k], keep[k + 1]
         if b < split:
-            _reparent(T, 0, nodes[b], nodes[a], prm, s, w)
+            _reparent(T, START, nodes[b], nodes[a], prm, s, w)
         elif a < split:
             s.pair[0], s.pair[1] = nodes[a], nodes[b]
     for k in range(len(keep) - 2, -1, -1):
         a, b = keep[k], keep[k + 1]
         if a >= split:
-            _reparent(T, 1, nodes[a], nodes[b], prm, s, w)
+            _reparent(T, GOAL, nodes[a], nodes[b], prm, s, w)
 
 
 @njit(cache=True)
@@ -468,20 +473,20 @@ def _reach_goal(blocked, T, new, goal, prm, s, w):
     if np.sqrt(h0 * h0 + h1 * h1 + h2 * h2) > prm.step:
         return
     g = s.goal_node
-    via = cst[0, new] + edge_cost(T, 0, new, goal, prm)
+    via = cst[0, new] + edge_cost(T, START, new, goal, prm)
     if g >= 0 and via >= cst[0, g] * (1.0 - 1e-12):
         return
     s.checks += 1
     if not segment_free(blocked, pos[0, new], goal):
         return
     if g < 0:
-        s.goal_node = add_node(T, 0, goal, new, via, s.cell)
+        s.goal_node = add_node(T, START, goal, new, via, s.cell)
         s.live[0] += 1
     else:
-        detach(T, 0, g)
-        attach(T, 0, g, new)
+        detach(T, START, g)
+        attach(T, START, g, new)
         cst[0, g] = via
-        _propagate(T, 0, g, prm, w.stack)
+        _propagate(T, START, g, prm, w.stack)
 
 
 @njit(cache=True, nogil=True)
@@ -512,16 +517,16 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
         x_rand = samples[s.cursor]
         s.cursor += 1
         s.iteration += 1
-        new = extend(blocked, T, 0, x_rand, goal, prm, s, w)
+        new = extend(blocked, T, START, x_rand, goal, prm, s, w)
         if new < 0:
             continue
         _reach_goal(blocked, T, new, goal, prm, s, w)
         g = s.goal_node
         best = cst[0, g] if g >= 0 and alive[0, g] else np.inf
         if best < s.best * (1.0 - 1e-12):
-            m = _root_path(T, 0, g, w, 0)
+            m = _root_path(T, START, g, w, NO_ROWS)
             _reverse(w, m)
-            _accept(blocked, T, prm, s, w, m, m, best, start, goal, 1)
+            _accept(blocked, T, prm, s, w, m, m, best, start, goal, ONE_TREE)
             return IMPROVED
     return CHUNK_DONE
 
@@ -530,7 +535,7 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
 def _pair_cost(T, a, b, prm):
     """Cost of the path through node ``a`` of tree 0 and node ``b`` of tree 1."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
-    c = cst[0, a] + cst[1, b] + edge_cost(T, 0, a, pos[1, b], prm)
+    c = cst[0, a] + cst[1, b] + edge_cost(T, START, a, pos[1, b], prm)
     if prm.beta2 > 0.0 and par[1, b] >= 0:
         g = par[1, b]
         c += prm.beta2 * _angle(pos[1, b, 0] - pos[0, a, 0], pos[1, b, 1] - pos[0, a, 1], pos[1, b, 2] - pos[0, a, 2],
@@ -604,9 +609,9 @@ def grow_birrt(blocked, T, params, state, w, start, goal, samples, n):
         _connect(blocked, T, ta, new, prm, s, w)
         best = _pair_best(T, s, prm)
         if best < s.best * (1.0 - 1e-12):
-            split = _root_path(T, 0, s.pair[0], w, 0)
+            split = _root_path(T, START, s.pair[0], w, NO_ROWS)
             _reverse(w, split)
-            m = _root_path(T, 1, s.pair[1], w, split)
-            _accept(blocked, T, prm, s, w, m, split, best, start, goal, 2)
+            m = _root_path(T, GOAL, s.pair[1], w, split)
+            _accept(blocked, T, prm, s, w, m, split, best, start, goal, TWO_TREES)
             return IMPROVED
     return CHUNK_DONE

@@ -150,7 +150,7 @@ def _dist2(pos, t, n, p):
     return dx * dx + dy * dy + dz * dz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _scan_cell(T, t, p, c, best, best_d2):
     """The nearer of ``best`` (at squared distance ``best_d2``) and tree ``t``'s live nodes in hash cell ``c``
     (ties to the smaller index)."""
@@ -166,7 +166,7 @@ def _scan_cell(T, t, p, c, best, best_d2):
     return best, best_d2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gap(u, lo, hi, cell, cells):
     """Distance from coordinate ``u`` to the unscanned cells beyond ``lo..hi`` on one axis (inf when none)."""
     g = np.inf
