@@ -48,3 +48,22 @@ def test_a_first_run_says_it_compiles_and_a_second_does_not(tmp_path):
     assert first.returncode == second.returncode == 0
     assert "compiling kernels (first run, about 30 s; cached afterwards)" in first.stderr
     assert "compiling" not in second.stderr
+
+
+def test_long_jobs_write_plain_progress_lines_when_not_on_a_terminal():
+    """A log file gets a line per stage when it finishes and at most one a minute before; a terminal gets a bar."""
+    from pierguard.cli.common import LineProgress, bar_callback, progress_bar
+
+    now = [0.0]
+    piped = io.StringIO()
+    bar = LineProgress(Console(file=piped, force_terminal=False, width=200), interval=60.0, clock=lambda: now[0])
+    update = bar_callback(bar)
+    for done, at in ((100, 0.0), (400, 61.0), (500, 90.0), (1500, 125.0)):
+        now[0] = at
+        update("epoch 1/3", done, 1500)
+    task = bar.add_task("samples", total=0)
+    bar.advance(task, 0)
+    assert piped.getvalue().splitlines() == ["epoch 1/3: 400/1,500 (27 %), 1:01 elapsed",
+                                             "epoch 1/3: 1,500/1,500 (100 %), 2:05 elapsed"]
+    assert isinstance(progress_bar(Console(file=io.StringIO(), force_terminal=False)), LineProgress)
+    assert not isinstance(progress_bar(Console(file=io.StringIO(), force_terminal=True)), LineProgress)

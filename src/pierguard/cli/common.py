@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -89,13 +90,55 @@ def jobs_option(jobs: int) -> int | None:
     return jobs or None
 
 
-def progress_bar() -> Progress:
-    """The progress bar of every long job."""
+class LineProgress:
+    """Plain progress lines for a console that is not a terminal (a log file, a pipe, a batch job).
+
+    A stage's line is printed when the stage finishes and at most once per
+    ``interval`` seconds before that: ``epoch 1/3: 600/1500 (40 %), 5:12 elapsed``.
+    It answers the calls the long jobs make of :class:`rich.progress.Progress`.
+    """
+
+    def __init__(self, console: Console, interval: float = 60.0, clock=time.monotonic) -> None:
+        self.console, self.interval, self.clock = console, interval, clock
+        self.tasks: list[dict] = []
+
+    def __enter__(self) -> LineProgress:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def add_task(self, description: str, total: int) -> int:
+        now = self.clock()
+        self.tasks.append({"description": description, "total": total, "done": 0, "began": now, "said": now})
+        return len(self.tasks) - 1
+
+    def advance(self, task: int, n: int) -> None:
+        self.update(task, completed=self.tasks[task]["done"] + n)
+
+    def update(self, task: int, completed: int) -> None:
+        t = self.tasks[task]
+        finished = completed >= t["total"] > t["done"]
+        t["done"] = completed
+        now = self.clock()
+        if finished or now - t["said"] >= self.interval:
+            t["said"] = now
+            share = f" ({100 * completed / t['total']:.0f} %)" if t["total"] else ""
+            seconds = int(now - t["began"])
+            self.console.print(f"{t['description']}: {completed:,}/{t['total']:,}{share}, "
+                               f"{seconds // 60}:{seconds % 60:02d} elapsed", highlight=False, markup=False)
+
+
+def progress_bar(console: Console | None = None) -> Progress | LineProgress:
+    """The progress display of every long job on standard error: a bar on a terminal, else plain lines."""
+    console = console or err
+    if not console.is_terminal:
+        return LineProgress(console)
     return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                    TimeRemainingColumn(), console=err, transient=False)
+                    TimeRemainingColumn(), console=console, transient=False)
 
 
-def bar_callback(bar: Progress):
+def bar_callback(bar: Progress | LineProgress):
     """A ``progress(stage, done, total)`` callback drawing one bar per stage."""
     tasks: dict[str, int] = {}
 
