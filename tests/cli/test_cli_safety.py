@@ -178,8 +178,10 @@ def test_ctrl_c_writes_the_best_path_so_far(tmp_path, pier):
     output = tmp_path / "best.json"
     command = [sys.executable, "-m", "pierguard", "plan", str(pier), "--start", "2.5", "4.5", "2.5", "--goal", "10.5",
                "4.5", "2.5", "--clearance", "0.4", "--planner", "rrt_star", "--time", "60", "-o", str(output)]
+    # a shell that starts the tests in the background ignores SIGINT, and children inherit that
     child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env={**os.environ, "COLUMNS": "200"})
+                             env={**os.environ, "COLUMNS": "200"},
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(6)
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
