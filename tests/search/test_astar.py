@@ -1,4 +1,5 @@
 import heapq
+import importlib
 import threading
 
 import numpy as np
@@ -231,3 +232,39 @@ def test_move_rule_equals_segment_rule_between_centres():
         for delta in MOVES:
             box = blocked[tuple(slice(min(1, 1 + d), max(1, 1 + d) + 1) for d in delta)]
             assert segment_free(blocked, centre, centre + delta) == (not box.any())
+
+
+def test_an_interrupted_search_leaves_the_next_one_exact(monkeypatch):
+    """Ctrl-C between two resumptions of a search still clears what it touched."""
+    module = importlib.import_module("pierguard.search.astar")
+    rng = np.random.default_rng(8)
+    blocked = rng.random((24, 24, 24)) < 0.3
+    blocked[0, 0, 0] = blocked[-1, -1, -1] = False
+    before = astar(blocked, (0, 0, 0), (23, 23, 23))
+    search, calls = module._search, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return search(*args)
+
+    monkeypatch.setattr(module, "_search", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        astar(blocked, (0, 0, 0), (23, 23, 23), heap_capacity=32)
+    monkeypatch.setattr(module, "_search", search)
+    after = astar(blocked, (0, 0, 0), (23, 23, 23))
+    assert after.expansions == before.expansions and np.array_equal(after.path, before.path)
+
+
+def test_a_strided_map_is_searched_as_its_copy():
+    rng = np.random.default_rng(9)
+    wide = rng.random((20, 18, 30)) < 0.25
+    view = wide[:, :, ::2].transpose(1, 0, 2)
+    view_copy = np.ascontiguousarray(view)
+    view_copy[0, 0, 0] = view_copy[-1, -1, -1] = False
+    wide[:, :, ::2] = view_copy.transpose(1, 0, 2)
+    strided = astar(view, (0, 0, 0), (17, 19, 14))
+    copied = astar(view_copy, (0, 0, 0), (17, 19, 14))
+    assert strided.found and strided.expansions == copied.expansions
+    assert np.array_equal(strided.path, copied.path)

@@ -8,9 +8,10 @@ the two voxel centres is free". The heuristic is the 3-D octile distance, which 
 consistent, so the first expansion of the goal is optimal. Ties in ``f`` go to the
 smaller ``h`` (the deeper node), then to the smaller flat voxel index.
 
-Each thread keeps its search arrays between calls on grids of up to
-``KEEP_VOXELS`` padded voxels (the label generator and the references search one map
-many times); the map itself is copied in on every call.
+The map is read in place. Each thread keeps its search arrays between calls on
+grids of up to ``KEEP_VOXELS`` voxels (the label generator and the references search
+one map many times) and, after a search, clears only the voxels it touched, so a
+call costs what its search costs and not what the map's size costs.
 """
 
 from __future__ import annotations
@@ -73,10 +74,9 @@ def _before(f1, h1, n1, f2, h2, n2):
     return n1 < n2
 
 
-_BLOCKED = np.uint8(1)
-_CLOSED = np.uint8(2)
-_SEEN = np.uint8(4)
-_MOVE_SHIFT = 3
+_CLOSED = np.uint8(1)
+_SEEN = np.uint8(2)
+_MOVE_SHIFT = 2
 _NO_MOVE = 31
 _WIDTH = 0.0625
 _PER_WIDTH = 1.0 / _WIDTH
@@ -122,13 +122,36 @@ def _sift_down(heap, count, f, h, node):
     heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
 
 
-@njit(cache=True, nogil=True)
-def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links, heads, sizes, counters):
-    """Resumable A* over a padded grid flattened in C order.
+@njit(cache=True, inline="always")
+def _free_box(blocked, node, i, j, k, shape, box):
+    """Bit ``(a + 1) * 9 + (b + 1) * 3 + (c + 1)`` set where voxel ``(i + a, j + b, k + c)``
+    is inside the grid and free."""
+    nx, ny, nz = shape
+    free = 0
+    if 0 < i < nx - 1 and 0 < j < ny - 1 and 0 < k < nz - 1:
+        for b in range(27):
+            free |= np.int64(blocked[node + box[b]] ^ 1) << b
+        return free
+    for a in range(3):
+        if 0 <= i + a - 1 < nx:
+            for b in range(3):
+                if 0 <= j + b - 1 < ny:
+                    for c in range(3):
+                        if 0 <= k + c - 1 < nz:
+                            bit = a * 9 + b * 3 + c
+                            free |= np.int64(blocked[node + box[bit]] ^ 1) << bit
+    return free
 
-    ``state`` holds per voxel the ``_BLOCKED``, ``_CLOSED`` and ``_SEEN`` bits and, above
-    ``_MOVE_SHIFT``, the index of the move that reached it (``_NO_MOVE`` for the
-    start); ``g`` is meaningful only where ``_SEEN`` is set, so it needs no
+
+@njit(cache=True, nogil=True)
+def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, touched, counters):
+    """Resumable A* from the voxel on the heap to voxel ``t``, over a grid flattened in C order.
+
+    ``blocked`` (uint8, 0 or 1) is the map. ``state`` holds per voxel the ``_CLOSED``
+    and ``_SEEN`` bits and, above ``_MOVE_SHIFT``, the index of the move that reached
+    it (``_NO_MOVE`` for the start); it is zero where the search has not been, and
+    every voxel the search marks is listed in ``touched``, so the caller can clear
+    exactly those. ``g`` is meaningful only where ``_SEEN`` is set, so it needs no
     initialisation.
 
     The open list is a ring of ``_RING`` buckets of ``f`` (bucket ``b`` holds
@@ -141,9 +164,10 @@ def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links,
     ones, so a stale one surfaces after the voxel is closed and is dropped, or is
     dropped as its bucket becomes current; the expansion order is that of one
     heap over all live entries. ``counters = [heap_count, expansions,
-    pool_used, bucket]``. Returns ``_FOUND``, ``_EXHAUSTED`` or ``_FULL``; after
-    the last, grow ``heap`` and ``pool`` and call again.
+    pool_used, bucket, touched_count]``. Returns ``_FOUND``, ``_EXHAUSTED`` or
+    ``_FULL``; after the last, grow ``heap``, ``pool`` and ``touched`` and call again.
     """
+    moves, costs, masks = MOVES, MOVE_COSTS, MOVE_MASKS
     nx, ny, nz = shape
     sx = ny * nz
     sy = nz
@@ -157,10 +181,10 @@ def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links,
                 box[a * 9 + b * 3 + c] = (a - 1) * sx + (b - 1) * sy + (c - 1)
     cap = heap.shape[0]
     pool_cap = pool.shape[0]
+    touched_cap = touched.shape[0]
     ring = _RING - 1
-    gi, gj, gk = goal[0], goal[1], goal[2]
-    t = gi * sx + gj * sy + gk
-    count, expansions, used, bucket = counters[0], counters[1], counters[2], counters[3]
+    gi, gj, gk = t // sx, (t // sy) % ny, t % nz
+    count, expansions, used, bucket, marked = counters[0], counters[1], counters[2], counters[3], counters[4]
     status = _EXHAUSTED
     while True:
         if count == 0:
@@ -185,7 +209,7 @@ def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links,
             heads[slot] = -1
             sizes[slot] = 0
             continue
-        if count + 26 > cap or used + 26 > pool_cap:
+        if count + 26 > cap or used + 26 > pool_cap or marked + 26 > touched_cap:
             status = _FULL
             break
         node = np.int64(heap[0, 2])
@@ -199,12 +223,10 @@ def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links,
         if node == t:
             status = _FOUND
             break
-        free = 0
-        for b in range(27):
-            free |= np.int64(~state[node + box[b]] & _BLOCKED) << b
         ni = node // sx
         nj = (node // sy) % ny
         nk = node % nz
+        free = _free_box(blocked, node, ni, nj, nk, shape, box)
         gn = g[node]
         for m in range(26):
             if free & masks[m] != masks[m]:
@@ -214,9 +236,13 @@ def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links,
             if seen & _CLOSED:
                 continue
             cand = gn + costs[m]
-            if seen & _SEEN and cand >= g[nb]:
-                continue
-            state[nb] = (seen & 7) | _SEEN | (m << _MOVE_SHIFT)
+            if seen & _SEEN:
+                if cand >= g[nb]:
+                    continue
+            else:
+                touched[marked] = nb
+                marked += 1
+            state[nb] = _SEEN | (m << _MOVE_SHIFT)
             g[nb] = cand
             h = _octile(ni + moves[m, 0], nj + moves[m, 1], nk + moves[m, 2], gi, gj, gk)
             f = cand + h
@@ -231,16 +257,24 @@ def _search(state, shape, goal, moves, costs, masks, g, base, heap, pool, links,
                 heads[slot] = used
                 sizes[slot] += 1
                 used += 1
-    counters[0], counters[1], counters[2], counters[3] = count, expansions, used, bucket
+    counters[0], counters[1], counters[2], counters[3], counters[4] = count, expansions, used, bucket, marked
     return status
 
 
+@njit(cache=True, nogil=True)
+def _clear(state, touched, marked):
+    """Zero ``state`` at the first ``marked`` voxels of ``touched``."""
+    for r in range(marked):
+        state[touched[r]] = 0
+
+
 @njit(cache=True)
-def _trace(state, goal, moves, shape):
-    """Voxel path (padded indices) from the start to ``goal`` following parent moves."""
+def _trace(state, shape, t):
+    """Voxel path from the start to flat voxel ``t`` following parent moves."""
+    moves = MOVES
     nx, ny, nz = shape
     sx = ny * nz
-    node = goal[0] * sx + goal[1] * nz + goal[2]
+    node = t
     steps = []
     while True:
         i = node // sx
@@ -290,45 +324,49 @@ class AStarResult:
 
 
 class _Workspace(threading.local):
-    """One thread's search arrays: the padded grid and costs for the last grid
-    shape searched, and the open list's arrays."""
+    """One thread's search arrays: ``state`` and ``g`` for the last grid shape
+    searched (``state`` all zero between searches), and the open list's arrays."""
 
     shape: tuple[int, int, int] | None = None
     grid: tuple[np.ndarray, np.ndarray] | None = None
-    open_list: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    open_list: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
 _WORKSPACE = _Workspace()
 
 
-def _grid_arrays(shape: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """``(padded, g)`` for a padded grid of ``shape``.
+def _grid_arrays(shape: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(state, g, kept)`` for a grid of ``shape``.
 
-    ``padded`` (uint8, shape ``shape``) has its one-voxel border blocked and its
-    interior to be filled by the caller; the search writes only to free voxels, so a
-    kept border stays blocked. ``g`` (float64) has one entry per voxel. Kept for the
-    thread when the grid has at most ``KEEP_VOXELS`` voxels.
+    ``state`` (uint8, one entry per voxel) is all zero; ``g`` (float64) is not
+    initialised. Both are kept for the thread when the grid has at most
+    ``KEEP_VOXELS`` voxels (``kept``), and the caller then owes the thread a zero
+    ``state`` again.
     """
     if _WORKSPACE.shape == shape:
-        return _WORKSPACE.grid
-    padded = np.ones(shape, np.uint8)
-    arrays = (padded, np.empty(padded.size))
-    if padded.size <= KEEP_VOXELS:
-        _WORKSPACE.shape, _WORKSPACE.grid = shape, arrays
-    return arrays
+        _WORKSPACE.shape = None
+        return (*_WORKSPACE.grid, True)
+    size = int(np.prod(shape))
+    arrays = (np.zeros(size, np.uint8), np.empty(size))
+    if size <= KEEP_VOXELS:
+        _WORKSPACE.shape, _WORKSPACE.grid = None, arrays
+        return (*arrays, True)
+    return (*arrays, False)
 
 
-def _open_list(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(heap, pool, links)`` of ``capacity`` rows (see :func:`_search`)."""
-    return np.empty((capacity, 3)), np.empty((capacity, 3)), np.empty(capacity, np.int64)
+def _open_list(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(heap, pool, links, touched)`` of ``capacity`` rows (see :func:`_search`)."""
+    return np.empty((capacity, 3)), np.empty((capacity, 3)), np.empty(capacity, np.int64), np.empty(capacity, np.int64)
 
 
 def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capacity: int | None = None) -> AStarResult:
     """Shortest 26-connected voxel path without corner cutting.
 
     Memory is about 9 bytes per voxel (cost, and a byte of state and parent move), so
-    Moving AI's largest maps (~9e7 voxels) need about 0.8 GB; grids of up to
-    ``KEEP_VOXELS`` padded voxels keep theirs for the thread's next search.
+    Moving AI's largest maps (~9e7 voxels) need about 0.8 GB, plus about 60 bytes per
+    voxel the search reaches; grids of up to ``KEEP_VOXELS`` voxels keep theirs for
+    the thread's next search. ``blocked`` is read in place when it is a C-ordered
+    bool array and copied otherwise.
 
     Parameters
     ----------
@@ -349,42 +387,44 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
     ValueError
         If ``start`` or ``goal`` is outside the grid or blocked.
     """
-    blocked = np.asarray(blocked, dtype=bool)
+    blocked = np.ascontiguousarray(blocked, dtype=bool)
+    shape = blocked.shape
     ends = []
     for label, point in (("start", start), ("goal", goal)):
-        p = np.asarray(point, dtype=np.int64).reshape(3)
-        if np.any(p < 0) or np.any(p >= np.array(blocked.shape)) or blocked[tuple(p)]:
-            raise ValueError(f"{label} voxel {tuple(int(v) for v in p)} is outside the grid or blocked")
-        ends.append(p + 1)
-    shape = tuple(n + 2 for n in blocked.shape)
-    padded, g = _grid_arrays(shape)
+        p = tuple(int(v) for v in np.asarray(point, dtype=np.int64).reshape(3))
+        if not all(0 <= v < n for v, n in zip(p, shape)) or blocked[p]:
+            raise ValueError(f"{label} voxel {p} is outside the grid or blocked")
+        ends.append(p)
     keep = heap_capacity is None
     if keep and _WORKSPACE.open_list is None:
         _WORKSPACE.open_list = _open_list(OPEN_ROWS)
-    heap, pool, links = _WORKSPACE.open_list if keep else _open_list(max(32, int(heap_capacity)))
-    padded[1:-1, 1:-1, 1:-1] = blocked.view(np.uint8)
-    state = padded.reshape(-1)
-    sx, sy = shape[1] * shape[2], shape[2]
-    s_flat = int(ends[0] @ (sx, sy, 1))
-    heads, sizes = np.full(_RING, -1, np.int64), np.zeros(_RING, np.int64)
-    h0 = float(_octile(*ends[0], *ends[1]))
-    heap[0] = (h0, h0, s_flat)
-    g[s_flat] = 0.0
-    state[s_flat] |= _SEEN | (_NO_MOVE << _MOVE_SHIFT)
-    counters = np.array([1, 0, 0, 0], np.int64)
-    while True:
-        status = _search(
-            state, shape, ends[1], MOVES, MOVE_COSTS, MOVE_MASKS, g, h0, heap, pool, links, heads, sizes, counters
-        )
-        if status != _FULL:
-            break
-        heap = np.concatenate([heap, np.empty_like(heap)])
-        pool, links = np.concatenate([pool, np.empty_like(pool)]), np.concatenate([links, np.empty_like(links)])
-        if keep:
-            _WORKSPACE.open_list = (heap, pool, links)
-    expansions = int(counters[1])
-    if status == _EXHAUSTED:
-        return AStarResult(False, float("inf"), np.empty((0, 3), np.int64), expansions)
-    goal_flat = int(ends[1] @ (sx, sy, 1))
-    path = _trace(state, ends[1], MOVES, shape) - 1
-    return AStarResult(True, float(g[goal_flat]), path, expansions)
+    heap, pool, links, touched = _WORKSPACE.open_list if keep else _open_list(max(32, int(heap_capacity)))
+    state, g, kept = _grid_arrays(shape)
+    counters = np.array([1, 0, 0, 0, 1], np.int64)
+    try:
+        sx, sy = shape[1] * shape[2], shape[2]
+        s_flat, t_flat = (i * sx + j * sy + k for i, j, k in ends)
+        heads, sizes = np.full(_RING, -1, np.int64), np.zeros(_RING, np.int64)
+        h0 = float(_octile.py_func(*ends[0], *ends[1]))
+        heap[0] = (h0, h0, s_flat)
+        g[s_flat] = 0.0
+        state[s_flat] = _SEEN | (_NO_MOVE << _MOVE_SHIFT)
+        touched[0] = s_flat
+        cells = blocked.reshape(-1).view(np.uint8)
+        while True:
+            status = _search(cells, state, shape, t_flat, g, h0, heap, pool, links, heads, sizes, touched, counters)
+            if status != _FULL:
+                break
+            heap = np.concatenate([heap, np.empty_like(heap)])
+            pool, links = np.concatenate([pool, np.empty_like(pool)]), np.concatenate([links, np.empty_like(links)])
+            touched = np.concatenate([touched, np.empty_like(touched)])
+            if keep:
+                _WORKSPACE.open_list = (heap, pool, links, touched)
+        expansions = int(counters[1])
+        if status == _EXHAUSTED:
+            return AStarResult(False, float("inf"), np.empty((0, 3), np.int64), expansions)
+        return AStarResult(True, float(g[t_flat]), _trace(state, shape, t_flat), expansions)
+    finally:
+        if kept:
+            _clear(state, touched, counters[4])
+            _WORKSPACE.shape, _WORKSPACE.grid = shape, (state, g)
