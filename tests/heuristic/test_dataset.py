@@ -117,3 +117,19 @@ def test_chosen_families_are_drawn_recorded_and_verified(tmp_path):
 def test_the_default_families_leave_old_manifests_unchanged(built):
     held = json.loads((built / ds.MANIFEST).read_text())
     assert "families" not in held["spec"] and ds.verify(built)["samples"] == 22
+    assert "label_path" not in held["spec"]
+
+
+def test_any_angle_labels_dilate_the_lazy_theta_path(tmp_path):
+    from pierguard.heuristic.labels import path_mask
+    from pierguard.search.theta import lazy_theta
+
+    spec = ds.DatasetSpec(samples=8, size=16, seed=5, problems_per_map=2, maps_per_shard=2, label_path="any_angle")
+    manifest = ds.build(spec, tmp_path, jobs=1)
+    assert manifest["spec"]["label_path"] == "any_angle" and ds.verify(tmp_path)["samples"] == 8
+    for sample in ds.iter_samples(tmp_path):
+        found = lazy_theta(sample.blocked, sample.start, sample.goal)
+        assert np.array_equal(sample.path, found.voxels(sample.blocked))
+        assert np.array_equal(sample.mask, path_mask(sample.blocked.shape, sample.path, spec.dilation, sample.blocked))
+    with pytest.raises(ds.DatasetError, match="label-path"):
+        ds.DatasetSpec(samples=8, label_path="theta")

@@ -10,6 +10,7 @@ import typer
 
 from pierguard.cli.common import bar_callback, jobs_option, out, progress_bar
 from pierguard.heuristic import dataset as ds
+from pierguard.heuristic.labels import LABEL_PATHS
 
 dataset_app = typer.Typer(help="Build and check labelled datasets.", no_args_is_help=True, rich_markup_mode=None)
 
@@ -24,9 +25,10 @@ def dataset_build(
     jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
     families: Annotated[str, typer.Option(help=f"Comma-separated map families, from {', '.join(ds.FAMILY_BUILDERS)}.")]
     = ",".join(ds.FAMILIES),
+    label_path: Annotated[str, typer.Option(help=f"Path a label dilates, from {', '.join(LABEL_PATHS)}.")] = "astar",
 ) -> None:
-    """Generate maps, problems, A* paths and dilated masks as compressed shards (resumable)."""
-    spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation,
+    """Generate maps, problems, label paths and dilated masks as compressed shards (resumable)."""
+    spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation, label_path=label_path,
                           families=tuple(f.strip() for f in families.split(",") if f.strip()))
     workers = jobs_option(jobs)
     started = time.perf_counter()

@@ -9,8 +9,9 @@ random 30 %; any of :data:`FAMILY_BUILDERS`) and its layout from ``SeedSequence(
 (see :func:`pierguard.problems.generate.sample_problems`). Every fifth map
 (``k % 5 == 4``) belongs to the test split, so test maps are never seen in training.
 A map with no room for its problems is redrawn from ``SeedSequence([seed, k, attempt])``.
-The label is the A* voxel path dilated by :attr:`DatasetSpec.dilation` voxels
-(26-connected steps) within the inflated free space.
+The label is the voxel path of :attr:`DatasetSpec.label_path` (grid A* by default,
+or any-angle Lazy Theta*: :data:`pierguard.heuristic.labels.LABEL_PATHS`) dilated by
+:attr:`DatasetSpec.dilation` voxels (26-connected steps) within the inflated free space.
 
 Shard ``s`` holds maps ``s * maps_per_shard ...`` and depends only on the seed, the
 spec and ``s``: shards are written atomically with fixed zip timestamps, so a build
@@ -27,7 +28,7 @@ Shard arrays (``numpy.load(..., allow_pickle=False)``):
 ``split``           uint8 (n,)       0 train, 1 test
 ``start``/``goal``  int16 (n, 3)     voxel indices
 ``path_offsets``    int64 (n + 1,)   sample ``i``'s path is rows ``o[i]:o[i+1]``
-``path_voxels``     int16 (p, 3)     the A* voxel paths
+``path_voxels``     int16 (p, 3)     the label paths' voxels
 ``mask``            uint8 (n, b)     dilated path masks, ``packbits``
 ==================  ===============  ==============================================
 """
@@ -47,7 +48,7 @@ import numpy as np
 
 from pierguard.errors import PierGuardError
 from pierguard.fileio import atomic_write_text, read_document, write_npz
-from pierguard.heuristic.labels import path_mask
+from pierguard.heuristic.labels import LABEL_PATHS, path_mask
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
 from pierguard.world import scenes
@@ -81,8 +82,11 @@ class DatasetSpec:
     resolution: float = 0.5
     clearance: float = DEFAULT_CLEARANCE
     families: tuple[str, ...] = FAMILIES
+    label_path: str = "astar"
 
     def __post_init__(self) -> None:
+        if self.label_path not in LABEL_PATHS:
+            raise DatasetError(f"--label-path must be one of {', '.join(LABEL_PATHS)}, got {self.label_path!r}")
         unknown = [f for f in self.families if f not in FAMILY_BUILDERS]
         if not self.families or unknown or len(set(self.families)) != len(self.families):
             raise DatasetError(f"--families must name distinct families of {', '.join(FAMILY_BUILDERS)}; "
@@ -169,7 +173,7 @@ def build_shard(spec: DatasetSpec, shard: int) -> dict[str, np.ndarray]:
         occupancy.append(np.packbits(blocked.reshape(-1)))
         families.append(family)
         for problem in problems:
-            voxels = problem.grid_path(shortcut_path=False).voxels
+            voxels = LABEL_PATHS[spec.label_path](problem)
             rows.append(row)
             splits.append(int(k % TEST_EVERY == TEST_EVERY - 1))
             starts.append(voxels[0])
@@ -210,6 +214,8 @@ def _spec_json(spec: DatasetSpec) -> dict:
     fields["families"] = list(spec.families)
     if spec.families == FAMILIES:
         del fields["families"]  # datasets built before families could be chosen keep their manifests
+    if spec.label_path == "astar":
+        del fields["label_path"]  # and those built before label paths could be chosen
     return {"format": FORMAT, "generator_version": GENERATOR_VERSION, "spec": fields}
 
 

@@ -1,17 +1,22 @@
-"""Heuristic regions that need no network: dilated A* path masks.
+"""Heuristic regions that need no network: dilated grid path masks.
 
 The mask of a voxel path dilated by ``dilation`` voxels (a 26-connected, i.e.
 cube-shaped, dilation repeated ``dilation`` times, restricted to free voxels) is the
 label the heuristic network learns, and, computed from the problem itself, an
-oracle region for testing the region-based planners.
+oracle region for testing the region-based planners. The path comes from one of
+:data:`LABEL_PATHS`: grid A* (the paper's labels) or any-angle Lazy Theta*, whose
+lengths rank the ways around an obstacle as a straight-line planner does.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from scipy import ndimage
 
 from pierguard.problems.problem import Problem
+from pierguard.search.theta import lazy_theta
 
 
 def path_mask(shape: tuple[int, int, int], voxels: np.ndarray, dilation: int, blocked: np.ndarray | None = None) -> np.ndarray:
@@ -28,7 +33,32 @@ def path_mask(shape: tuple[int, int, int], voxels: np.ndarray, dilation: int, bl
     return mask
 
 
-def corridor(problem: Problem, dilation: int = 4) -> np.ndarray:
-    """Oracle heuristic: the problem's own A* path dilated by ``dilation`` voxels, float (nx, ny, nz)."""
-    found = problem.grid_path(shortcut_path=False)
-    return path_mask(problem.grid.shape, found.voxels, dilation, problem.checker.blocked).astype(np.float64)
+def astar_voxels(problem: Problem) -> np.ndarray:
+    """The voxels (k, 3) of the problem's grid A* path on its inflated map."""
+    return problem.grid_path(shortcut_path=False).voxels
+
+
+def any_angle_voxels(problem: Problem) -> np.ndarray:
+    """The voxels (k, 3) that the problem's Lazy Theta* path touches on its inflated map.
+
+    Raises
+    ------
+    NoPathError
+        If no path exists.
+    """
+    inflated = problem.validate().checker.inflated
+    found = lazy_theta(inflated.occupancy, inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal))
+    if not found.found:
+        problem.grid_path(shortcut_path=False)  # raises the same NoPathError as the A* labels
+    return found.voxels(inflated.occupancy)
+
+
+LABEL_PATHS: dict[str, Callable[[Problem], np.ndarray]] = {"astar": astar_voxels, "any_angle": any_angle_voxels}
+"""The label path registry: name -> ``voxels(problem)``, the voxel path a label dilates."""
+
+
+def corridor(problem: Problem, dilation: int = 4, path: str = "astar") -> np.ndarray:
+    """Oracle heuristic: the problem's own ``path`` (a :data:`LABEL_PATHS` name) dilated by ``dilation`` voxels,
+    float (nx, ny, nz)."""
+    voxels = LABEL_PATHS[path](problem)
+    return path_mask(problem.grid.shape, voxels, dilation, problem.checker.blocked).astype(np.float64)

@@ -123,7 +123,7 @@ def _sift_down(heap, count, f, h, node):
 
 
 @njit(cache=True, inline="always")
-def _free_box(blocked, node, i, j, k, shape, box):
+def free_box(blocked, node, i, j, k, shape, box):
     """Bit ``(a + 1) * 9 + (b + 1) * 3 + (c + 1)`` set where voxel ``(i + a, j + b, k + c)``
     is inside the grid and free."""
     nx, ny, nz = shape
@@ -226,7 +226,7 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
         ni = node // sx
         nj = (node // sy) % ny
         nk = node % nz
-        free = _free_box(blocked, node, ni, nj, nk, shape, box)
+        free = free_box(blocked, node, ni, nj, nk, shape, box)
         gn = g[node]
         for m in range(26):
             if free & masks[m] != masks[m]:
