@@ -42,7 +42,8 @@ def card(run: Path, data: Path, wall_time_s: float | None, config_file: str = "c
         "commands": [
             f"pierguard dataset build --out DATA --samples {manifest['spec']['samples']} --size {manifest['spec']['size']} "
             f"--seed {manifest['spec']['seed']}"
-            + (f" --families {','.join(manifest['spec']['families'])}" if "families" in manifest["spec"] else ""),
+            + (f" --families {','.join(manifest['spec']['families'])}" if "families" in manifest["spec"] else "")
+            + (f" --label-path {manifest['spec']['label_path']}" if "label_path" in manifest["spec"] else ""),
             f"pierguard train --data DATA --config {config_file} --out RUN",
             "pierguard calibrate --data DATA --run RUN",
         ],
@@ -75,7 +76,7 @@ The heuristic-region network shipped with PierGuard and used by `pierguard plan
 * **Loss**: `{info['loss']['kind']}` (lambda {info['loss']['lam']}, alpha1 {info['loss']['alpha1']},
   alpha2 {info['loss']['alpha2']}).
 * **Data**: {info['data']['samples']} samples at {info['data']['spec']['size']}^3
-  (seed {info['data']['spec']['seed']}, dilation {info['data']['spec']['dilation']} voxels) of the map families
+  (seed {info['data']['spec']['seed']}, {_label_text(info)} dilated by {info['data']['spec']['dilation']} voxels) of the map families
   {', '.join(info['data']['spec'].get('families', ds.FAMILIES))},
   {info['data']['train']} train / {info['data']['test']} test on unseen maps; trained on the
   first {info['train']['max_train'] or info['data']['train']} training samples, measured on the first
@@ -96,6 +97,12 @@ The heuristic-region network shipped with PierGuard and used by `pierguard plan
 {_calibration_text(info)}
 {_lowering_text(info)}SHA-256 of the model file: `{info['sha256']}`.
 """
+
+
+def _label_text(info: dict) -> str:
+    if info["data"]["spec"].get("label_path", "astar") == "any_angle":
+        return "labels: any-angle Lazy Theta* paths"
+    return "labels: grid A* paths"
 
 
 def _lowering_text(info: dict) -> str:

@@ -36,3 +36,17 @@ def test_install_writes_the_model_and_both_cards(tiny_dataset, tmp_path):
     assert f"SHA-256 of the model file: `{held['sha256']}`" in text and "2.0 min wall time" in text
     assert HeuristicModel(models / SHIPPED_MODEL).threshold == held["threshold"]
     assert _tool().MODELS == Path(__file__).resolve().parents[2] / "src" / "pierguard" / "heuristic" / "models"
+    assert "labels: grid A* paths" in text and all("--label-path" not in c for c in held["commands"])
+
+
+def test_the_card_names_any_angle_labels(tmp_path):
+    from pierguard.heuristic import dataset as ds
+
+    data = tmp_path / "data"
+    ds.build(ds.DatasetSpec(samples=20, size=16, seed=3, problems_per_map=2, maps_per_shard=5, label_path="any_angle"),
+             data, jobs=1)
+    run = tmp_path / "run"
+    train(data, TrainConfig.from_dict(tiny_config(epochs=1, max_train=8)), run)
+    info = _tool().install(run, data, None, tmp_path / "models")
+    assert info["commands"][0].endswith("--label-path any_angle")
+    assert "labels: any-angle Lazy Theta* paths" in (tmp_path / "models" / "MODEL_CARD.md").read_text()
