@@ -5,9 +5,10 @@ voxel's parent may be any voxel it sees: the straight segment between their cent
 is free under :func:`pierguard.collision.traversal.segment_free`. Costs are Euclidean
 lengths between voxel centres and the heuristic the Euclidean distance to the goal,
 so the path is not bound to the grid's 26 directions. That matters for the homotopy
-class: 26-connected lengths overestimate a straight line by up to 8 % and can rank
-two ways around an obstacle the other way round from their true lengths, where
-any-angle lengths are within a few tenths of a per cent of them.
+class: 26-connected lengths overestimate a straight line by up to 13 % (and by
+different amounts in different directions), so they can rank two ways around an
+obstacle the other way round from their true lengths; a path of straight segments
+between voxel centres is measured as what it is.
 
 Lazy Theta* assumes a child sees its parent's parent and checks the line of sight
 only when the child is expanded, repairing it from its closed neighbours when the
