@@ -4,6 +4,7 @@ import threading
 
 import numpy as np
 import pytest
+from random_maps import random_problems
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -41,15 +42,9 @@ def move_counts_of(path):
 
 
 def test_costs_equal_dijkstra_exactly_on_random_maps():
-    rng = np.random.default_rng(2024)
     checked = 0
-    for _ in range(300):
-        shape = tuple(int(n) for n in rng.integers(2, 10, size=3))
-        blocked = rng.random(shape) < rng.uniform(0.0, 0.45)
-        free = np.argwhere(~blocked)
-        if len(free) < 2:
-            continue
-        start, goal = free[rng.choice(len(free), 2, replace=False)]
+    for blocked, start, goal in random_problems(2024, 300, (2, 10), 0.45):
+        shape = blocked.shape
         result = astar(blocked, start, goal)
         graph = move_graph(blocked)
         dist, pred = dijkstra(graph, indices=np.ravel_multi_index(start, shape), return_predecessors=True)
@@ -121,12 +116,7 @@ def reference_astar(blocked, start, goal):
 
 
 def test_path_and_expansions_equal_a_textbook_astar_exactly():
-    rng = np.random.default_rng(77)
-    for _ in range(60):
-        shape = tuple(int(n) for n in rng.integers(4, 18, size=3))
-        blocked = rng.random(shape) < rng.uniform(0.0, 0.4)
-        free = np.argwhere(~blocked)
-        start, goal = free[rng.choice(len(free), 2, replace=False)]
+    for blocked, start, goal in random_problems(77, 60, (4, 18), 0.4):
         path, expansions = reference_astar(blocked, start, goal)
         result = astar(blocked, start, goal)
         assert result.expansions == expansions

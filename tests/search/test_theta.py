@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from random_maps import random_problems
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -24,15 +25,8 @@ def visibility_optimum(blocked, start, goal):
 
 
 def test_paths_are_valid_and_bounded_by_the_visibility_optimum_on_random_maps():
-    rng = np.random.default_rng(3)
     checked = 0
-    for _ in range(120):
-        shape = tuple(int(v) for v in rng.integers(3, 8, size=3))
-        blocked = rng.random(shape) < rng.uniform(0.0, 0.4)
-        free = np.argwhere(~blocked)
-        if len(free) < 2:
-            continue
-        start, goal = free[rng.choice(len(free), 2, replace=False)]
+    for blocked, start, goal in random_problems(3, 120, (3, 8), 0.4):
         result = lazy_theta(blocked, start, goal)
         assert result.found == astar(blocked, start, goal).found
         if not result.found:

@@ -359,6 +359,24 @@ def _open_list(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     return np.empty((capacity, 3)), np.empty((capacity, 3)), np.empty(capacity, np.int64), np.empty(capacity, np.int64)
 
 
+def grid_ends(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+    """``blocked`` as a C-ordered bool array and ``[start, goal]`` as voxel index tuples.
+
+    Raises
+    ------
+    ValueError
+        If ``start`` or ``goal`` is outside the grid or blocked.
+    """
+    blocked = np.ascontiguousarray(blocked, dtype=bool)
+    ends = []
+    for label, point in (("start", start), ("goal", goal)):
+        p = tuple(int(v) for v in np.asarray(point, dtype=np.int64).reshape(3))
+        if not all(0 <= v < n for v, n in zip(p, blocked.shape)) or blocked[p]:
+            raise ValueError(f"{label} voxel {p} is outside the grid or blocked")
+        ends.append(p)
+    return blocked, ends
+
+
 def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capacity: int | None = None) -> AStarResult:
     """Shortest 26-connected voxel path without corner cutting.
 
@@ -387,14 +405,8 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
     ValueError
         If ``start`` or ``goal`` is outside the grid or blocked.
     """
-    blocked = np.ascontiguousarray(blocked, dtype=bool)
+    blocked, ends = grid_ends(blocked, start, goal)
     shape = blocked.shape
-    ends = []
-    for label, point in (("start", start), ("goal", goal)):
-        p = tuple(int(v) for v in np.asarray(point, dtype=np.int64).reshape(3))
-        if not all(0 <= v < n for v, n in zip(p, shape)) or blocked[p]:
-            raise ValueError(f"{label} voxel {p} is outside the grid or blocked")
-        ends.append(p)
     keep = heap_capacity is None
     if keep and _WORKSPACE.open_list is None:
         _WORKSPACE.open_list = _open_list(OPEN_ROWS)

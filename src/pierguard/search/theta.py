@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from pierguard.collision.traversal import record_capacity, segment_free, walk
-from pierguard.search.astar import MOVE_MASKS, MOVES, free_box
+from pierguard.search.astar import MOVE_MASKS, MOVES, free_box, grid_ends
 
 _SEEN = np.uint8(1)
 _CLOSED = np.uint8(2)
@@ -211,14 +211,9 @@ def lazy_theta(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray) -> Thet
     ValueError
         If ``start`` or ``goal`` is outside the grid or blocked.
     """
-    blocked = np.ascontiguousarray(blocked, dtype=bool)
+    blocked, ends = grid_ends(blocked, start, goal)
     shape = blocked.shape
-    flat = []
-    for label, point in (("start", start), ("goal", goal)):
-        p = tuple(int(v) for v in np.asarray(point, dtype=np.int64).reshape(3))
-        if not all(0 <= v < n for v, n in zip(p, shape)) or blocked[p]:
-            raise ValueError(f"{label} voxel {p} is outside the grid or blocked")
-        flat.append(int(np.ravel_multi_index(p, shape)))
+    flat = [int(np.ravel_multi_index(p, shape)) for p in ends]
     parent, g, expansions, found = _lazy_theta(blocked, flat[0], flat[1])
     if not found:
         return ThetaResult(False, float("inf"), np.empty((0, 3), np.int64), int(expansions))
