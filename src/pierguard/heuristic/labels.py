@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy import ndimage
 
+from pierguard.errors import NoPathError
 from pierguard.problems.problem import Problem
 from pierguard.search.theta import lazy_theta
 
@@ -49,7 +50,8 @@ def any_angle_voxels(problem: Problem) -> np.ndarray:
     inflated = problem.validate().checker.inflated
     found = lazy_theta(inflated.occupancy, inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal))
     if not found.found:
-        problem.grid_path(shortcut_path=False)  # raises the same NoPathError as the A* labels
+        raise NoPathError(f"no collision-free path with {problem.clearance:g} m clearance joins the start and the goal "
+                          f"({found.expansions} voxels explored)")
     return found.voxels(inflated.occupancy)
 
 

@@ -122,6 +122,22 @@ def _sift_down(heap, count, f, h, node):
     heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
 
 
+@njit(cache=True)
+def flat_offsets(sx, sy):
+    """Flat index steps of a C-ordered grid with strides ``sx``, ``sy``, 1: ``(offsets, box)``, the 26 moves
+    (int64 (26,), in :data:`MOVES` order) and the 27 voxels of the 3x3x3 box (int64 (27,), bit order of
+    :data:`MOVE_MASKS`)."""
+    offsets = np.empty(26, np.int64)
+    for m in range(26):
+        offsets[m] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
+    box = np.empty(27, np.int64)
+    for a in range(3):
+        for b in range(3):
+            for c in range(3):
+                box[a * 9 + b * 3 + c] = (a - 1) * sx + (b - 1) * sy + (c - 1)
+    return offsets, box
+
+
 @njit(cache=True, inline="always")
 def free_box(blocked, node, i, j, k, shape, box):
     """Bit ``(a + 1) * 9 + (b + 1) * 3 + (c + 1)`` set where voxel ``(i + a, j + b, k + c)``
@@ -171,14 +187,7 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
     nx, ny, nz = shape
     sx = ny * nz
     sy = nz
-    offsets = np.empty(26, np.int64)
-    for m in range(26):
-        offsets[m] = moves[m, 0] * sx + moves[m, 1] * sy + moves[m, 2]
-    box = np.empty(27, np.int64)
-    for a in range(3):
-        for b in range(3):
-            for c in range(3):
-                box[a * 9 + b * 3 + c] = (a - 1) * sx + (b - 1) * sy + (c - 1)
+    offsets, box = flat_offsets(sx, sy)
     cap = heap.shape[0]
     pool_cap = pool.shape[0]
     touched_cap = touched.shape[0]

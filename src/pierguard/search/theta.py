@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from pierguard.collision.traversal import record_capacity, segment_free, walk
-from pierguard.search.astar import MOVE_MASKS, MOVES, free_box, grid_ends
+from pierguard.search.astar import MOVE_MASKS, flat_offsets, free_box, grid_ends
 
 _SEEN = np.uint8(1)
 _CLOSED = np.uint8(2)
@@ -96,14 +96,7 @@ def _lazy_theta(occ, start, goal):
     state = np.zeros(size, np.uint8)
     parent = np.full(size, _NO_PARENT, np.int64)
     g = np.empty(size)
-    offsets = np.empty(26, np.int64)
-    for m in range(26):
-        offsets[m] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
-    box = np.empty(27, np.int64)
-    for a in range(3):
-        for b in range(3):
-            for c in range(3):
-                box[a * 9 + b * 3 + c] = (a - 1) * sx + (b - 1) * sy + (c - 1)
+    offsets, box = flat_offsets(sx, sy)
     p, q = np.empty(3), np.empty(3)
     keys, nodes = np.empty(1024), np.empty(1024, np.int64)
     g[start], parent[start], state[start] = 0.0, start, _SEEN
