@@ -44,7 +44,9 @@ def test_variants_switch_off_one_device_each():
     ours = PLANNERS["pierguard"]
     assert ours.reconstruct and ours.needs_heuristic
     assert [(v.reconstruct, v.strategy is ours.strategy) for v in VARIANTS.values()] == [
-        (False, True), (False, True), (True, True), (True, True), (True, True)]
+        (False, True), (False, True), (True, True), (True, True), (True, True), (True, True)]
+    assert [n for n, v in ALL_PLANNERS.items() if not v.needs_heuristic and v.strategy is ours.strategy] == [
+        "rrt_star_connect", "brrt_star_dwa", "rbi_rrt_star", "pierguard_unguided"]
     assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
     from pierguard.sampling import GuildSampler, InformedSampler, MixtureSampler, RegionSampler, UniformSampler
 
@@ -60,6 +62,8 @@ def test_variants_switch_off_one_device_each():
 
     built = {name: shape(ALL_PLANNERS[name].sampler(problem, volume)) for name in ("pierguard", *VARIANTS)}
     assert built.pop("pierguard_corridor") == built["pierguard"]
+    assert built.pop("pierguard_unguided") == shape(ours.waiting(problem)) == (
+        "informed", ("mixture", 0.1, "guild", "uniform"))
     assert {n for n, v in ALL_PLANNERS.items() if v.heuristic_source != "model"} == {"pierguard_corridor"}
     paper = ("mixture", 0.1, "region", "uniform")
     assert built == {"pierguard": ("informed", ("mixture", 0.1, ("mixture", 0.3, "region", "guild"), "uniform")),

@@ -292,6 +292,23 @@ def test_pierguard_waits_for_its_region_on_guild_subsets_inside_the_informed_set
     assert "deferred_samples" not in report and report["deferred_build_s"] >= 0
 
 
+def test_pierguard_unguided_is_pierguard_whose_region_never_arrives():
+    from pierguard.planners.api import plan
+    from pierguard.planners.result import Budget
+    from pierguard.problems.generate import sample_problems
+    from pierguard.world import scenes
+
+    problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
+    budget = Budget(max_iterations=3000)
+    waiting = plan(problem, "pierguard", budget=budget, rng=4, heuristic=lambda: np.ones(problem.grid.shape),
+                   switch_after=10**9)
+    unguided = plan(problem, "pierguard_unguided", budget=budget, rng=4)
+    assert waiting.solved and np.array_equal(waiting.path, unguided.path) and waiting.cost == unguided.cost
+    assert (waiting.metrics.iterations, waiting.metrics.nodes, waiting.metrics.collision_checks) == (
+        unguided.metrics.iterations, unguided.metrics.nodes, unguided.metrics.collision_checks)
+    assert "deferred_samples" not in waiting.metrics.sampler
+
+
 def test_a_mixture_of_uniform_parts_follows_the_uniform_stream_until_solved(problem):
     mixture = InformedSampler(problem, MixtureSampler(GuildSampler(problem), 0.1, CylinderSampler(problem)))
     assert mixture.uniform_until_solved and not MixtureSampler(RegionSampler(problem, np.ones(problem.grid.shape)),

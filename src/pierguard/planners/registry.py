@@ -137,9 +137,13 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "network (in benchmarks; elsewhere any volume given)", "Wang et al., PierGuard", BiRRTStar,
                     _local_region, reconstruct=True, needs_heuristic=True, waiting=_local,
                     heuristic_source="corridor"),
+        PlannerSpec("pierguard_unguided", "pierguard without a region: GuILD local subsets take the region's share "
+                    "throughout (what pierguard samples while its region is computed)", "Gammell et al. 2018; "
+                    "Scalise et al. 2023; Chen et al. 2024", BiRRTStar, lambda p, h: _local(p), reconstruct=True),
     )
 }
-"""Named recipes outside Table I: PierGuard with each of its devices switched off."""
+"""Named recipes outside Table I: PierGuard with each of its devices switched off, guided by the A* corridor
+instead of the network, or with no region at all."""
 
 ALL_PLANNERS: dict[str, PlannerSpec] = {**PLANNERS, **VARIANTS}
 """Every named recipe: the nine of Table I, then the variants."""
