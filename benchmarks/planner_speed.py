@@ -19,7 +19,8 @@ a warm numba cache.
 one's ``src`` folder (e.g. a ``git worktree`` of the previous commit), both run in the
 same command, alternating in fresh processes, so a kernel change is judged on the
 same machine at the same time: ``python benchmarks/planner_speed.py --against
-/tmp/old/src``.
+/tmp/old/src``. ``--cold-against SRC`` compares the cold and warm ``pierguard plan``
+wall times the same way (two rounds).
 """
 
 from __future__ import annotations
@@ -83,14 +84,17 @@ def ompl_rows(problem, target, seeds, time_limit):
     return rows
 
 
-def plan_wall_time() -> tuple[float, float]:
-    """Wall time of ``pierguard plan`` on the demo with a cold, then a warm, numba cache."""
+def plan_wall_time(src: str | None = None) -> tuple[float, float]:
+    """Wall time of ``pierguard plan`` on the demo with a cold, then a warm, numba cache
+    (the installed package, or the one in ``src``)."""
     with tempfile.TemporaryDirectory() as folder:
+        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(folder, "numba-cache"),
+               **({"PYTHONPATH": src} if src else {})}
         demo = os.path.join(folder, "demo.npz")
-        subprocess.run([sys.executable, "-m", "pierguard", "generate", "demo", "-o", demo], check=True, capture_output=True)
+        subprocess.run([sys.executable, "-m", "pierguard", "generate", "demo", "-o", demo], check=True,
+                       capture_output=True, env=env)
         problem = sample_problems(scenes.demo_pier(), 1, scenes.DEMO_SEED, hard=True, min_separation=0.6)[0]
         command = [sys.executable, "-m", "pierguard", "plan", demo, "--start", *map(str, problem.start), "--goal", *map(str, problem.goal), "--json"]
-        env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(folder, "numba-cache")}
         times = []
         for _ in range(2):
             began = time.perf_counter()
@@ -138,13 +142,27 @@ def compare(other_src: str, rounds: int, seeds: int) -> None:
         print(f"{name:20s} {new:10,.0f} {old:10,.0f} {new / old:7.2f}")
 
 
+def compare_cold(other_src: str, rounds: int) -> None:
+    """Cold and warm ``pierguard plan`` wall times here and in ``other_src``, alternating."""
+    here = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+    for r in range(rounds):
+        for label, src in (("other", other_src), ("this", here)) if r % 2 == 0 else (("this", here), ("other", other_src)):
+            cold, warm = plan_wall_time(src)
+            print(f"round {r + 1}: {label:5s} cold {cold:5.1f} s, warm {warm:4.2f} s", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 seeds and 3 s per run instead of 10 and 10 s")
     parser.add_argument("--against", metavar="SRC", help="compare iterations/s with another checkout's src folder")
+    parser.add_argument("--cold-against", metavar="SRC", help="compare cold and warm `pierguard plan` wall times "
+                        "with another checkout's src folder")
     args = parser.parse_args()
     if args.against:
         compare(args.against, rounds=2 if args.quick else 4, seeds=3)
+        return
+    if args.cold_against:
+        compare_cold(args.cold_against, rounds=2)
         return
     seeds, time_limit = (3, 3.0) if args.quick else (10, 10.0)
     grid = scenes.map2(1, shape=(64, 64, 64))
