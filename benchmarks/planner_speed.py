@@ -123,12 +123,20 @@ print(json.dumps(rates))
 """
 
 
+HERE_SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+"""This checkout's ``src`` folder."""
+
+
+def _alternating(round_: int, this: tuple[str, str], other: tuple[str, str]) -> tuple[tuple[str, str], ...]:
+    """The two ``(label, src)`` pairs in round ``round_``'s order: the other checkout first in even rounds."""
+    return (other, this) if round_ % 2 == 0 else (this, other)
+
+
 def compare(other_src: str, rounds: int, seeds: int) -> None:
     """Median iterations/s of every planner here and in ``other_src``, alternating fresh processes."""
-    here = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
     rates: dict[str, dict[str, list[float]]] = {"new": {}, "old": {}}
     for r in range(rounds):
-        for label, src in (("old", other_src), ("new", here)) if r % 2 == 0 else (("new", here), ("old", other_src)):
+        for label, src in _alternating(r, ("new", HERE_SRC), ("old", other_src)):
             env = {**os.environ, "PYTHONPATH": src}
             out = subprocess.run([sys.executable, "-c", RATE_SCRIPT, str(seeds)], check=True, capture_output=True,
                                  text=True, env=env).stdout
@@ -144,9 +152,8 @@ def compare(other_src: str, rounds: int, seeds: int) -> None:
 
 def compare_cold(other_src: str, rounds: int) -> None:
     """Cold and warm ``pierguard plan`` wall times here and in ``other_src``, alternating."""
-    here = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
     for r in range(rounds):
-        for label, src in (("other", other_src), ("this", here)) if r % 2 == 0 else (("this", here), ("other", other_src)):
+        for label, src in _alternating(r, ("this", HERE_SRC), ("other", other_src)):
             cold, warm = plan_wall_time(src)
             print(f"round {r + 1}: {label:5s} cold {cold:5.1f} s, warm {warm:4.2f} s", flush=True)
 
