@@ -74,6 +74,10 @@ def _before(f1, h1, n1, f2, h2, n2):
     return n1 < n2
 
 
+_u = np.uint64
+"""Index cast: numba drops its negative-index wraparound on unsigned indices. Used only
+where the index is known to be non-negative."""
+
 _CLOSED = np.uint8(1)
 _SEEN = np.uint8(2)
 _MOVE_SHIFT = 2
@@ -87,7 +91,8 @@ _FOUND, _EXHAUSTED, _FULL = 0, 1, 2
 @njit(cache=True, inline="always")
 def _shift(heap, dst, src):
     """Copy heap slot ``src`` into slot ``dst``."""
-    heap[dst, 0], heap[dst, 1], heap[dst, 2] = heap[src, 0], heap[src, 1], heap[src, 2]
+    d, s = _u(dst), _u(src)
+    heap[d, 0], heap[d, 1], heap[d, 2] = heap[s, 0], heap[s, 1], heap[s, 2]
 
 
 @njit(cache=True, inline="always")
@@ -96,11 +101,13 @@ def _push(heap, count, f, h, node):
     i = count
     while i > 0:
         up = (i - 1) >> 1
-        if not _before(f, h, node, heap[up, 0], heap[up, 1], heap[up, 2]):
+        row = _u(up)
+        if not _before(f, h, node, heap[row, 0], heap[row, 1], heap[row, 2]):
             break
         _shift(heap, i, up)
         i = up
-    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
+    row = _u(i)
+    heap[row, 0], heap[row, 1], heap[row, 2] = f, h, node
 
 
 @njit(cache=True, inline="always")
@@ -111,15 +118,18 @@ def _sift_down(heap, count, f, h, node):
         child = 2 * i + 1
         if child >= count:
             break
+        left, right = _u(child), _u(child + 1)
         if child + 1 < count and _before(
-            heap[child + 1, 0], heap[child + 1, 1], heap[child + 1, 2], heap[child, 0], heap[child, 1], heap[child, 2]
+            heap[right, 0], heap[right, 1], heap[right, 2], heap[left, 0], heap[left, 1], heap[left, 2]
         ):
             child += 1
-        if not _before(heap[child, 0], heap[child, 1], heap[child, 2], f, h, node):
+        row = _u(child)
+        if not _before(heap[row, 0], heap[row, 1], heap[row, 2], f, h, node):
             break
         _shift(heap, i, child)
         i = child
-    heap[i, 0], heap[i, 1], heap[i, 2] = f, h, node
+    row = _u(i)
+    heap[row, 0], heap[row, 1], heap[row, 2] = f, h, node
 
 
 @njit(cache=True)
@@ -129,7 +139,7 @@ def flat_offsets(sx, sy):
     :data:`MOVE_MASKS`)."""
     offsets = np.empty(26, np.int64)
     for m in range(26):
-        offsets[m] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
+        offsets[_u(m)] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
     box = np.empty(27, np.int64)
     for a in range(3):
         for b in range(3):
@@ -146,7 +156,7 @@ def free_box(blocked, node, i, j, k, shape, box):
     free = 0
     if 0 < i < nx - 1 and 0 < j < ny - 1 and 0 < k < nz - 1:
         for b in range(27):
-            free |= np.int64(blocked[node + box[b]] ^ 1) << b
+            free |= np.int64(blocked[_u(node + box[b])] ^ 1) << b
         return free
     for a in range(3):
         if 0 <= i + a - 1 < nx:
@@ -155,7 +165,7 @@ def free_box(blocked, node, i, j, k, shape, box):
                     for c in range(3):
                         if 0 <= k + c - 1 < nz:
                             bit = a * 9 + b * 3 + c
-                            free |= np.int64(blocked[node + box[bit]] ^ 1) << bit
+                            free |= np.int64(blocked[_u(node + box[bit])] ^ 1) << bit
     return free
 
 
@@ -198,25 +208,28 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
     while True:
         if count == 0:
             step = 1
-            while step < _RING and heads[(bucket + step) & ring] < 0:
+            while step < _RING and heads[_u((bucket + step) & ring)] < 0:
                 step += 1
             if step == _RING:
                 status = _EXHAUSTED
                 break
             slot = (bucket + step) & ring
-            if sizes[slot] + 26 > cap:
+            if sizes[_u(slot)] + 26 > cap:
                 status = _FULL
                 break
             bucket += step
-            e = heads[slot]
+            su = _u(slot)
+            e = heads[su]
             while e >= 0:
-                f, h, nb = pool[e, 0], pool[e, 1], np.int64(pool[e, 2])
-                if not state[nb] & _CLOSED and g[nb] + h == f:
+                row = _u(e)
+                f, h, nb = pool[row, 0], pool[row, 1], np.int64(pool[row, 2])
+                v = _u(nb)
+                if not state[v] & _CLOSED and g[v] + h == f:
                     _push(heap, count, f, h, nb)
                     count += 1
-                e = links[e]
-            heads[slot] = -1
-            sizes[slot] = 0
+                e = links[row]
+            heads[su] = -1
+            sizes[su] = 0
             continue
         if count + 26 > cap or used + 26 > pool_cap or marked + 26 > touched_cap:
             status = _FULL
@@ -224,10 +237,12 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
         node = np.int64(heap[0, 2])
         count -= 1
         if count > 0:
-            _sift_down(heap, count, heap[count, 0], heap[count, 1], heap[count, 2])
-        if state[node] & _CLOSED:
+            last = _u(count)
+            _sift_down(heap, count, heap[last, 0], heap[last, 1], heap[last, 2])
+        here = _u(node)
+        if state[here] & _CLOSED:
             continue
-        state[node] |= _CLOSED
+        state[here] |= _CLOSED
         expansions += 1
         if node == t:
             status = _FOUND
@@ -236,24 +251,26 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
         nj = (node // sy) % ny
         nk = node % nz
         free = free_box(blocked, node, ni, nj, nk, shape, box)
-        gn = g[node]
+        gn = g[here]
         for m in range(26):
-            if free & masks[m] != masks[m]:
+            mu = _u(m)
+            if free & masks[mu] != masks[mu]:
                 continue
-            nb = node + offsets[m]
-            seen = state[nb]
+            nb = node + offsets[mu]
+            v = _u(nb)
+            seen = state[v]
             if seen & _CLOSED:
                 continue
-            cand = gn + costs[m]
+            cand = gn + costs[mu]
             if seen & _SEEN:
-                if cand >= g[nb]:
+                if cand >= g[v]:
                     continue
             else:
-                touched[marked] = nb
+                touched[_u(marked)] = nb
                 marked += 1
-            state[nb] = _SEEN | (m << _MOVE_SHIFT)
-            g[nb] = cand
-            h = _octile(ni + moves[m, 0], nj + moves[m, 1], nk + moves[m, 2], gi, gj, gk)
+            state[v] = _SEEN | (m << _MOVE_SHIFT)
+            g[v] = cand
+            h = _octile(ni + moves[mu, 0], nj + moves[mu, 1], nk + moves[mu, 2], gi, gj, gk)
             f = cand + h
             later = np.int64((f - base) * _PER_WIDTH) - bucket
             if later <= 0:
@@ -261,10 +278,11 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
                 count += 1
             else:
                 slot = (bucket + later) & ring
-                pool[used, 0], pool[used, 1], pool[used, 2] = f, h, nb
-                links[used] = heads[slot]
-                heads[slot] = used
-                sizes[slot] += 1
+                row, su = _u(used), _u(slot)
+                pool[row, 0], pool[row, 1], pool[row, 2] = f, h, nb
+                links[row] = heads[su]
+                heads[su] = used
+                sizes[su] += 1
                 used += 1
     counters[0], counters[1], counters[2], counters[3], counters[4] = count, expansions, used, bucket, marked
     return status
