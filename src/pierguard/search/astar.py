@@ -139,7 +139,7 @@ def flat_offsets(sx, sy):
     :data:`MOVE_MASKS`)."""
     offsets = np.empty(26, np.int64)
     for m in range(26):
-        offsets[_u(m)] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
+        offsets[m] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
     box = np.empty(27, np.int64)
     for a in range(3):
         for b in range(3):
@@ -213,12 +213,11 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
             if step == _RING:
                 status = _EXHAUSTED
                 break
-            slot = (bucket + step) & ring
-            if sizes[_u(slot)] + 26 > cap:
+            su = _u((bucket + step) & ring)
+            if sizes[su] + 26 > cap:
                 status = _FULL
                 break
             bucket += step
-            su = _u(slot)
             e = heads[su]
             while e >= 0:
                 row = _u(e)
@@ -277,8 +276,7 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
                 _push(heap, count, f, h, nb)
                 count += 1
             else:
-                slot = (bucket + later) & ring
-                row, su = _u(used), _u(slot)
+                row, su = _u(used), _u((bucket + later) & ring)
                 pool[row, 0], pool[row, 1], pool[row, 2] = f, h, nb
                 links[row] = heads[su]
                 heads[su] = used
