@@ -60,7 +60,7 @@ def test_plan_writes_csv_and_json(monkeypatch, capsys, room, tmp_path):
     report = json.loads(json_path.read_text())
     rows = np.loadtxt(csv_path, delimiter=",", skiprows=1)
     assert np.allclose(rows, report["path"])
-    assert report["cost"] > 7.0 and report["planner"] == "rrt_star_connect"
+    assert report["cost"] > 7.0 and report["planner"] == "pierguard_unguided"
     metrics = report["metrics"]
     for key in ("initial_iteration", "initial_nodes", "initial_time_s", "initial_cost", "optimal_iteration", "optimal_nodes", "optimal_time_s"):
         assert key in metrics
@@ -171,8 +171,8 @@ def test_demo_falls_back_without_a_usable_model(monkeypatch, capsys, tmp_path):
 
     monkeypatch.setattr(runtime, "SHIPPED_MODEL", "absent.onnx")
     code, out, _ = run(monkeypatch, capsys, "demo", "--out", tmp_path / "demo")
-    assert code == 0 and json.loads((tmp_path / "demo" / "plan.json").read_text())["planner"] == "rrt_star_connect"
-    assert "planned with rrt_star_connect" in " ".join(out.split())
+    assert code == 0 and json.loads((tmp_path / "demo" / "plan.json").read_text())["planner"] == "pierguard_unguided"
+    assert "planned with pierguard_unguided" in " ".join(out.split())
 
 
 def test_module_entry_point_and_help():

@@ -259,3 +259,18 @@ def test_a_sampler_written_outside_the_package_drives_both_strategies(hard_probl
         assert result.solved and result.planner == "halves" and problem.checker.path_free(result.path)
         again = planner.solve(problem, Budget(max_iterations=6000), rng=1)
         assert np.array_equal(result.path, again.path)
+
+
+def test_the_model_free_default_solves_first_as_rrt_star_connect_then_ends_shorter(hard_problems):
+    from pierguard.planners.registry import MODEL_FREE
+
+    assert not ALL_PLANNERS[MODEL_FREE].needs_heuristic
+    for problem in hard_problems:
+        for seed in range(3):
+            ours = plan(problem, budget=Budget(max_iterations=4000), rng=seed)
+            theirs = plan(problem, "rrt_star_connect", budget=Budget(max_iterations=4000), rng=seed)
+            assert ours.planner == MODEL_FREE and ours.solved and theirs.solved
+            assert ours.metrics.initial_iteration == theirs.metrics.initial_iteration
+            assert ours.metrics.initial_nodes == theirs.metrics.initial_nodes
+            assert ours.trace[0, 3] <= theirs.trace[0, 3] + 1e-9  # the same first path, shortcut
+            assert ours.cost < theirs.cost

@@ -31,6 +31,7 @@ from pierguard.inspection.targets import box_targets, default_targets, mask_targ
 from pierguard.inspection.viewpoints import DEFAULT_STANDOFFS
 from pierguard.mission.plan_io import plan_record
 from pierguard.planners.api import plan as run_planner
+from pierguard.planners.registry import MODEL_FREE
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
 from pierguard.world.io import load_map
@@ -66,8 +67,8 @@ def _joiner() -> PlannedJoin:
         shipped_model()
         return PlannedJoin()
     except ModelError as exc:
-        out.print(f"The heuristic model cannot be used ({exc}): segments are planned with rrt_star_connect.")
-        return PlannedJoin("rrt_star_connect", None)
+        out.print(f"The heuristic model cannot be used ({exc}): segments are planned with {MODEL_FREE}.")
+        return PlannedJoin(MODEL_FREE, None)
 
 
 def inspect(

@@ -34,7 +34,7 @@ from pierguard.heuristic.runtime import ModelError
 from pierguard.mission.plan_io import plan_record, rounded, write_plan
 from pierguard.planners.api import POSTPROCESS
 from pierguard.planners.api import plan as run_planner
-from pierguard.planners.registry import ALL_PLANNERS
+from pierguard.planners.registry import ALL_PLANNERS, MODEL_FREE
 from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget, PlanResult
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
@@ -45,8 +45,8 @@ from pierguard.world.io import load_map, save_grid
 
 PlannerName = Enum("PlannerName", {name: name for name in ALL_PLANNERS}, type=str)
 PostProcess = Enum("PostProcess", {name: name for name in POSTPROCESS}, type=str)
-DEFAULT_PLANNER = "rrt_star_connect"
-"""The best planner that needs no heuristic model: the default of ``plan``, and the demo's when the model is unusable."""
+DEFAULT_PLANNER = MODEL_FREE
+"""The default of ``plan``, and the demo's planner when the model is unusable."""
 CLEARANCE_SOURCES = {"option": "--clearance", "map": "recorded in the map", "default": "the default"}
 
 
@@ -278,7 +278,7 @@ def demo(
                   f"predicted in {1e3 * seconds:.0f} ms).")
     except ModelError as exc:
         volume, seconds, name = None, 0.0, DEFAULT_PLANNER
-        out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (B-RRT*), the best planner that needs none.")
+        out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (PierGuard's B-RRT* recipe without the region).")
     result = run_planner(problem, name, budget=Budget(), rng=seed, heuristic=volume, postprocess="shortcut")
     report = _with_heuristic_time(_plan_report(problem, result, str(map_path), trees=True), seconds)
     _emit(report, False, out_dir / "plan.json")

@@ -8,7 +8,7 @@ from collections.abc import Callable
 import numpy as np
 
 from pierguard.planners.postprocess import shortcut_path, smooth_path
-from pierguard.planners.registry import PlannerSpec, build, resolve
+from pierguard.planners.registry import MODEL_FREE, PlannerSpec, build, resolve
 from pierguard.planners.result import Budget, PlanResult, Status
 from pierguard.planners.strategies import CostModel
 from pierguard.problems.problem import Problem
@@ -18,7 +18,7 @@ POSTPROCESS = ("none", "shortcut", "smooth")
 
 def plan(
     problem: Problem,
-    planner: str | PlannerSpec = "rrt_star_connect",
+    planner: str | PlannerSpec = MODEL_FREE,
     *,
     budget: Budget = Budget(),
     rng: int | np.random.Generator | None = None,
@@ -36,7 +36,8 @@ def plan(
     ----------
     problem : Problem
     planner : str or PlannerSpec
-        A name from :data:`pierguard.planners.registry.PLANNERS`, or a custom recipe.
+        A name from :data:`pierguard.planners.registry.ALL_PLANNERS`, or a custom recipe; by
+        default :data:`~pierguard.planners.registry.MODEL_FREE`.
     budget : Budget
         Iteration, time and target-cost limits.
     rng : int or Generator, optional

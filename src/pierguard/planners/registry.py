@@ -148,6 +148,15 @@ instead of the network, or with no region at all."""
 ALL_PLANNERS: dict[str, PlannerSpec] = {**PLANNERS, **VARIANTS}
 """Every named recipe: the nine of Table I, then the variants."""
 
+MODEL_FREE = "pierguard_unguided"
+"""The recipe to plan with when no heuristic model is wanted or usable (the default of
+:func:`pierguard.planners.api.plan` and ``pierguard plan``).
+
+Until its first solution it draws RRT*-Connect's samples, so it solves exactly where
+RRT*-Connect does, with the same first path; after that GuILD's subsets inside the
+informed set and path reconstruction bring it far closer to the optimum within the same
+budget (``benchmarks/default_planner.py``, ``benchmarks/RESULTS.md``)."""
+
 
 def resolve(planner: str | PlannerSpec) -> PlannerSpec:
     """The spec of a registered name, or ``planner`` itself when it already is one."""
