@@ -104,6 +104,7 @@ def test_planners_lists_all_nine(monkeypatch, capsys):
     assert code == 0
     for name in ("rrt_star", "informed_rrt_star", "guild_rrt_star", "rrt_star_connect", "brrt_star_dwa", "cyl_irrt_star", "rbi_rrt_star", "neural_rrt_star", "pierguard"):
         assert name in out
+    assert "plan uses pierguard_unguided when --planner is not given" in " ".join(out.split())
 
 
 @pytest.mark.parametrize(

@@ -229,8 +229,9 @@ def _plan_legs(grid, problem: Problem, points: list, clearance, voxel: bool, nam
 
 
 def planners() -> None:
-    """List the planners with a one-line description and citation each."""
-    table = Table("name", "description", "citation")
+    """List the planners with a one-line description and citation each, and the default."""
+    table = Table("name", "description", "citation",
+                  caption=f"plan uses {DEFAULT_PLANNER} when --planner is not given (it needs no heuristic model)")
     for spec in ALL_PLANNERS.values():
         table.add_row(spec.name, spec.description, spec.citation)
     out.print(table)
