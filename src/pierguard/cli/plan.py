@@ -276,7 +276,7 @@ def demo(
         volume, seconds = heuristic_volume("model", problem)
         name = "pierguard"
         out.print(f"Planned with pierguard (B-RRT* sampling the region of the shipped heuristic model, "
-                  f"predicted in {1e3 * seconds:.0f} ms).")
+                  f"loaded and run in {1e3 * seconds:.0f} ms).")
     except ModelError as exc:
         volume, seconds, name = None, 0.0, DEFAULT_PLANNER
         out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (PierGuard's B-RRT* recipe without the region).")
