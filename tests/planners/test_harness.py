@@ -5,7 +5,7 @@ import pytest
 
 from pierguard.collision.checker import CollisionChecker
 from pierguard.planners.api import plan
-from pierguard.planners.registry import ALL_PLANNERS
+from pierguard.planners.registry import ALL_PLANNERS, MODEL_FREE
 from pierguard.planners.result import Budget, Status
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import Problem
@@ -262,8 +262,6 @@ def test_a_sampler_written_outside_the_package_drives_both_strategies(hard_probl
 
 
 def test_the_model_free_default_solves_first_as_rrt_star_connect_then_ends_shorter(hard_problems):
-    from pierguard.planners.registry import MODEL_FREE
-
     assert not ALL_PLANNERS[MODEL_FREE].needs_heuristic
     for problem in hard_problems:
         for seed in range(3):

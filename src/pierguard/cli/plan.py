@@ -45,8 +45,6 @@ from pierguard.world.io import load_map, save_grid
 
 PlannerName = Enum("PlannerName", {name: name for name in ALL_PLANNERS}, type=str)
 PostProcess = Enum("PostProcess", {name: name for name in POSTPROCESS}, type=str)
-DEFAULT_PLANNER = MODEL_FREE
-"""The default of ``plan``, and the demo's planner when the model is unusable."""
 CLEARANCE_SOURCES = {"option": "--clearance", "map": "recorded in the map", "default": "the default"}
 
 
@@ -136,7 +134,7 @@ def plan(
     map_path: MapArg,
     start: StartOpt,
     goal: GoalOpt,
-    planner: Annotated[PlannerName, typer.Option(help="Planner (see 'pierguard planners').")] = PlannerName(DEFAULT_PLANNER),
+    planner: Annotated[PlannerName, typer.Option(help="Planner (see 'pierguard planners').")] = PlannerName(MODEL_FREE),
     max_iter: Annotated[Optional[int], typer.Option("--max-iter", min=1, help=f"Iteration budget (default {DEFAULT_MAX_ITERATIONS:,}, or none when --time is given).")] = None,
     time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds; alone, the run lasts this long.")] = None,
     target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
@@ -231,7 +229,7 @@ def _plan_legs(grid, problem: Problem, points: list, clearance, voxel: bool, nam
 def planners() -> None:
     """List the planners with a one-line description and citation each, and the default."""
     table = Table("name", "description", "citation",
-                  caption=f"plan uses {DEFAULT_PLANNER} when --planner is not given (it needs no heuristic model)")
+                  caption=f"plan uses {MODEL_FREE} when --planner is not given (it needs no heuristic model)")
     for spec in ALL_PLANNERS.values():
         table.add_row(spec.name, spec.description, spec.citation)
     out.print(table)
@@ -278,7 +276,7 @@ def demo(
         out.print(f"Planned with pierguard (B-RRT* sampling the region of the shipped heuristic model, "
                   f"loaded and run in {1e3 * seconds:.0f} ms).")
     except ModelError as exc:
-        volume, seconds, name = None, 0.0, DEFAULT_PLANNER
+        volume, seconds, name = None, 0.0, MODEL_FREE
         out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (PierGuard's B-RRT* recipe without the region).")
     result = run_planner(problem, name, budget=Budget(), rng=seed, heuristic=volume, postprocess="shortcut")
     report = _with_heuristic_time(_plan_report(problem, result, str(map_path), trees=True), seconds)
