@@ -11,8 +11,8 @@ looks at map geometry only, never at how any planner does on it.
 
 from __future__ import annotations
 
-from pierguard.errors import PierGuardError
 from pierguard.bench.reference import estimate_optimum
+from pierguard.errors import PierGuardError
 from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes
 

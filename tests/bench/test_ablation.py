@@ -1,10 +1,11 @@
 import json
 
 import pytest
-from tiny import tiny_config
 
-from pierguard.bench.ablation import ablation_table, reference_cost, run_ablation, held_out_problems
+from pierguard.bench.ablation import ablation_table, held_out_problems, reference_cost, run_ablation
 from pierguard.heuristic.train import TrainConfig
+
+from tiny import tiny_config
 
 CONFIG = tiny_config(epochs=1, max_train=8)
 

@@ -5,9 +5,10 @@ import sys
 import numpy as np
 import pytest
 
-from cli_helpers import run
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
+
+from cli_helpers import run
 
 
 @pytest.fixture

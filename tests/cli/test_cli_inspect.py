@@ -4,10 +4,11 @@ import json
 
 import numpy as np
 import pytest
-from cli_helpers import one_line_error, run
 from inspection.worlds import small_pier
 
 from pierguard.world.io import save_grid
+
+from cli_helpers import one_line_error, run
 
 
 @pytest.fixture(scope="module")

@@ -2,11 +2,12 @@ import json
 
 import numpy as np
 import pytest
-from cli_helpers import run
 
 from pierguard.mission.formats import EXPORTERS
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
+
+from cli_helpers import run
 
 
 @pytest.fixture

@@ -9,10 +9,11 @@ import time
 
 import numpy as np
 import pytest
-from cli_helpers import run
 
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
+
+from cli_helpers import run
 
 
 def one_line_error(code, err, expected_code=2):

@@ -4,11 +4,12 @@ import json
 
 import numpy as np
 import pytest
-from cli_helpers import one_line_error, run
 from sim.worlds import pier
 
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import save_grid
+
+from cli_helpers import one_line_error, run
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,17 @@
 import pytest
 import torch
 
-from pierguard.heuristic.losses import (LOSS_KINDS, LOSSES, LossConfig, bce_loss, hausdorff_loss, loss, path_loss,
-                                       path_weights, region_distance)
+from pierguard.heuristic.losses import (
+    LOSS_KINDS,
+    LOSSES,
+    LossConfig,
+    bce_loss,
+    hausdorff_loss,
+    loss,
+    path_loss,
+    path_weights,
+    region_distance,
+)
 
 
 def test_path_weights_rule_at_zero_distance():

@@ -6,12 +6,13 @@ import onnxruntime as ort
 import pytest
 import torch
 from onnx import TensorProto, helper, numpy_helper
-from tiny import unlowered_export
 
 from pierguard.heuristic.export import export_onnx
 from pierguard.heuristic.lowering import LOWERING, lower
 from pierguard.heuristic.network import build_network
 from pierguard.heuristic.runtime import MODEL_FORMAT, HeuristicModel, shipped_model
+
+from tiny import unlowered_export
 
 
 def _run(model: onnx.ModelProto, feeds: dict) -> np.ndarray:

@@ -1,12 +1,13 @@
 import json
 
 import pytest
-from tiny import tiny_config
 import torch
 
 from pierguard.errors import TrainError
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.train import TrainConfig, train
+
+from tiny import tiny_config
 
 CONFIG = tiny_config(epochs=2, max_train=12)
 

@@ -11,10 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from cli_helpers import run
-from geometry import clearance_of
 from pierguard.world import scenes
 from pierguard.world.io import load_map
+
+from cli_helpers import run
+from geometry import clearance_of
 
 ROOT = Path(__file__).resolve().parents[2]
 START, GOAL = ("29.666", "26.688", "7.648"), ("0.666", "20.188", "10.648")

@@ -5,10 +5,10 @@ import importlib.util
 import json
 from pathlib import Path
 
-from tiny import tiny_config
-
 from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicModel
 from pierguard.heuristic.train import TrainConfig, train
+
+from tiny import tiny_config
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "install_model.py"
 

@@ -9,11 +9,12 @@ from pathlib import Path
 import onnx
 import pytest
 import torch
-from tiny import unlowered_export
 
 from pierguard.heuristic.lowering import LOWERING
 from pierguard.heuristic.network import build_network
 from pierguard.heuristic.runtime import SHIPPED_CARD, HeuristicModel
+
+from tiny import unlowered_export
 
 ROOT = Path(__file__).resolve().parents[2]
 

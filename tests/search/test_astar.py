@@ -4,11 +4,12 @@ import threading
 
 import numpy as np
 import pytest
-from random_maps import random_problems
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from pierguard.search.astar import MOVE_COSTS, MOVE_MASKS, MOVES, astar
+
+from random_maps import random_problems
 
 SQRT2, SQRT3 = np.sqrt(2), np.sqrt(3)
 

@@ -1,12 +1,13 @@
 import numpy as np
 import pytest
-from random_maps import random_problems
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from pierguard.collision.traversal import segment_free, segments_free
 from pierguard.search.astar import astar
 from pierguard.search.theta import lazy_theta
+
+from random_maps import random_problems
 
 
 def visibility_optimum(blocked, start, goal):

@@ -4,11 +4,11 @@ import re
 
 import numpy as np
 
-from pierguard.problems.generate import sample_problems
 from pierguard.planners.api import plan
 from pierguard.planners.result import Budget
-from pierguard.viz.figures import plan_and_side
+from pierguard.problems.generate import sample_problems
 from pierguard.viz import html as html_module
+from pierguard.viz.figures import plan_and_side
 from pierguard.viz.html import scene_figure, write_html
 from pierguard.world import scenes
 
