@@ -5,10 +5,12 @@ import pytest
 
 from pierguard.bench.builtins import BUILTINS, builtin_problem
 from pierguard.bench.ompl import OMPL_PLANNERS, run_ompl
+from pierguard.bench.reference import REFERENCE_PLANNERS, reference_optimum
 from pierguard.bench.runner import COLUMNS, fingerprint, references, run_suite
 from pierguard.bench.suite import Suite, SuiteError
 from pierguard.bench.tables import ratios, read_runs, scalability, table_one, times, times_markdown
 from pierguard.errors import PierGuardError
+from pierguard.planners.api import plan
 from pierguard.planners.registry import ALL_PLANNERS, PLANNERS, VARIANTS, resolve
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
@@ -101,6 +103,18 @@ def test_references_are_recomputed_when_the_problem_changes(tmp_path, wall):
     assert again == first
     changed = references(suite, [moved], tmp_path)[wall.name]
     assert changed["fingerprint"] == fingerprint(moved) and changed["straight_line"] == pytest.approx(np.hypot(9.5, 1.0))
+    longer = Suite.from_dict({"reference": {"seeds": 1, "seconds": 0.3}, "problems": [{"name": "a", "builtin": "map1"}]})
+    redone = references(longer, [moved], tmp_path)[wall.name]
+    assert redone["computed_at"] >= changed["computed_at"] and "1 x 0.3 s runs of" in redone["method"]
+    assert redone["method"] != changed["method"] and references(longer, [moved], tmp_path)[wall.name] == redone
+
+
+def test_the_reference_is_the_best_of_shortcut_astar_and_every_reference_planner(wall):
+    budget = Budget(max_iterations=3000)
+    runs = [plan(wall, name, budget=budget, rng=1000 + seed, postprocess="shortcut").cost
+            for name in REFERENCE_PLANNERS for seed in range(2)]
+    assert {"guild_rrt_star", "pierguard_unguided"} <= set(REFERENCE_PLANNERS)
+    assert reference_optimum(wall, seeds=2, seconds=None, max_iterations=3000) == min([wall.grid_path().cost, *runs])
 
 
 @pytest.mark.parametrize("name", OMPL_PLANNERS)

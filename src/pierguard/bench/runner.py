@@ -4,7 +4,8 @@ An output folder holds
 
 ``references.json``
     Per problem: the reference optimum (:func:`pierguard.bench.reference.reference_optimum`),
-    how and when it was computed. Computed once; later runs reuse it.
+    how and when it was computed. Later runs reuse it while the problem and the way it is
+    computed stay the same.
 ``runs.csv``
     One row per run (:data:`COLUMNS`): the seven paper metrics, totals, collision checks,
     the re-checked path validity and the seed. "Optimal" means reaching
@@ -71,20 +72,21 @@ def fingerprint(problem: Problem) -> str:
 def references(suite: Suite, problems: list[Problem], out: Path, progress: Callable[[int], None] | None = None) -> dict:
     """Reference optima of ``problems``, read from ``out/references.json`` or computed and added to it.
 
-    An entry is recomputed when its problem's :func:`fingerprint` has changed.
+    An entry is recomputed when its problem's :func:`fingerprint` or the way it is computed (the suite's
+    reference seeds and seconds, :data:`~pierguard.bench.reference.REFERENCE_PLANNERS`) has changed.
     """
     path = out / "references.json"
     held = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
+    seeds, seconds = suite.reference_seeds, suite.reference_seconds
+    method = f"best of shortcut A* and {seeds} x {seconds:g} s runs of {', '.join(REFERENCE_PLANNERS)}, each shortcut"
     for problem in problems:
         key = fingerprint(problem)
-        if held.get(problem.name, {}).get("fingerprint") != key:
+        entry = held.get(problem.name, {})
+        if entry.get("fingerprint") != key or entry.get("method") != method:
             began = time.perf_counter()
-            seeds, seconds = suite.reference_seeds, suite.reference_seconds
             cost = reference_optimum(problem, seeds=seeds, seconds=seconds)
             held[problem.name] = {
-                "cost": cost, "straight_line": problem.straight_line_distance, "fingerprint": key,
-                "method": f"best of shortcut A* and {seeds} x {seconds:g} s runs of "
-                          f"{', '.join(REFERENCE_PLANNERS)}, each shortcut",
+                "cost": cost, "straight_line": problem.straight_line_distance, "fingerprint": key, "method": method,
                 "computed_at": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                 "seconds": round(time.perf_counter() - began, 2),
             }
