@@ -22,7 +22,7 @@ import numpy as np
 from pierguard.bench.suite import Suite
 from pierguard.planners.api import plan
 from pierguard.planners.registry import ALL_PLANNERS, MODEL_FREE
-from pierguard.planners.result import Budget
+from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget
 
 SUITES = Path(__file__).parent / "suites"
 
@@ -45,7 +45,8 @@ def main() -> None:
     for rows in runs.values():
         for index, cost, _, _ in rows:
             best[index] = min(best[index], cost)
-    print(f"\n{len(problems)} problems x {args.seeds} seeds, 20,000 iterations then a shortcut (the plan command's default)")
+    print(f"\n{len(problems)} problems x {args.seeds} seeds, {DEFAULT_MAX_ITERATIONS:,} iterations then a shortcut "
+          "(the plan command's default)")
     print("| planner | solved | median cost / best found | within 1 % of it | median time (ms) | median first solution (ms) |")
     print("|---|---|---|---|---|---|")
     for name, rows in runs.items():

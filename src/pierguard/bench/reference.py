@@ -8,8 +8,8 @@ from pierguard.problems.problem import Problem
 
 REFERENCE_PLANNERS = ("rbi_rrt_star", "informed_rrt_star", "guild_rrt_star", "pierguard_unguided")
 """The planners whose long runs set a reference optimum: both informed strategies and both GuILD-subset ones
-(one and two trees). The last two were added when their 5 s runs ended up to 0.8 % below references made of
-the first two alone (``benchmarks/RESULTS.md``); none needs a heuristic model."""
+(one and two trees), none needing a heuristic model. Why the last two were added: ``benchmarks/RESULTS.md``,
+"Tighter reference optima"."""
 ESTIMATE_ITERATIONS = 5000
 
 
