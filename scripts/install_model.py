@@ -62,7 +62,7 @@ def markdown(info: dict) -> str:
     rows = "\n".join(
         f"| {m['epoch']} | {m['train_loss']:.4f} | {m['test_loss']:.4f} | {m['iou']:.3f} | {m['recall']:.3f} | "
         f"{100 * m['connectivity']:.1f} % | {m['train_seconds']:.0f} |" for m in info["metrics"])
-    wall = f"{info['wall_time_s'] / 60:.1f} min" if info["wall_time_s"] else "not recorded"
+    wall = f"{info['wall_time_s'] / 60:.1f} min wall time in all" if info["wall_time_s"] else "the wall time was not recorded"
     return f"""# Model card: {info['model']}
 
 The heuristic-region network shipped with PierGuard and used by `pierguard plan
@@ -83,7 +83,7 @@ The heuristic-region network shipped with PierGuard and used by `pierguard plan
   {last['test_samples']} test samples.
 * **Training**: {info['epochs']} epochs, batch {info['train']['batch_size']}, Adam at
   {info['train']['learning_rate']}, seed {info['train']['seed']}, {info['train']['threads']} CPU threads;
-  {info['train_seconds'] / 60:.1f} min in the batch loops, {wall} wall time in all.
+  {info['train_seconds'] / 60:.1f} min in the batch loops, {wall}.
 * **Commands**:
 
 ```bash
@@ -122,9 +122,12 @@ def _calibration_text(info: dict) -> str:
     test = found["test"]
     rows = "\n".join(f"| {t} | {100 * v['connectivity']:.1f} % | {v['region_voxels']:.0f} | {v['recall']:.3f} |"
                      for t, v in sorted(found["validation"].items(), key=lambda kv: -float(kv[0])))
+    reached = found["validation"][str(found["threshold"])]["connectivity"] >= found["target"]
+    rule = (f"the highest whose region joins start and goal on at least\n{100 * found['target']:.0f} % of validation problems"
+            if reached else
+            f"the lowest it tries, since none joins start and goal on\n{100 * found['target']:.0f} % of validation problems")
     return f"""The epoch metrics above are at threshold 0.5. `pierguard calibrate` then chose the
-threshold **{found['threshold']}**, the highest whose region joins start and goal on at least
-{100 * found['target']:.0f} % of validation problems (training-split samples not trained on, on
+threshold **{found['threshold']}**, {rule} (training-split samples not trained on, on
 their own maps):
 
 | threshold | validation connectivity | region voxels | path recall |

@@ -49,4 +49,21 @@ def test_the_card_names_any_angle_labels(tmp_path):
     train(data, TrainConfig.from_dict(tiny_config(epochs=1, max_train=8)), run)
     info = _tool().install(run, data, None, tmp_path / "models")
     assert info["commands"][0].endswith("--label-path any_angle")
-    assert "labels: any-angle Lazy Theta* paths" in (tmp_path / "models" / "MODEL_CARD.md").read_text()
+    text = (tmp_path / "models" / "MODEL_CARD.md").read_text()
+    assert "labels: any-angle Lazy Theta* paths" in text and "the wall time was not recorded." in text
+
+
+def test_the_card_says_whether_the_chosen_threshold_reached_the_target():
+    def calibration(connectivity: float) -> dict:
+        row = {"connectivity": connectivity, "region_voxels": 900.0, "recall": 0.97}
+        return {"calibration": {"threshold": 0.05, "target": 0.99, "validation": {"0.1": row | {"connectivity": 0.9},
+                                                                                   "0.05": row},
+                                "test": {"samples": 10, "connectivity": 0.995, "iou": 0.25, "recall": 0.99,
+                                         "region_voxels": 950.0}},
+                "data": {"spec": {"size": 64}}}
+
+    reached = _tool()._calibration_text(calibration(0.99))
+    missed = _tool()._calibration_text(calibration(0.976))
+    assert "**0.05**, the highest whose region joins start and goal on at least\n99 % of validation problems" in reached
+    assert "**0.05**, the lowest it tries, since none joins start and goal on\n99 % of validation problems" in missed
+    assert "| 0.05 | 97.6 % | 900 | 0.970 |" in missed and "highest" not in missed
