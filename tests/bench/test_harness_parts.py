@@ -222,3 +222,22 @@ def test_suite_with_ompl_writes_rows_traces_and_tables(tmp_path):
     sessions = json.loads((tmp_path / "sessions.json").read_text())
     assert [(s["suite"], s["jobs"]) for s in sessions] == [("suite", 1), ("suite", 1)]
     assert {"python", "numpy", "numba", "onnxruntime", "ompl"} <= set(sessions[0]["versions"])
+
+
+def test_a_region_planner_is_warmed_before_its_first_timed_run():
+    # In a fresh process nothing is compiled yet: the corridor's A* search and the region
+    # sampler's kernel must be ready after the warm-up, not first called in a timed run.
+    import subprocess
+    import sys
+
+    script = """
+import importlib
+from pierguard.bench import runner
+from pierguard.sampling import kernels
+astar = importlib.import_module("pierguard.search.astar")
+before = (len(astar._search.signatures), len(kernels.fill_region.signatures))
+runner._warmed("pierguard_corridor")
+print(before, (len(astar._search.signatures), len(kernels.fill_region.signatures)))
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert done.stdout.split("\n")[-2] == "(0, 0) (1, 1)"

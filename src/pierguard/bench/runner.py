@@ -111,6 +111,33 @@ def _model(threads: int = 1):
     return model
 
 
+def _heuristic(problem: Problem, spec, threads: int):
+    """The region function of ``spec`` on ``problem`` (the A* corridor or the shipped model), or None."""
+    if not spec.needs_heuristic:
+        return None
+    if spec.heuristic_source == "corridor":
+        return functools.partial(corridor, problem)
+    return functools.partial(_model(threads).heuristic, problem)
+
+
+@functools.cache
+def _warmed(planner: str, threads: int = 1) -> None:
+    """Run ``planner`` once, once per worker process, on a small room with a pillar, its region waited for.
+
+    A kernel is compiled, or loaded from numba's cache, on its first call in a process.
+    The planners' clocks leave that out, but a region is computed on the worker thread
+    while the clock runs, so without this the first timed run of a region planner would
+    pay for compiling its region's kernels (the corridor's A* search, the region
+    sampler's build).
+    """
+    blocked = np.zeros((8, 8, 8), bool)
+    blocked[3:5, 3:5, :] = True
+    room = Problem(OccupancyGrid(blocked, 1.0), (0.5, 0.5, 0.5), (7.5, 7.5, 7.5), clearance=0.0)
+    heuristic = _heuristic(room, ALL_PLANNERS[planner], threads)
+    plan(room, planner, budget=Budget(max_iterations=500), rng=0, heuristic=heuristic,
+         switch_after=0 if heuristic is not None else None)
+
+
 def _done(path: Path) -> set[tuple[str, str, int]]:
     if not path.exists():
         return set()
@@ -128,7 +155,8 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
     are the inference threads of the heuristic model (the planners run on one).
 
     The inflated map is built before any clock starts: it is the problem's set-up,
-    shared by every planner, OMPL's included.
+    shared by every planner, OMPL's included; so are the planner's kernels
+    (:func:`_warmed`).
     """
     target = (1.0 + eps) * reference
     problem.checker.blocked
@@ -138,13 +166,8 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
                "reference": reference, "eps": eps, "target": target}
         _write_trace(trace_path(traces, problem.name, planner, seed), trace)
         return row
-    heuristic = None
-    spec = ALL_PLANNERS[planner]
-    if spec.needs_heuristic and spec.heuristic_source == "corridor":
-        heuristic = functools.partial(corridor, problem)
-    elif spec.needs_heuristic:
-        model = _model(threads)
-        heuristic = functools.partial(model.heuristic, problem)
+    _warmed(planner, threads)
+    heuristic = _heuristic(problem, ALL_PLANNERS[planner], threads)
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)
     result = plan(problem, planner, budget=budget, rng=seed, heuristic=heuristic)
     m = result.metrics
