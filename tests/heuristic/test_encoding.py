@@ -65,3 +65,18 @@ def test_encode_shapes_and_obstacles():
     e1, e2 = encode(blocked, np.array([0, 0, 1]), np.array([7, 7, 3]), 8)
     assert e1.shape == e2.shape == (1, 8, 8, 8)
     assert e2[0, :, :, :2].all() and not e2[0, :, :, 2:].any()
+
+
+def test_pooling_compiles_one_kernel_for_read_only_maps_and_for_copies():
+    # A map smaller than the grid is copied before pooling, a larger one is pooled as it is
+    # (read-only when it is a grid's occupancy); both must reach the same compiled kernel, or
+    # the first large map of a process would pay for a second compilation.
+    from pierguard.world import arrays
+
+    small, large = np.zeros((4, 4, 4), bool), np.zeros((16, 16, 16), bool)
+    small[1, 2, 3] = large[5, 9, 14] = True
+    large.flags.writeable = False
+    assert np.flatnonzero(pool_max(small, (8, 8, 8))).size == 8
+    assert np.array_equal(np.argwhere(pool_max(large, (8, 8, 8))), [[2, 4, 7]])
+    bool_maps = [sig[0] for sig in arrays._block_max.signatures if str(sig[0].dtype) == "bool"]
+    assert len(bool_maps) == 1 and not bool_maps[0].mutable

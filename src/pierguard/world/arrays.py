@@ -38,7 +38,9 @@ def pool_max(volume: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
     out = volume  # each output voxel starts at the first voxel of its block
     for axis, size in enumerate(shape):
         out = out.take(_starts(volume.shape[axis], int(size)), axis=axis)
-    _block_max(np.ascontiguousarray(volume), *(network_index(np.arange(n), n, m) for n, m in zip(volume.shape, shape)), out)
+    source = np.ascontiguousarray(volume).view()
+    source.flags.writeable = False  # one compiled kernel for read-only maps and for copies
+    _block_max(source, *(network_index(np.arange(n), n, m) for n, m in zip(volume.shape, shape)), out)
     return out
 
 
