@@ -7,7 +7,7 @@ configuration but its loss (runs in ``out/<loss>``, each resumable), then measur
 * PierGuard's initial and optimal iteration with that model's region on the first
   ``problems`` test problems of the map-1 family (the paper's Map 1), ``seeds`` runs
   each. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
-  one 30,000-iteration run of each reference planner, shortcut
+  one run of :data:`REFERENCE_ITERATIONS` iterations of each reference planner, shortcut
   (:func:`pierguard.bench.reference.reference_optimum`). Runs that miss it within
   ``max_iterations`` count in ``optimal_reached``, not in the mean.
 """

@@ -98,17 +98,10 @@ def references(suite: Suite, problems: list[Problem], out: Path, progress: Calla
 
 @functools.cache
 def _model(threads: int = 1):
-    """The shipped heuristic model, loaded and warmed up once per worker process.
-
-    The first inference of a fresh onnxruntime session is several times slower than
-    the rest; it is spent here so no run is charged for it.
-    """
+    """The shipped heuristic model, loaded once per worker process (warmed up by :func:`_warmed`)."""
     from pierguard.heuristic.runtime import shipped_model
 
-    model = shipped_model(threads=threads)
-    room = OccupancyGrid(np.zeros((8, 8, 8), bool), 1.0)
-    model.heuristic(Problem(room, (0.5, 0.5, 0.5), (7.5, 7.5, 7.5), clearance=0.0))
-    return model
+    return shipped_model(threads=threads)
 
 
 def _heuristic(problem: Problem, spec, threads: int):
@@ -128,7 +121,8 @@ def _warmed(planner: str, threads: int = 1) -> None:
     The planners' clocks leave that out, but a region is computed on the worker thread
     while the clock runs, so without this the first timed run of a region planner would
     pay for compiling its region's kernels (the corridor's A* search, the region
-    sampler's build).
+    sampler's build) and for the first inference of a fresh onnxruntime session,
+    several times slower than the rest.
     """
     blocked = np.zeros((8, 8, 8), bool)
     blocked[3:5, 3:5, :] = True
