@@ -8,7 +8,15 @@ from pierguard.bench.ompl import OMPL_PLANNERS, run_ompl
 from pierguard.bench.reference import REFERENCE_PLANNERS, reference_optimum
 from pierguard.bench.runner import COLUMNS, fingerprint, references, run_suite
 from pierguard.bench.suite import Suite, SuiteError
-from pierguard.bench.tables import ratios, read_runs, scalability, table_one, times, times_markdown
+from pierguard.bench.tables import (
+    ratios,
+    read_runs,
+    scalability,
+    table_one,
+    time_ratio_interval,
+    times,
+    times_markdown,
+)
 from pierguard.errors import PierGuardError
 from pierguard.planners.api import plan
 from pierguard.planners.registry import ALL_PLANNERS, PLANNERS, VARIANTS, resolve
@@ -147,9 +155,10 @@ def test_times_ratios_and_targets():
             _row("m-0", "rbi_rrt_star", optimal_iteration="200", optimal_time_s="0.5", initial_time_s="0.1", path_valid="True"),
             _row("m-0", "neural_rrt_star", optimal_iteration="150", optimal_time_s="0.4", initial_time_s="0.1", path_valid="True"),
             _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.25", initial_time_s="0.05", path_valid="True",
-                 heuristic_time_s="0.02"),
-            _row("m-0", "pierguard", optimal_iteration="", optimal_time_s="", initial_time_s="0.05", path_valid="True"),
-            _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.2", initial_time_s="0.05", path_valid="True"),
+                 heuristic_time_s="0.02", seed="0"),
+            _row("m-0", "pierguard", optimal_iteration="", optimal_time_s="", initial_time_s="0.05", path_valid="True", seed="1"),
+            _row("m-0", "pierguard", optimal_iteration="100", optimal_time_s="0.2", initial_time_s="0.05", path_valid="True",
+                 seed="2"),
             _row("m-0", "ompl:AORRTC", optimal_time_s="0.1", initial_time_s="0.01", path_valid="False"),
             _row("m-0", "ompl:RRTstar", initial_time_s="0.01", path_valid="True")]
     summary, found = table_one(rows), times(rows)
@@ -167,18 +176,61 @@ def test_times_ratios_and_targets():
     assert ("- PierGuard best on every Table I metric: 6/7, MISSED on Optimal Iteration (100.0 vs rbi_rrt_star 50.0)"
             in ratios(table_one(rows), found))
     assert "- RRT* / PierGuard optimal iteration: 10.00 (target >= 10) met" in text
-    assert "- best geometric (rbi_rrt_star) / PierGuard optimal iteration: 2.00 (target >= 3) MISSED by 1.50x" in text
+    assert "- best other (neural_rrt_star) / PierGuard optimal iteration: 1.50 (target >= 3) MISSED by 2.00x" in text
     assert "- Neural RRT* / PierGuard optimal iteration: 1.50 (target >= 1.5) met" in text
-    assert "- ompl:AORRTC / PierGuard median time to optimal: 0.40 (target >= 1) MISSED by 2.50x" in text
-    assert "- ompl:RRTstar / PierGuard median time to optimal: ∞ (never reached) (target >= 1) met" in text
+    assert "- fastest other (neural_rrt_star) / PierGuard median time to optimal: 1.60" in text
+    assert "(target >= 1) met" in text.split("fastest other")[1].splitlines()[0]
+    assert "- fastest OMPL (ompl:AORRTC) / PierGuard median time to optimal: 0.40" in text
+    assert text.split("fastest OMPL")[1].splitlines()[0].endswith("(target >= 10) MISSED by 25.00x")
+    assert "- PierGuard's colliding paths: 0/3 (target 0) met" in text
     assert "| m | pierguard | – | – | 100.0 | – | 2/3 |" in scalability(summary, 0.01)
     stricter = ratios(summary, found, targets=Suite.from_dict({**MINIMAL, "targets": {"rrt_star": 20, "neural": 1}}).targets)
     assert "- RRT* / PierGuard optimal iteration: 10.00 (target >= 20) MISSED by 2.00x" in stricter
     assert "- Neural RRT* / PierGuard optimal iteration: 1.50 (target >= 1) met" in stricter
-    assert "(target >= 3) MISSED by 1.50x" in stricter
+    assert "(target >= 3) MISSED by 2.00x" in stricter
     with pytest.raises(SuiteError, match="unknown target key"):
         Suite.from_dict({**MINIMAL, "targets": {"speed": 2}})
 
+
+
+def _runs(planner, times, problem="m-0", metric="optimal_time_s"):
+    return [_row(problem, planner, seed=str(seed), **{metric: "" if t is None else str(t), "path_valid": "True"})
+            for seed, t in enumerate(times)]
+
+
+def test_time_ratio_interval_is_paired_seeded_and_exact_on_constant_ratios():
+    mine = _runs("pierguard", [0.1, 0.3, 0.2, 0.5, 0.4])
+    assert time_ratio_interval(mine, mine) == (1.0, 1.0)
+    doubled = _runs("guild_rrt_star", [0.2, 0.6, 0.4, 1.0, 0.8])
+    assert time_ratio_interval(doubled, mine) == pytest.approx((2.0, 2.0))
+    assert time_ratio_interval(_runs("x", [None] * 5), mine) == (np.inf, np.inf)
+    assert time_ratio_interval(mine, _runs("x", [None] * 5)) == (0.0, 0.0)
+    assert np.isnan(time_ratio_interval(_runs("x", [None] * 5), _runs("y", [None] * 5))).all()
+    noisy = _runs("guild_rrt_star", [0.1, 0.9, 0.15, 0.7, 0.3])
+    lo, hi = time_ratio_interval(noisy, mine)
+    assert lo < 1.0 < hi and (lo, hi) == time_ratio_interval(noisy, mine)
+    assert np.isnan(time_ratio_interval([], [])).all()
+    # every resampled ratio lies between the smallest and largest ratio any bootstrap sample can give
+    medians = lambda v: sorted(np.median(np.array(v)[list(i)]) for i in np.ndindex(*(5,) * 5))
+    a, b = medians([0.1, 0.9, 0.15, 0.7, 0.3]), medians([0.1, 0.3, 0.2, 0.5, 0.4])
+    assert a[0] / b[-1] <= lo and hi <= a[-1] / b[0]
+
+
+def test_targets_check_solves_per_problem_and_report_the_variants():
+    rows = (_runs("rrt_star_connect", [0.1, 0.1], metric="initial_time_s")
+            + _runs("rrt_star_connect", [0.1, 0.1], problem="m-1", metric="initial_time_s")
+            + _runs("pierguard", [0.2, 0.2], metric="initial_time_s")
+            + _runs("pierguard", [0.2, None], problem="m-1", metric="initial_time_s"))
+    for row in rows:
+        row["optimal_time_s"] = row["initial_time_s"]
+    rows += _runs("pierguard_unguided", [0.4, 0.4]) + _runs("pierguard_unguided", [0.4, 0.4], problem="m-1")
+    text = ratios(table_one(rows), times(rows))
+    assert ("- solved at least as often as rrt_star_connect on every problem: PierGuard 3/4, rrt_star_connect 4/4, "
+            "MISSED on m-1 (1 vs 2)") in text
+    assert "- rrt_star_connect / PierGuard median time to first solution: 0.50 (90 % interval" in text
+    assert text.split("time to first solution")[1].splitlines()[0].endswith("(target >= 1) MISSED by 2.00x")
+    assert ("- pierguard_unguided (no region at all) / PierGuard median time to optimal: 2.00 (90 % interval "
+            in text) and "reached 4/4 against 3/4" in text
 
 MINIMAL = {"problems": [{"name": "m", "builtin": "map1"}]}
 

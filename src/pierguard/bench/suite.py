@@ -12,9 +12,11 @@
     seconds = 10.0
     [targets]                       # baseline / PierGuard ratios held to (defaults shown)
     rrt_star = 10.0                 # optimal iteration, RRT*
-    best_geometric = 3.0            # optimal iteration, the best geometric-heuristic baseline
+    best_other = 3.0                # optimal iteration, the other Table I planner with the fewest
     neural = 1.5                    # optimal iteration, Neural RRT*
-    ompl_time = 1.0                 # median time to optimal, every OMPL planner
+    time = 1.0                      # median time to optimal, the fastest other Table I planner
+    ompl_time = 10.0                # median time to optimal, the fastest OMPL planner
+    first_time = 1.0                # median time to the first solution, RRT*-Connect
     [budget]                        # the limits given, and only those (default: 20000 iterations)
     max_iterations = 20000          # and/or max_time_s
     [[problems]]                    # a built-in representative problem ...

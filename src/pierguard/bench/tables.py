@@ -16,7 +16,8 @@
     many reached it, and how many returned paths collide under the exact check.
 ``ratios.md``
     Baseline / PierGuard per map: mean optimal iteration (Table I planners) and
-    median time to the optimum (all), with the targets they are held to.
+    median time to the optimum (all), then every target checked (the time ratios with
+    a paired bootstrap interval over the runs), and PierGuard's own variants against it.
 """
 
 from __future__ import annotations
@@ -121,7 +122,8 @@ def _median_time(runs: list[dict], metric: str) -> float:
 
 
 def times(rows: list[dict]) -> list[dict]:
-    """Per (map, planner), OMPL's included: median times to first and optimal, reached and colliding counts."""
+    """Per (map, planner), OMPL's included: median times to first and optimal, reached and colliding counts,
+    and each run's times by ``(problem, seed)`` (infinite where never reached) for the paired intervals."""
     found = []
     for (entry, planner), runs in _groups(rows).items():
         valid = [r["path_valid"] for r in runs if r["path_valid"] not in ("", "None")]
@@ -130,7 +132,8 @@ def times(rows: list[dict]) -> list[dict]:
                       "inference": float(np.median([_value(r, "heuristic_time_s") or 0.0 for r in runs])),
                       "solved": sum(_value(r, "initial_time_s") is not None for r in runs),
                       "reached": sum(_value(r, "optimal_time_s") is not None for r in runs),
-                      "colliding": sum(v == "False" for v in valid), "paths": len(valid)})
+                      "colliding": sum(v == "False" for v in valid), "paths": len(valid),
+                      "by_run": {(r["problem"], r["seed"]): r for r in runs}})
     return found
 
 
@@ -150,26 +153,89 @@ def times_markdown(found: list[dict], eps: float) -> str:
     return "\n".join(lines) + "\n"
 
 
-GEOMETRIC = ("informed_rrt_star", "guild_rrt_star", "rrt_star_connect", "brrt_star_dwa", "cyl_irrt_star", "rbi_rrt_star")
-"""The geometric-heuristic baselines of the optimal-iteration target."""
-
-
 @dataclass(frozen=True)
 class Targets:
     """The ratios a suite holds PierGuard to (its ``[targets]`` table); each is baseline / PierGuard, at least.
 
+    The other planners are those of Table I (:data:`~pierguard.planners.registry.PLANNERS`) but
+    PierGuard; its own variants are reported beside it, not held as rivals.
+
     Attributes
     ----------
-    rrt_star, best_geometric, neural : float
-        Optimal-iteration ratios of RRT*, the best of :data:`GEOMETRIC`, and Neural RRT*.
+    rrt_star, best_other, neural : float
+        Mean optimal iteration of RRT*, of the other planner with the fewest, and of Neural RRT*.
+    time : float
+        Median time to optimal of the fastest other planner.
     ompl_time : float
-        Median-time-to-optimal ratio of every OMPL planner in the suite.
+        Median time to optimal of the fastest OMPL planner in the suite.
+    first_time : float
+        Median time to the first solution of RRT*-Connect (PierGuard's strategy without a region).
     """
 
     rrt_star: float = 10.0
-    best_geometric: float = 3.0
+    best_other: float = 3.0
     neural: float = 1.5
-    ompl_time: float = 1.0
+    time: float = 1.0
+    ompl_time: float = 10.0
+    first_time: float = 1.0
+
+
+CONNECT = "rrt_star_connect"
+"""The planner PierGuard must solve at least as often as, and find its first solution no later than."""
+COMPARED = {"pierguard_corridor": "the A* corridor computed at run time instead of the network",
+            "pierguard_unguided": "no region at all"}
+"""PierGuard's own variants whose time to optimal is reported against it (no target)."""
+INTERVAL = (5, 95)
+"""Percentiles of the paired bootstrap interval of a time ratio."""
+
+
+def time_ratio_interval(other: list[dict], mine: list[dict], metric: str = "optimal_time_s", draws: int = 2000,
+                        seed: int = 0) -> tuple[float, float]:
+    """Paired bootstrap interval (:data:`INTERVAL`) of median(``other``) / median(``mine``) over ``metric``.
+
+    Parameters
+    ----------
+    other, mine : list of dict
+        Runs of two planners on the same ``(problem, seed)`` pairs, in the same order.
+    draws : int
+        Bootstrap resamples of the pairs; ``seed`` fixes them.
+
+    Returns
+    -------
+    tuple of float
+        The interval; a run that never got there counts as infinite, a resample where neither
+        median is finite is left out, and ``(nan, nan)`` means none was left or no runs were given.
+    """
+    if not other:
+        return (np.nan, np.nan)
+    a = np.array([np.inf if _value(r, metric) is None else _value(r, metric) for r in other])
+    b = np.array([np.inf if _value(r, metric) is None else _value(r, metric) for r in mine])
+    pick = np.random.default_rng(seed).integers(0, len(a), (draws, len(a)))
+    top, bottom = np.median(a[pick], axis=1), np.median(b[pick], axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(np.isinf(bottom), np.where(np.isinf(top), np.nan, 0.0), top / bottom)
+    ratio = ratio[~np.isnan(ratio)]
+    if not len(ratio):
+        return (np.nan, np.nan)
+    return (float(np.percentile(ratio, INTERVAL[0], method="lower")),
+            float(np.percentile(ratio, INTERVAL[1], method="higher")))
+
+
+def _shown(ratio: float) -> str:
+    return "∞ (never reached)" if not np.isfinite(ratio) else f"{ratio:.2f}"
+
+
+def _paired(other: dict, mine: dict) -> tuple[list[dict], list[dict]]:
+    keys = [k for k in mine["by_run"] if k in other["by_run"]]
+    return [other["by_run"][k] for k in keys], [mine["by_run"][k] for k in keys]
+
+
+def _with_interval(other: dict, mine: dict, metric: str, ratio: float) -> str:
+    lo, hi = time_ratio_interval(*_paired(other, mine), metric=metric)
+    if np.isnan(lo):
+        return _shown(ratio)
+    bound = lambda v: "∞" if np.isinf(v) else f"{v:.2f}"
+    return f"{_shown(ratio)} ({INTERVAL[1] - INTERVAL[0]} % interval {bound(lo)}-{bound(hi)})"
 
 
 def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard", targets: Targets = Targets()) -> str:
@@ -177,7 +243,7 @@ def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard", targ
     lines = []
     for entry in dict.fromkeys([s["map"] for s in summary] + [f["map"] for f in found]):
         mine = next((s for s in summary if s["map"] == entry and s["planner"] == ours), None)
-        my_time = next((f["optimal"] for f in found if f["map"] == entry and f["planner"] == ours), None)
+        my_time = next((f for f in found if f["map"] == entry and f["planner"] == ours), None)
         if mine is None or my_time is None:
             continue
         lines += [f"### {entry}", "", f"| Baseline | Optimal iteration / {ours} | Median time to optimal / {ours} |",
@@ -186,11 +252,14 @@ def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard", targ
         for f in (f for f in found if f["map"] == entry and f["planner"] != ours):
             it = iteration.get(f["planner"])
             it_ratio = "–" if it is None or mine["optimal_iteration"] is None else f"{it / mine['optimal_iteration']:.2f}"
-            time_ratio = "–" if not np.isfinite(my_time) else (
-                "∞ (not reached)" if not np.isfinite(f["optimal"]) else f"{f['optimal'] / my_time:.2f}")
+            time_ratio = "–" if not np.isfinite(my_time["optimal"]) else (
+                "∞ (not reached)" if not np.isfinite(f["optimal"]) else f"{f['optimal'] / my_time['optimal']:.2f}")
             lines.append(f"| {f['planner']} | {it_ratio} | {time_ratio} |")
+        rivals = [f for f in found if f["map"] == entry and f["planner"] in PLANNERS and f["planner"] != ours]
         lines += ["", *_best_on_table_one(entry, summary, ours),
-                  *_targets(entry, iteration, mine["optimal_iteration"], my_time, found, targets), ""]
+                  *_targets(iteration, mine["optimal_iteration"], my_time, rivals,
+                            [f for f in found if f["map"] == entry and f["planner"].startswith("ompl:")], targets),
+                  *_compared(my_time, [f for f in found if f["map"] == entry and f["planner"] in COMPARED]), ""]
     return "\n".join(lines) + "\n" if lines else "No PierGuard runs to compare with.\n"
 
 
@@ -209,29 +278,71 @@ def _best_on_table_one(entry: str, summary: list[dict], ours: str) -> list[str]:
     return [f"- PierGuard best on every Table I metric: {won}/{len(METRICS)}, {verdict}"]
 
 
-def _targets(entry: str, iteration: dict, mine: float | None, my_time: float, found: list[dict],
+def _check(label: str, ratio: float | None, goal: float, shown: str | None = None) -> str:
+    if ratio is None or np.isnan(ratio):
+        return f"- {label}: not measurable"
+    verdict = "met" if ratio >= goal else f"MISSED by {goal / ratio:.2f}x" if ratio > 0 else "MISSED (never reached)"
+    return f"- {label}: {shown or _shown(ratio)} (target >= {goal:g}) {verdict}"
+
+
+def _over(other: float, mine: float) -> float:
+    """``other`` / ``mine`` for times where either may be infinite (never reached); nan when both are."""
+    if np.isinf(mine):
+        return np.nan if np.isinf(other) else 0.0
+    return other / mine
+
+
+def _targets(iteration: dict, mine_iteration: float | None, mine: dict, rivals: list[dict], ompl: list[dict],
              targets: Targets) -> list[str]:
-    def check(label: str, ratio: float | None, goal: float) -> str:
-        if ratio is None:
-            return f"- {label}: not measurable"
-        verdict = "met" if ratio >= goal else f"MISSED by {goal / ratio:.2f}x"
-        shown = "∞ (never reached)" if not np.isfinite(ratio) else f"{ratio:.2f}"
-        return f"- {label}: {shown} (target >= {goal:g}) {verdict}"
-
+    """The target lines of one suite entry: iterations, times (with their intervals), solves and collisions."""
     def over(name: str | None) -> float | None:
-        return None if name is None or iteration.get(name) is None or mine is None else iteration[name] / mine
+        return None if name is None or iteration.get(name) is None or mine_iteration is None else iteration[name] / mine_iteration
 
-    geometric = [g for g in GEOMETRIC if iteration.get(g) is not None]
-    best = min(geometric, key=lambda g: iteration[g]) if geometric else None
-    lines = [check("RRT* / PierGuard optimal iteration", over("rrt_star") if "rrt_star" in iteration else None,
-                   targets.rrt_star),
-             check(f"best geometric ({best}) / PierGuard optimal iteration", over(best), targets.best_geometric),
-             check("Neural RRT* / PierGuard optimal iteration",
-                   over("neural_rrt_star") if "neural_rrt_star" in iteration else None, targets.neural)]
-    for f in (f for f in found if f["map"] == entry and f["planner"].startswith("ompl:")):
-        ratio = f["optimal"] / my_time if np.isfinite(my_time) else None
-        lines.append(check(f"{f['planner']} / PierGuard median time to optimal", ratio, targets.ompl_time))
+    others = [name for name in iteration if name in PLANNERS and name != mine["planner"] and iteration[name] is not None]
+    fewest = min(others, key=lambda g: iteration[g]) if others else None
+    lines = [_check("RRT* / PierGuard optimal iteration", over("rrt_star") if "rrt_star" in iteration else None,
+                    targets.rrt_star),
+             _check(f"best other ({fewest}) / PierGuard optimal iteration", over(fewest), targets.best_other),
+             _check("Neural RRT* / PierGuard optimal iteration",
+                    over("neural_rrt_star") if "neural_rrt_star" in iteration else None, targets.neural)]
+    for label, field, group, goal in (("fastest other", "optimal", rivals, targets.time),
+                                      ("fastest OMPL", "optimal", ompl, targets.ompl_time)):
+        if group:
+            best = min(group, key=lambda f: f[field])
+            ratio = _over(best[field], mine[field])
+            lines.append(_check(f"{label} ({best['planner']}) / PierGuard median time to optimal", ratio, goal,
+                                _with_interval(best, mine, "optimal_time_s", ratio)))
+    connect = next((f for f in rivals if f["planner"] == CONNECT), None)
+    if connect is not None:
+        ratio = _over(connect["first"], mine["first"])
+        lines.append(_check(f"{CONNECT} / PierGuard median time to first solution", ratio, targets.first_time,
+                            _with_interval(connect, mine, "initial_time_s", ratio)))
+        lines.append(_solves(mine, connect))
+    lines.append(f"- PierGuard's colliding paths: {mine['colliding']}/{mine['paths']} (target 0) "
+                 + ("met" if mine["colliding"] == 0 else "MISSED"))
     return lines
+
+
+def _solves(mine: dict, connect: dict) -> str:
+    """Whether ``mine`` found a first solution at least as often as ``connect`` on every problem of the entry."""
+    def per_problem(found: dict) -> dict[str, int]:
+        counts: dict[str, int] = defaultdict(int)
+        for (problem, _), row in found["by_run"].items():
+            counts[problem] += _value(row, "initial_time_s") is not None
+        return counts
+
+    ours, theirs = per_problem(mine), per_problem(connect)
+    behind = [p for p in theirs if ours.get(p, 0) < theirs[p]]
+    verdict = "met" if not behind else "MISSED on " + ", ".join(f"{p} ({ours.get(p, 0)} vs {theirs[p]})" for p in behind)
+    return (f"- solved at least as often as {CONNECT} on every problem: PierGuard {mine['solved']}/{mine['runs']}, "
+            f"{CONNECT} {connect['solved']}/{connect['runs']}, {verdict}")
+
+
+def _compared(mine: dict, variants: list[dict]) -> list[str]:
+    """PierGuard's own variants against it (no target): their median time to optimal / PierGuard's."""
+    return [f"- {f['planner']} ({COMPARED[f['planner']]}) / PierGuard median time to optimal: "
+            f"{_with_interval(f, mine, 'optimal_time_s', _over(f['optimal'], mine['optimal']))}; "
+            f"reached {f['reached']}/{f['runs']} against {mine['reached']}/{mine['runs']}" for f in variants]
 
 
 def write_tables(runs: str | os.PathLike, out: str | os.PathLike, kind: str = "table1",
