@@ -47,6 +47,8 @@ def test_runs_resume_and_table(tmp_path):
     runs = run_suite(suite, tmp_path, jobs=1)
     rows = read_runs(runs)
     assert len(rows) == 2 * 2 * 2 and list(rows[0]) == list(COLUMNS)
+    assert [(r["problem"], r["seed"], r["planner"]) for r in rows] == [
+        (problem, seed, planner) for problem in ("m1-0", "m1-1") for seed in "01" for planner in SUITE["planners"]]
     assert all(r["path_valid"] == "True" and r["status"] == "solved" for r in rows)
     assert len(list((tmp_path / "traces").iterdir())) == 8
     text = runs.read_text()

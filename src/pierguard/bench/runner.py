@@ -221,7 +221,11 @@ def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
               progress: Callable[[str, int, int], None] | None = None) -> Path:
     """Run (or resume) ``suite`` into folder ``out`` on ``jobs`` worker processes (all cores
     by default; the heuristic model, computed while the planner runs, gets the cores left over
-    beside each worker's planner, at least one thread); return the path of ``runs.csv``."""
+    beside each worker's planner, at least one thread); return the path of ``runs.csv``.
+
+    The runs go problem by problem, seed by seed, every planner's run of a seed back to back, so
+    a drift of the machine's speed over minutes falls on all the planners of a problem alike
+    instead of on one planner's block of seeds."""
     out = Path(out)
     cores = os.cpu_count() or 1
     jobs = max(1, jobs or cores)
@@ -233,7 +237,7 @@ def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
     done = _done(runs)
     _record_session(out, suite, jobs, threads)
     todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, out / "traces", threads)
-            for p in problems for name in suite.planners for seed in range(suite.seeds)
+            for p in problems for seed in range(suite.seeds) for name in suite.planners
             if (p.name, name, seed) not in done]
     advance = stage_counter(progress, "runs", len(todo)) or (lambda n: None)
     new_file = not runs.exists()
