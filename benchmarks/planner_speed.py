@@ -84,6 +84,13 @@ def ompl_rows(problem, target, seeds, time_limit):
     return rows
 
 
+def _times_over(other: float, mine: float) -> str:
+    """``other`` / ``mine`` for median times to 1 % where either may be infinite (not reached)."""
+    if not np.isfinite(mine):
+        return "neither reaches 1 %" if not np.isfinite(other) else "0 (ours never reaches 1 %)"
+    return "inf (never reaches 1 %)" if not np.isfinite(other) else f"{other / mine:.2f}x"
+
+
 def plan_wall_time(src: str | None = None) -> tuple[float, float]:
     """Wall time of ``pierguard plan`` on the demo with a cold, then a warm, numba cache
     (the installed package, or the one in ``src``)."""
@@ -193,11 +200,10 @@ def main() -> None:
             print(f"{name:20s} {rate:10,.0f} {first:10.4f} {optimal:9.3f} {reached:5d}/{seeds} {colliding:5d}/{paths}")
         print("\nratios (ours / OMPL, same problem, same process):")
         print(f"  rrt_star iterations/s over OMPL RRTstar: {rows['rrt_star'][0] / omp['RRTstar'][0]:.1f}x (target >= 1)")
-        ratio = omp["AORRTC"][2] / rows["rrt_star_connect"][2] if np.isfinite(rows["rrt_star_connect"][2]) else 0.0
-        print(f"  OMPL AORRTC time to 1 % over rrt_star_connect's: {ratio:.2f}x (target >= 1)")
+        print(f"  OMPL AORRTC time to 1 % over rrt_star_connect's: "
+              f"{_times_over(omp['AORRTC'][2], rows['rrt_star_connect'][2])} (target >= 1)")
         for name in omp:
-            if np.isfinite(rows["pierguard"][2]):
-                print(f"  OMPL {name} time to 1 % over pierguard's: {omp[name][2] / rows['pierguard'][2]:.2f}x")
+            print(f"  OMPL {name} time to 1 % over pierguard's: {_times_over(omp[name][2], rows['pierguard'][2])}")
     cold, warm = plan_wall_time()
     print(f"\npierguard plan on the demo: cold numba cache {cold:.1f} s (target <= 30), warm {warm:.2f} s (target <= 2)")
 
