@@ -231,6 +231,12 @@ def test_targets_check_solves_per_problem_and_report_the_variants():
     assert text.split("time to first solution")[1].splitlines()[0].endswith("(target >= 1) MISSED by 2.00x")
     assert ("- pierguard_unguided (no region at all) / PierGuard median time to optimal: 2.00 (90 % interval "
             in text) and "reached 4/4 against 3/4" in text
+    never = rows + _runs("pierguard_corridor", [None, None]) + _runs("pierguard_corridor", [None, None], problem="m-1")
+    for row in never:
+        if row["planner"] == "pierguard":
+            row["optimal_time_s"] = ""
+    assert ("- pierguard_corridor (the A* corridor computed at run time instead of the network) / PierGuard median "
+            "time to optimal: – (neither median gets there); reached 0/4 against 0/4") in ratios(table_one(never), times(never))
 
 MINIMAL = {"problems": [{"name": "m", "builtin": "map1"}]}
 

@@ -231,6 +231,8 @@ def _paired(other: dict, mine: dict) -> tuple[list[dict], list[dict]]:
 
 
 def _with_interval(other: dict, mine: dict, metric: str, ratio: float) -> str:
+    if np.isnan(ratio):
+        return "– (neither median gets there)"
     lo, hi = time_ratio_interval(*_paired(other, mine), metric=metric)
     if np.isnan(lo):
         return _shown(ratio)
