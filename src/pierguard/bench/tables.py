@@ -117,8 +117,13 @@ def scalability(summary: list[dict], eps: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _times(runs: list[dict], metric: str) -> np.ndarray:
+    """``metric`` of each run, infinite where the run never got there."""
+    return np.array([np.inf if _value(r, metric) is None else _value(r, metric) for r in runs], dtype=np.float64)
+
+
 def _median_time(runs: list[dict], metric: str) -> float:
-    return float(np.median([np.inf if _value(r, metric) is None else _value(r, metric) for r in runs]))
+    return float(np.median(_times(runs, metric)))
 
 
 def times(rows: list[dict]) -> list[dict]:
@@ -208,8 +213,7 @@ def time_ratio_interval(other: list[dict], mine: list[dict], metric: str = "opti
     """
     if not other:
         return (np.nan, np.nan)
-    a = np.array([np.inf if _value(r, metric) is None else _value(r, metric) for r in other])
-    b = np.array([np.inf if _value(r, metric) is None else _value(r, metric) for r in mine])
+    a, b = _times(other, metric), _times(mine, metric)
     pick = np.random.default_rng(seed).integers(0, len(a), (draws, len(a)))
     top, bottom = np.median(a[pick], axis=1), np.median(b[pick], axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -307,11 +311,10 @@ def _targets(iteration: dict, mine_iteration: float | None, mine: dict, rivals: 
              _check(f"best other ({fewest}) / PierGuard optimal iteration", over(fewest), targets.best_other),
              _check("Neural RRT* / PierGuard optimal iteration",
                     over("neural_rrt_star") if "neural_rrt_star" in iteration else None, targets.neural)]
-    for label, field, group, goal in (("fastest other", "optimal", rivals, targets.time),
-                                      ("fastest OMPL", "optimal", ompl, targets.ompl_time)):
+    for label, group, goal in (("fastest other", rivals, targets.time), ("fastest OMPL", ompl, targets.ompl_time)):
         if group:
-            best = min(group, key=lambda f: f[field])
-            ratio = _over(best[field], mine[field])
+            best = min(group, key=lambda f: f["optimal"])
+            ratio = _over(best["optimal"], mine["optimal"])
             lines.append(_check(f"{label} ({best['planner']}) / PierGuard median time to optimal", ratio, goal,
                                 _with_interval(best, mine, "optimal_time_s", ratio)))
     connect = next((f for f in rivals if f["planner"] == CONNECT), None)
