@@ -22,3 +22,24 @@ def test_each_label_path_goes_through_the_gap_and_none_through_a_closed_wall(pat
     assert region[1, 1, 2] == 1.0 and region[10, 1, 2] == 1.0
     with pytest.raises(NoPathError):
         LABEL_PATHS[path](_room(False))
+
+
+@pytest.mark.parametrize("dilation", [0, 1, 2, 4])
+def test_path_mask_is_the_iterated_cube_dilation(dilation):
+    """Brute force: scipy's 3x3x3 binary dilation repeated ``dilation`` times, then the blocked voxels removed;
+    random voxel sets (paths or not), some touching the grid's faces."""
+    from scipy import ndimage
+
+    from pierguard.heuristic.labels import path_mask
+
+    rng = np.random.default_rng(dilation)
+    for _ in range(20):
+        shape = tuple(int(n) for n in rng.integers(3, 14, size=3))
+        count = int(rng.integers(1, 12))
+        voxels = np.stack([rng.integers(0, n, size=count) for n in shape], axis=1)
+        blocked = rng.random(shape) < 0.3
+        seed = np.zeros(shape, bool)
+        seed[tuple(voxels.T)] = True
+        expected = ndimage.binary_dilation(seed, structure=np.ones((3, 3, 3), bool), iterations=dilation) if dilation else seed
+        assert np.array_equal(path_mask(shape, voxels, dilation), expected)
+        assert np.array_equal(path_mask(shape, voxels, dilation, blocked), expected & ~blocked)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy import ndimage
 
 from pierguard.errors import NoPathError
 from pierguard.problems.problem import Problem
@@ -23,12 +22,17 @@ from pierguard.search.theta import lazy_theta
 def path_mask(shape: tuple[int, int, int], voxels: np.ndarray, dilation: int, blocked: np.ndarray | None = None) -> np.ndarray:
     """Boolean mask, shape ``shape``, of voxel path ``voxels`` (k, 3) dilated by ``dilation`` voxels.
 
-    Voxels blocked in ``blocked`` (when given) are removed from the mask.
+    ``dilation`` repetitions of the 26-connected (3x3x3) dilation reach exactly the
+    voxels within Chebyshev distance ``dilation`` of the path, so each path voxel
+    stamps its cube of side ``2 dilation + 1``, clipped to the grid: the cost is the
+    path's, not the map's. Voxels blocked in ``blocked`` (when given) are removed.
     """
     mask = np.zeros(shape, dtype=bool)
-    mask[tuple(np.asarray(voxels, dtype=np.int64).T)] = True
-    if dilation > 0:
-        mask = ndimage.binary_dilation(mask, structure=np.ones((3, 3, 3), bool), iterations=int(dilation))
+    d = max(int(dilation), 0)
+    upper = [int(n) for n in shape]
+    for i, j, k in np.asarray(voxels, dtype=np.int64).reshape(-1, 3).tolist():
+        mask[max(i - d, 0):min(i + d + 1, upper[0]), max(j - d, 0):min(j + d + 1, upper[1]),
+             max(k - d, 0):min(k + d + 1, upper[2])] = True
     if blocked is not None:
         mask &= ~blocked
     return mask
