@@ -112,7 +112,9 @@ def main() -> None:
         "## Table III: scalability", "", f"`{COMMANDS['scalability']}` ({_sessions(args.scalability)})", "",
         read(args.scalability / "scalability.md"), "",
         "### Reference optima", "", *_references(args.scalability), "",
-        "### Ratios to PierGuard", "", read(args.scalability / "ratios.md"), "",
+        "### Time to first solution and to the optimum, OMPL side by side (contended: two workers)", "",
+        read(args.scalability / "times.md"), "",
+        "### Ratios to PierGuard and the targets", "", read(args.scalability / "ratios.md"), "",
         "## Generalisation: pier structure families, seen in training and held out", "",
         f"`{COMMANDS['generalisation']}` ({_sessions(args.generalisation)})", "",
         f"The shipped model was trained on {_trained_families()}; {_suite_families()} One table per family "
