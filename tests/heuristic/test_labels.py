@@ -1,8 +1,9 @@
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from pierguard.errors import NoPathError
-from pierguard.heuristic.labels import LABEL_PATHS, corridor
+from pierguard.heuristic.labels import LABEL_PATHS, corridor, path_mask
 from pierguard.problems.problem import Problem
 from pierguard.world.grid import OccupancyGrid
 
@@ -28,10 +29,6 @@ def test_each_label_path_goes_through_the_gap_and_none_through_a_closed_wall(pat
 def test_path_mask_is_the_iterated_cube_dilation(dilation):
     """Brute force: scipy's 3x3x3 binary dilation repeated ``dilation`` times, then the blocked voxels removed;
     random voxel sets (paths or not), some touching the grid's faces."""
-    from scipy import ndimage
-
-    from pierguard.heuristic.labels import path_mask
-
     rng = np.random.default_rng(dilation)
     for _ in range(20):
         shape = tuple(int(n) for n in rng.integers(3, 14, size=3))
