@@ -23,7 +23,7 @@ from pierguard.fileio import atomic_write_text
 HERE = Path(__file__).parent
 COMMANDS = {
     "paper": "pierguard bench benchmarks/suites/paper.toml --out results/paper --jobs 1",
-    "scalability": "pierguard bench benchmarks/suites/scalability.toml --out results/scalability --jobs 2",
+    "scalability": "pierguard bench benchmarks/suites/scalability.toml --out results/scalability --jobs 1",
     "generalisation": "pierguard bench benchmarks/suites/generalisation.toml --out results/generalisation --jobs 1",
     "ablation": "pierguard ablation --data data/ds30k --config configs/ablation.toml --out runs/ablation --problems 10 --seeds 5",
 }
@@ -112,7 +112,7 @@ def main() -> None:
         "## Table III: scalability", "", f"`{COMMANDS['scalability']}` ({_sessions(args.scalability)})", "",
         read(args.scalability / "scalability.md"), "",
         "### Reference optima", "", *_references(args.scalability), "",
-        "### Time to first solution and to the optimum, OMPL side by side (contended: two workers)", "",
+        "### Time to first solution and to the optimum, OMPL side by side", "",
         read(args.scalability / "times.md"), "",
         "### Ratios to PierGuard and the targets", "", read(args.scalability / "ratios.md"), "",
         "## Generalisation: pier structure families, seen in training and held out", "",
