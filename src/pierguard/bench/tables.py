@@ -248,24 +248,26 @@ def ratios(summary: list[dict], found: list[dict], ours: str = "pierguard", targ
     """Baseline / ``ours`` per map as Markdown, with the suite's targets checked."""
     lines = []
     for entry in dict.fromkeys([s["map"] for s in summary] + [f["map"] for f in found]):
+        here = [f for f in found if f["map"] == entry]
         mine = next((s for s in summary if s["map"] == entry and s["planner"] == ours), None)
-        my_time = next((f for f in found if f["map"] == entry and f["planner"] == ours), None)
+        my_time = next((f for f in here if f["planner"] == ours), None)
         if mine is None or my_time is None:
             continue
+        others = [f for f in here if f["planner"] != ours]
         lines += [f"### {entry}", "", f"| Baseline | Optimal iteration / {ours} | Median time to optimal / {ours} |",
                   "|---|---|---|"]
         iteration = {s["planner"]: s["optimal_iteration"] for s in summary if s["map"] == entry}
-        for f in (f for f in found if f["map"] == entry and f["planner"] != ours):
+        for f in others:
             it = iteration.get(f["planner"])
             it_ratio = "–" if it is None or mine["optimal_iteration"] is None else f"{it / mine['optimal_iteration']:.2f}"
             time_ratio = "–" if not np.isfinite(my_time["optimal"]) else (
                 "∞ (not reached)" if not np.isfinite(f["optimal"]) else f"{f['optimal'] / my_time['optimal']:.2f}")
             lines.append(f"| {f['planner']} | {it_ratio} | {time_ratio} |")
-        rivals = [f for f in found if f["map"] == entry and f["planner"] in PLANNERS and f["planner"] != ours]
+        rivals = [f for f in others if f["planner"] in PLANNERS]
+        ompl = [f for f in others if f["planner"].startswith("ompl:")]
         lines += ["", *_best_on_table_one(entry, summary, ours),
-                  *_targets(iteration, mine["optimal_iteration"], my_time, rivals,
-                            [f for f in found if f["map"] == entry and f["planner"].startswith("ompl:")], targets),
-                  *_compared(my_time, [f for f in found if f["map"] == entry and f["planner"] in COMPARED]), ""]
+                  *_targets(iteration, mine["optimal_iteration"], my_time, rivals, ompl, targets),
+                  *_compared(my_time, [f for f in others if f["planner"] in COMPARED]), ""]
     return "\n".join(lines) + "\n" if lines else "No PierGuard runs to compare with.\n"
 
 
