@@ -1,4 +1,4 @@
-"""Map commands: ``generate``, ``info``, ``import`` and ``georef``."""
+"""Map commands: ``generate``, ``info``, ``import``, ``crop`` and ``georef``."""
 
 from __future__ import annotations
 
@@ -113,6 +113,25 @@ def import_source(
               f"clearance {clearance:g} m recorded")
 
 
+def crop(
+    map_path: MapArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="Destination .npz (or .3dmap, written at 1 m from the origin).")],
+    lo: Annotated[tuple[int, int, int], typer.Option(help="First voxel of the box: I J K.")],
+    shape: Annotated[tuple[int, int, int], typer.Option(help="Voxels of the box along x y z.")],
+) -> None:
+    """Cut a box of voxels out of a map (a region of a survey, a crop of a Moving AI map) and save it."""
+    if output.suffix.lower() not in (".npz", ".3dmap"):
+        raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
+    box = load_map(map_path).crop(lo, shape)
+    if output.suffix.lower() == ".3dmap":
+        write_3dmap(box, output)
+    else:
+        save_grid(box, output)
+    dims = " x ".join(map(str, box.shape))
+    out.print(f"wrote {output}: {dims} voxels from voxel {' '.join(map(str, lo))} of {map_path}, "
+              f"{100 * box.occupied_fraction:.1f} % blocked")
+
+
 def georef(
     map_path: Annotated[Path, typer.Argument(help="Map file (.npz or .3dmap).")],
     lat: Annotated[float, typer.Option(help="Latitude of the map origin (x = y = 0), degrees.")],
@@ -132,4 +151,4 @@ def georef(
               f"surface z {origin.surface_z:g} m; voxels above it blocked)")
 
 
-COMMANDS = {"generate": generate, "info": info, "import": import_source, "georef": georef}
+COMMANDS = {"generate": generate, "info": info, "import": import_source, "crop": crop, "georef": georef}

@@ -123,6 +123,43 @@ class OccupancyGrid:
         occupancy[:, :, tops > surface_z + 1e-9 * self.resolution] = True
         return OccupancyGrid(occupancy, self.resolution, self.origin, {**self.metadata, "surface_z": surface_z})
 
+    def crop(self, lo, shape) -> OccupancyGrid:
+        """The box of ``shape`` voxels whose first voxel is ``lo``, left where it lies in the world.
+
+        The crop's origin is this map's voxel ``lo`` corner, so a point keeps its
+        coordinates. Leaving the crop is forbidden like leaving any map, so a path
+        planned in it keeps its clearance from obstacles beyond its faces too.
+        ``metadata["crop"]`` records ``lo``, ``shape`` and this map's fingerprint; the
+        water surface is kept when it lies within the crop's height range.
+
+        Parameters
+        ----------
+        lo : array_like of int, shape (3,)
+            First voxel, ``>= 0``.
+        shape : array_like of int, shape (3,)
+            Voxels along x, y and z, ``>= 1``, with ``lo + shape <= self.shape``.
+
+        Raises
+        ------
+        ValueError
+            When the box is empty or does not lie inside the map.
+        """
+        lo, size = (np.asarray(v, dtype=np.int64).reshape(-1) for v in (lo, shape))
+        if lo.shape != (3,) or size.shape != (3,):
+            raise ValueError("a crop needs three voxel indices and three voxel counts")
+        if np.any(lo < 0) or np.any(size < 1) or np.any(lo + size > np.array(self.shape)):
+            dims = " x ".join(map(str, self.shape))
+            raise ValueError(f"crop {' '.join(map(str, size))} voxels from {' '.join(map(str, lo))} "
+                             f"does not lie inside the {dims} map")
+        hi = lo + size
+        origin = self.origin + self.resolution * lo
+        meta = {k: v for k, v in self.metadata.items() if k != "surface_z"}
+        meta["crop"] = {"lo": lo.tolist(), "shape": size.tolist(), "of": self.fingerprint()}
+        if "surface_z" in self.metadata and origin[2] < self.surface_z <= self.origin[2] + self.resolution * hi[2]:
+            meta["surface_z"] = self.surface_z
+        occupancy = self.occupancy[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]].copy()
+        return OccupancyGrid(occupancy, self.resolution, origin, meta)
+
     def world_to_voxel(self, points: np.ndarray) -> np.ndarray:
         """Continuous voxel coordinates of world points.
 
