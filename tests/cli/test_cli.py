@@ -8,7 +8,7 @@ import pytest
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
 
-from cli_helpers import run
+from cli_helpers import one_line_error, run
 
 
 @pytest.fixture
@@ -184,3 +184,12 @@ def test_module_entry_point_and_help():
         assert command in done.stdout
     bad = subprocess.run([sys.executable, "-m", "pierguard", "generate", "map9", "-o", "x.npz"], capture_output=True, text=True)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "map9" in bad.stderr
+
+
+def test_crop_writes_the_box_as_3dmap_and_refuses_a_box_outside(monkeypatch, capsys, room, tmp_path):
+    target = tmp_path / "box.3dmap"
+    code, out, _ = run(monkeypatch, capsys, "crop", room, "-o", target, "--lo", 2, 1, 0, "--shape", 5, 6, 4)
+    assert code == 0 and "wrote" in out
+    assert np.array_equal(load_map(target).occupancy, load_map(room).occupancy[2:7, 1:7, 0:4])
+    code, _, err = run(monkeypatch, capsys, "crop", room, "-o", target, "--lo", 2, 1, 0, "--shape", 50, 6, 4)
+    assert "does not lie inside" in one_line_error(code, err)

@@ -100,3 +100,27 @@ def test_inflation_equals_the_cube_distance_definition_by_brute_force():
 def test_inflation_rejects_bad_radius(radius):
     with pytest.raises(ValueError, match="clearance"):
         make().inflate(radius)
+
+
+def test_crop_keeps_every_voxel_where_it_lies_in_the_world():
+    rng = np.random.default_rng(5)
+    grid = OccupancyGrid(rng.random((9, 7, 6)) < 0.3, 0.5, (1.0, -2.0, 3.0), {"name": "m", "surface_z": 5.5})
+    for _ in range(20):
+        lo = rng.integers(0, grid.shape)
+        size = [int(rng.integers(1, n - a + 1)) for n, a in zip(grid.shape, lo)]
+        box = grid.crop(lo, size)
+        assert box.shape == tuple(size) and box.resolution == 0.5 and box.metadata["name"] == "m"
+        assert box.metadata["crop"] == {"lo": lo.tolist(), "shape": size, "of": grid.fingerprint()}
+        for index in np.ndindex(*size):
+            source = tuple(int(a) + b for a, b in zip(lo, index))
+            assert box.occupancy[index] == grid.occupancy[source]
+            assert np.array_equal(box.index_to_world(index), grid.index_to_world(source))
+        top = 3.0 + 0.5 * (lo[2] + size[2])
+        assert box.metadata.get("surface_z") == (5.5 if 3.0 + 0.5 * lo[2] < 5.5 <= top else None)
+
+
+@pytest.mark.parametrize("lo, shape", [((0, 0, 0), (5, 4, 4)), ((-1, 0, 0), (2, 2, 2)), ((1, 1, 1), (4, 3, 0)),
+                                       ((0, 0), (1, 1, 1))])
+def test_crop_outside_the_map_is_refused(lo, shape):
+    with pytest.raises(ValueError, match="crop"):
+        OccupancyGrid(np.zeros((4, 4, 4), bool)).crop(lo, shape)
