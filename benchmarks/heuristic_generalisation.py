@@ -10,8 +10,10 @@ free space, 0.5 m clearance), and every model's region at its own calibrated thr
 is scored: connectivity (start and goal joined), IoU with the label, recall of the
 label path and region size (the paper's metrics,
 :func:`pierguard.heuristic.region.region_scores`). The families are the dataset's
-(:data:`pierguard.heuristic.dataset.FAMILY_BUILDERS`) and the demo pier imported from
-its synthetic scan (``benchmarks/suites/maps/demo_scan.npz``, its own shape).
+(:data:`pierguard.heuristic.dataset.FAMILY_BUILDERS`), the demo pier imported from
+its synthetic scan (``benchmarks/suites/maps/demo_scan.npz``, its own shape) and, when
+they have been written (``benchmarks/movingai_crops.py``), the Moving AI suite's crops
+(``--maps`` hard problems on each, a point robot as in that suite).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from pierguard.problems.generate import sample_problems
 from pierguard.world.io import load_map
 
 SCAN = Path(__file__).parent / "suites" / "maps" / "demo_scan.npz"
+CROPS = sorted((Path(__file__).parent / "suites" / "maps" / "movingai").glob("*.3dmap"))
 
 
 def labelled(family: str, maps: int, label_path: str = "astar") -> list:
@@ -36,6 +39,8 @@ def labelled(family: str, maps: int, label_path: str = "astar") -> list:
     found = []
     if family == "demo_scan":
         problems = sample_problems(load_map(SCAN), 2 * maps, rng=1000, clearance=0.5, hard=True)
+    elif family == "movingai":
+        problems = [p for crop in CROPS for p in sample_problems(load_map(crop), maps, rng=1000, clearance=0.0, hard=True)]
     else:
         spec = ds.DatasetSpec(samples=2 * maps, size=64, seed=1000, problems_per_map=2, families=(family,))
         problems = [p for k in range(maps) for p in ds.labelled_map(spec, k, 2)[1]]
@@ -68,7 +73,7 @@ def main() -> None:
     print("families each model trained on:", {k: ",".join(v) for k, v in trained.items()})
     print(f"{args.maps} maps x 2 problems per family, {args.label_path} labels; region at each model's threshold\n")
     print(f"{'family':13s} {'model':22s} {'seen':>5s} {'connect':>8s} {'IoU':>6s} {'recall':>7s} {'voxels':>8s}")
-    for family in (*ds.FAMILY_BUILDERS, "demo_scan"):
+    for family in (*ds.FAMILY_BUILDERS, "demo_scan", *(["movingai"] if CROPS else [])):
         samples = labelled(family, args.maps, args.label_path)
         for name, model in models.items():
             s = scores(model, samples)

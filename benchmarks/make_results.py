@@ -1,8 +1,10 @@
 """Assemble ``benchmarks/RESULTS.md`` from finished benchmark folders.
 
     python benchmarks/make_results.py --paper results/paper --scalability results/scalability \\
-        --generalisation results/generalisation --ablation runs/ablation --notes benchmarks/results-notes.md
+        --generalisation results/generalisation --movingai results/movingai --ablation runs/ablation \\
+        --notes benchmarks/results-notes.md
 
+``--movingai`` is optional: that suite needs a map that is downloaded, not shipped.
 Copies the figures into ``benchmarks/figures/`` and writes the tables, the target
 checks, the commands, the machine and the date. The notes file holds the reading of
 the figures, kept by hand.
@@ -25,6 +27,7 @@ COMMANDS = {
     "paper": "pierguard bench benchmarks/suites/paper.toml --out results/paper --jobs 1",
     "scalability": "pierguard bench benchmarks/suites/scalability.toml --out results/scalability --jobs 1",
     "generalisation": "pierguard bench benchmarks/suites/generalisation.toml --out results/generalisation --jobs 1",
+    "movingai": "pierguard bench benchmarks/suites/movingai.toml --out results/movingai --jobs 1",
     "ablation": "pierguard ablation --data data/ds30k --config configs/ablation.toml --out runs/ablation --problems 10 --seeds 5",
 }
 
@@ -86,11 +89,30 @@ def _figures(folder: Path, prefix: str) -> list[str]:
     return lines
 
 
+def _movingai(folder: Path | None) -> list[str]:
+    """The Moving AI suite's section, or a line saying it was not run."""
+    read = lambda path: path.read_text(encoding="utf-8").strip()
+    head = ["## Generalisation: crops of a public Moving AI map, held out", ""]
+    if folder is None:
+        return [*head, "Not run for this page (its map is downloaded, not shipped; see `benchmarks/suites/movingai.toml`).", ""]
+    return [
+        *head, "`python benchmarks/movingai_crops.py A1.3dmap --out benchmarks/suites/maps/movingai`, then "
+        f"`{COMMANDS['movingai']}` ({_sessions(folder)})", "",
+        "Two 64³ crops of the Warframe map `A1.3dmap` (Moving AI 3-D benchmarks), 1 m voxels, a point robot; "
+        "the shipped model never saw such a map. One table per crop.", "",
+        read(folder / "table1.md"), "",
+        "### Reference optima", "", *_references(folder), "",
+        "### Time to first solution and to the optimum, OMPL side by side", "", read(folder / "times.md"), "",
+        "### Ratios to PierGuard and the targets", "", read(folder / "ratios.md"), "",
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--paper", type=Path, required=True)
     parser.add_argument("--scalability", type=Path, required=True)
     parser.add_argument("--generalisation", type=Path, required=True)
+    parser.add_argument("--movingai", type=Path, help="the Moving AI suite's folder (optional)")
     parser.add_argument("--ablation", type=Path, required=True)
     parser.add_argument("--notes", type=Path, required=True)
     args = parser.parse_args()
@@ -100,8 +122,8 @@ def main() -> None:
         "# Benchmark results", "",
         f"One full run on {_machine()}, {today}. Regenerate this page with "
         "`python benchmarks/make_results.py --paper results/paper --scalability results/scalability "
-        "--generalisation results/generalisation --ablation runs/ablation --notes benchmarks/results-notes.md` "
-        "after the four commands below.", "",
+        "--generalisation results/generalisation --movingai results/movingai --ablation runs/ablation "
+        "--notes benchmarks/results-notes.md` after the commands below.", "",
         read(args.notes), "",
         "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}` ({_sessions(args.paper)})", "",
         read(args.paper / "table1.md"), "",
@@ -123,6 +145,7 @@ def main() -> None:
         "### Reference optima", "", *_references(args.generalisation), "",
         "### Time to first solution and to the optimum, OMPL side by side", "", read(args.generalisation / "times.md"), "",
         "### Ratios to PierGuard and the targets", "", read(args.generalisation / "ratios.md"), "",
+        *_movingai(args.movingai),
         "## Table II: loss ablation", "", f"`{COMMANDS['ablation']}`", "",
         read(args.ablation / "ablation.md"), "",
     ]
