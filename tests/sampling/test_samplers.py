@@ -152,6 +152,9 @@ def test_informed_region_falls_back_to_the_informed_set_when_they_do_not_meet(pr
     [
         (lambda p: RegionSampler(p, np.ones((2, 2, 2))), "shape"),
         (lambda p: RegionSampler(p, -np.ones(p.grid.shape)), "non-negative"),
+        (lambda p: RegionSampler(p, np.full(p.grid.shape, np.nan, np.float32)), "finite"),
+        (lambda p: RegionSampler(p, np.full(p.grid.shape, np.inf)), "finite"),
+        (lambda p: RegionSampler(p, np.full(p.grid.shape, "a")), "numbers"),
         (lambda p: RegionSampler(p, np.zeros(p.grid.shape)), "no weight"),
         (lambda p: MixtureSampler(UniformSampler(p), 1.5), "mu"),
         (lambda p: CylinderSampler(p, tube_scale=0.0), "tube_scale"),
@@ -390,3 +393,14 @@ def test_the_spheroid_frame_equals_numpys_cross_products_exactly():
         rot = kernels._basis(*axis)
         assert np.array_equal(rot, np.stack([a, b, np.cross(a, b)], axis=1))
         assert np.allclose(rot.T @ rot, np.eye(3), atol=1e-12)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64, np.bool_, np.int16])
+def test_region_cells_are_the_free_weighted_voxels_in_c_order(problem, dtype):
+    """The sampler's cells and weights against numpy's flatnonzero over the free voxels of positive weight."""
+    rng = np.random.default_rng(7)
+    volume = (rng.random(problem.grid.shape) * 3).astype(dtype) * (rng.random(problem.grid.shape) < 0.4)
+    region = RegionSampler(problem, volume)
+    flat = np.flatnonzero((volume > 0) & ~problem.checker.blocked)
+    assert np.array_equal(region.cells, np.stack(np.unravel_index(flat, volume.shape), axis=1))
+    assert region.weights.dtype == np.float64 and np.array_equal(region.weights, volume.ravel()[flat].astype(np.float64))

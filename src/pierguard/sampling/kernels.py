@@ -221,6 +221,46 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
 
 
 @njit(cache=True, nogil=True)
+def weighted_cells(volume, blocked):
+    """The free voxels of positive weight in ``volume`` (nx, ny, nz), in C order.
+
+    Returns
+    -------
+    cells : ndarray of int64, shape (m, 3)
+    weights : ndarray of float64, shape (m,)
+    bad : bool
+        Whether some weight is negative or not finite (then ``m`` is 0).
+    """
+    nx, ny, nz = volume.shape
+    per_row = np.zeros((nx, ny), np.int64)
+    bad = False
+    for a in range(nx):
+        for b in range(ny):
+            m = 0
+            for c in range(nz):
+                w = volume[a, b, c]
+                bad |= not (w >= 0.0 and w < np.inf)
+                m += (w > 0.0) & (not blocked[a, b, c])
+            per_row[a, b] = m
+    if bad:
+        return np.empty((0, 3), np.int64), np.empty(0, np.float64), True
+    cells = np.empty((per_row.sum(), 3), np.int64)
+    weights = np.empty(cells.shape[0], np.float64)
+    j = 0
+    for a in range(nx):
+        for b in range(ny):
+            if per_row[a, b] == 0:
+                continue
+            for c in range(nz):
+                w = volume[a, b, c]
+                if w > 0.0 and not blocked[a, b, c]:
+                    cells[j, 0], cells[j, 1], cells[j, 2] = a, b, c
+                    weights[j] = w
+                    j += 1
+    return cells, weights, False
+
+
+@njit(cache=True, nogil=True)
 def fill_region(out, state, cdf, cells):
     """A voxel of ``cells`` (m, 3) drawn in proportion to its probability (``cdf``, cumulative), then uniform inside."""
     total = cdf[cdf.shape[0] - 1]

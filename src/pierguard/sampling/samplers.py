@@ -237,16 +237,18 @@ class RegionSampler(Sampler):
 
     def __init__(self, problem: Problem, volume: np.ndarray) -> None:
         super().__init__(problem)
-        volume = np.asarray(volume, dtype=np.float64)
+        volume = np.asarray(volume)
         if volume.shape != problem.grid.shape:
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
-        if not np.all(np.isfinite(volume)) or np.any(volume < 0):
+        if volume.dtype.kind not in "biuf":
+            raise ValueError(f"region volume must hold numbers, got dtype {volume.dtype}")
+        if volume.dtype != np.float32:  # one compiled kernel for the network's float32, one for the rest
+            volume = volume.astype(np.float64, copy=False)
+        self.cells, self.weights, bad = kernels.weighted_cells(np.ascontiguousarray(volume), problem.checker.blocked)
+        if bad:
             raise ValueError("region volume must be finite and non-negative")
-        flat = np.flatnonzero((volume > 0) & ~problem.checker.blocked)
-        if len(flat) == 0:
+        if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
-        self.cells = np.stack(np.unravel_index(flat, volume.shape), axis=1)
-        self.weights = volume.ravel()[flat]
         self.cdf = np.cumsum(self.weights)
         self._culled: tuple[float, np.ndarray, np.ndarray] | None = None
 
