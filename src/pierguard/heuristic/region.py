@@ -10,7 +10,10 @@ and their share ``mu`` of uniform samples covers what it misses.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
+
+from pierguard.world.arrays import network_index
 
 DEFAULT_THRESHOLD = 0.5
 """Probability from which a voxel belongs to the heuristic region."""
@@ -32,6 +35,36 @@ def region_volume(probability: np.ndarray, blocked: np.ndarray, start: np.ndarra
     """Sampling weights (nx, ny, nz) float64: ``probability`` inside :func:`region_mask`, else 0."""
     mask = region_mask(probability, blocked, start, goal, threshold)
     return np.where(mask, np.maximum(probability, threshold), 0.0)
+
+
+def network_volume(network: np.ndarray, blocked: np.ndarray, start: np.ndarray, goal: np.ndarray,
+                   threshold: float = DEFAULT_THRESHOLD) -> np.ndarray:
+    """:func:`region_volume` of a network's output (g, g, g) read back at each voxel of ``blocked`` (nx, ny, nz).
+
+    The same float32 volume as ``region_volume(resample_nearest(network, blocked.shape), ...)``
+    in one pass over the map, without the resampled probability and the mask in between.
+    """
+    network = np.ascontiguousarray(network, dtype=np.float32)
+    index = [network_index(np.arange(n), n, g) for n, g in zip(blocked.shape, network.shape)]
+    out = np.empty(blocked.shape, np.float32)
+    _network_volume(network, blocked, *index, np.float32(threshold), out)
+    for end in (start, goal):
+        voxel = tuple(np.asarray(end, dtype=np.int64))
+        out[voxel] = max(network[tuple(i[v] for i, v in zip(index, voxel))], np.float32(threshold))
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _network_volume(network, blocked, index0, index1, index2, threshold, out):
+    """``out[a, b, c]`` = max(p, threshold) where ``p = network[index0[a], index1[b], index2[c]] >= threshold``
+    and the voxel is free, else 0."""
+    zero = np.float32(0.0)
+    for a in range(out.shape[0]):
+        for b in range(out.shape[1]):
+            row = network[index0[a], index1[b]]
+            for c in range(out.shape[2]):
+                p = row[index2[c]]
+                out[a, b, c] = p if p >= threshold and not blocked[a, b, c] else zero
 
 
 def connected(mask: np.ndarray, start: np.ndarray, goal: np.ndarray) -> bool:

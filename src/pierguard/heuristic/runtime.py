@@ -18,7 +18,7 @@ import numpy as np
 
 from pierguard.errors import PierGuardError
 from pierguard.heuristic.encoding import encode
-from pierguard.heuristic.region import DEFAULT_THRESHOLD, region_volume
+from pierguard.heuristic.region import DEFAULT_THRESHOLD, network_volume
 from pierguard.problems.problem import Problem
 from pierguard.world.arrays import resample_nearest
 
@@ -100,7 +100,8 @@ class HeuristicModel:
         blocked = problem.checker.blocked
         inflated = problem.checker.inflated
         start, goal = inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal)
-        return region_volume(self.probability(blocked, start, goal), blocked, start, goal, self.threshold)
+        e1, e2 = encode(blocked, start, goal, self.grid)
+        return network_volume(self.run(e1[None], e2[None])[0, 0], blocked, start, goal, self.threshold)
 
 
 def _shipped_bytes(name: str) -> bytes:
