@@ -27,7 +27,7 @@ import numpy as np
 from pierguard.bench.reference import reference_optimum
 from pierguard.heuristic.encoding import encode
 from pierguard.heuristic.labels import corridor
-from pierguard.heuristic.region import region_volume
+from pierguard.heuristic.region import network_volume, region_volume
 from pierguard.heuristic.runtime import HeuristicModel, shipped_model
 from pierguard.planners.api import plan
 from pierguard.planners.result import Budget
@@ -46,8 +46,21 @@ def median_time(fn, repeats: int) -> float:
     return float(np.median(times))
 
 
+def _numpy_sampler_build(problem, volume) -> None:
+    """The region sampler's build as numpy passes over the whole map (how it was built before its kernel)."""
+    volume = np.asarray(volume, dtype=np.float64)
+    assert np.all(np.isfinite(volume)) and not np.any(volume < 0)
+    flat = np.flatnonzero((volume > 0) & ~problem.checker.blocked)
+    np.cumsum(volume.ravel()[flat]), np.stack(np.unravel_index(flat, volume.shape), axis=1)
+
+
+STAGES = ("encode", "network", "volume", "sampler", "numpy volume", "numpy sampler")
+"""The stages of a region, then the two numpy baselines measured beside them."""
+
+
 def stages(model, problem, repeats: int = 15) -> dict[str, float]:
-    """Median milliseconds of each stage of ``model.heuristic(problem)``, plus building its sampler."""
+    """Median milliseconds of each stage of ``model.heuristic(problem)`` and of building its sampler, and of
+    the numpy passes the one-pass kernels replaced (resample then mask; the sampler's build), in the same loop."""
     blocked = problem.checker.blocked
     start, goal = problem.checker.inflated.voxel_of(problem.start), problem.checker.inflated.voxel_of(problem.goal)
     found: dict[str, list[float]] = {}
@@ -57,13 +70,15 @@ def stages(model, problem, repeats: int = 15) -> dict[str, float]:
         marks.append(time.perf_counter())
         out = model.run(e1[None], e2[None])[0, 0]
         marks.append(time.perf_counter())
-        probability = resample_nearest(out, blocked.shape)
-        marks.append(time.perf_counter())
-        volume = region_volume(probability, blocked, start, goal, model.threshold)
+        volume = network_volume(out, blocked, start, goal, model.threshold)
         marks.append(time.perf_counter())
         RegionSampler(problem, volume)
         marks.append(time.perf_counter())
-        for name, a, b in zip(("encode", "network", "resample", "region", "sampler"), marks, marks[1:]):
+        region_volume(resample_nearest(out, blocked.shape), blocked, start, goal, model.threshold)
+        marks.append(time.perf_counter())
+        _numpy_sampler_build(problem, volume)
+        marks.append(time.perf_counter())
+        for name, a, b in zip(STAGES, marks, marks[1:]):
             found.setdefault(name, []).append(1e3 * (b - a))
     return {name: float(np.median(v)) for name, v in found.items()}
 
@@ -71,11 +86,13 @@ def stages(model, problem, repeats: int = 15) -> dict[str, float]:
 def by_shape(load) -> None:
     """Where the region's time goes on maps of several shapes, with 1 and 2 inference threads; ``load(threads)``
     gives a model."""
-    print("\nregion stages by map shape, median ms (network input is always the model's cube):")
-    print(f"{'map':<14}{'threads':>8}{'encode':>8}{'network':>9}{'resample':>9}{'region':>8}{'sampler':>8}{'total':>8}")
+    print("\nregion stages by map shape, median ms (network input is always the model's cube); total: the first four;")
+    print("numpy: the passes the one-pass volume and sampler kernels replaced, timed in the same loop")
+    print(f"{'map':<14}{'threads':>8}{'encode':>8}{'network':>9}{'volume':>8}{'sampler':>8}{'total':>8}"
+          f"{'numpy volume':>14}{'numpy sampler':>15}")
     for threads in (1, 2):
         model = load(threads)
-        for shape in ((64, 64, 64), (64, 64, 24), (128, 128, 32)):
+        for shape in ((64, 64, 64), (64, 64, 24), (128, 128, 32), (128, 128, 128)):
             problem = sample_problems(scenes.map2(1, shape=shape), 1, rng=3, hard=True)[0]
             fresh = load(threads)
             began = time.perf_counter()
@@ -83,8 +100,8 @@ def by_shape(load) -> None:
             first = 1e3 * (time.perf_counter() - began)
             t = stages(model, problem)
             print(f"{'x'.join(map(str, shape)):<14}{threads:>8}" + "".join(f"{t[k]:>{w}.1f}" for k, w in
-                  zip(("encode", "network", "resample", "region", "sampler"), (8, 9, 9, 8, 8)))
-                  + f"{sum(t.values()):>8.1f}   first call of a fresh session {first:.1f}")
+                  zip(STAGES[:4], (8, 9, 8, 8))) + f"{sum(t[k] for k in STAGES[:4]):>8.1f}"
+                  + f"{t['numpy volume']:>14.1f}{t['numpy sampler']:>15.1f}   first call of a fresh session {first:.1f}")
 
 
 def main() -> None:
