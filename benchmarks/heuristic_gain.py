@@ -8,8 +8,9 @@ the unlowered original to compare in alternating processes).
    (encoding, onnxruntime, resampling and masking), against the dilated A* corridor
    built for the same problem in the same process; then the same split into its
    stages on maps of other shapes (the network always sees its own cube, so only
-   pooling and resampling scale with the map), with one and two onnxruntime threads,
-   and the first call of a fresh session.
+   pooling, the volume and the sampler's build scale with the map), with one and two
+   onnxruntime threads, beside the numpy passes the one-pass volume and sampler
+   kernels replaced, and the first call of a fresh session.
 2. Gain: iterations and time (inference included) to 1 % of a reference optimum
    (:func:`pierguard.bench.reference.reference_optimum`) for ``pierguard`` with the
    shipped model and ``rrt_star_connect`` (the same B-RRT* with uniform sampling), with
