@@ -1,18 +1,12 @@
 """The rule that picks the Moving AI suite's crops, against a brute force over every window."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "movingai_crops.py"
+from repo_scripts import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("movingai_crops", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/movingai_crops.py")
 
 
 def _brute(occupancy, size, count):

@@ -5,7 +5,6 @@ below the water surface and above the scanned seabed, and keep nearly the cleara
 from the true pier the scan was taken of (less the scan's few centimetres of noise).
 """
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -16,16 +15,13 @@ from pierguard.world.io import load_map
 
 from cli_helpers import run
 from geometry import clearance_of
+from repo_scripts import load_script
 
-ROOT = Path(__file__).resolve().parents[2]
 START, GOAL = ("29.666", "26.688", "7.648"), ("0.666", "20.188", "10.648")
 
 
 def _make_scan(path: Path) -> Path:
-    spec = importlib.util.spec_from_file_location("make_scan", ROOT / "examples" / "make_scan.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main(path=path)
+    return load_script("examples/make_scan.py").main(path=path)
 
 
 def test_the_readme_walk_gives_a_plan_that_keeps_its_clearance(monkeypatch, capsys, tmp_path):

@@ -1,23 +1,18 @@
 """The maintainers' release tool installs a run as a model the runtime accepts, with its card."""
 
 import hashlib
-import importlib.util
 import json
 from pathlib import Path
 
 from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicModel
 from pierguard.heuristic.train import TrainConfig, train
 
+from repo_scripts import load_script
 from tiny import tiny_config
-
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "install_model.py"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("install_model", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("scripts/install_model.py")
 
 
 def test_install_writes_the_model_and_both_cards(tiny_dataset, tmp_path):

@@ -1,7 +1,6 @@
 """The maintainers' lowering tool rewrites a model in place only when it computes the same probabilities."""
 
 import hashlib
-import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -14,16 +13,14 @@ from pierguard.heuristic.lowering import LOWERING
 from pierguard.heuristic.network import build_network
 from pierguard.heuristic.runtime import SHIPPED_CARD, HeuristicModel
 
+from repo_scripts import load_script
 from tiny import unlowered_export
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _tool(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(f"scripts/{name}.py")
 
 
 def _unlowered(path: Path) -> Path:
