@@ -68,7 +68,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     for fraction, lo in windows(grid.occupancy, args.size, args.count):
         path = args.out / f"{args.map.stem}-{lo[0]}-{lo[1]}-{lo[2]}.3dmap"
-        write_3dmap(grid.crop(lo, (args.size,) * 3), path)
+        write_3dmap(grid.crop(lo, (args.size,) * 3, clearance=0.0), path)  # a point robot, as in the suite
         print(f"wrote {path}: {args.size}^3 from voxel {lo}, {100 * fraction:.2f} % blocked")
 
 

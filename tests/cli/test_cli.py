@@ -188,8 +188,12 @@ def test_module_entry_point_and_help():
 
 def test_crop_writes_the_box_as_3dmap_and_refuses_a_box_outside(monkeypatch, capsys, room, tmp_path):
     target = tmp_path / "box.3dmap"
-    code, out, _ = run(monkeypatch, capsys, "crop", room, "-o", target, "--lo", 2, 1, 0, "--shape", 5, 6, 4)
+    code, out, _ = run(monkeypatch, capsys, "crop", room, "-o", target, "--lo", 2, 1, 0, "--shape", 5, 6, 4, "--clearance", 0)
     assert code == 0 and "wrote" in out
     assert np.array_equal(load_map(target).occupancy, load_map(room).occupancy[2:7, 1:7, 0:4])
+    code, out, _ = run(monkeypatch, capsys, "crop", room, "-o", tmp_path / "box.npz", "--lo", 6, 1, 0, "--shape", 4, 6, 4)
+    held = load_map(tmp_path / "box.npz")
+    assert code == 0 and held.metadata["clearance"] == 0.5 == held.metadata["crop"]["clearance"]  # the default
+    assert held.occupancy[0].all() and not held.occupancy[1:].any()  # the wall at x = 5 lies beyond the box
     code, _, err = run(monkeypatch, capsys, "crop", room, "-o", target, "--lo", 2, 1, 0, "--shape", 50, 6, 4)
     assert "does not lie inside" in one_line_error(code, err)

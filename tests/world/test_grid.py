@@ -108,9 +108,9 @@ def test_crop_keeps_every_voxel_where_it_lies_in_the_world():
     for _ in range(20):
         lo = rng.integers(0, grid.shape)
         size = [int(rng.integers(1, n - a + 1)) for n, a in zip(grid.shape, lo)]
-        box = grid.crop(lo, size)
+        box = grid.crop(lo, size, clearance=0.0)
         assert box.shape == tuple(size) and box.resolution == 0.5 and box.metadata["name"] == "m"
-        assert box.metadata["crop"] == {"lo": lo.tolist(), "shape": size, "of": grid.fingerprint()}
+        assert box.metadata["crop"] == {"lo": lo.tolist(), "shape": size, "clearance": 0.0, "of": grid.fingerprint()}
         for index in np.ndindex(*size):
             source = tuple(int(a) + b for a, b in zip(lo, index))
             assert box.occupancy[index] == grid.occupancy[source]
@@ -123,4 +123,26 @@ def test_crop_keeps_every_voxel_where_it_lies_in_the_world():
                                        ((0, 0), (1, 1, 1))])
 def test_crop_outside_the_map_is_refused(lo, shape):
     with pytest.raises(ValueError, match="crop"):
-        OccupancyGrid(np.zeros((4, 4, 4), bool)).crop(lo, shape)
+        OccupancyGrid(np.zeros((4, 4, 4), bool)).crop(lo, shape, clearance=0.0)
+
+
+def _cube_distance(u, v, resolution):
+    """Distance between the closed cubes of voxels u and v (brute force of the inflation rule)."""
+    gap = np.maximum(np.abs(np.asarray(u) - np.asarray(v)) - 1, 0)
+    return resolution * float(np.sqrt(np.sum(gap**2)))
+
+
+@pytest.mark.parametrize("clearance", [0.3, 0.5, 1.2])
+def test_crop_blocks_exactly_the_voxels_too_close_to_obstacles_beyond_it(clearance):
+    rng = np.random.default_rng(11)
+    grid = OccupancyGrid(rng.random((10, 9, 8)) < 0.08, 0.5, (0.0, 0.0, 0.0), {"clearance": 0.4})
+    lo, size = np.array([2, 3, 1]), np.array([5, 4, 5])
+    box = grid.crop(lo, size, clearance=clearance)
+    beyond = [v for v in np.argwhere(grid.occupancy) if np.any(v < lo) or np.any(v >= lo + size)]
+    for index in np.ndindex(*size):
+        source = lo + np.array(index)
+        near = any(_cube_distance(source, v, 0.5) < clearance for v in beyond)
+        assert box.occupancy[index] == (grid.occupancy[tuple(source)] or near), index
+    assert box.metadata["clearance"] == min(clearance, 0.4) and box.metadata["crop"]["clearance"] == clearance
+    with pytest.raises(ValueError, match="clearance"):
+        grid.crop(lo, size, clearance=-1.0)

@@ -118,18 +118,20 @@ def crop(
     output: Annotated[Path, typer.Option("-o", "--output", help="Destination .npz (or .3dmap, written at 1 m from the origin).")],
     lo: Annotated[tuple[int, int, int], typer.Option(help="First voxel of the box: I J K.")],
     shape: Annotated[tuple[int, int, int], typer.Option(help="Voxels of the box along x y z.")],
+    clearance: Annotated[Optional[float], typer.Option(help="The largest clearance (m) the crop will be planned with: voxels within it of an obstacle beyond the box are blocked (default: the map's, else 0.5; 0 for a point robot).")] = None,
 ) -> None:
     """Cut a box of voxels out of a map (a region of a survey, a crop of a Moving AI map) and save it."""
     if output.suffix.lower() not in (".npz", ".3dmap"):
         raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
-    box = load_map(map_path).crop(lo, shape)
+    grid = load_map(map_path)
+    box = grid.crop(lo, shape, clearance=clearance_of(grid, clearance)[0])
     if output.suffix.lower() == ".3dmap":
         write_3dmap(box, output)
     else:
         save_grid(box, output)
     dims = " x ".join(map(str, box.shape))
     out.print(f"wrote {output}: {dims} voxels from voxel {' '.join(map(str, lo))} of {map_path}, "
-              f"{100 * box.occupied_fraction:.1f} % blocked")
+              f"{100 * box.occupied_fraction:.1f} % blocked, safe to plan with a clearance up to {box.metadata['crop']['clearance']:g} m")
 
 
 def georef(

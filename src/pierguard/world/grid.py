@@ -123,14 +123,18 @@ class OccupancyGrid:
         occupancy[:, :, tops > surface_z + 1e-9 * self.resolution] = True
         return OccupancyGrid(occupancy, self.resolution, self.origin, {**self.metadata, "surface_z": surface_z})
 
-    def crop(self, lo, shape) -> OccupancyGrid:
+    def crop(self, lo, shape, *, clearance: float) -> OccupancyGrid:
         """The box of ``shape`` voxels whose first voxel is ``lo``, left where it lies in the world.
 
         The crop's origin is this map's voxel ``lo`` corner, so a point keeps its
-        coordinates. Leaving the crop is forbidden like leaving any map, so a path
-        planned in it keeps its clearance from obstacles beyond its faces too.
-        ``metadata["crop"]`` records ``lo``, ``shape`` and this map's fingerprint; the
-        water surface is kept when it lies within the crop's height range.
+        coordinates. What lies beyond the crop is not lost to safety: every voxel of the
+        crop whose cube comes within ``clearance`` of a blocked voxel beyond it is
+        blocked too (the rule of :meth:`inflate`), and leaving the crop is forbidden like
+        leaving any map, so a path planned on the crop with at most ``clearance`` keeps
+        it from every blocked voxel of this map. ``metadata["crop"]`` records ``lo``,
+        ``shape``, ``clearance`` and this map's fingerprint, ``metadata["clearance"]``
+        the clearance (unless this map records a smaller one); the water surface is kept
+        when it lies within the crop's height range.
 
         Parameters
         ----------
@@ -138,11 +142,14 @@ class OccupancyGrid:
             First voxel, ``>= 0``.
         shape : array_like of int, shape (3,)
             Voxels along x, y and z, ``>= 1``, with ``lo + shape <= self.shape``.
+        clearance : float
+            Metres, ``>= 0``: the largest clearance the crop will be planned with
+            (0 for a point robot: then no voxel is added).
 
         Raises
         ------
         ValueError
-            When the box is empty or does not lie inside the map.
+            When the box is empty or does not lie inside the map, or for a bad clearance.
         """
         lo, size = (np.asarray(v, dtype=np.int64).reshape(-1) for v in (lo, shape))
         if lo.shape != (3,) or size.shape != (3,):
@@ -151,14 +158,31 @@ class OccupancyGrid:
             dims = " x ".join(map(str, self.shape))
             raise ValueError(f"crop {' '.join(map(str, size))} voxels from {' '.join(map(str, lo))} "
                              f"does not lie inside the {dims} map")
+        clearance = float(clearance)
+        if not np.isfinite(clearance) or clearance < 0:
+            raise ValueError(f"clearance must be a non-negative number of metres, got {clearance:g}")
         hi = lo + size
+        occupancy = self.occupancy[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]].copy()
+        if clearance > 0:
+            occupancy |= self._near_beyond(lo, hi, clearance)
         origin = self.origin + self.resolution * lo
         meta = {k: v for k, v in self.metadata.items() if k != "surface_z"}
-        meta["crop"] = {"lo": lo.tolist(), "shape": size.tolist(), "of": self.fingerprint()}
+        meta["crop"] = {"lo": lo.tolist(), "shape": size.tolist(), "clearance": clearance, "of": self.fingerprint()}
+        meta["clearance"] = min(clearance, float(self.metadata.get("clearance", clearance)))
         if "surface_z" in self.metadata and origin[2] < self.surface_z <= self.origin[2] + self.resolution * hi[2]:
             meta["surface_z"] = self.surface_z
-        occupancy = self.occupancy[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]].copy()
         return OccupancyGrid(occupancy, self.resolution, origin, meta)
+
+    def _near_beyond(self, lo: np.ndarray, hi: np.ndarray, clearance: float) -> np.ndarray:
+        """Voxels of the box ``[lo, hi)`` whose cube lies within ``clearance`` of a blocked voxel outside it."""
+        reach = int(np.ceil(clearance / self.resolution)) + 1
+        a, b = np.maximum(lo - reach, 0), np.minimum(hi + reach, np.array(self.shape))
+        beyond = self.occupancy[a[0]:b[0], a[1]:b[1], a[2]:b[2]].copy()
+        inner = tuple(slice(int(x), int(y)) for x, y in zip(lo - a, hi - a))
+        beyond[inner] = False
+        if not beyond.any():
+            return np.zeros(tuple(hi - lo), dtype=bool)
+        return inflate_cubes(beyond, clearance / self.resolution)[inner]
 
     def world_to_voxel(self, points: np.ndarray) -> np.ndarray:
         """Continuous voxel coordinates of world points.
