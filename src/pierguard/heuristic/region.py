@@ -56,8 +56,8 @@ def network_volume(network: np.ndarray, blocked: np.ndarray, start: np.ndarray, 
 
 @njit(cache=True, nogil=True)
 def _network_volume(network, blocked, index0, index1, index2, threshold, out):
-    """``out[a, b, c]`` = max(p, threshold) where ``p = network[index0[a], index1[b], index2[c]] >= threshold``
-    and the voxel is free, else 0."""
+    """``out[a, b, c]`` = ``p = network[index0[a], index1[b], index2[c]]`` where ``p >= threshold`` and the voxel
+    is free, else 0."""
     zero = np.float32(0.0)
     for a in range(out.shape[0]):
         for b in range(out.shape[1]):
