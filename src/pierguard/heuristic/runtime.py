@@ -90,18 +90,21 @@ class HeuristicModel:
         """Probabilities (N, 1, g, g, g) of encoded inputs ``e1``, ``e2`` (N, 1, g, g, g)."""
         return self.session.run(None, {"e1": e1.astype(np.float32), "e2": e2.astype(np.float32)})[0]
 
+    def output(self, blocked: np.ndarray, start_voxel: np.ndarray, goal_voxel: np.ndarray) -> np.ndarray:
+        """The network's probabilities (g, g, g) for the inflated map ``blocked`` (nx, ny, nz), float32."""
+        e1, e2 = encode(blocked, start_voxel, goal_voxel, self.grid)
+        return self.run(e1[None], e2[None])[0, 0]
+
     def probability(self, blocked: np.ndarray, start_voxel: np.ndarray, goal_voxel: np.ndarray) -> np.ndarray:
         """Predicted probability at each voxel of the inflated map ``blocked`` (nx, ny, nz), float32."""
-        e1, e2 = encode(blocked, start_voxel, goal_voxel, self.grid)
-        return resample_nearest(self.run(e1[None], e2[None])[0, 0], blocked.shape)
+        return resample_nearest(self.output(blocked, start_voxel, goal_voxel), blocked.shape)
 
     def heuristic(self, problem: Problem) -> np.ndarray:
         """The sampling volume (nx, ny, nz) of ``problem`` for the region planners."""
         blocked = problem.checker.blocked
         inflated = problem.checker.inflated
         start, goal = inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal)
-        e1, e2 = encode(blocked, start, goal, self.grid)
-        return network_volume(self.run(e1[None], e2[None])[0, 0], blocked, start, goal, self.threshold)
+        return network_volume(self.output(blocked, start, goal), blocked, start, goal, self.threshold)
 
 
 def _shipped_bytes(name: str) -> bytes:
