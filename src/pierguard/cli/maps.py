@@ -24,6 +24,22 @@ from pierguard.world.movingai import write_3dmap
 SceneKind = Enum("SceneKind", {name: name for name in scenes.SCENES}, type=str)
 
 
+MAP_OUTPUTS = (".npz", ".3dmap")
+"""What ``generate`` and ``crop`` write: PierGuard's map, or Moving AI's (1 m voxels from the origin)."""
+
+
+def _check_output(output: Path) -> None:
+    if output.suffix.lower() not in MAP_OUTPUTS:
+        raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
+
+
+def _write(output: Path, grid: OccupancyGrid) -> None:
+    if output.suffix.lower() == ".3dmap":
+        write_3dmap(grid, output)
+    else:
+        save_grid(grid, output)
+
+
 def generate(
     kind: Annotated[SceneKind, typer.Argument(help="; ".join(f"{s.name}: {s.description}" for s in scenes.SCENES.values()) + ".")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Destination .npz (or .3dmap).")],
@@ -43,14 +59,10 @@ def generate(
     if size < 1 or not 0 <= density < 1:
         raise PierGuardError(f"--size must be positive and --density in [0, 1), got {size} and {density:g}")
     check_grid_size(scenes.scene_shape(kind.value, shape, size), "the scene", INFLATION_BYTES_PER_VOXEL)
-    if output.suffix.lower() not in (".npz", ".3dmap"):
-        raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
+    _check_output(output)
     grid = scenes.SCENES[kind.value].make(seed, shape=shape, resolution=resolution, size=size, density=density,
                                           hollow_base=hollow_base, seagrass=seagrass)
-    if output.suffix.lower() == ".3dmap":
-        write_3dmap(grid, output)
-    else:
-        save_grid(grid, output)
+    _write(output, grid)
     out.print(f"wrote {output}: {kind.value} {grid.shape} at {grid.resolution:g} m, {100 * grid.occupied_fraction:.1f} % blocked")
 
 
@@ -121,14 +133,10 @@ def crop(
     clearance: Annotated[Optional[float], typer.Option(help="The largest clearance (m) the crop will be planned with: voxels within it of an obstacle beyond the box are blocked (default: the map's, else 0.5; 0 for a point robot).")] = None,
 ) -> None:
     """Cut a box of voxels out of a map (a region of a survey, a crop of a Moving AI map) and save it."""
-    if output.suffix.lower() not in (".npz", ".3dmap"):
-        raise PierGuardError(f"{output}: unknown map type {output.suffix or '(none)'}; use .npz or .3dmap")
+    _check_output(output)
     grid = load_map(map_path)
     box = grid.crop(lo, shape, clearance=clearance_of(grid, clearance)[0])
-    if output.suffix.lower() == ".3dmap":
-        write_3dmap(box, output)
-    else:
-        save_grid(box, output)
+    _write(output, box)
     dims = " x ".join(map(str, box.shape))
     out.print(f"wrote {output}: {dims} voxels from voxel {' '.join(map(str, lo))} of {map_path}, "
               f"{100 * box.occupied_fraction:.1f} % blocked, safe to plan with a clearance up to {box.metadata['crop']['clearance']:g} m")
