@@ -36,15 +36,8 @@ def windows(occupancy: np.ndarray, size: int, count: int) -> list[tuple[float, t
     """
     step = max(size // 2, 1)
     starts = [range(0, n - size + 1, step) for n in occupancy.shape]
-    counts = np.cumsum(np.cumsum(np.cumsum(np.pad(occupancy, ((1, 0),) * 3).astype(np.int64), 0), 1), 2)
-    found = []
-    for i in starts[0]:
-        for j in starts[1]:
-            for k in starts[2]:
-                a, b = (i, j, k), (i + size, j + size, k + size)
-                total = sum((-1) ** (3 - sum(c)) * counts[tuple(b[x] if c[x] else a[x] for x in range(3))]
-                            for c in np.ndindex(2, 2, 2))
-                found.append((-int(total), (i, j, k)))
+    found = [(-int(np.count_nonzero(occupancy[i:i + size, j:j + size, k:k + size])), (i, j, k))
+             for i in starts[0] for j in starts[1] for k in starts[2]]
     chosen: list[tuple[float, tuple[int, int, int]]] = []
     for blocked, lo in sorted(found):
         if all(any(abs(lo[x] - other[x]) >= size for x in range(3)) for _, other in chosen):
