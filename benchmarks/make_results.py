@@ -89,9 +89,22 @@ def _figures(folder: Path, prefix: str) -> list[str]:
     return lines
 
 
+def _read(path: Path) -> str:
+    return path.read_text(encoding="utf-8").strip()
+
+
+def _tables(folder: Path, table: str) -> list[str]:
+    """A suite's paper table, reference optima, times and ratios, as the lines of its section."""
+    return [
+        _read(folder / table), "",
+        "### Reference optima", "", *_references(folder), "",
+        "### Time to first solution and to the optimum, OMPL side by side", "", _read(folder / "times.md"), "",
+        "### Ratios to PierGuard and the targets", "", _read(folder / "ratios.md"), "",
+    ]
+
+
 def _movingai(folder: Path | None) -> list[str]:
     """The Moving AI suite's section, or a line saying it was not run."""
-    read = lambda path: path.read_text(encoding="utf-8").strip()
     head = ["## Generalisation: crops of a public Moving AI map, held out", ""]
     if folder is None:
         return [*head, "Not run for this page (its map is downloaded, not shipped; see `benchmarks/suites/movingai.toml`).", ""]
@@ -100,10 +113,7 @@ def _movingai(folder: Path | None) -> list[str]:
         f"`{COMMANDS['movingai']}` ({_sessions(folder)})", "",
         "Two 64³ crops of the Warframe map `A1.3dmap` (Moving AI 3-D benchmarks), 1 m voxels, a point robot; "
         "the shipped model never saw such a map. One table per crop.", "",
-        read(folder / "table1.md"), "",
-        "### Reference optima", "", *_references(folder), "",
-        "### Time to first solution and to the optimum, OMPL side by side", "", read(folder / "times.md"), "",
-        "### Ratios to PierGuard and the targets", "", read(folder / "ratios.md"), "",
+        *_tables(folder, "table1.md"),
     ]
 
 
@@ -117,37 +127,26 @@ def main() -> None:
     parser.add_argument("--notes", type=Path, required=True)
     args = parser.parse_args()
     today = datetime.date.today().isoformat()
-    read = lambda path: path.read_text(encoding="utf-8").strip()
     parts = [
         "# Benchmark results", "",
         f"One full run on {_machine()}, {today}. Regenerate this page with "
         "`python benchmarks/make_results.py --paper results/paper --scalability results/scalability "
         "--generalisation results/generalisation --movingai results/movingai --ablation runs/ablation "
         "--notes benchmarks/results-notes.md` after the commands below.", "",
-        read(args.notes), "",
+        _read(args.notes), "",
         "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}` ({_sessions(args.paper)})", "",
-        read(args.paper / "table1.md"), "",
-        "### Reference optima", "", *_references(args.paper), "",
-        "### Time to first solution and to the optimum, OMPL side by side", "", read(args.paper / "times.md"), "",
-        "### Ratios to PierGuard and the targets", "", read(args.paper / "ratios.md"), "",
+        *_tables(args.paper, "table1.md"),
         "### Figures", "", *_figures(args.paper, "paper"), "",
         "## Table III: scalability", "", f"`{COMMANDS['scalability']}` ({_sessions(args.scalability)})", "",
-        read(args.scalability / "scalability.md"), "",
-        "### Reference optima", "", *_references(args.scalability), "",
-        "### Time to first solution and to the optimum, OMPL side by side", "",
-        read(args.scalability / "times.md"), "",
-        "### Ratios to PierGuard and the targets", "", read(args.scalability / "ratios.md"), "",
+        *_tables(args.scalability, "scalability.md"),
         "## Generalisation: pier structure families, seen in training and held out", "",
         f"`{COMMANDS['generalisation']}` ({_sessions(args.generalisation)})", "",
         f"The shipped model was trained on {_trained_families()}; {_suite_families()} One table per family "
         "(the suite entry), then the times with OMPL side by side.", "",
-        read(args.generalisation / "table1.md"), "",
-        "### Reference optima", "", *_references(args.generalisation), "",
-        "### Time to first solution and to the optimum, OMPL side by side", "", read(args.generalisation / "times.md"), "",
-        "### Ratios to PierGuard and the targets", "", read(args.generalisation / "ratios.md"), "",
+        *_tables(args.generalisation, "table1.md"),
         *_movingai(args.movingai),
         "## Table II: loss ablation", "", f"`{COMMANDS['ablation']}`", "",
-        read(args.ablation / "ablation.md"), "",
+        _read(args.ablation / "ablation.md"), "",
     ]
     atomic_write_text(HERE / "RESULTS.md", "\n".join(parts) + "\n")
     print(f"wrote {HERE / 'RESULTS.md'}")
