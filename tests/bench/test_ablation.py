@@ -1,9 +1,12 @@
 import json
 
+import numpy as np
 import pytest
 
-from pierguard.bench.ablation import ablation_table, held_out_problems, reference_cost, run_ablation
+from pierguard.bench.ablation import OPTIMAL_FACTOR, ablation_table, held_out_problems, reference_cost, run_ablation
 from pierguard.heuristic.train import TrainConfig
+from pierguard.planners.api import plan
+from pierguard.planners.result import Budget
 
 from tiny import tiny_config
 
@@ -23,14 +26,24 @@ def test_problems_come_from_unseen_maps(data):
         assert reference_cost(problem) >= problem.straight_line_distance - 1e-9
 
 
-def test_four_variants_and_a_table(data, tmp_path):
+def test_four_variants_the_run_without_a_region_and_a_table(data, tmp_path):
     rows = run_ablation(data, TrainConfig.from_dict(CONFIG), tmp_path, problems=1, seeds=2, max_iterations=3000, family="map1")
-    assert [r["loss"] for r in rows] == ["bce", "path", "haus", "total"]
-    for row in rows:
+    assert [r["loss"] for r in rows] == ["bce", "path", "haus", "total", "none"]
+    for row in rows[:4]:
         assert row["runs"] == 2 and row["solved"] == 1.0 and 0.0 <= row["connectivity"] <= 1.0
         assert (tmp_path / row["loss"] / "model.onnx").exists()
+    (problem,) = held_out_problems(data, 1, family="map1")
+    budget = Budget(max_iterations=3000, target_cost=OPTIMAL_FACTOR * reference_cost(problem))
+    direct = [plan(problem, "pierguard_unguided", budget=budget, rng=seed).metrics for seed in range(2)]
+    none = rows[4]
+    assert none["connectivity"] is None and none["runs"] == 2 and none["solved"] == 1.0
+    assert none["initial_iteration"] == np.mean([m.initial_iteration for m in direct])
+    reached = [m.optimal_iteration for m in direct if m.optimal_iteration is not None]
+    assert none["optimal_reached"] == len(reached) / 2
+    assert none["optimal_iteration"] == (np.mean(reached) if reached else None)
     saved = json.loads((tmp_path / "ablation.json").read_text())
     assert saved["rows"] == rows and saved["seeds"] == 2
     table = (tmp_path / "ablation.md").read_text()
     assert table.splitlines()[0].startswith("| Method | Connectivity") and "| L_total |" in table
+    assert table.splitlines()[-1].startswith("| no region | - |")
     assert ablation_table(rows) == table

@@ -6,7 +6,11 @@ configuration but its loss (runs in ``out/<loss>``, each resumable), then measur
 * connectivity on the held-out split (see :mod:`pierguard.heuristic.train`), and
 * PierGuard's initial and optimal iteration with that model's region on the first
   ``problems`` test problems of the map-1 family (the paper's Map 1), ``seeds`` runs
-  each. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
+  each.
+
+A fifth row, ``none``, plans the same runs with no region at all
+(:data:`~pierguard.planners.registry.MODEL_FREE`, the recipe ``pierguard`` samples
+while its region is computed), so the table shows what each trained region buys. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
   one run of :data:`REFERENCE_ITERATIONS` iterations of each reference planner, shortcut
   (:func:`pierguard.bench.reference.reference_optimum`). Runs that miss it within
   ``max_iterations`` count in ``optimal_reached``, not in the mean.
@@ -29,13 +33,14 @@ from pierguard.heuristic.losses import LOSSES
 from pierguard.heuristic.runtime import HeuristicModel
 from pierguard.heuristic.train import TrainConfig, train
 from pierguard.planners.api import plan
+from pierguard.planners.registry import MODEL_FREE
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
 from pierguard.world.grid import OccupancyGrid
 
 OPTIMAL_FACTOR = 1.01
 REFERENCE_ITERATIONS = 30000
-LABELS = {"bce": "L_BCE", "path": "L_path", "haus": "L_haus", "total": "L_total"}
+LABELS = {"bce": "L_BCE", "path": "L_path", "haus": "L_haus", "total": "L_total", "none": "no region"}
 
 
 def held_out_problems(folder: str | os.PathLike, count: int, family: str | None = "map1") -> list[Problem]:
@@ -58,14 +63,16 @@ def reference_cost(problem: Problem) -> float:
     return reference_optimum(problem, seeds=1, seconds=None, max_iterations=REFERENCE_ITERATIONS)
 
 
-def planning_metrics(model: HeuristicModel, problems: list[Problem], targets: list[float], seeds: int,
+def planning_metrics(model: HeuristicModel | None, problems: list[Problem], targets: list[float], seeds: int,
                      max_iterations: int) -> dict:
-    """Mean initial and optimal iteration of ``pierguard`` with ``model``'s region."""
+    """Mean initial and optimal iteration of ``pierguard`` with ``model``'s region (None: of
+    :data:`~pierguard.planners.registry.MODEL_FREE`, no region)."""
     initial, optimal, runs = [], [], 0
+    planner = "pierguard" if model is not None else MODEL_FREE
     for problem, target in zip(problems, targets):
-        volume = model.heuristic(problem)
+        volume = model.heuristic(problem) if model is not None else None
         for seed in range(seeds):
-            result = plan(problem, "pierguard", budget=Budget(max_iterations=max_iterations, target_cost=target),
+            result = plan(problem, planner, budget=Budget(max_iterations=max_iterations, target_cost=target),
                           rng=seed, heuristic=volume)
             runs += 1
             if result.metrics.initial_iteration is not None:
@@ -80,7 +87,8 @@ def planning_metrics(model: HeuristicModel, problems: list[Problem], targets: li
 def run_ablation(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, problems: int = 10,
                  seeds: int = 5, max_iterations: int = 20000, family: str | None = "map1",
                  progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
-    """Train the four variants (or resume them) and measure them; write ``ablation.json`` and ``ablation.md``."""
+    """Train the four variants (or resume them), measure them and the run with no region; write ``ablation.json``
+    and ``ablation.md``."""
     out = Path(out)
     rows = []
     chosen = held_out_problems(data, problems, family)
@@ -92,6 +100,8 @@ def run_ablation(data: str | os.PathLike, config: TrainConfig, out: str | os.Pat
         rows.append({"loss": kind, "connectivity": history[-1]["connectivity"], "iou": history[-1]["iou"],
                      "epochs": history[-1]["epoch"],
                      **planning_metrics(model, chosen, targets, seeds, max_iterations)})
+    rows.append({"loss": "none", "connectivity": None, "iou": None, "epochs": 0,
+                 **planning_metrics(None, chosen, targets, seeds, max_iterations)})
     report = {"problems": [p.name for p in chosen], "targets": targets, "seeds": seeds,
               "max_iterations": max_iterations, "config": config.to_dict(), "rows": rows}
     atomic_write_text(out / "ablation.json", json.dumps(report, indent=1))
@@ -105,6 +115,7 @@ def ablation_table(rows: list[dict]) -> str:
     lines = ["| Method | Connectivity | Initial Iteration | Optimal Iteration | optimum reached |",
              "|---|---|---|---|---|"]
     for row in rows:
-        lines.append(f"| {LABELS[row['loss']]} | {100 * row['connectivity']:.1f} % | {fmt(row['initial_iteration'], '.1f')} | "
+        connectivity = "-" if row["connectivity"] is None else f"{100 * row['connectivity']:.1f} %"
+        lines.append(f"| {LABELS[row['loss']]} | {connectivity} | {fmt(row['initial_iteration'], '.1f')} | "
                      f"{fmt(row['optimal_iteration'], '.1f')} | {100 * row['optimal_reached']:.0f} % |")
     return "\n".join(lines) + "\n"

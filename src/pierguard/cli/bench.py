@@ -39,7 +39,8 @@ def ablation(
     seeds: Annotated[int, typer.Option(min=1, help="Planner seeds per problem.")] = 5,
     max_iter: Annotated[int, typer.Option("--max-iter", min=1, help="Iteration budget per planning run.")] = 20000,
 ) -> None:
-    """Train the BCE, path-weighted, Hausdorff and total-loss variants and print the paper's ablation table."""
+    """Train the BCE, path-weighted, Hausdorff and total-loss variants, plan with each and with no region, and print
+    the paper's ablation table."""
     from pierguard.bench.ablation import ablation_table, run_ablation
     from pierguard.heuristic.train import TrainConfig
 
