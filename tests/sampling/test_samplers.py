@@ -404,3 +404,35 @@ def test_region_cells_are_the_free_weighted_voxels_in_c_order(problem, dtype):
     flat = np.flatnonzero((volume > 0) & ~problem.checker.blocked)
     assert np.array_equal(region.cells, np.stack(np.unravel_index(flat, volume.shape), axis=1))
     assert region.weights.dtype == np.float64 and np.array_equal(region.weights, volume.ravel()[flat].astype(np.float64))
+
+
+def test_culling_in_one_pass_is_numpys_cut_and_running_sum():
+    rng = np.random.default_rng(11)
+    cells = rng.integers(0, 40, size=(3000, 3))
+    weights = rng.uniform(0.0, 1.0, size=3000)
+    f1, f2 = np.array([5.0, 6.0, 7.0]), np.array([33.0, 30.0, 25.0])
+    d = np.linalg.norm(f2 - f1)
+    for c in (d * 1.5, d * 1.05, d):
+        keep = kernels.cells_near_spheroid(cells, f1, f2, c)
+        kept, kept_weights, cdf = kernels.cull_near_spheroid(cells, weights, f1, f2, c)
+        assert 0 < keep.sum() < len(cells)
+        assert np.array_equal(kept, cells[keep]) and np.array_equal(kept_weights, weights[keep])
+        assert np.array_equal(cdf, np.cumsum(weights[keep]))  # bit for bit, not approximately
+    empty = kernels.cull_near_spheroid(cells, weights, f1, f2, d / 10)
+    assert [a.shape for a in empty] == [(0, 3), (0,), (0,)]
+
+
+def test_region_culls_from_the_last_cut_as_the_cost_falls_and_from_all_cells_when_it_rises(problem):
+    rng = np.random.default_rng(5)
+    volume = rng.uniform(0.0, 1.0, size=problem.grid.shape) * (rng.uniform(size=problem.grid.shape) < 0.3)
+    sampler = RegionSampler(problem, volume)
+    d = float(np.linalg.norm(sampler.goal - sampler.start))
+    path = np.zeros((0, 3))
+    for c in (1.6 * d, 1.3 * d, 1.1 * d, 1.4 * d, 1.02 * d):
+        out = np.empty((64, 3))
+        sampler.fill_informed(out, seed_state(3), c, path)
+        keep = kernels.cells_near_spheroid(sampler.cells, sampler.start, sampler.goal, c)
+        cost, cdf, cells, weights = sampler._culled
+        assert cost == c and np.array_equal(cells, sampler.cells[keep]) and np.array_equal(weights, sampler.weights[keep])
+        assert np.array_equal(cdf, np.cumsum(sampler.weights[keep]))
+        assert np.all(np.linalg.norm(out - sampler.start, axis=1) + np.linalg.norm(out - sampler.goal, axis=1) <= c + 1e-9)

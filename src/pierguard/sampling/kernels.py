@@ -325,3 +325,28 @@ def cells_near_spheroid(cells, f1, f2, c):
         d2 = np.sqrt((x - f2[0]) ** 2 + (y - f2[1]) ** 2 + (z - f2[2]) ** 2)
         keep[v] = d1 + d2 <= bound
     return keep
+
+
+@njit(cache=True, nogil=True)
+def cull_near_spheroid(cells, weights, f1, f2, c):
+    """The rows of ``cells`` (m, 3) and ``weights`` (m,) that can meet the spheroid of diameter ``c``
+    (:func:`cells_near_spheroid`), and the running sum of the kept weights.
+
+    The same arrays as ``cells[keep]``, ``weights[keep]`` and ``np.cumsum(weights[keep])``,
+    in one pass without numpy's boolean row indexing (the slow part on large regions).
+    """
+    keep = cells_near_spheroid(cells, f1, f2, c)
+    m = 0
+    for v in range(keep.shape[0]):
+        m += keep[v]
+    kept = np.empty((m, 3), cells.dtype)
+    kept_weights = np.empty(m, weights.dtype)
+    cdf = np.empty(m, weights.dtype)
+    j = 0
+    for v in range(keep.shape[0]):
+        if keep[v]:
+            kept[j, 0], kept[j, 1], kept[j, 2] = cells[v, 0], cells[v, 1], cells[v, 2]
+            kept_weights[j] = weights[v]
+            cdf[j] = weights[v] if j == 0 else cdf[j - 1] + weights[v]
+            j += 1
+    return kept, kept_weights, cdf

@@ -120,7 +120,7 @@ def _warm_kernels() -> None:
     kernels.choose(state, 0.5, pick)
     kernels.scatter(out, pick, out, out)
     kernels.keep_informed(out, f1, f2, 1.0, out, 0)
-    kernels.cells_near_spheroid(np.zeros((1, 3), np.int64), f1, f2, 1.0)
+    kernels.cull_near_spheroid(np.zeros((1, 3), np.int64), np.ones(1), f1, f2, 1.0)
 
 
 class UniformSampler(Sampler):
@@ -221,8 +221,9 @@ class RegionSampler(Sampler):
 
     Only the voxels with weight are kept: the CDF and its voxel list are as long as
     the region (a few per cent of the map), not the map. Its informed intersection
-    first drops the voxels that cannot meet the informed set (once per cost), so
-    late in a run, when that set is thin, few draws are rejected.
+    first drops the voxels that cannot meet the informed set (once per cost, from the
+    previous cost's voxels, since a cheaper solution's set lies inside the last one's), so
+    late in a run, when that set is thin, few draws are rejected and culling is cheap.
 
     Parameters
     ----------
@@ -250,16 +251,19 @@ class RegionSampler(Sampler):
         if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
         self.cdf = np.cumsum(self.weights)
-        self._culled: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._culled: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def fill(self, out, state, best_cost, best_path):
         kernels.fill_region(out, state, self.cdf, self.cells)
 
     def fill_informed(self, out, state, best_cost, best_path):
-        if self._culled is None or self._culled[0] != best_cost:
-            keep = kernels.cells_near_spheroid(self.cells, self.start, self.goal, best_cost)
-            self._culled = (best_cost, np.cumsum(self.weights[keep]), self.cells[keep])
-        _, cdf, cells = self._culled
+        culled = self._culled
+        if culled is None or culled[0] != best_cost:
+            # A cheaper solution's informed set lies inside the last one's: cull from the last cut when it is wider.
+            cells, weights = (culled[2], culled[3]) if culled is not None and culled[0] > best_cost else (self.cells, self.weights)
+            cells, weights, cdf = kernels.cull_near_spheroid(cells, weights, self.start, self.goal, best_cost)
+            self._culled = culled = (best_cost, cdf, cells, weights)
+        _, cdf, cells, _ = culled
         if len(cells) == 0:
             kernels.fill_spheroid(out, state, self.start, self.goal, best_cost, self.lo, self.hi)
             return
