@@ -6,14 +6,14 @@ configuration but its loss (runs in ``out/<loss>``, each resumable), then measur
 * connectivity on the held-out split (see :mod:`pierguard.heuristic.train`), and
 * PierGuard's initial and optimal iteration with that model's region on the first
   ``problems`` test problems of the map-1 family (the paper's Map 1), ``seeds`` runs
-  each.
-
-A fifth row, ``none``, plans the same runs with no region at all
-(:data:`~pierguard.planners.registry.MODEL_FREE`, the recipe ``pierguard`` samples
-while its region is computed), so the table shows what each trained region buys. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
+  each. "Optimal" is reaching 1.01 x a reference: the best of the shortcut A* path and
   one run of :data:`REFERENCE_ITERATIONS` iterations of each reference planner, shortcut
   (:func:`pierguard.bench.reference.reference_optimum`). Runs that miss it within
   ``max_iterations`` count in ``optimal_reached``, not in the mean.
+
+A fifth row, ``none``, plans the same runs with no region at all
+(:data:`~pierguard.planners.registry.MODEL_FREE`, the recipe ``pierguard`` samples
+while its region is computed), so the table shows what each trained region buys.
 """
 
 from __future__ import annotations
