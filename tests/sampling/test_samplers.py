@@ -433,6 +433,7 @@ def test_region_culls_from_the_last_cut_as_the_cost_falls_and_from_all_cells_whe
         sampler.fill_informed(out, seed_state(3), c, path)
         keep = kernels.cells_near_spheroid(sampler.cells, sampler.start, sampler.goal, c)
         cost, cdf, cells, weights = sampler._culled
-        assert cost == c and np.array_equal(cells, sampler.cells[keep]) and np.array_equal(weights, sampler.weights[keep])
-        assert np.array_equal(cdf, np.cumsum(sampler.weights[keep]))
-        assert np.all(np.linalg.norm(out - sampler.start, axis=1) + np.linalg.norm(out - sampler.goal, axis=1) <= c + 1e-9)
+        assert cost == c and np.array_equal(cells, sampler.cells[keep])
+        assert np.array_equal(weights, sampler.weights[keep]) and np.array_equal(cdf, np.cumsum(sampler.weights[keep]))
+        focal_sum = np.linalg.norm(out - sampler.start, axis=1) + np.linalg.norm(out - sampler.goal, axis=1)
+        assert np.all(focal_sum <= c + 1e-9)

@@ -260,7 +260,8 @@ class RegionSampler(Sampler):
         culled = self._culled
         if culled is None or culled[0] != best_cost:
             # A cheaper solution's informed set lies inside the last one's: cull from the last cut when it is wider.
-            cells, weights = (culled[2], culled[3]) if culled is not None and culled[0] > best_cost else (self.cells, self.weights)
+            wider = culled is not None and culled[0] > best_cost
+            cells, weights = (culled[2], culled[3]) if wider else (self.cells, self.weights)
             cells, weights, cdf = kernels.cull_near_spheroid(cells, weights, self.start, self.goal, best_cost)
             self._culled = culled = (best_cost, cdf, cells, weights)
         _, cdf, cells, _ = culled
