@@ -23,6 +23,7 @@ by rejection.
 from __future__ import annotations
 
 import functools
+import math
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
@@ -163,7 +164,7 @@ class InformedSampler(Sampler):
         return self.inner.uniform_until_solved
 
     def fill(self, out, state, best_cost, best_path):
-        if np.isfinite(best_cost):
+        if math.isfinite(best_cost):
             self.inner.fill_informed(out, state, best_cost, best_path)
         else:
             self.inner.fill(out, state, best_cost, best_path)
@@ -190,7 +191,7 @@ class CylinderSampler(Sampler):
         self.tube_scale = float(tube_scale)
 
     def fill(self, out, state, best_cost, best_path):
-        if not np.isfinite(best_cost) or len(best_path) < 2:
+        if not math.isfinite(best_cost) or len(best_path) < 2:
             kernels.fill_uniform(out, state, self.lo, self.hi)
             return
         d = float(np.linalg.norm(self.goal - self.start))
@@ -210,7 +211,7 @@ class GuildSampler(Sampler):
     uniform_until_solved = True
 
     def fill(self, out, state, best_cost, best_path):
-        if not np.isfinite(best_cost):
+        if not math.isfinite(best_cost):
             kernels.fill_uniform(out, state, self.lo, self.hi)
             return
         kernels.fill_beacons(out, state, self.start, self.goal, best_cost, best_path, len(best_path), self.lo, self.hi)
@@ -317,7 +318,7 @@ class MixtureSampler(Sampler):
         return self.inner.ignores_solution and self.other.ignores_solution
 
     def fill(self, out, state, best_cost, best_path):
-        if not np.isfinite(best_cost) and self.uniform_until_solved:
+        if not math.isfinite(best_cost) and self.uniform_until_solved:
             kernels.fill_uniform(out, state, self.lo, self.hi)
             return
         self._split(out, state, best_cost, best_path, informed=False)
@@ -385,7 +386,7 @@ class DeferredSampler(Sampler):
     def _current(self, best_cost: float) -> Sampler:
         if self.active is not None:
             return self.active
-        if self._future is None and (np.isfinite(best_cost) or self._drawn >= self.start_after):
+        if self._future is None and (math.isfinite(best_cost) or self._drawn >= self.start_after):
             self._future = _worker().submit(self._build)
         if self._future is None:
             return self.waiting
