@@ -50,7 +50,7 @@ from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
 from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
-from pierguard.planners.registry import ALL_PLANNERS
+from pierguard.planners.registry import PlannerSpec, resolve
 from pierguard.planners.result import RUN_COLUMNS, Budget
 from pierguard.problems.problem import Problem
 from pierguard.progress import stage_counter
@@ -114,8 +114,9 @@ def _heuristic(problem: Problem, spec, threads: int):
 
 
 @functools.cache
-def _warmed(planner: str, threads: int = 1) -> None:
-    """Run ``planner`` once, once per worker process, on a small room with a pillar, its region waited for.
+def _warmed(planner: str | PlannerSpec, threads: int = 1) -> None:
+    """Run ``planner`` (a name or a recipe) once, once per worker process, on a small room with a pillar, its
+    region waited for.
 
     A kernel is compiled, or loaded from numba's cache, on its first call in a process.
     The planners' clocks leave that out, but a region is computed on the worker thread
@@ -127,7 +128,7 @@ def _warmed(planner: str, threads: int = 1) -> None:
     blocked = np.zeros((8, 8, 8), bool)
     blocked[3:5, 3:5, :] = True
     room = Problem(OccupancyGrid(blocked, 1.0), (0.5, 0.5, 0.5), (7.5, 7.5, 7.5), clearance=0.0)
-    heuristic = _heuristic(room, ALL_PLANNERS[planner], threads)
+    heuristic = _heuristic(room, resolve(planner), threads)
     plan(room, planner, budget=Budget(max_iterations=500), rng=0, heuristic=heuristic,
          switch_after=0 if heuristic is not None else None)
 
@@ -143,10 +144,12 @@ def _done(path: Path) -> set[tuple[str, str, int]]:
     return {(r["problem"], r["planner"], int(r["seed"])) for r in rows}
 
 
-def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference: float, eps: float,
+def run_one(problem: Problem, planner: str | PlannerSpec, seed: int, budget: Budget, reference: float, eps: float,
             traces: Path, threads: int = 1) -> dict:
     """One run as a :data:`COLUMNS` row; its trace is written to ``traces``; ``threads``
     are the inference threads of the heuristic model (the planners run on one).
+    ``planner`` is a registered name, an OMPL name (``ompl:X``) or a recipe of one's own
+    (:class:`~pierguard.planners.registry.PlannerSpec`), recorded by its name.
 
     The inflated map is built before any clock starts: it is the problem's set-up,
     shared by every planner, OMPL's included; so are the planner's kernels
@@ -154,23 +157,24 @@ def run_one(problem: Problem, planner: str, seed: int, budget: Budget, reference
     """
     target = (1.0 + eps) * reference
     problem.checker.blocked
-    if is_ompl(planner):
+    if isinstance(planner, str) and is_ompl(planner):
         fields, trace = run_ompl(problem, planner, seed, budget, target)
         row = {"problem": problem.name, "planner": planner, "seed": seed, **fields,
                "reference": reference, "eps": eps, "target": target}
         _write_trace(trace_path(traces, problem.name, planner, seed), trace)
         return row
-    _warmed(planner, threads)
-    heuristic = _heuristic(problem, ALL_PLANNERS[planner], threads)
+    spec = resolve(planner)
+    _warmed(spec, threads)
+    heuristic = _heuristic(problem, spec, threads)
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)
-    result = plan(problem, planner, budget=budget, rng=seed, heuristic=heuristic)
+    result = plan(problem, spec, budget=budget, rng=seed, heuristic=heuristic)
     m = result.metrics
-    row = {"problem": problem.name, "planner": planner, "seed": seed, "status": result.status.value,
+    row = {"problem": problem.name, "planner": spec.name, "seed": seed, "status": result.status.value,
            "cost": result.cost if result.solved else None, **{k: getattr(m, k) for k in RUN_COLUMNS},
            "heuristic_time_s": m.sampler.get("deferred_build_s", 0.0), "heuristic_ready_s": m.sampler.get("deferred_ready_s"),
            "path_valid": problem.checker.path_free(result.path) if result.solved else None,
            "reference": reference, "eps": eps, "target": target}
-    _write_trace(trace_path(traces, problem.name, planner, seed), result.trace)
+    _write_trace(trace_path(traces, problem.name, spec.name, seed), result.trace)
     return row
 
 
