@@ -80,3 +80,16 @@ def test_pooling_compiles_one_kernel_for_read_only_maps_and_for_copies():
     assert np.array_equal(np.argwhere(pool_max(large, (8, 8, 8))), [[2, 4, 7]])
     bool_maps = [sig[0] for sig in arrays._block_max.signatures if str(sig[0].dtype) == "bool"]
     assert len(bool_maps) == 1 and not bool_maps[0].mutable
+
+
+def test_the_region_workers_kernels_release_the_gil():
+    # The region is computed on a worker thread while the trees grow; a kernel there that holds
+    # the GIL stops the planner's thread at its next return to Python (every chunk of samples)
+    # for as long as the kernel runs: block-max pooling a 128^3 map did so for about 2 ms.
+    from pierguard.heuristic.region import _network_volume
+    from pierguard.sampling.kernels import cull_near_spheroid, weighted_cells
+    from pierguard.search.astar import _search
+    from pierguard.world.arrays import _block_max
+
+    for kernel in (_block_max, _network_volume, weighted_cells, cull_near_spheroid, _search):
+        assert kernel.targetoptions.get("nogil") is True, kernel.py_func.__name__

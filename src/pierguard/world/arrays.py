@@ -16,7 +16,7 @@ def _starts(n_in: int, n_out: int) -> np.ndarray:
     return (np.arange(n_out, dtype=np.int64) * n_in) // n_out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _block_max(volume, block0, block1, block2, out):
     """Raise ``out[block0[a], block1[b], block2[c]]`` to ``volume[a, b, c]`` where that is larger."""
     for a in range(volume.shape[0]):
