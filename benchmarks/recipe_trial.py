@@ -58,7 +58,10 @@ def load_recipes(path: Path) -> dict[str, PlannerSpec]:
         raise TrialError(f"recipe file {path} does not exist")
     spec = importlib.util.spec_from_file_location(path.stem, path)
     module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:  # the file is the user's code: any error it raises is bad input here
+        raise TrialError(f"{path} does not run: {type(exc).__name__}: {exc}") from None
     recipes = getattr(module, "RECIPES", None)
     if not isinstance(recipes, list) or not all(isinstance(r, PlannerSpec) for r in recipes):
         raise TrialError(f"{path} must define RECIPES, a list of PlannerSpec")
@@ -78,7 +81,8 @@ def _suite(name: str) -> Suite:
 
 
 def _problems(suites: list[Suite], only: set[str] | None, results: Path) -> list[tuple]:
-    """(problem, reference) of every problem of ``suites`` (those named in ``only``), references cached in ``results``."""
+    """(problem, reference, eps) of every problem of ``suites`` (those named in ``only``), the references cached in
+    ``results``."""
     chosen = []
     for suite in suites:
         problems = [p for p in suite.problems() if only is None or p.name in only]
@@ -103,7 +107,7 @@ def summary(planners: list[str], times: dict[str, dict[str, list[float]]]) -> li
     lines = []
     for name in planners[1:]:
         ratios, faster = [], 0
-        for problem, by_planner in times.items():
+        for by_planner in times.values():
             a, b = _median(by_planner[first]), _median(by_planner[name])
             if math.isfinite(a) and math.isfinite(b):
                 ratios.append(b / a)

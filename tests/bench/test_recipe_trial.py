@@ -87,6 +87,7 @@ def test_trial_plans_a_recipe_of_ones_own_beside_a_registered_planner(trial, tmp
 def test_trial_refuses_bad_input_in_one_line(trial, tmp_path, capsys):
     (tmp_path / "clash.py").write_text("from pierguard.planners.registry import PLANNERS\nRECIPES = [PLANNERS['pierguard']]\n")
     (tmp_path / "empty.py").write_text("X = 1\n")
+    (tmp_path / "broken.py").write_text("import no_such_module\n")
     cases = [
         (["pierguard", "magic"], "unknown planner 'magic'"),
         (["pierguard", "pierguard"], "two or more different planners"),
@@ -94,6 +95,7 @@ def test_trial_refuses_bad_input_in_one_line(trial, tmp_path, capsys):
         (["pierguard", "rrt_star", "--recipes", str(tmp_path / "none.py")], "does not exist"),
         (["pierguard", "rrt_star", "--recipes", str(tmp_path / "clash.py")], "has the name of another planner"),
         (["pierguard", "rrt_star", "--recipes", str(tmp_path / "empty.py")], "must define RECIPES"),
+        (["pierguard", "rrt_star", "--recipes", str(tmp_path / "broken.py")], "does not run: ModuleNotFoundError"),
         (["pierguard", "rrt_star", "--suites", "atlantis"], "no suite 'atlantis'"),
     ]
     for argv, message in cases:
