@@ -11,7 +11,7 @@ taking turns within a seed, each run as ``pierguard bench`` runs it
 (:func:`pierguard.bench.runner.run_one`: a region computed on the worker thread while
 the trees grow, inference included, the target 1 % above the reference optimum), with
 a budget of ``--seconds`` and no iteration limit. The reference optima come from
-``RESULTS/<suite>/references.json`` of an earlier ``pierguard bench`` run; those missing
+``<--results>/<suite>/references.json`` (``results/`` by default) of an earlier ``pierguard bench`` run; those missing
 are computed and added the same way (two 5-10 s runs of four planners each, so about
 40-80 s a problem).
 
