@@ -52,9 +52,13 @@ def test_variants_switch_off_one_device_each():
     assert list(PLANNERS)[-1] == "pierguard" and len(PLANNERS) == 9
     assert set(ALL_PLANNERS) == set(PLANNERS) | set(VARIANTS)
     ours = PLANNERS["pierguard"]
-    assert ours.reconstruct and ours.needs_heuristic
-    assert [(v.reconstruct, v.strategy is ours.strategy) for v in VARIANTS.values()] == [
-        (False, True), (False, True), (True, True), (True, True), (True, True), (True, True)]
+    assert ours.reconstruct and ours.needs_heuristic and ours.tighten > 0
+    assert {n: (v.reconstruct, v.tighten == ours.tighten, v.strategy is ours.strategy) for n, v in VARIANTS.items()} == {
+        "pierguard_paper": (False, False, True), "pierguard_informed": (False, False, True),
+        "pierguard_reconstruct": (True, False, True), "pierguard_global": (True, True, True),
+        "pierguard_untightened": (True, False, True), "pierguard_corridor": (True, True, True),
+        "pierguard_unguided": (True, True, True)}
+    assert VARIANTS["pierguard_untightened"].tighten == 0 and all(not v.tighten for v in PLANNERS.values() if v is not ours)
     assert [n for n, v in ALL_PLANNERS.items() if not v.needs_heuristic and v.strategy is ours.strategy] == [
         "rrt_star_connect", "brrt_star_dwa", "rbi_rrt_star", "pierguard_unguided"]
     assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
@@ -71,7 +75,7 @@ def test_variants_switch_off_one_device_each():
         return {RegionSampler: "region", GuildSampler: "guild", UniformSampler: "uniform"}[type(sampler)]
 
     built = {name: shape(ALL_PLANNERS[name].sampler(problem, volume)) for name in ("pierguard", *VARIANTS)}
-    assert built.pop("pierguard_corridor") == built["pierguard"]
+    assert built.pop("pierguard_corridor") == built.pop("pierguard_untightened") == built["pierguard"]
     assert built.pop("pierguard_unguided") == shape(ours.waiting(problem)) == (
         "informed", ("mixture", 0.1, "guild", "uniform"))
     assert {n for n, v in ALL_PLANNERS.items() if v.heuristic_source != "model"} == {"pierguard_corridor"}
@@ -115,6 +119,8 @@ def test_references_are_recomputed_when_the_problem_changes(tmp_path, wall):
     redone = references(longer, [moved], tmp_path)[wall.name]
     assert redone["computed_at"] >= changed["computed_at"] and "1 x 0.3 s runs of" in redone["method"]
     assert redone["method"] != changed["method"] and references(longer, [moved], tmp_path)[wall.name] == redone
+    assert redone["method"] == ("best of shortcut A* and 1 x 0.3 s runs of rbi_rrt_star, informed_rrt_star, "
+                                "guild_rrt_star, pierguard_unguided (tightened), each shortcut")
 
 
 def test_the_reference_is_the_best_of_shortcut_astar_and_every_reference_planner(wall):

@@ -1,4 +1,5 @@
-"""Path reconstruction (RBI-RRT*'s shortcut of every new solution) rewires the trees along the shortened path."""
+"""Path reconstruction (RBI-RRT*'s shortcut of every new solution) rewires the trees along the shortened path;
+tightening (two-point shortcuts) adds the tightened path to the trees."""
 
 import numpy as np
 import pytest
@@ -25,10 +26,11 @@ def tree_costs_from_scratch(trees, t, resolution):
     return costs
 
 
+@pytest.mark.parametrize("tighten", [0, 300])
 @pytest.mark.parametrize("strategy", [RRTStar, BiRRTStar])
-def test_the_trees_hold_the_shortened_solution(strategy, hard_problems):
+def test_the_trees_hold_the_shortened_solution(strategy, tighten, hard_problems):
     for problem in hard_problems[::3]:
-        planner = strategy(InformedSampler(problem), prune=True, reconstruct=True)
+        planner = strategy(InformedSampler(problem), prune=True, reconstruct=True, tighten=tighten)
         run = _Run(planner, problem, Budget(max_iterations=4000), seed_state(2))
         result = run.execute(2)
         assert result.solved and len(result.trace) >= 2
@@ -72,3 +74,21 @@ def test_rrt_star_with_reconstruction_keeps_improving(hard_problems):
         result = RRTStar(InformedSampler(problem), prune=True, reconstruct=True).solve(
             problem, Budget(max_iterations=12000), rng=seed)
         assert len(result.trace) >= 3 and result.trace[-1, 3] < result.trace[0, 3] * 0.95
+
+
+@pytest.mark.parametrize("strategy", [RRTStar, BiRRTStar])
+def test_tightening_leaves_the_first_solution_and_shortens_the_later_ones(strategy, hard_problems):
+    """The first solution is the strategy's own (same iteration, nodes and cost); after 3,000 iterations the final
+    costs summed over the nine problems are lower with tightening."""
+    finals = {0: [], 300: []}
+    for problem in hard_problems:
+        results = {}
+        for tighten in (0, 300):
+            planner = strategy(InformedSampler(problem), prune=True, reconstruct=True, tighten=tighten)
+            results[tighten] = planner.solve(problem, Budget(max_iterations=3000), rng=5)
+            assert problem.checker.path_free(results[tighten].path)
+            finals[tighten].append(results[tighten].cost)
+        plain, tight = results[0].trace, results[300].trace
+        assert tight[0].tolist()[:2] == plain[0].tolist()[:2] and tight[0, 3] == plain[0, 3]
+        assert results[300].metrics.initial_cost == results[0].metrics.initial_cost
+    assert sum(finals[300]) < sum(finals[0])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pierguard.planners.api import plan
+from pierguard.planners.registry import resolve
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
 
@@ -11,6 +12,14 @@ REFERENCE_PLANNERS = ("rbi_rrt_star", "informed_rrt_star", "guild_rrt_star", "pi
 (one and two trees), none needing a heuristic model. Why the last two were added: ``benchmarks/RESULTS.md``,
 "Tighter reference optima"."""
 ESTIMATE_ITERATIONS = 5000
+
+
+def reference_method(seeds: int, seconds: float) -> str:
+    """How a reference optimum is computed, in words; a cached reference computed otherwise is recomputed.
+
+    A planner whose solutions are pulled tight is named so, since that changes what its runs find."""
+    names = [name + (" (tightened)" if resolve(name).tighten else "") for name in REFERENCE_PLANNERS]
+    return f"best of shortcut A* and {seeds} x {seconds:g} s runs of {', '.join(names)}, each shortcut"
 
 
 def reference_optimum(problem: Problem, *, seeds: int = 2, seconds: float | None = 3.0,

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.bench.ompl import is_ompl, run_ompl
-from pierguard.bench.reference import REFERENCE_PLANNERS, reference_optimum
+from pierguard.bench.reference import reference_method, reference_optimum
 from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
 from pierguard.heuristic.labels import corridor
@@ -73,12 +73,12 @@ def references(suite: Suite, problems: list[Problem], out: Path, progress: Calla
     """Reference optima of ``problems``, read from ``out/references.json`` or computed and added to it.
 
     An entry is recomputed when its problem's :func:`fingerprint` or the way it is computed (the suite's
-    reference seeds and seconds, :data:`~pierguard.bench.reference.REFERENCE_PLANNERS`) has changed.
+    reference seeds and seconds, :func:`~pierguard.bench.reference.reference_method`) has changed.
     """
     path = out / "references.json"
     held = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
     seeds, seconds = suite.reference_seeds, suite.reference_seconds
-    method = f"best of shortcut A* and {seeds} x {seconds:g} s runs of {', '.join(REFERENCE_PLANNERS)}, each shortcut"
+    method = reference_method(seeds, seconds)
     for problem in problems:
         key = fingerprint(problem)
         entry = held.get(problem.name, {})

@@ -42,7 +42,13 @@ Choices where the papers leave details open (used by every planner alike):
 * path reconstruction (when enabled, RBI-RRT*) shortcuts every new solution, keeps the
   shorter path as the best solution and rewires the trees along it (each kept vertex
   the parent of the next), so the trees hold the best solution and branch and bound
-  never prunes the tree's own way to it.
+  never prunes the tree's own way to it;
+* tightening (when enabled, ``pierguard``) pulls every solution after the first towards
+  the shortest path of its homotopy class by two-point shortcuts between points inside
+  its segments (Geraerts & Overmars 2007), re-checks every segment, and adds the
+  result's vertices to tree 0 as a chain from the start joined to the goal, so the
+  trees hold it (the first solution is left as found, so the initial time is the
+  strategy's own).
 """
 
 from __future__ import annotations
@@ -54,7 +60,7 @@ from numba import njit
 
 from pierguard.collision.traversal import point_free, segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
-from pierguard.search.shortcut import sight_indices
+from pierguard.search.shortcut import point_shortcuts, sight_indices
 
 PARAMS = np.dtype([
     ("step", np.float64),  # steering step, voxels
@@ -66,6 +72,7 @@ PARAMS = np.dtype([
     ("min_cell", np.float64),  # smallest spatial-hash cell, voxels
     ("prune", np.bool_),  # branch and bound
     ("reconstruct", np.bool_),  # shortcut every new solution
+    ("tighten", np.int64),  # two-point shortcut trials on every solution after the first (0: none)
 ], align=True)
 """The fixed parameters of a run (one record)."""
 
@@ -438,10 +445,49 @@ def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
         if shortened <= best:
             _adopt(T, prm, s, w, keep, split)
             m, best = _solution(T, s, prm, w, n_trees)
+    if prm.tighten > 0 and prm.beta2 == 0.0 and s.best < np.inf:
+        m, best = _tighten(blocked, T, prm, s, w, m, best, n_trees)
     s.n_path = m
     s.best = best
     if prm.prune and s.best < s.pruned_at * (1.0 - 0.005):
         _prune(T, s, n_trees, start, goal, prm)
+
+
+@njit(cache=True)
+def _tighten(blocked, T, prm, s, w, m, best, n_trees):
+    """Pull the solution in ``w.path[:m]`` (of cost ``best``) tight by two-point shortcuts and make the trees hold
+    it: its vertices become a chain of tree 0 from the start, joined to the goal (tree 1's root, or the goal node).
+
+    Every segment of the tightened path is checked again before the trees take it;
+    when it fails, is not shorter or the trees have no room, the solution stays the
+    trees' own. Returns the solution's rows and cost.
+    """
+    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    k, checks = point_shortcuts(blocked, w.path, m, prm.tighten, s.iteration)
+    s.checks += checks
+    path = w.path
+    length = 0.0
+    free = True
+    for r in range(k - 1):
+        d0, d1, d2 = path[r + 1, 0] - path[r, 0], path[r + 1, 1] - path[r, 1], path[r + 1, 2] - path[r, 2]
+        length += prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        s.checks += 1
+        if not segment_free(blocked, path[r], path[r + 1]):
+            free = False
+            break
+    if not free or length >= best * (1.0 - 1e-9) or count[0] + k >= pos.shape[1] - 2:
+        return _solution(T, s, prm, w, n_trees)
+    prev = 0
+    for r in range(1, k - 1):
+        cost = cst[0, prev] + edge_cost(T, START, prev, path[r], prm)
+        prev = add_node(T, START, path[r], prev, cost, s.cell)
+        s.live[0] += 1
+        s.nodes += 1
+    if n_trees == 1:
+        _reparent(T, START, s.goal_node, prev, prm, s, w)
+    else:
+        s.pair[0], s.pair[1] = prev, 0
+    return _solution(T, s, prm, w, n_trees)
 
 
 @njit(cache=True)

@@ -47,6 +47,8 @@ class PlannerSpec:
     sampler: Callable[[Problem, np.ndarray | None], Sampler]
     prune: bool = True
     reconstruct: bool = False
+    tighten: int = 0
+    """Two-point shortcut trials on every solution after the first (:class:`~pierguard.planners.strategies.TreePlanner`)."""
     refine: Callable | None = None
     needs_heuristic: bool = False
     waiting: Callable[[Problem], Sampler] = UniformSampler
@@ -65,6 +67,13 @@ LOCAL = 0.3
 
 Measured on the generalisation and paper problems (``benchmarks/RESULTS.md``,
 ``pierguard_global`` is the recipe without them)."""
+
+
+TIGHTEN = 300
+"""Two-point shortcut trials on each of PierGuard's solutions after the first (:mod:`pierguard.planners.core`).
+
+Measured against 30, 100 and 1,000 on the paper, generalisation and scalability problems
+(``benchmarks/RESULTS.md``; ``pierguard_untightened`` is the recipe without it)."""
 
 
 def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
@@ -101,18 +110,21 @@ PLANNERS: dict[str, PlannerSpec] = {
         PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
                     "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
         PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region and GuILD local subsets around "
-                    "the solution (mu uniform), all inside the informed set, branch and bound, path reconstruction",
-                    "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024", BiRRTStar,
-                    _local_region, reconstruct=True, needs_heuristic=True, waiting=_local),
+                    "the solution (mu uniform), all inside the informed set, branch and bound, path reconstruction, "
+                    "every later solution pulled tight",
+                    "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024; "
+                    "Geraerts & Overmars 2007", BiRRTStar,
+                    _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local),
     )
 }
 """The nine planners, in the column order of the paper's Table I.
 
-``pierguard`` is the paper's Alg. 1-4 with three published devices added: once a
+``pierguard`` is the paper's Alg. 1-4 with four published devices added: once a
 solution exists its samples (region and uniform share alike) are kept inside the
 informed set (Gammell et al. 2018), a share of them comes from GuILD's local subsets
-around the current solution (Scalise et al. 2023), and every new solution is shortcut
-(RBI-RRT*'s reconstruction). While its region is being computed (a heuristic given as
+around the current solution (Scalise et al. 2023), every new solution is shortcut
+(RBI-RRT*'s reconstruction), and every solution after the first is pulled tight by
+two-point shortcuts (Geraerts & Overmars 2007) and added to the trees. While its region is being computed (a heuristic given as
 a function), GuILD's subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
 each with devices switched off, on the benchmark problems.
 """
@@ -130,16 +142,21 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
                     needs_heuristic=True),
         PlannerSpec("pierguard_global", "pierguard without GuILD local subsets: the region and the uniform share "
-                    "inside the informed set, path reconstruction", "Wang et al., PierGuard; Gammell et al. 2018; "
-                    "Chen et al. 2024", BiRRTStar, _informed_region, reconstruct=True, needs_heuristic=True,
+                    "inside the informed set, path reconstruction, later solutions pulled tight",
+                    "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024; Geraerts & Overmars 2007",
+                    BiRRTStar, _informed_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True,
                     waiting=InformedSampler),
+        PlannerSpec("pierguard_untightened", "pierguard without pulling its solutions tight", "Wang et al., PierGuard; "
+                    "Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024", BiRRTStar, _local_region,
+                    reconstruct=True, needs_heuristic=True, waiting=_local),
         PlannerSpec("pierguard_corridor", "pierguard guided by the A* corridor computed at run time instead of the "
                     "network (in benchmarks; elsewhere any volume given)", "Wang et al., PierGuard", BiRRTStar,
-                    _local_region, reconstruct=True, needs_heuristic=True, waiting=_local,
+                    _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local,
                     heuristic_source="corridor"),
         PlannerSpec("pierguard_unguided", "pierguard without a region: GuILD local subsets take the region's share "
                     "throughout (what pierguard samples while its region is computed)", "Gammell et al. 2018; "
-                    "Scalise et al. 2023; Chen et al. 2024", BiRRTStar, lambda p, h: _local(p), reconstruct=True),
+                    "Scalise et al. 2023; Chen et al. 2024; Geraerts & Overmars 2007", BiRRTStar,
+                    lambda p, h: _local(p), reconstruct=True, tighten=TIGHTEN),
     )
 }
 """Named recipes outside Table I: PierGuard with each of its devices switched off, guided by the A* corridor
@@ -154,7 +171,7 @@ MODEL_FREE = "pierguard_unguided"
 
 Until its first solution it draws RRT*-Connect's samples, so it solves exactly where
 RRT*-Connect does, with the same first path; after that GuILD's subsets inside the
-informed set and path reconstruction bring it far closer to the optimum within the same
+informed set, path reconstruction and tightening bring it far closer to the optimum within the same
 budget (``benchmarks/default_planner.py``, ``benchmarks/RESULTS.md``)."""
 
 
@@ -194,5 +211,5 @@ def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | 
                                   switch_after=switch_after)
     else:
         sampler = spec.sampler(problem, heuristic)
-    return spec.strategy(sampler, step=step, prune=spec.prune, reconstruct=spec.reconstruct,
+    return spec.strategy(sampler, step=step, prune=spec.prune, reconstruct=spec.reconstruct, tighten=spec.tighten,
                          k_nearest=k_nearest, cost=cost, name=name)

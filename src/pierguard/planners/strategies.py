@@ -91,6 +91,9 @@ class TreePlanner:
         Shortcut every new solution (RBI-RRT*'s path reconstruction).
     k_nearest : bool
         Near set of ``k_rrt log n`` nearest nodes instead of the RRT* ball.
+    tighten : int
+        Two-point shortcut trials on every solution after the first (0: none); see
+        :mod:`pierguard.planners.core`. Path length only (ignored when ``cost.beta2 > 0``).
     cost : CostModel
         Edge cost (path length by default).
     name : str
@@ -109,14 +112,18 @@ class TreePlanner:
         prune: bool = False,
         reconstruct: bool = False,
         k_nearest: bool = False,
+        tighten: int = 0,
         cost: CostModel = CostModel(),
         name: str = "",
     ) -> None:
+        if tighten < 0:
+            raise ValueError(f"tighten must be non-negative, got {tighten}")
         self.sampler = sampler
         self.step = step
         self.prune = prune
         self.reconstruct = reconstruct
         self.k_nearest = k_nearest
+        self.tighten = int(tighten)
         self.cost = cost
         self.name = name or type(self).__name__
 
@@ -171,7 +178,7 @@ class _Run:
         prm["gamma"] = core.gamma_for(measure)
         prm["k_rrt"] = K_RRT if planner.k_nearest else 0.0
         prm["min_cell"] = max(1.0, (self.blocked.size / MAX_HASH_CELLS) ** (1.0 / 3.0))
-        prm["prune"], prm["reconstruct"] = planner.prune, planner.reconstruct
+        prm["prune"], prm["reconstruct"], prm["tighten"] = planner.prune, planner.reconstruct, planner.tighten
         self.state = np.zeros(1, core.STATE)
         st = self.state[0]
         st["goal_node"], st["pair"] = -1, -1

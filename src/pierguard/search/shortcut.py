@@ -1,9 +1,13 @@
-"""Greedy shortcutting of polylines against exact segment validity.
+"""Shortcutting of polylines against exact segment validity.
 
-From each kept vertex the path jumps to the farthest later vertex in straight-line
-sight (checked with :func:`pierguard.collision.traversal.segment_free`), the
-"string pulling" used to turn grid paths into any-angle paths. The result is never
-longer than the input and every one of its segments is free when the input's were.
+:func:`sight_indices`: from each kept vertex the path jumps to the farthest later
+vertex in straight-line sight (checked with
+:func:`pierguard.collision.traversal.segment_free`), the "string pulling" used to turn
+grid paths into any-angle paths. :func:`point_shortcuts` joins two points anywhere on
+the path (inside segments, not only at vertices) by a straight segment when it is
+free, which pulls a path towards the shortest one of its homotopy class. Neither
+result is ever longer than its input, and every one of its segments is free when
+the input's were.
 """
 
 from __future__ import annotations
@@ -40,6 +44,81 @@ def sight_indices(blocked, points, n):
         kept += 1
         i = j
     return keep[:kept], checks
+
+
+PLASTIC = 1.324717957244746
+"""The plastic number: ``(1/p, 1/p^2)`` steps give the most even two-dimensional additive sequence (Roberts' R2)."""
+
+
+@njit(cache=True, inline="always")
+def _at(points, n, t):
+    """Segment index and point at arc length ``t`` along ``points[:n]``."""
+    walked = 0.0
+    for i in range(n - 1):
+        d0, d1, d2 = points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1], points[i + 1, 2] - points[i, 2]
+        seg = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if walked + seg >= t or i == n - 2:
+            f = 0.0 if seg == 0.0 else min(1.0, max(0.0, (t - walked) / seg))
+            return i, points[i, 0] + f * d0, points[i, 1] + f * d1, points[i, 2] + f * d2
+        walked += seg
+    return 0, points[0, 0], points[0, 1], points[0, 2]
+
+
+@njit(cache=True)
+def _length(points, n):
+    total = 0.0
+    for i in range(n - 1):
+        d0, d1, d2 = points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1], points[i + 1, 2] - points[i, 2]
+        total += np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    return total
+
+
+@njit(cache=True)
+def point_shortcuts(blocked, points, n, trials, offset):
+    """Shorten ``points[:n]`` (voxel coordinates) in place by ``trials`` two-point shortcuts; return its new vertex
+    count and the segment checks made.
+
+    Random shortcutting between points anywhere on the path (Geraerts & Overmars,
+    IJRR 2007): a trial takes two arc lengths, and when the straight segment between
+    the points there is free it replaces the path between them. The pairs are the
+    terms ``offset + 1 ..`` of the additive R2 sequence (quasi-random, so a run is
+    fixed by its inputs). A trial may add up to two vertices; ``points`` needs room for
+    them (rows past ``n``), and a trial that would overflow is skipped. The vertices made
+    redundant are dropped at the end (:func:`sight_indices`).
+    """
+    g1, g2 = 1.0 / PLASTIC, 1.0 / (PLASTIC * PLASTIC)
+    a, b = np.empty(3), np.empty(3)
+    checks = 0
+    for trial in range(trials):
+        if n < 3 or n + 2 > points.shape[0]:
+            break
+        j = offset + trial + 1
+        total = _length(points, n)
+        u, v = (0.5 + j * g1) % 1.0 * total, (0.5 + j * g2) % 1.0 * total
+        if u > v:
+            u, v = v, u
+        i, a[0], a[1], a[2] = _at(points, n, u)
+        k, b[0], b[1], b[2] = _at(points, n, v)
+        if k <= i:
+            continue
+        checks += 1
+        if not segment_free(blocked, a, b):
+            continue
+        # points[i+1 .. k] become a, b: the tail from k + 1 moves to i + 3.
+        shift = i + 3 - (k + 1)
+        if shift > 0:
+            for r in range(n - 1, k, -1):
+                points[r + shift] = points[r]
+        elif shift < 0:
+            for r in range(k + 1, n):
+                points[r + shift] = points[r]
+        points[i + 1] = a
+        points[i + 2] = b
+        n += shift
+    keep, more = sight_indices(blocked, points, n)
+    for r in range(len(keep)):
+        points[r] = points[keep[r]]
+    return len(keep), checks + more
 
 
 def shortcut(blocked: np.ndarray, points: np.ndarray) -> np.ndarray:
