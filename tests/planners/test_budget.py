@@ -39,11 +39,22 @@ def test_trees_start_small_and_grow_for_huge_iteration_limits(monkeypatch):
 
 
 def test_tree_growth_past_the_memory_cap_stops_the_run_with_the_best_path(monkeypatch):
-    # doubling 32,768 slots needs 3 x 32,768 x 208 bytes = 20.4 MB
-    monkeypatch.setenv("PIERGUARD_MAX_MEMORY_MB", "20")
+    # doubling 32,768 slots needs 3 x 32,768 x 323 bytes = 31.8 MB
+    monkeypatch.setenv("PIERGUARD_MAX_MEMORY_MB", "30")
     result = plan(wall_problem(), "rrt_star", budget=Budget(max_iterations=10**7), rng=0)
     assert result.solved and strategies.INITIAL_CAPACITY - 8 <= result.metrics.nodes <= strategies.INITIAL_CAPACITY
-    assert "growing the trees past 32,768 nodes would need about 20 MB, over the 20 MB memory cap" in result.message
+    assert "growing the trees past 32,768 nodes would need about 32 MB, over the 30 MB memory cap" in result.message
+
+
+def test_bytes_per_node_is_what_the_trees_and_work_buffers_take():
+    from pierguard.planners import core
+    from pierguard.planners.tree import Trees
+
+    cap = 1 << 12
+    trees, work = Trees.empty(cap, (8, 8, 8), 2.0), core.Work.empty(cap)
+    slots = [trees.pos, trees.parent, trees.first_child, trees.next_sibling, trees.next_in_cell, trees.cost, trees.alive]
+    per_slot = (sum(a.nbytes for a in slots) + sum(a.nbytes for a in work)) / cap
+    assert strategies.BYTES_PER_NODE == int(per_slot)
 
 
 def test_the_run_columns_are_the_metrics_in_order():

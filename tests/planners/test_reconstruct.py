@@ -1,5 +1,5 @@
 """Path reconstruction (RBI-RRT*'s shortcut of every new solution) rewires the trees along the shortened path;
-tightening (two-point shortcuts) adds the tightened path to the trees."""
+tightening (two-point shortcuts) shortens a copy that is returned and leaves the search alone."""
 
 import numpy as np
 import pytest
@@ -60,9 +60,12 @@ def test_the_trees_hold_the_shortened_solution(strategy, tighten, hard_problems)
                 g = trees.parent[0, g]
                 chain.insert(0, trees.pos[0, g])
         assert own == pytest.approx(st["best"], rel=1e-12)
+        assert np.allclose(np.array(chain), run.work.path[: st["n_path"]], atol=1e-12)
         voxels = problem.grid.world_to_voxel(result.path)
-        assert np.allclose(np.array(chain)[1:-1], voxels[1:-1], atol=1e-9)  # the ends are the exact end points
-        assert result.cost == pytest.approx(st["best"], rel=1e-9)
+        shown = run.work.shown[: st["n_shown"]]
+        assert np.allclose(shown[1:-1], voxels[1:-1], atol=1e-9)  # the ends are the exact end points
+        assert result.cost == pytest.approx(st["shown"], rel=1e-9) and st["shown"] <= st["best"]
+        assert (st["shown"] < st["best"]) == bool(tighten)
         assert problem.checker.path_free(result.path)
 
 
@@ -77,18 +80,26 @@ def test_rrt_star_with_reconstruction_keeps_improving(hard_problems):
 
 
 @pytest.mark.parametrize("strategy", [RRTStar, BiRRTStar])
-def test_tightening_leaves_the_first_solution_and_shortens_the_later_ones(strategy, hard_problems):
-    """The first solution is the strategy's own (same iteration, nodes and cost); after 3,000 iterations the final
-    costs summed over the nine problems are lower with tightening."""
-    finals = {0: [], 300: []}
+def test_tightening_changes_what_is_returned_never_the_search(strategy, hard_problems):
+    """With and without tightening the trees are the same node for node and the first solution is the same; every
+    later solution returned is at most the search's own: here strictly shorter exactly where the search found more
+    than one solution (the first is returned as found)."""
     for problem in hard_problems:
-        results = {}
+        runs = {}
         for tighten in (0, 300):
             planner = strategy(InformedSampler(problem), prune=True, reconstruct=True, tighten=tighten)
-            results[tighten] = planner.solve(problem, Budget(max_iterations=3000), rng=5)
-            assert problem.checker.path_free(results[tighten].path)
-            finals[tighten].append(results[tighten].cost)
-        plain, tight = results[0].trace, results[300].trace
-        assert tight[0].tolist()[:2] == plain[0].tolist()[:2] and tight[0, 3] == plain[0, 3]
-        assert results[300].metrics.initial_cost == results[0].metrics.initial_cost
-    assert sum(finals[300]) < sum(finals[0])
+            runs[tighten] = _Run(planner, problem, Budget(max_iterations=3000), seed_state(5))
+            runs[tighten].result = runs[tighten].execute(5)
+            assert problem.checker.path_free(runs[tighten].result.path)
+        plain, tight = runs[0], runs[300]
+        for field in ("pos", "parent", "cost", "alive", "count"):
+            assert np.array_equal(getattr(plain.trees, field), getattr(tight.trees, field))
+        assert plain.state[0]["best"] == tight.state[0]["best"] and plain.state[0]["checks"] <= tight.state[0]["checks"]
+        assert tight.result.trace[0].tolist() == plain.result.trace[0].tolist()[:2] + [tight.result.trace[0, 2],
+                                                                                        plain.result.trace[0, 3]]
+        assert tight.result.metrics.initial_cost == plain.result.metrics.initial_cost
+        assert np.all(np.diff(tight.result.trace[:, 3]) < 0)
+        if len(plain.result.trace) == 1:
+            assert tight.result.cost == plain.result.cost
+        else:
+            assert tight.result.cost < plain.result.cost - 1e-3

@@ -43,12 +43,15 @@ Choices where the papers leave details open (used by every planner alike):
   shorter path as the best solution and rewires the trees along it (each kept vertex
   the parent of the next), so the trees hold the best solution and branch and bound
   never prunes the tree's own way to it;
-* tightening (when enabled, ``pierguard``) pulls every solution after the first towards
-  the shortest path of its homotopy class by two-point shortcuts between points inside
-  its segments (Geraerts & Overmars 2007), re-checks every segment, and adds the
-  result's vertices to tree 0 as a chain from the start joined to the goal, so the
-  trees hold it (the first solution is left as found, so the initial time is the
-  strategy's own).
+* tightening (when enabled, ``pierguard``) pulls a copy of every solution after the first
+  towards the shortest path of its homotopy class by two-point shortcuts between points
+  inside its segments (Geraerts & Overmars 2007) and re-checks every segment; the run
+  returns the cheapest such path (``STATE.shown``, ``Work.shown``), while the trees,
+  the bound ``c_best`` and the samplers keep the solution the search found, so the search
+  itself is the untightened recipe's. Making the trees hold the tightened path instead
+  (a chain of nodes) held some runs in the class of their first tightened path, whose
+  cost the trees then had to beat from other classes untightened. The first solution is
+  returned as found, so the initial time is the strategy's own.
 """
 
 from __future__ import annotations
@@ -87,6 +90,8 @@ STATE = np.dtype([
     ("live", np.int64, (2,)),  # live nodes per tree
     ("cursor", np.int64),  # next unused row of the sample buffer
     ("best", np.float64),  # c_best, metres (inf before the first solution)
+    ("shown", np.float64),  # cost of the solution returned (Work.shown), at most c_best
+    ("n_shown", np.int64),  # vertices of the solution returned
     ("pruned_at", np.float64),  # c_best at the last pruning
     ("cell", np.float64),  # spatial-hash cell, voxels
     ("next_cell", np.float64),  # the finer cell asked for by REHASH
@@ -123,6 +128,10 @@ class Work(NamedTuple):
         The steered point of the current extension.
     nodes : ndarray of int64, shape (2 * cap + 2,)
         The tree node of each row of ``path`` while a new solution is accepted.
+    shown : ndarray of float64, shape (2 * cap + 2, 3)
+        The solution returned (``STATE.n_shown`` rows): ``path``, or a tightened copy of it.
+    spare : ndarray of float64, shape (2 * cap + 2, 3)
+        Where a solution is tightened.
     """
 
     path: np.ndarray
@@ -133,12 +142,15 @@ class Work(NamedTuple):
     stack: np.ndarray
     x_new: np.ndarray
     nodes: np.ndarray
+    shown: np.ndarray
+    spare: np.ndarray
 
     @classmethod
     def empty(cls, capacity: int) -> Work:
-        return cls(np.zeros((2 * capacity + 2, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
+        rows = 2 * capacity + 2
+        return cls(np.zeros((rows, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
                    np.zeros(capacity, np.int8), np.zeros(capacity), np.zeros(capacity, np.int64), np.zeros(3),
-                   np.zeros(2 * capacity + 2, np.int64))
+                   np.zeros(rows, np.int64), np.zeros((rows, 3)), np.zeros((rows, 3)))
 
 
 @njit(cache=True, inline="always")
@@ -445,8 +457,7 @@ def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
         if shortened <= best:
             _adopt(T, prm, s, w, keep, split)
             m, best = _solution(T, s, prm, w, n_trees)
-    if prm.tighten > 0 and prm.beta2 == 0.0 and s.best < np.inf:
-        m, best = _tighten(blocked, T, prm, s, w, m, best, n_trees)
+    _show(blocked, prm, s, w, m, best, prm.tighten > 0 and prm.beta2 == 0.0 and s.best < np.inf)
     s.n_path = m
     s.best = best
     if prm.prune and s.best < s.pruned_at * (1.0 - 0.005):
@@ -454,40 +465,40 @@ def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
 
 
 @njit(cache=True)
-def _tighten(blocked, T, prm, s, w, m, best, n_trees):
-    """Pull the solution in ``w.path[:m]`` (of cost ``best``) tight by two-point shortcuts and make the trees hold
-    it: its vertices become a chain of tree 0 from the start, joined to the goal (tree 1's root, or the goal node).
+def _copy_rows(src, dst, m):
+    for r in range(m):
+        dst[r, 0], dst[r, 1], dst[r, 2] = src[r, 0], src[r, 1], src[r, 2]
 
-    Every segment of the tightened path is checked again before the trees take it;
-    when it fails, is not shorter or the trees have no room, the solution stays the
-    trees' own. Returns the solution's rows and cost.
+
+@njit(cache=True)
+def _show(blocked, prm, s, w, m, best, tighten):
+    """Return the solution in ``w.path[:m]`` (cost ``best``) from now on, pulled tight first when ``tighten``,
+    if it is cheaper than the one returned so far.
+
+    Tightening works on a copy (``w.spare``): the trees and ``w.path`` keep the
+    solution the search found, and every segment of the tightened path is checked
+    again; if one fails, the untightened solution is the candidate.
     """
-    pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
-    k, checks = point_shortcuts(blocked, w.path, m, prm.tighten, s.iteration)
-    s.checks += checks
-    path = w.path
-    length = 0.0
-    free = True
-    for r in range(k - 1):
-        d0, d1, d2 = path[r + 1, 0] - path[r, 0], path[r + 1, 1] - path[r, 1], path[r + 1, 2] - path[r, 2]
-        length += prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        s.checks += 1
-        if not segment_free(blocked, path[r], path[r + 1]):
-            free = False
-            break
-    if not free or length >= best * (1.0 - 1e-9) or count[0] + k >= pos.shape[1] - 2:
-        return _solution(T, s, prm, w, n_trees)
-    prev = 0
-    for r in range(1, k - 1):
-        cost = cst[0, prev] + edge_cost(T, START, prev, path[r], prm)
-        prev = add_node(T, START, path[r], prev, cost, s.cell)
-        s.live[0] += 1
-        s.nodes += 1
-    if n_trees == 1:
-        _reparent(T, START, s.goal_node, prev, prm, s, w)
-    else:
-        s.pair[0], s.pair[1] = prev, 0
-    return _solution(T, s, prm, w, n_trees)
+    cand, k, cost = w.path, m, best
+    if tighten:
+        spare = w.spare
+        _copy_rows(w.path, spare, m)
+        n, checks = point_shortcuts(blocked, spare, m, prm.tighten, s.iteration)
+        s.checks += checks
+        length = 0.0
+        free = True
+        for r in range(n - 1):
+            d0, d1, d2 = spare[r + 1, 0] - spare[r, 0], spare[r + 1, 1] - spare[r, 1], spare[r + 1, 2] - spare[r, 2]
+            length += prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            s.checks += 1
+            if not segment_free(blocked, spare[r], spare[r + 1]):
+                free = False
+                break
+        if free and length < best:
+            cand, k, cost = spare, n, length
+    if cost < s.shown:
+        _copy_rows(cand, w.shown, k)
+        s.n_shown, s.shown = k, cost
 
 
 @njit(cache=True)

@@ -30,7 +30,7 @@ _FIRST_CHUNK = 16
 samples drawn for a cost that is improved on at once are few."""
 INITIAL_CAPACITY = 1 << 15
 """Tree slots allocated at the start; the trees double as they fill."""
-BYTES_PER_NODE = 208
+BYTES_PER_NODE = 323
 """Bytes one slot costs across both trees and the run's scratch buffers."""
 
 
@@ -92,7 +92,8 @@ class TreePlanner:
     k_nearest : bool
         Near set of ``k_rrt log n`` nearest nodes instead of the RRT* ball.
     tighten : int
-        Two-point shortcut trials on every solution after the first (0: none); see
+        Two-point shortcut trials on a copy of every solution after the first, which is
+        returned when shorter (0: none); the search is unchanged. See
         :mod:`pierguard.planners.core`. Path length only (ignored when ``cost.beta2 > 0``).
     cost : CostModel
         Edge cost (path length by default).
@@ -182,7 +183,7 @@ class _Run:
         self.state = np.zeros(1, core.STATE)
         st = self.state[0]
         st["goal_node"], st["pair"] = -1, -1
-        st["best"], st["pruned_at"], st["cell"] = np.inf, np.inf, step
+        st["best"], st["shown"], st["pruned_at"], st["cell"] = np.inf, np.inf, np.inf, step
         limit = budget.max_iterations
         self.trees = Trees.empty(min(limit + 8, INITIAL_CAPACITY) if limit is not None else INITIAL_CAPACITY, grid.shape, step)
         add_node(self.trees, 0, self.start, -1, 0.0, step)
@@ -196,11 +197,12 @@ class _Run:
         self.chunk = _FIRST_CHUNK
 
     def _grown(self) -> None:
-        """Double the trees and their work buffers, keeping the best path."""
+        """Double the trees and their work buffers, keeping the best path and the path returned."""
         self.trees = self.trees.grown()
-        old = self.work.path
+        old = self.work
         self.work = core.Work.empty(self.trees.capacity)
-        self.work.path[: len(old)] = old
+        self.work.path[: len(old.path)] = old.path
+        self.work.shown[: len(old.shown)] = old.shown
 
     def _refill(self, n: int) -> None:
         """Ask the sampler for ``n`` samples given the current best solution."""
@@ -240,7 +242,7 @@ class _Run:
                     if budget.max_time_s is not None and now >= budget.max_time_s:
                         break
                     if progress is not None:
-                        progress(iterations, now, float(st["best"]))
+                        progress(iterations, now, float(st["shown"]))
                     chunk = self.chunk if budget.max_iterations is None else min(self.chunk, budget.max_iterations - iterations)
                     self._refill(chunk)
                     self.chunk = min(2 * self.chunk, _CHUNK)
@@ -262,7 +264,9 @@ class _Run:
                     if not self.sampler.ignores_solution:
                         self.n_samples, self.chunk = 0, _FIRST_CHUNK  # the sampler draws again for the new solution
                     now = time.perf_counter() - began
-                    best = float(st["best"])
+                    best = float(st["shown"])
+                    if trace and best >= trace[-1][3]:
+                        continue  # the search improved, the path returned (already tightened) did not
                     trace.append((int(st["iteration"]), int(st["nodes"]), now, best))
                     if budget.target_cost is not None and best <= budget.target_cost and optimal is None:
                         optimal = (int(st["iteration"]), int(st["nodes"]), now)
@@ -297,7 +301,7 @@ class _Run:
             notes.insert(0, f"no solution within the budget ({metrics.iterations} iterations, {elapsed:.2f} s)")
             return PlanResult(Status.NO_SOLUTION, np.empty((0, 3)), np.inf, self.planner.name, metrics, trace_array,
                               "; ".join(notes), seed, trees, interrupted)
-        voxel_path = self.work.path[: int(st["n_path"])]
+        voxel_path = self.work.shown[: int(st["n_shown"])]
         path = grid.origin + grid.resolution * voxel_path
         path[0], path[-1] = self.problem.start, self.problem.goal
         return PlanResult(Status.SOLVED, path, self.planner.cost.path_cost(path), self.planner.name, metrics, trace_array,
