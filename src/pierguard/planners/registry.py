@@ -70,10 +70,9 @@ Measured on the generalisation and paper problems (``benchmarks/RESULTS.md``,
 
 
 TIGHTEN = 300
-"""Two-point shortcut trials on each of PierGuard's solutions after the first (:mod:`pierguard.planners.core`).
-
-Measured against 30, 100 and 1,000 on the paper, generalisation and scalability problems
-(``benchmarks/RESULTS.md``; ``pierguard_untightened`` is the recipe without it)."""
+"""Two-point shortcut trials on a copy of each of PierGuard's solutions after the first
+(:mod:`pierguard.planners.core`); the screens that chose it are in ``benchmarks/RESULTS.md``,
+and ``pierguard_untightened`` is the recipe without it."""
 
 
 def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
@@ -123,8 +122,9 @@ PLANNERS: dict[str, PlannerSpec] = {
 solution exists its samples (region and uniform share alike) are kept inside the
 informed set (Gammell et al. 2018), a share of them comes from GuILD's local subsets
 around the current solution (Scalise et al. 2023), every new solution is shortcut
-(RBI-RRT*'s reconstruction), and every solution after the first is pulled tight by
-two-point shortcuts (Geraerts & Overmars 2007) and added to the trees. While its region is being computed (a heuristic given as
+(RBI-RRT*'s reconstruction), and a copy of every solution after the first is pulled
+tight by two-point shortcuts (Geraerts & Overmars 2007) and returned when shorter, the
+search itself unchanged. While its region is being computed (a heuristic given as
 a function), GuILD's subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
 each with devices switched off, on the benchmark problems.
 """
