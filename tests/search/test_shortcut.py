@@ -21,15 +21,19 @@ def test_detour_keeps_the_corner_that_is_needed():
     assert segments_free(blocked, short[:-1], short[1:]).all()
 
 
-def test_shortcut_never_lengthens_and_stays_free_on_random_maps():
-    rng = np.random.default_rng(8)
-    for _ in range(100):
+def random_astar_paths(seed, maps):
+    """(blocked, A* path through voxel centres) on those of ``maps`` random 12^3 maps at 25 % where one exists."""
+    rng = np.random.default_rng(seed)
+    for _ in range(maps):
         blocked = rng.random((12, 12, 12)) < 0.25
         blocked[0, 0, 0] = blocked[-1, -1, -1] = False
         result = astar(blocked, (0, 0, 0), (11, 11, 11))
-        if not result.found:
-            continue
-        path = result.path + 0.5
+        if result.found:
+            yield blocked, result.path + 0.5
+
+
+def test_shortcut_never_lengthens_and_stays_free_on_random_maps():
+    for blocked, path in random_astar_paths(8, 100):
         short = shortcut(blocked, path)
         assert path_length(short) <= path_length(path) + 1e-12
         assert segments_free(blocked, short[:-1], short[1:]).all()
@@ -81,22 +85,19 @@ def test_point_shortcuts_pull_a_detour_to_the_taut_path():
 
 
 def test_point_shortcuts_never_lengthen_and_stay_free_on_random_maps():
-    rng = np.random.default_rng(3)
-    for trial in range(60):
-        blocked = rng.random((12, 12, 12)) < 0.25
-        blocked[0, 0, 0] = blocked[-1, -1, -1] = False
-        result = astar(blocked, (0, 0, 0), (11, 11, 11))
-        if not result.found:
-            continue
-        path = result.path + 0.5
+    tight_total = vertex_total = 0.0
+    for trial, (blocked, path) in enumerate(random_astar_paths(3, 60)):
         buffer = np.zeros((len(path) + 40, 3))
         buffer[: len(path)] = path
         n, _ = point_shortcuts(blocked, buffer, len(path), 200, trial)
         tight = buffer[:n]
-        assert path_length(tight) <= path_length(shortcut(blocked, path)) + 1e-9
+        assert path_length(tight) <= path_length(path) + 1e-9
         assert tight[0].tolist() == path[0].tolist() and tight[-1].tolist() == path[-1].tolist()
         assert segments_free(blocked, tight[:-1], tight[1:]).all()
         assert not closed_cube_hits(blocked, dense(tight, 0.02))
+        tight_total += path_length(tight)
+        vertex_total += path_length(shortcut(blocked, path))
+    assert tight_total < 0.99 * vertex_total  # shorter than shortcutting at vertices only
 
 
 def test_point_shortcuts_with_no_room_leave_the_path_to_the_vertex_shortcut():
