@@ -466,6 +466,7 @@ def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
 
 @njit(cache=True)
 def _copy_rows(src, dst, m):
+    """Copy rows ``0 .. m - 1`` of ``src`` (n, 3) into ``dst``."""
     for r in range(m):
         dst[r, 0], dst[r, 1], dst[r, 2] = src[r, 0], src[r, 1], src[r, 2]
 
