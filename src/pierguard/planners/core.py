@@ -63,7 +63,7 @@ from numba import njit
 
 from pierguard.collision.traversal import point_free, segment_free
 from pierguard.planners.tree import add_node, attach, detach, near, nearest, rebuild_hash
-from pierguard.search.shortcut import point_shortcuts, sight_indices
+from pierguard.search.shortcut import point_shortcuts, polyline_length, sight_indices
 
 PARAMS = np.dtype([
     ("step", np.float64),  # steering step, voxels
@@ -465,13 +465,6 @@ def _accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
 
 
 @njit(cache=True)
-def _copy_rows(src, dst, m):
-    """Copy rows ``0 .. m - 1`` of ``src`` (n, 3) into ``dst``."""
-    for r in range(m):
-        dst[r, 0], dst[r, 1], dst[r, 2] = src[r, 0], src[r, 1], src[r, 2]
-
-
-@njit(cache=True)
 def _show(blocked, prm, s, w, m, best, tighten):
     """Return the solution in ``w.path[:m]`` (cost ``best``) from now on, pulled tight first when ``tighten``,
     if it is cheaper than the one returned so far.
@@ -483,22 +476,20 @@ def _show(blocked, prm, s, w, m, best, tighten):
     cand, k, cost = w.path, m, best
     if tighten:
         spare = w.spare
-        _copy_rows(w.path, spare, m)
+        spare[:m] = w.path[:m]
         n, checks = point_shortcuts(blocked, spare, m, prm.tighten, s.iteration)
         s.checks += checks
-        length = 0.0
         free = True
         for r in range(n - 1):
-            d0, d1, d2 = spare[r + 1, 0] - spare[r, 0], spare[r + 1, 1] - spare[r, 1], spare[r + 1, 2] - spare[r, 2]
-            length += prm.beta1 * prm.res * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             s.checks += 1
             if not segment_free(blocked, spare[r], spare[r + 1]):
                 free = False
                 break
+        length = prm.beta1 * prm.res * polyline_length(spare, n)
         if free and length < best:
             cand, k, cost = spare, n, length
     if cost < s.shown:
-        _copy_rows(cand, w.shown, k)
+        w.shown[:k] = cand[:k]
         s.n_shown, s.shown = k, cost
 
 

@@ -65,7 +65,8 @@ def _at(points, n, t):
 
 
 @njit(cache=True)
-def _length(points, n):
+def polyline_length(points, n):
+    """Length of the polyline ``points[:n]`` (n, 3), in its own units (compiled; :func:`path_length` for any array)."""
     total = 0.0
     for i in range(n - 1):
         d0, d1, d2 = points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1], points[i + 1, 2] - points[i, 2]
@@ -93,7 +94,7 @@ def point_shortcuts(blocked, points, n, trials, offset):
         if n < 3 or n + 2 > points.shape[0]:
             break
         j = offset + trial + 1
-        total = _length(points, n)
+        total = polyline_length(points, n)
         u, v = (0.5 + j * g1) % 1.0 * total, (0.5 + j * g2) % 1.0 * total
         if u > v:
             u, v = v, u
