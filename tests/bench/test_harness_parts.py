@@ -56,13 +56,21 @@ def test_variants_switch_off_one_device_each():
     assert {n: (v.reconstruct, v.tighten == ours.tighten, v.strategy is ours.strategy) for n, v in VARIANTS.items()} == {
         "pierguard_paper": (False, False, True), "pierguard_informed": (False, False, True),
         "pierguard_reconstruct": (True, False, True), "pierguard_global": (True, True, True),
-        "pierguard_untightened": (True, False, True), "pierguard_corridor": (True, True, True),
-        "pierguard_unguided": (True, True, True)}
+        "pierguard_untightened": (True, False, True), "pierguard_no_handover": (True, True, True),
+        "pierguard_corridor": (True, True, True), "pierguard_unguided": (True, True, True)}
     assert VARIANTS["pierguard_untightened"].tighten == 0 and all(not v.tighten for v in PLANNERS.values() if v is not ours)
     assert [n for n, v in ALL_PLANNERS.items() if not v.needs_heuristic and v.strategy is ours.strategy] == [
         "rrt_star_connect", "brrt_star_dwa", "rbi_rrt_star", "pierguard_unguided"]
     assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
-    from pierguard.sampling import GuildSampler, InformedSampler, MixtureSampler, RegionSampler, UniformSampler
+    from pierguard.planners.registry import HANDOVER
+    from pierguard.sampling import (
+        GuildSampler,
+        HandoverSampler,
+        InformedSampler,
+        MixtureSampler,
+        RegionSampler,
+        UniformSampler,
+    )
 
     problem = sample_problems(scenes.map1(1, shape=(16, 16, 8)), 1, 0)[0]
     volume = np.ones(problem.grid.shape)
@@ -72,6 +80,8 @@ def test_variants_switch_off_one_device_each():
             return ("informed", shape(sampler.inner))
         if isinstance(sampler, MixtureSampler):
             return ("mixture", sampler.mu, shape(sampler.inner), shape(sampler.other))
+        if isinstance(sampler, HandoverSampler):
+            return ("handover", sampler.after, shape(sampler.first), shape(sampler.then))
         return {RegionSampler: "region", GuildSampler: "guild", UniformSampler: "uniform"}[type(sampler)]
 
     built = {name: shape(ALL_PLANNERS[name].sampler(problem, volume)) for name in ("pierguard", *VARIANTS)}
@@ -80,7 +90,9 @@ def test_variants_switch_off_one_device_each():
         "informed", ("mixture", 0.1, "guild", "uniform"))
     assert {n for n, v in ALL_PLANNERS.items() if v.heuristic_source != "model"} == {"pierguard_corridor"}
     paper = ("mixture", 0.1, "region", "uniform")
-    assert built == {"pierguard": ("informed", ("mixture", 0.1, ("mixture", 0.3, "region", "guild"), "uniform")),
+    kept = ("mixture", 0.3, "region", "guild")
+    assert built == {"pierguard": ("informed", ("mixture", 0.1, ("handover", HANDOVER, kept, "guild"), "uniform")),
+                     "pierguard_no_handover": ("informed", ("mixture", 0.1, kept, "uniform")),
                      "pierguard_paper": paper, "pierguard_informed": ("informed", paper), "pierguard_reconstruct": paper,
                      "pierguard_global": ("informed", paper)}
 

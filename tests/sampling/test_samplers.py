@@ -8,6 +8,7 @@ from pierguard.sampling.samplers import (
     CylinderSampler,
     DeferredSampler,
     GuildSampler,
+    HandoverSampler,
     InformedSampler,
     MixtureSampler,
     RegionSampler,
@@ -158,6 +159,7 @@ def test_informed_region_falls_back_to_the_informed_set_when_they_do_not_meet(pr
         (lambda p: RegionSampler(p, np.zeros(p.grid.shape)), "no weight"),
         (lambda p: MixtureSampler(UniformSampler(p), 1.5), "mu"),
         (lambda p: CylinderSampler(p, tube_scale=0.0), "tube_scale"),
+        (lambda p: HandoverSampler(UniformSampler(p), UniformSampler(p), -1), "after"),
     ],
 )
 def test_bad_sampler_arguments(problem, make, message):
@@ -437,3 +439,73 @@ def test_region_culls_from_the_last_cut_as_the_cost_falls_and_from_all_cells_whe
         assert np.array_equal(weights, sampler.weights[keep]) and np.array_equal(cdf, np.cumsum(sampler.weights[keep]))
         focal_sum = np.linalg.norm(out - sampler.start, axis=1) + np.linalg.norm(out - sampler.goal, axis=1)
         assert np.all(focal_sum <= c + 1e-9)
+
+
+def _cell_sampler(problem, cell):
+    volume = np.zeros(problem.grid.shape)
+    volume[cell] = 1.0
+    return RegionSampler(problem, volume)
+
+
+def test_handover_draws_from_first_until_its_count_then_from_then(problem):
+    a, b = (5, 5, 5), (30, 10, 2)
+    sampler = MixtureSampler(HandoverSampler(_cell_sampler(problem, a), _cell_sampler(problem, b), 40), 0.0)
+    state = seed_state(1)
+    for run in range(2):
+        cells = []
+        for _ in range(5):  # fills start at 0, 16, 32 (< 40: first), 48, 64 (then)
+            out = np.empty((16, 3))
+            sampler.fill(out, state, np.inf, np.zeros((0, 3)))
+            idx = np.floor(out).astype(int)
+            cells.append({tuple(i) for i in idx})
+        assert cells == [{a}, {a}, {a}, {b}, {b}], run
+        sampler.begin()  # reaches the handover through the mixture: the count starts again
+    only_then = HandoverSampler(_cell_sampler(problem, a), _cell_sampler(problem, b), 0)
+    out = np.empty((8, 3))
+    only_then.fill(out, state, np.inf, np.zeros((0, 3)))
+    assert {tuple(i) for i in np.floor(out).astype(int)} == {b}
+
+
+def test_handover_is_uniform_until_solved_or_ignores_the_solution_only_when_both_parts_are(problem):
+    region = _cell_sampler(problem, (5, 5, 5))
+    assert HandoverSampler(GuildSampler(problem), CylinderSampler(problem), 10).uniform_until_solved
+    assert not HandoverSampler(GuildSampler(problem), region, 10).uniform_until_solved
+    assert HandoverSampler(UniformSampler(problem), UniformSampler(problem), 10).ignores_solution
+    assert not HandoverSampler(UniformSampler(problem), GuildSampler(problem), 10).ignores_solution
+
+
+def test_pierguard_after_its_handover_draws_pierguard_unguideds_samples(problem):
+    from pierguard.planners.registry import HANDOVER, MU, build
+
+    sampler = build("pierguard", problem, heuristic=np.ones(problem.grid.shape)).sampler
+    unguided = InformedSampler(problem, MixtureSampler(GuildSampler(problem), MU))
+    path = np.stack([sampler.start, [20.0, 14.0, 0.5], sampler.goal])
+    c = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) * 1.01
+    state = seed_state(2)
+    got, want = np.empty((256, 3)), np.empty((256, 3))
+    drawn = 0
+    while drawn < HANDOVER / (1 - MU) + 3 * 256:  # the handover counts the region's share only
+        sampler.fill(got, state, c, path)
+        drawn += len(got)
+    mine = state.copy()
+    sampler.fill(got, state, c, path)
+    unguided.fill(want, mine, c, path)
+    assert np.array_equal(got, want)
+    sampler.begin()
+    sampler.fill(got, state.copy(), c, path)
+    unguided.fill(want, state.copy(), c, path)
+    assert not np.array_equal(got, want)  # the region's share again, from the start of a run
+
+
+def test_a_planner_solving_twice_repeats_its_run_across_the_handover():
+    from pierguard.planners.registry import build
+    from pierguard.planners.result import Budget
+    from pierguard.problems.generate import sample_problems
+    from pierguard.world import scenes
+
+    problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
+    planner = build("pierguard", problem, heuristic=np.ones(problem.grid.shape))
+    runs = [planner.solve(problem, Budget(max_iterations=8000), rng=3) for _ in range(2)]
+    assert runs[0].solved and np.array_equal(runs[0].path, runs[1].path)
+    assert (runs[0].metrics.nodes, runs[0].metrics.collision_checks) == (runs[1].metrics.nodes,
+                                                                       runs[1].metrics.collision_checks)

@@ -189,7 +189,8 @@ CONNECT = "rrt_star_connect"
 """The planner PierGuard must solve at least as often as, and find its first solution no later than."""
 COMPARED = {"pierguard_corridor": "the A* corridor computed at run time instead of the network",
             "pierguard_unguided": "no region at all",
-            "pierguard_untightened": "its solutions not pulled tight"}
+            "pierguard_untightened": "its solutions not pulled tight",
+            "pierguard_no_handover": "its region kept for the whole run"}
 """PierGuard's own variants whose time to optimal is reported against it (no target)."""
 INTERVAL = (5, 95)
 """Percentiles of the paired bootstrap interval of a time ratio."""

@@ -20,6 +20,7 @@ from pierguard.sampling import (
     CylinderSampler,
     DeferredSampler,
     GuildSampler,
+    HandoverSampler,
     InformedSampler,
     MixtureSampler,
     RegionSampler,
@@ -75,11 +76,27 @@ TIGHTEN = 300
 and ``pierguard_untightened`` is the recipe without it."""
 
 
+HANDOVER = 5000
+"""Samples PierGuard draws from its region (and the GuILD share beside it) before the region's share goes to
+GuILD's local subsets for the rest of the run (:class:`~pierguard.sampling.samplers.HandoverSampler`).
+
+A region that leads the trees into the wrong class of paths then holds them there only
+so long; ``pierguard_no_handover`` is the recipe without it, and the screens that chose
+the count are in ``benchmarks/RESULTS.md``."""
+
+
 def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     return InformedSampler(problem, MixtureSampler(RegionSampler(problem, heuristic), MU))
 
 
 def _local_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+    """:func:`_kept_region` whose region hands its share to GuILD's subsets after :data:`HANDOVER` samples."""
+    region = MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
+    return InformedSampler(problem, MixtureSampler(HandoverSampler(region, GuildSampler(problem), HANDOVER), MU))
+
+
+def _kept_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+    """The region with GuILD's subsets beside it, the uniform share, all inside the informed set, for the whole run."""
     region = MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
     return InformedSampler(problem, MixtureSampler(region, MU))
 
@@ -109,8 +126,8 @@ PLANNERS: dict[str, PlannerSpec] = {
         PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
                     "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
         PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region and GuILD local subsets around "
-                    "the solution (mu uniform), all inside the informed set, branch and bound, path reconstruction, "
-                    "every later solution pulled tight",
+                    "the solution (mu uniform), all inside the informed set, the region's share handed to the subsets "
+                    "after 5,000 samples, branch and bound, path reconstruction, every later solution pulled tight",
                     "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024; "
                     "Geraerts & Overmars 2007", BiRRTStar,
                     _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local),
@@ -125,7 +142,8 @@ around the current solution (Scalise et al. 2023), every new solution is shortcu
 (RBI-RRT*'s reconstruction), and a copy of every solution after the first is pulled
 tight by two-point shortcuts (Geraerts & Overmars 2007) and returned when shorter, the
 search itself unchanged. While its region is being computed (a heuristic given as
-a function), GuILD's subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
+a function), and again once the region has given :data:`HANDOVER` samples, GuILD's
+subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
 each with devices switched off, on the benchmark problems.
 """
 
@@ -141,14 +159,19 @@ VARIANTS: dict[str, PlannerSpec] = {
         PlannerSpec("pierguard_reconstruct", "pierguard_paper with path reconstruction",
                     "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
                     needs_heuristic=True),
-        PlannerSpec("pierguard_global", "pierguard without GuILD local subsets: the region and the uniform share "
-                    "inside the informed set, path reconstruction, later solutions pulled tight",
+        PlannerSpec("pierguard_global", "pierguard without GuILD local subsets (so its region keeps its share): "
+                    "the region and the uniform share inside the informed set, path reconstruction, later solutions "
+                    "pulled tight",
                     "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024; Geraerts & Overmars 2007",
                     BiRRTStar, _informed_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True,
                     waiting=InformedSampler),
         PlannerSpec("pierguard_untightened", "pierguard without pulling its solutions tight", "Wang et al., PierGuard; "
                     "Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024", BiRRTStar, _local_region,
                     reconstruct=True, needs_heuristic=True, waiting=_local),
+        PlannerSpec("pierguard_no_handover", "pierguard whose region keeps its share for the whole run",
+                    "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024; "
+                    "Geraerts & Overmars 2007", BiRRTStar, _kept_region, reconstruct=True, tighten=TIGHTEN,
+                    needs_heuristic=True, waiting=_local),
         PlannerSpec("pierguard_corridor", "pierguard guided by the A* corridor computed at run time instead of the "
                     "network (in benchmarks; elsewhere any volume given)", "Wang et al., PierGuard", BiRRTStar,
                     _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local,

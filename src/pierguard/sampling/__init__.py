@@ -1,10 +1,11 @@
 """Samplers behind one contract (uniform, informed, cylinder, GuILD beacons, heuristic region), their
-combinators (mixture, informed intersection) and a deferred sampler for regions computed during a run."""
+combinators (mixture, handover, informed intersection) and a deferred sampler for regions computed during a run."""
 
 from pierguard.sampling.samplers import (
     CylinderSampler,
     DeferredSampler,
     GuildSampler,
+    HandoverSampler,
     InformedSampler,
     MixtureSampler,
     RegionSampler,
@@ -16,6 +17,7 @@ __all__ = [
     "CylinderSampler",
     "DeferredSampler",
     "GuildSampler",
+    "HandoverSampler",
     "InformedSampler",
     "MixtureSampler",
     "RegionSampler",

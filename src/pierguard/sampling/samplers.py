@@ -14,7 +14,8 @@ runs. A new sampler is one subclass with ``fill`` and, for speed, a small compil
 kernel (:mod:`pierguard.sampling.kernels`).
 
 Combinators take any samplers: :class:`MixtureSampler` (a share from one, the rest
-from the other; PierGuard Alg. 2) and :class:`InformedSampler` (only states inside
+from the other; PierGuard Alg. 2), :class:`HandoverSampler` (one for a number of
+samples, then the other) and :class:`InformedSampler` (only states inside
 the informed set once a solution exists; Gammell et al. 2018), which asks its inner
 sampler for :meth:`Sampler.fill_informed` so a sampler can intersect faster than
 by rejection.
@@ -89,12 +90,22 @@ class Sampler(ABC):
         self.fill(out, state, np.inf, path[:0])
         self.fill(out, state, 1.5 * float(np.linalg.norm(self.goal - self.start)) + 2.0, path)
 
+    @property
+    def parts(self) -> tuple[Sampler, ...]:
+        """The samplers this one draws from (a combinator's; none by default)."""
+        return ()
+
     def begin(self) -> None:
-        """Called when the run's clock starts (before the first :meth:`fill`); nothing by default."""
+        """Called when the run's clock starts (before the first :meth:`fill`); passed on to :attr:`parts`."""
+        for part in self.parts:
+            part.begin()
 
     def finish(self) -> dict:
-        """Called when the run ends; what the sampler has to report (nothing by default)."""
-        return {}
+        """Called when the run ends; what the sampler has to report (its :attr:`parts`' reports by default)."""
+        report: dict = {}
+        for part in self.parts:
+            report.update(part.finish())
+        return report
 
     def sample(self, rng: int | np.random.Generator | None, best_cost: float = np.inf,
                best_path: np.ndarray | None = None) -> np.ndarray:
@@ -158,6 +169,10 @@ class InformedSampler(Sampler):
     def __init__(self, problem: Problem, inner: Sampler | None = None) -> None:
         super().__init__(problem)
         self.inner = inner if inner is not None else UniformSampler(problem)
+
+    @property
+    def parts(self) -> tuple[Sampler, ...]:
+        return (self.inner,)
 
     @property
     def uniform_until_solved(self) -> bool:
@@ -310,6 +325,10 @@ class MixtureSampler(Sampler):
         kernels.scatter(out, pick, first, second)
 
     @property
+    def parts(self) -> tuple[Sampler, ...]:
+        return (self.inner, self.other)
+
+    @property
     def uniform_until_solved(self) -> bool:
         return self.inner.uniform_until_solved and self.other.uniform_until_solved
 
@@ -325,6 +344,65 @@ class MixtureSampler(Sampler):
 
     def fill_informed(self, out, state, best_cost, best_path):
         self._split(out, state, best_cost, best_path, informed=True)
+
+
+class HandoverSampler(Sampler):
+    """``first`` for its first ``after`` samples, then ``then`` for the rest of the run.
+
+    PierGuard hands its region's share to GuILD's local subsets this way, so a region
+    that holds the trees in the wrong class of paths cannot hold them there for the
+    rest of the run (``benchmarks/RESULTS.md`` measures it). The switch comes at a
+    fill boundary: the first fill that starts once ``after`` samples were drawn is
+    ``then``'s. The count starts at construction and again at :meth:`begin`.
+
+    Parameters
+    ----------
+    first, then : Sampler
+        Bound to the same problem.
+    after : int
+        Samples drawn from ``first`` (at least; the fill that reaches the count ends
+        with ``first``). 0 draws from ``then`` only.
+    """
+
+    name = "handover"
+
+    def __init__(self, first: Sampler, then: Sampler, after: int) -> None:
+        super().__init__(first.problem)
+        if after < 0:
+            raise ValueError(f"after must be non-negative, got {after}")
+        self.first, self.then, self.after = first, then, int(after)
+        self.drawn = 0
+
+    @property
+    def uniform_until_solved(self) -> bool:
+        return self.first.uniform_until_solved and self.then.uniform_until_solved
+
+    @property
+    def ignores_solution(self) -> bool:
+        return self.first.ignores_solution and self.then.ignores_solution
+
+    @property
+    def parts(self) -> tuple[Sampler, ...]:
+        return (self.first, self.then)
+
+    def warm_up(self, state: np.ndarray) -> None:
+        self.first.warm_up(state)
+        self.then.warm_up(state)
+
+    def begin(self) -> None:
+        self.drawn = 0
+        super().begin()
+
+    def _current(self, n: int) -> Sampler:
+        part = self.first if self.drawn < self.after else self.then
+        self.drawn += n
+        return part
+
+    def fill(self, out, state, best_cost, best_path):
+        self._current(len(out)).fill(out, state, best_cost, best_path)
+
+    def fill_informed(self, out, state, best_cost, best_path):
+        self._current(len(out)).fill_informed(out, state, best_cost, best_path)
 
 
 @functools.cache
@@ -378,6 +456,7 @@ class DeferredSampler(Sampler):
         self._future: Future | None = None
         self._drawn, self._report = 0, {}
         self._began = time.perf_counter()
+        self.waiting.begin()
 
     def _build(self) -> tuple[Sampler, float, float]:
         began = time.perf_counter()
@@ -411,7 +490,10 @@ class DeferredSampler(Sampler):
         the build started, and ``deferred_samples`` (drawn before the switch), ``deferred_ready_s`` (clock start to the
         switch) and ``deferred_waited`` once it switched. A build still running is waited for, so no work is left
         behind; what it raised is raised here when the run never switched."""
+        report = self.waiting.finish()
         if self._future is None:
-            return {}
+            return report
         _, started, build_s = self._future.result()
-        return {"deferred_started_s": started, "deferred_build_s": build_s, **self._report}
+        if self.active is not None:
+            report.update(self.active.finish())
+        return {**report, "deferred_started_s": started, "deferred_build_s": build_s, **self._report}
