@@ -10,14 +10,17 @@ A recipe file defines ``RECIPES``, a list of
 ``pierguard bench`` plans the registered ones.
 
 The idea tested here. On the demo scan's first problem (held out from training) the
-shipped region leads ``pierguard`` into a class of paths 2.4 % above the optimum: its
+shipped region leads ``pierguard_no_handover`` into a class of paths 2.4 % above the optimum: its
 best path lies wholly inside the region, while the optimal path runs 35 % outside it,
 and ``pierguard_unguided`` finds that one. :class:`RegionGuard` draws from the region
 recipe while the best solution lies inside the region, or while no solution outside it
 beats every solution inside it; once one does, it draws from ``fallback`` (GuILD's
 subsets around the solution, Scalise et al. 2023) until a solution inside the region
 is the best again. ``benchmarks/RESULTS.md`` ("Other measurements") gives what it
-measured: the guard did not pay, so the shipped recipe does not use it.
+measured: the guard did not pay, so the shipped recipe does not use it; it hands the
+region's share over after a fixed count of samples instead
+(:class:`~pierguard.sampling.HandoverSampler`). The guard here wraps the recipe without
+that handover.
 """
 
 from __future__ import annotations

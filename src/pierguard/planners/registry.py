@@ -177,7 +177,7 @@ VARIANTS: dict[str, PlannerSpec] = {
                     _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local,
                     heuristic_source="corridor"),
         PlannerSpec("pierguard_unguided", "pierguard without a region: GuILD local subsets take the region's share "
-                    "throughout (what pierguard samples while its region is computed)", "Gammell et al. 2018; "
+                    "throughout (what pierguard samples while its region is computed and after its handover)", "Gammell et al. 2018; "
                     "Scalise et al. 2023; Chen et al. 2024; Geraerts & Overmars 2007", BiRRTStar,
                     lambda p, h: _local(p), reconstruct=True, tighten=TIGHTEN),
     )
