@@ -92,8 +92,8 @@ class RegionGuard(Sampler):
         self._seen = math.inf
 
     @property
-    def uniform_until_solved(self) -> bool:
-        return self.guarded.uniform_until_solved and self.fallback.uniform_until_solved
+    def parts(self) -> tuple[Sampler, ...]:
+        return (self.guarded, self.fallback)
 
     def _judge(self, best_cost: float, best_path: np.ndarray) -> Sampler:
         """The sampler to draw from for the solution of ``best_cost`` through ``best_path`` (m, 3)."""

@@ -41,12 +41,20 @@ class Sampler(ABC):
     """Base class: binds a problem's box and end points in voxel coordinates."""
 
     name = "sampler"
-    uniform_until_solved = False
-    """Whether the sampler draws :class:`UniformSampler`'s samples, from the same generator state, until a first
-    solution exists (a mixture of such samplers then draws no shares and follows the same stream)."""
-    ignores_solution = False
-    """Whether :meth:`fill` never reads ``best_cost`` or ``best_path``: the run then keeps a filled buffer
-    across improvements instead of drawing again, and the samples are one stream of the generator."""
+
+    @property
+    def uniform_until_solved(self) -> bool:
+        """Whether the sampler draws :class:`UniformSampler`'s samples, from the same generator state, until a first
+        solution exists (a mixture of such samplers then draws no shares and follows the same stream). A leaf
+        sampler sets it as a class attribute; a combinator has it when all its :attr:`parts` do."""
+        return bool(self.parts) and all(part.uniform_until_solved for part in self.parts)
+
+    @property
+    def ignores_solution(self) -> bool:
+        """Whether :meth:`fill` never reads ``best_cost`` or ``best_path``: the run then keeps a filled buffer
+        across improvements instead of drawing again, and the samples are one stream of the generator. A leaf
+        sampler sets it as a class attribute; a combinator has it when all its :attr:`parts` do."""
+        return bool(self.parts) and all(part.ignores_solution for part in self.parts)
 
     def __init__(self, problem: Problem) -> None:
         grid = problem.grid
@@ -170,13 +178,12 @@ class InformedSampler(Sampler):
         super().__init__(problem)
         self.inner = inner if inner is not None else UniformSampler(problem)
 
+    ignores_solution = False
+    """It reads ``best_cost`` whatever its inner sampler does."""
+
     @property
     def parts(self) -> tuple[Sampler, ...]:
         return (self.inner,)
-
-    @property
-    def uniform_until_solved(self) -> bool:
-        return self.inner.uniform_until_solved
 
     def fill(self, out, state, best_cost, best_path):
         if math.isfinite(best_cost):
@@ -328,14 +335,6 @@ class MixtureSampler(Sampler):
     def parts(self) -> tuple[Sampler, ...]:
         return (self.inner, self.other)
 
-    @property
-    def uniform_until_solved(self) -> bool:
-        return self.inner.uniform_until_solved and self.other.uniform_until_solved
-
-    @property
-    def ignores_solution(self) -> bool:
-        return self.inner.ignores_solution and self.other.ignores_solution
-
     def fill(self, out, state, best_cost, best_path):
         if not math.isfinite(best_cost) and self.uniform_until_solved:
             kernels.fill_uniform(out, state, self.lo, self.hi)
@@ -372,14 +371,6 @@ class HandoverSampler(Sampler):
             raise ValueError(f"after must be non-negative, got {after}")
         self.first, self.then, self.after = first, then, int(after)
         self.drawn = 0
-
-    @property
-    def uniform_until_solved(self) -> bool:
-        return self.first.uniform_until_solved and self.then.uniform_until_solved
-
-    @property
-    def ignores_solution(self) -> bool:
-        return self.first.ignores_solution and self.then.ignores_solution
 
     @property
     def parts(self) -> tuple[Sampler, ...]:
