@@ -85,25 +85,33 @@ so long; ``pierguard_no_handover`` is the recipe without it, and the screens tha
 the count are in ``benchmarks/RESULTS.md``."""
 
 
+def _informed(problem: Problem, inner: Sampler) -> Sampler:
+    """``inner`` with the uniform share :data:`MU`, all inside the informed set once a solution exists."""
+    return InformedSampler(problem, MixtureSampler(inner, MU))
+
+
+def _region_and_subsets(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+    """The region with GuILD's subsets beside it (:data:`LOCAL` of the samples)."""
+    return MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
+
+
 def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
-    return InformedSampler(problem, MixtureSampler(RegionSampler(problem, heuristic), MU))
+    return _informed(problem, RegionSampler(problem, heuristic))
 
 
 def _local_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     """:func:`_kept_region` whose region hands its share to GuILD's subsets after :data:`HANDOVER` samples."""
-    region = MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
-    return InformedSampler(problem, MixtureSampler(HandoverSampler(region, GuildSampler(problem), HANDOVER), MU))
+    return _informed(problem, HandoverSampler(_region_and_subsets(problem, heuristic), GuildSampler(problem), HANDOVER))
 
 
 def _kept_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
     """The region with GuILD's subsets beside it, the uniform share, all inside the informed set, for the whole run."""
-    region = MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
-    return InformedSampler(problem, MixtureSampler(region, MU))
+    return _informed(problem, _region_and_subsets(problem, heuristic))
 
 
 def _local(problem: Problem) -> Sampler:
     """:func:`_local_region` without its region: GuILD's local subsets take the region's share."""
-    return InformedSampler(problem, MixtureSampler(GuildSampler(problem), MU))
+    return _informed(problem, GuildSampler(problem))
 
 
 PLANNERS: dict[str, PlannerSpec] = {
