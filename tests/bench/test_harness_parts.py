@@ -57,12 +57,13 @@ def test_variants_switch_off_one_device_each():
         "pierguard_paper": (False, False, True), "pierguard_informed": (False, False, True),
         "pierguard_reconstruct": (True, False, True), "pierguard_global": (True, True, True),
         "pierguard_untightened": (True, False, True), "pierguard_no_handover": (True, True, True),
-        "pierguard_corridor": (True, True, True), "pierguard_unguided": (True, True, True)}
+        "pierguard_unsharpened": (True, True, True), "pierguard_corridor": (True, True, True),
+        "pierguard_unguided": (True, True, True)}
     assert VARIANTS["pierguard_untightened"].tighten == 0 and all(not v.tighten for v in PLANNERS.values() if v is not ours)
     assert [n for n, v in ALL_PLANNERS.items() if not v.needs_heuristic and v.strategy is ours.strategy] == [
         "rrt_star_connect", "brrt_star_dwa", "rbi_rrt_star", "pierguard_unguided"]
     assert resolve("pierguard_paper") is VARIANTS["pierguard_paper"]
-    from pierguard.planners.registry import HANDOVER
+    from pierguard.planners.registry import HANDOVER, SHARPEN
     from pierguard.sampling import (
         GuildSampler,
         HandoverSampler,
@@ -73,7 +74,7 @@ def test_variants_switch_off_one_device_each():
     )
 
     problem = sample_problems(scenes.map1(1, shape=(16, 16, 8)), 1, 0)[0]
-    volume = np.ones(problem.grid.shape)
+    volume = np.full(problem.grid.shape, 2.0)
 
     def shape(sampler):
         if isinstance(sampler, InformedSampler):
@@ -82,19 +83,25 @@ def test_variants_switch_off_one_device_each():
             return ("mixture", sampler.mu, shape(sampler.inner), shape(sampler.other))
         if isinstance(sampler, HandoverSampler):
             return ("handover", sampler.after, shape(sampler.first), shape(sampler.then))
-        return {RegionSampler: "region", GuildSampler: "guild", UniformSampler: "uniform"}[type(sampler)]
+        if isinstance(sampler, RegionSampler):
+            return ("region", float(sampler.weights[0]))  # the volume is 2: its weights are 2 to the region's power
+        return {GuildSampler: "guild", UniformSampler: "uniform"}[type(sampler)]
 
     built = {name: shape(ALL_PLANNERS[name].sampler(problem, volume)) for name in ("pierguard", *VARIANTS)}
     assert built.pop("pierguard_corridor") == built.pop("pierguard_untightened") == built["pierguard"]
     assert built.pop("pierguard_unguided") == shape(ours.waiting(problem)) == (
         "informed", ("mixture", 0.1, "guild", "uniform"))
     assert {n for n, v in ALL_PLANNERS.items() if v.heuristic_source != "model"} == {"pierguard_corridor"}
-    paper = ("mixture", 0.1, "region", "uniform")
-    kept = ("mixture", 0.3, "region", "guild")
+    assert SHARPEN == 3.0
+    sharp, plain = ("region", 8.0), ("region", 2.0)
+    paper = ("mixture", 0.1, plain, "uniform")
+    kept, kept_plain = ("mixture", 0.3, sharp, "guild"), ("mixture", 0.3, plain, "guild")
     assert built == {"pierguard": ("informed", ("mixture", 0.1, ("handover", HANDOVER, kept, "guild"), "uniform")),
                      "pierguard_no_handover": ("informed", ("mixture", 0.1, kept, "uniform")),
+                     "pierguard_unsharpened": ("informed", ("mixture", 0.1, ("handover", HANDOVER, kept_plain, "guild"),
+                                                            "uniform")),
                      "pierguard_paper": paper, "pierguard_informed": ("informed", paper), "pierguard_reconstruct": paper,
-                     "pierguard_global": ("informed", paper)}
+                     "pierguard_global": ("informed", ("mixture", 0.1, sharp, "uniform"))}
 
 
 def test_hard_filter_uses_the_given_optimum_estimate():

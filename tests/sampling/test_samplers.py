@@ -106,6 +106,19 @@ def test_region_sampling_follows_the_weights(problem):
     assert second.mean() == pytest.approx(0.75, abs=0.03)
 
 
+@pytest.mark.parametrize("power, share", [(0.0, 0.5), (1.0, 0.75), (3.0, 27 / 28)])
+def test_region_power_sharpens_the_weights(problem, power, share):
+    volume = np.zeros(problem.grid.shape)
+    volume[5, 5, 5] = 1.0
+    volume[30, 10, 2] = 3.0
+    sampler = RegionSampler(problem, volume, power)
+    assert sampler.cdf.tolist() == [1.0, 1.0 + 3.0 ** power]
+    for best in (np.inf, 40.0):  # the informed intersection draws from the same weights
+        pts = draws(InformedSampler(problem, sampler), 4000, best=best)
+        second = np.all(problem.grid.world_to_index(pts) == [30, 10, 2], axis=1)
+        assert second.mean() == pytest.approx(share, abs=0.02)
+
+
 def test_mixture_mixes_in_uniform_samples(problem):
     volume = np.zeros(problem.grid.shape)
     volume[5, 5, 5] = 1.0
@@ -157,6 +170,9 @@ def test_informed_region_falls_back_to_the_informed_set_when_they_do_not_meet(pr
         (lambda p: RegionSampler(p, np.full(p.grid.shape, np.inf)), "finite"),
         (lambda p: RegionSampler(p, np.full(p.grid.shape, "a")), "numbers"),
         (lambda p: RegionSampler(p, np.zeros(p.grid.shape)), "no weight"),
+        (lambda p: RegionSampler(p, np.ones(p.grid.shape), -1.0), "power must be finite and non-negative"),
+        (lambda p: RegionSampler(p, np.ones(p.grid.shape), np.nan), "power must be finite and non-negative"),
+        (lambda p: RegionSampler(p, np.full(p.grid.shape, 1e300), 2.0), "not finite or all zero"),
         (lambda p: MixtureSampler(UniformSampler(p), 1.5), "mu"),
         (lambda p: CylinderSampler(p, tube_scale=0.0), "tube_scale"),
         (lambda p: HandoverSampler(UniformSampler(p), UniformSampler(p), -1), "after"),

@@ -190,7 +190,8 @@ CONNECT = "rrt_star_connect"
 COMPARED = {"pierguard_corridor": "the A* corridor computed at run time instead of the network",
             "pierguard_unguided": "no region at all",
             "pierguard_untightened": "its solutions not pulled tight",
-            "pierguard_no_handover": "its region kept for the whole run"}
+            "pierguard_no_handover": "its region kept for the whole run",
+            "pierguard_unsharpened": "its region sampled by the probability itself, not its cube"}
 """PierGuard's own variants whose time to optimal is reported against it (no target)."""
 INTERVAL = (5, 95)
 """Percentiles of the paired bootstrap interval of a time ratio."""

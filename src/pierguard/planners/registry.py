@@ -85,27 +85,37 @@ so long; ``pierguard_no_handover`` is the recipe without it, and the screens tha
 the count are in ``benchmarks/RESULTS.md``."""
 
 
+SHARPEN = 3.0
+"""Power of the network's probability by which PierGuard's region sampler weighs a voxel
+(:class:`~pierguard.sampling.samplers.RegionSampler`; the paper samples in proportion to the probability, power 1).
+
+Its samples then crowd where the network is most confident; ``pierguard_unsharpened`` is
+the recipe with power 1, and the screens that chose 3 are in ``benchmarks/RESULTS.md``."""
+
+
 def _informed(problem: Problem, inner: Sampler) -> Sampler:
     """``inner`` with the uniform share :data:`MU`, all inside the informed set once a solution exists."""
     return InformedSampler(problem, MixtureSampler(inner, MU))
 
 
-def _region_and_subsets(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
-    """The region with GuILD's subsets beside it (:data:`LOCAL` of the samples)."""
-    return MixtureSampler(RegionSampler(problem, heuristic), LOCAL, GuildSampler(problem))
+def _region_and_subsets(problem: Problem, heuristic: np.ndarray | None, power: float = SHARPEN) -> Sampler:
+    """The region, its weights to the power ``power``, with GuILD's subsets beside it (:data:`LOCAL` of the samples)."""
+    return MixtureSampler(RegionSampler(problem, heuristic, power), LOCAL, GuildSampler(problem))
 
 
-def _informed_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
-    return _informed(problem, RegionSampler(problem, heuristic))
+def _informed_region(problem: Problem, heuristic: np.ndarray | None, power: float = 1.0) -> Sampler:
+    return _informed(problem, RegionSampler(problem, heuristic, power))
 
 
-def _local_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
+def _local_region(problem: Problem, heuristic: np.ndarray | None, power: float = SHARPEN) -> Sampler:
     """:func:`_kept_region` whose region hands its share to GuILD's subsets after :data:`HANDOVER` samples."""
-    return _informed(problem, HandoverSampler(_region_and_subsets(problem, heuristic), GuildSampler(problem), HANDOVER))
+    return _informed(problem, HandoverSampler(_region_and_subsets(problem, heuristic, power), GuildSampler(problem),
+                                              HANDOVER))
 
 
 def _kept_region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
-    """The region with GuILD's subsets beside it, the uniform share, all inside the informed set, for the whole run."""
+    """The sharpened region with GuILD's subsets beside it, the uniform share, all inside the informed set, for the
+    whole run."""
     return _informed(problem, _region_and_subsets(problem, heuristic))
 
 
@@ -134,8 +144,9 @@ PLANNERS: dict[str, PlannerSpec] = {
         PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
                     "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
         PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region and GuILD local subsets around "
-                    "the solution (mu uniform), all inside the informed set, the region's share handed to the subsets "
-                    "after 5,000 samples, branch and bound, path reconstruction, every later solution pulled tight",
+                    "the solution (mu uniform), all inside the informed set, the region sampled by the cube of its "
+                    "probability and its share handed to the subsets after 5,000 samples, branch and bound, path "
+                    "reconstruction, every later solution pulled tight",
                     "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024; "
                     "Geraerts & Overmars 2007", BiRRTStar,
                     _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local),
@@ -149,7 +160,8 @@ informed set (Gammell et al. 2018), a share of them comes from GuILD's local sub
 around the current solution (Scalise et al. 2023), every new solution is shortcut
 (RBI-RRT*'s reconstruction), and a copy of every solution after the first is pulled
 tight by two-point shortcuts (Geraerts & Overmars 2007) and returned when shorter, the
-search itself unchanged. While its region is being computed (a heuristic given as
+search itself unchanged. Its region sampler weighs a voxel by the network's probability
+to the power :data:`SHARPEN`. While its region is being computed (a heuristic given as
 a function), and again once the region has given :data:`HANDOVER` samples, GuILD's
 subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`VARIANTS`,
 each with devices switched off, on the benchmark problems.
@@ -168,11 +180,12 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
                     needs_heuristic=True),
         PlannerSpec("pierguard_global", "pierguard without GuILD local subsets (so its region keeps its share): "
-                    "the region and the uniform share inside the informed set, path reconstruction, later solutions "
+                    "the region (by the cube of its probability) and the uniform share inside the informed set, path "
+                    "reconstruction, later solutions "
                     "pulled tight",
                     "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024; Geraerts & Overmars 2007",
-                    BiRRTStar, _informed_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True,
-                    waiting=InformedSampler),
+                    BiRRTStar, lambda p, h: _informed_region(p, h, SHARPEN), reconstruct=True, tighten=TIGHTEN,
+                    needs_heuristic=True, waiting=InformedSampler),
         PlannerSpec("pierguard_untightened", "pierguard without pulling its solutions tight", "Wang et al., PierGuard; "
                     "Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024", BiRRTStar, _local_region,
                     reconstruct=True, needs_heuristic=True, waiting=_local),
@@ -180,6 +193,10 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024; "
                     "Geraerts & Overmars 2007", BiRRTStar, _kept_region, reconstruct=True, tighten=TIGHTEN,
                     needs_heuristic=True, waiting=_local),
+        PlannerSpec("pierguard_unsharpened", "pierguard whose region sampler weighs a voxel by the probability "
+                    "itself (the paper's), not its cube", "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. "
+                    "2023; Chen et al. 2024; Geraerts & Overmars 2007", BiRRTStar, lambda p, h: _local_region(p, h, 1.0),
+                    reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local),
         PlannerSpec("pierguard_corridor", "pierguard guided by the A* corridor computed at run time instead of the "
                     "network (in benchmarks; elsewhere any volume given)", "Wang et al., PierGuard", BiRRTStar,
                     _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local,

@@ -240,7 +240,8 @@ class GuildSampler(Sampler):
 
 
 class RegionSampler(Sampler):
-    """Samples a probability volume: a voxel in proportion to its value, then uniform inside.
+    """Samples a probability volume: a voxel in proportion to its value (to the power ``power``), then uniform
+    inside.
 
     Only the voxels with weight are kept: the CDF and its voxel list are as long as
     the region (a few per cent of the map), not the map. Its informed intersection
@@ -255,12 +256,18 @@ class RegionSampler(Sampler):
     volume : ndarray of float, shape (nx, ny, nz)
         Non-negative weights, e.g. a heuristic network's probabilities; voxels blocked
         in the inflated map are dropped.
+    power : float
+        A voxel of weight ``w > 0`` is drawn in proportion to ``w ** power``: 1 (the
+        default) samples the volume as given (PierGuard Alg. 2), a larger power crowds
+        the samples where the weights are highest, 0 draws the region's voxels alike.
     """
 
     name = "region"
 
-    def __init__(self, problem: Problem, volume: np.ndarray) -> None:
+    def __init__(self, problem: Problem, volume: np.ndarray, power: float = 1.0) -> None:
         super().__init__(problem)
+        if not 0.0 <= float(power) < np.inf:
+            raise ValueError(f"region power must be finite and non-negative, got {power}")
         volume = np.asarray(volume)
         if volume.shape != problem.grid.shape:
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
@@ -273,6 +280,11 @@ class RegionSampler(Sampler):
             raise ValueError("region volume must be finite and non-negative")
         if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
+        if float(power) != 1.0:
+            with np.errstate(over="ignore", under="ignore"):
+                self.weights = self.weights ** float(power)
+            if not np.all(np.isfinite(self.weights)) or self.weights.sum() == 0.0:
+                raise ValueError(f"region volume to the power {power} has weights that are not finite or all zero")
         self.cdf = np.cumsum(self.weights)
         self._culled: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
 
