@@ -21,6 +21,14 @@ same command, alternating in fresh processes, so a kernel change is judged on th
 same machine at the same time: ``python benchmarks/planner_speed.py --against
 /tmp/old/src``. ``--cold-against SRC`` compares the cold and warm ``pierguard plan``
 wall times the same way (two rounds).
+
+``--work`` says where an iteration's time goes, early and late in a run (20,000 and
+60,000 iterations on the same problem, the A* corridor as region): per planner its
+iterations/s, the tree nodes its iterations add, its segment checks and rewires per
+iteration, and its time per node added, each against RRT*-Connect's in the same
+command. An iteration whose sample the cost bound discards is cheap and adds nothing,
+so iterations/s alone ranks planners by how many of their samples are wasted; time per
+node added compares the work each planner does with what it keeps.
 """
 
 from __future__ import annotations
@@ -157,6 +165,37 @@ def compare(other_src: str, rounds: int, seeds: int) -> None:
         print(f"{name:20s} {new:10,.0f} {old:10,.0f} {new / old:7.2f}")
 
 
+WORK_BUDGETS = (20_000, 60_000)
+"""Iterations of the runs ``--work`` measures: early and late in a run."""
+
+
+def work(seeds: int) -> None:
+    """Per planner and budget: iterations/s, nodes added, checks and rewires per iteration, time per node added."""
+    problem = sample_problems(scenes.map2(1, shape=(64, 64, 64)), 1, rng=3, hard=True)[0]
+    heuristic = corridor(problem)
+    rows: dict[tuple[str, int], np.ndarray] = {}
+    for name, spec in PLANNERS.items():
+        h = heuristic if spec.needs_heuristic else None
+        plan(problem, name, budget=Budget(max_iterations=200), rng=0, heuristic=h)
+        for iterations in WORK_BUDGETS:
+            runs = [plan(problem, name, budget=Budget(max_iterations=iterations), rng=seed, heuristic=h).metrics
+                    for seed in range(seeds)]
+            rows[name, iterations] = np.median([(m.iterations / m.time_s, m.nodes / m.iterations,
+                                                 m.collision_checks / m.iterations, m.rewires / m.iterations,
+                                                 1e6 * m.time_s / m.nodes) for m in runs], axis=0)
+        print(f"{name} done", file=sys.stderr)
+    print(f"map2 64^3 (seed-3 problem), the A* corridor as region, {seeds} seeds, medians; "
+          "x: RRT*-Connect's iterations/s over the planner's, and the planner's time per node over RRT*-Connect's")
+    for iterations in WORK_BUDGETS:
+        base = rows["rrt_star_connect", iterations]
+        print(f"\n{iterations:,} iterations\n{'planner':20s} {'iter/s':>9s} {'x':>5s} {'nodes/it':>8s} "
+              f"{'checks/it':>9s} {'rewires/it':>10s} {'us/node':>8s} {'x':>5s}")
+        for name in PLANNERS:
+            rate, nodes, checks, rewires, per_node = rows[name, iterations]
+            print(f"{name:20s} {rate:9,.0f} {base[0] / rate:5.2f} {nodes:8.3f} {checks:9.2f} {rewires:10.3f} "
+                  f"{per_node:8.2f} {per_node / base[4]:5.2f}")
+
+
 def compare_cold(other_src: str, rounds: int) -> None:
     """Cold and warm ``pierguard plan`` wall times here and in ``other_src``, alternating."""
     for r in range(rounds):
@@ -169,6 +208,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 seeds and 3 s per run instead of 10 and 10 s")
     parser.add_argument("--against", metavar="SRC", help="compare iterations/s with another checkout's src folder")
+    parser.add_argument("--work", action="store_true", help="where an iteration's time goes: iterations/s, nodes "
+                        "added, checks and time per node, early and late in a run")
     parser.add_argument("--cold-against", metavar="SRC", help="compare cold and warm `pierguard plan` wall times "
                         "with another checkout's src folder")
     args = parser.parse_args()
@@ -177,6 +218,9 @@ def main() -> None:
         return
     if args.cold_against:
         compare_cold(args.cold_against, rounds=2)
+        return
+    if args.work:
+        work(seeds=3)
         return
     seeds, time_limit = (3, 3.0) if args.quick else (10, 10.0)
     grid = scenes.map2(1, shape=(64, 64, 64))
