@@ -181,8 +181,7 @@ VARIANTS: dict[str, PlannerSpec] = {
                     needs_heuristic=True),
         PlannerSpec("pierguard_global", "pierguard without GuILD local subsets (so its region keeps its share): "
                     "the region (by the cube of its probability) and the uniform share inside the informed set, path "
-                    "reconstruction, later solutions "
-                    "pulled tight",
+                    "reconstruction, later solutions pulled tight",
                     "Wang et al., PierGuard; Gammell et al. 2018; Chen et al. 2024; Geraerts & Overmars 2007",
                     BiRRTStar, lambda p, h: _informed_region(p, h, SHARPEN), reconstruct=True, tighten=TIGHTEN,
                     needs_heuristic=True, waiting=InformedSampler),
