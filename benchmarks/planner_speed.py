@@ -53,6 +53,11 @@ from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes
 
 
+def speed_problem():
+    """The hard 64^3 map2 problem every in-process measurement here plans (seed 3; ``RATE_SCRIPT`` spells it too)."""
+    return sample_problems(scenes.map2(1, shape=(64, 64, 64)), 1, rng=3, hard=True)[0]
+
+
 def ours(problem, target, seeds, time_limit):
     rows = {}
     heuristic = corridor(problem)
@@ -171,7 +176,7 @@ WORK_BUDGETS = (20_000, 60_000)
 
 def work(seeds: int) -> None:
     """Per planner and budget: iterations/s, nodes added, checks and rewires per iteration, time per node added."""
-    problem = sample_problems(scenes.map2(1, shape=(64, 64, 64)), 1, rng=3, hard=True)[0]
+    problem = speed_problem()
     heuristic = corridor(problem)
     rows: dict[tuple[str, int], np.ndarray] = {}
     for name, spec in PLANNERS.items():
@@ -223,8 +228,7 @@ def main() -> None:
         work(seeds=3)
         return
     seeds, time_limit = (3, 3.0) if args.quick else (10, 10.0)
-    grid = scenes.map2(1, shape=(64, 64, 64))
-    problem = sample_problems(grid, 1, rng=3, hard=True)[0]
+    problem = speed_problem()
     plan(problem, "rrt_star", budget=Budget(max_iterations=100), rng=0)
     reference = reference_optimum(problem, seeds=2 if args.quick else 4, seconds=5.0 if args.quick else 20.0)
     target = 1.01 * reference

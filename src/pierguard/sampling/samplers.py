@@ -266,7 +266,8 @@ class RegionSampler(Sampler):
 
     def __init__(self, problem: Problem, volume: np.ndarray, power: float = 1.0) -> None:
         super().__init__(problem)
-        if not 0.0 <= float(power) < np.inf:
+        power = float(power)
+        if not 0.0 <= power < np.inf:
             raise ValueError(f"region power must be finite and non-negative, got {power}")
         volume = np.asarray(volume)
         if volume.shape != problem.grid.shape:
@@ -280,9 +281,9 @@ class RegionSampler(Sampler):
             raise ValueError("region volume must be finite and non-negative")
         if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
-        if float(power) != 1.0:
+        if power != 1.0:
             with np.errstate(over="ignore", under="ignore"):
-                self.weights = self.weights ** float(power)
+                self.weights = self.weights ** power
             if not np.all(np.isfinite(self.weights)) or self.weights.sum() == 0.0:
                 raise ValueError(f"region volume to the power {power} has weights that are not finite or all zero")
         self.cdf = np.cumsum(self.weights)
