@@ -87,9 +87,9 @@ def test_the_region_workers_kernels_release_the_gil():
     # the GIL stops the planner's thread at its next return to Python (every chunk of samples)
     # for as long as the kernel runs: block-max pooling a 128^3 map did so for about 2 ms.
     from pierguard.heuristic.region import _network_volume
-    from pierguard.sampling.kernels import cull_near_spheroid, weighted_cells
+    from pierguard.sampling.kernels import cull_near_spheroid, guide_table, weighted_cells
     from pierguard.search.astar import _search
     from pierguard.world.arrays import _block_max
 
-    for kernel in (_block_max, _network_volume, weighted_cells, cull_near_spheroid, _search):
+    for kernel in (_block_max, _network_volume, weighted_cells, cull_near_spheroid, guide_table, _search):
         assert kernel.targetoptions.get("nogil") is True, kernel.py_func.__name__

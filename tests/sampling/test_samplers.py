@@ -413,6 +413,42 @@ def test_the_spheroid_frame_equals_numpys_cross_products_exactly():
         assert np.allclose(rot.T @ rot, np.eye(3), atol=1e-12)
 
 
+def test_spheroid_samples_are_the_unit_ball_draws_through_gammells_transform_exactly():
+    """Each sample is ``C L x_ball + centre`` of the generator's next unit-ball draw, redrawn while it leaves the
+    box: written out here in plain Python from the same stream, bit for bit."""
+    from pierguard.sampling.rng import unit_ball
+
+    f1, f2, c = np.array([2.5, 20.5, 3.5]), np.array([26.5, 2.5, 24.5]), 39.45
+    lo, hi = np.array([4.0, 0.0, 4.0]), np.array([30.0, 24.0, 26.0])  # cuts the spheroid: draws rejected
+    out = np.empty((400, 3))
+    kernels.fill_spheroid(out, seed_state(8), f1, f2, c, lo, hi)
+    rot, d = kernels._basis(*(f2 - f1)), float(np.sqrt(np.sum((f2 - f1) ** 2)))
+    radii = (c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0)
+    state, rejected = seed_state(8), 0
+    for row in out:
+        while True:
+            u = [r * x for r, x in zip(radii, unit_ball(state))]
+            p = [rot[a, 0] * u[0] + rot[a, 1] * u[1] + rot[a, 2] * u[2] + (f1[a] + f2[a]) / 2.0 for a in range(3)]
+            if all(lo[a] <= p[a] < hi[a] for a in range(3)):
+                break
+            rejected += 1
+        assert row.tolist() == p
+    assert rejected > 0
+
+
+def test_a_region_draw_picks_the_voxel_that_bisection_picks():
+    """The guide table's lookup is ``np.searchsorted(cdf, x, "right")`` for draws, the running sum's own values and
+    runs of zero weights (equal sums)."""
+    rng = np.random.default_rng(4)
+    weights = rng.uniform(0.0, 1.0, 500) ** 4 * (rng.uniform(size=500) < 0.7)
+    weights[[0, 1, 250, 499]] = [0.0, 5.0, 40.0, 0.0]
+    cdf = np.cumsum(weights)
+    guide = kernels.guide_table(cdf)
+    xs = np.concatenate([rng.uniform(0.0, cdf[-1], 20000), cdf, np.nextafter(cdf, 0.0), [0.0]])
+    found = np.array([kernels._first_above(cdf, guide, x) for x in xs])
+    assert np.array_equal(found, np.searchsorted(cdf, xs, side="right"))
+
+
 @pytest.mark.parametrize("dtype", [np.float32, np.float64, np.bool_, np.int16])
 def test_region_cells_are_the_free_weighted_voxels_in_c_order(problem, dtype):
     """The sampler's cells and weights against numpy's flatnonzero over the free voxels of positive weight."""
@@ -450,7 +486,8 @@ def test_region_culls_from_the_last_cut_as_the_cost_falls_and_from_all_cells_whe
         out = np.empty((64, 3))
         sampler.fill_informed(out, seed_state(3), c, path)
         keep = kernels.cells_near_spheroid(sampler.cells, sampler.start, sampler.goal, c)
-        cost, cdf, cells, weights = sampler._culled
+        cost, cdf, cells, weights, guide = sampler._culled
+        assert np.array_equal(guide, kernels.guide_table(cdf))
         assert cost == c and np.array_equal(cells, sampler.cells[keep])
         assert np.array_equal(weights, sampler.weights[keep]) and np.array_equal(cdf, np.cumsum(sampler.weights[keep]))
         focal_sum = np.linalg.norm(out - sampler.start, axis=1) + np.linalg.norm(out - sampler.goal, axis=1)

@@ -18,9 +18,16 @@ TRIES = 64
 """Rejection rounds before a kernel falls back to a direct draw."""
 
 
-@njit(cache=True, nogil=True)
-def _in_box(p, lo, hi):
-    return lo[0] <= p[0] < hi[0] and lo[1] <= p[1] < hi[1] and lo[2] <= p[2] < hi[2]
+@njit(cache=True, nogil=True, inline="always")
+def _box(lo, hi):
+    """The box ``[lo, hi)`` as six scalars ``(lo0, lo1, lo2, hi0, hi1, hi2)``."""
+    return lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _foci(f1, f2):
+    """Two points, shape (3,), as six scalars."""
+    return f1[0], f1[1], f1[2], f2[0], f2[1], f2[2]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -68,60 +75,88 @@ def spheroid_volume(f1, f2, c):
     return 4.0 / 3.0 * np.pi * (c / 2.0) * (c * c - d * d) / 4.0
 
 
+FRAME = 15
+"""Scalars of a spheroid's frame (:func:`_frame`): the rotation row by row, the three radii, the centre."""
+
+
 @njit(cache=True, nogil=True)
 def _frame(f1, f2, c, lo, hi):
     """How :func:`_draw` samples the prolate hyperspheroid with foci ``f1``, ``f2`` and diameter ``c`` in the box.
 
-    Returns ``(direct, rot (3, 3), radii (3,), centre (3,))``: whichever of the
-    spheroid and the box is smaller is sampled and the other is used to reject; the
-    spheroid (``direct``) as ``x = C L x_ball + centre`` (Gammell, Barfoot &
-    Srinivasa 2018, Informed sampling for asymptotically optimal path planning,
-    Alg. 1-2).
+    Returns ``(direct, frame)``: whichever of the spheroid and the box is smaller is
+    sampled and the other is used to reject; the spheroid (``direct``) as
+    ``x = C L x_ball + centre`` (Gammell, Barfoot & Srinivasa 2018, Informed sampling
+    for asymptotically optimal path planning, Alg. 1-2), ``frame`` holding ``C`` row
+    by row, the diagonal of ``L`` and the centre (:data:`FRAME` scalars, zeros when
+    not ``direct``). Scalars, not arrays: the draw's loop then keeps them in registers
+    instead of reloading them after every call that advances the generator.
     """
     d = _dist(f2, f1)
     box_volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
-    rot, radii, centre = np.empty((3, 3)), np.empty(3), np.empty(3)
     if c <= d or spheroid_volume(f1, f2, c) >= box_volume or d == 0.0:
-        return False, rot, radii, centre
-    rot = _basis(f2[0] - f1[0], f2[1] - f1[1], f2[2] - f1[2])
-    radii[0], radii[1], radii[2] = c / 2.0, np.sqrt(c * c - d * d) / 2.0, np.sqrt(c * c - d * d) / 2.0
-    for a in range(3):
-        centre[a] = (f1[a] + f2[a]) / 2.0
-    return True, rot, radii, centre
+        return False, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    r = _basis(f2[0] - f1[0], f2[1] - f1[1], f2[2] - f1[2])
+    minor = np.sqrt(c * c - d * d) / 2.0
+    return True, (r[0, 0], r[0, 1], r[0, 2], r[1, 0], r[1, 1], r[1, 2], r[2, 0], r[2, 1], r[2, 2],
+                  c / 2.0, minor, minor, (f1[0] + f2[0]) / 2.0, (f1[1] + f2[1]) / 2.0, (f1[2] + f2[2]) / 2.0)
 
 
-@njit(cache=True, nogil=True)
-def _draw(out, s, state, direct, rot, radii, centre, f1, f2, c, lo, hi):
-    """Write one sample of the spheroid of :func:`_frame`'s result into ``out[s]`` (uniform in the box if
-    rejection fails)."""
-    p = out[s]
+@njit(cache=True, nogil=True, inline="always")
+def _in_box_point(x, y, z, box):
+    return box[0] <= x < box[3] and box[1] <= y < box[4] and box[2] <= z < box[5]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _box_point(state, box):
+    """A uniform point of ``box`` (:func:`_box`), drawn as :func:`_uniform` draws it."""
+    x = box[0] + (box[3] - box[0]) * uniform(state)
+    y = box[1] + (box[4] - box[1]) * uniform(state)
+    z = box[2] + (box[5] - box[2]) * uniform(state)
+    return x, y, z
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _draw(out, s, state, direct, frame, foci, c, box):
+    """Write one sample of the spheroid of :func:`_frame`'s ``(direct, frame)`` into ``out[s]`` (uniform in the
+    box if rejection fails); ``foci`` and ``box`` as :func:`_foci` and :func:`_box` give them.
+
+    Inlined and on scalars: called once per sample, a compiled call with a dozen array
+    arguments and a row view cost several times the draw itself.
+    """
+    x, y, z = 0.0, 0.0, 0.0
+    found = False
     if not direct:
         for _ in range(TRIES):
-            _uniform(out, s, state, lo, hi)
-            if _dist(p, f1) + _dist(p, f2) <= c:
-                return
-        _uniform(out, s, state, lo, hi)
-        return
-    for _ in range(TRIES):
-        x, y, z = unit_ball(state)
-        x, y, z = radii[0] * x, radii[1] * y, radii[2] * z
-        for a in range(3):
-            p[a] = rot[a, 0] * x + rot[a, 1] * y + rot[a, 2] * z + centre[a]
-        if _in_box(p, lo, hi):
-            return
-    _uniform(out, s, state, lo, hi)
+            x, y, z = _box_point(state, box)
+            d0, d1, d2 = x - foci[0], y - foci[1], z - foci[2]
+            e0, e1, e2 = x - foci[3], y - foci[4], z - foci[5]
+            if np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) + np.sqrt(e0 * e0 + e1 * e1 + e2 * e2) <= c:
+                found = True
+                break
+    else:
+        for _ in range(TRIES):
+            u, v, w = unit_ball(state)
+            u, v, w = frame[9] * u, frame[10] * v, frame[11] * w
+            x = frame[0] * u + frame[1] * v + frame[2] * w + frame[12]
+            y = frame[3] * u + frame[4] * v + frame[5] * w + frame[13]
+            z = frame[6] * u + frame[7] * v + frame[8] * w + frame[14]
+            if _in_box_point(x, y, z, box):
+                found = True
+                break
+    if not found:
+        x, y, z = _box_point(state, box)
+    out[s, 0], out[s, 1], out[s, 2] = x, y, z
 
 
-@njit(cache=True, nogil=True)
-def _tube(out, s, state, path, lengths, total, radius, lo, hi):
+@njit(cache=True, nogil=True, inline="always")
+def _tube(out, s, state, path, lengths, total, bases, radius, box):
     """Write a point uniform over the union of cylinders of ``radius`` around the path's segments into ``out[s]``.
 
     The segment is drawn in proportion to its length (``lengths``, summing to
     ``total``), the point uniformly along it and the offset uniformly in the
-    perpendicular disc.
+    perpendicular disc (``bases[k]``, segment ``k``'s :func:`_basis`).
     """
     n = lengths.shape[0]
-    p = out[s]
     for _ in range(TRIES):
         u = uniform(state) * total
         k = 0
@@ -130,16 +165,17 @@ def _tube(out, s, state, path, lengths, total, radius, lo, hi):
             k += 1
         if lengths[k] == 0.0:
             continue
-        rot = _basis(path[k + 1, 0] - path[k, 0], path[k + 1, 1] - path[k, 1], path[k + 1, 2] - path[k, 2])
         r = radius * np.sqrt(uniform(state))
         phi = 2.0 * np.pi * uniform(state)
         t = uniform(state)
         cos, sin = r * np.cos(phi), r * np.sin(phi)
-        for a in range(3):
-            p[a] = path[k, a] + (path[k + 1, a] - path[k, a]) * t + (cos * rot[a, 1] + sin * rot[a, 2])
-        if _in_box(p, lo, hi):
+        x = path[k, 0] + (path[k + 1, 0] - path[k, 0]) * t + (cos * bases[k, 0, 1] + sin * bases[k, 0, 2])
+        y = path[k, 1] + (path[k + 1, 1] - path[k, 1]) * t + (cos * bases[k, 1, 1] + sin * bases[k, 1, 2])
+        z = path[k, 2] + (path[k + 1, 2] - path[k, 2]) * t + (cos * bases[k, 2, 1] + sin * bases[k, 2, 2])
+        if _in_box_point(x, y, z, box):
+            out[s, 0], out[s, 1], out[s, 2] = x, y, z
             return
-    _uniform(out, s, state, lo, hi)
+    out[s, 0], out[s, 1], out[s, 2] = _box_point(state, box)
 
 
 @njit(cache=True, nogil=True)
@@ -155,21 +191,26 @@ def fill_spheroid(out, state, f1, f2, c, lo, hi):
     if not np.isfinite(c):
         fill_uniform(out, state, lo, hi)
         return
-    direct, rot, radii, centre = _frame(f1, f2, c, lo, hi)
+    direct, frame = _frame(f1, f2, c, lo, hi)
+    foci, box = _foci(f1, f2), _box(lo, hi)
     for s in range(out.shape[0]):
-        _draw(out, s, state, direct, rot, radii, centre, f1, f2, c, lo, hi)
+        _draw(out, s, state, direct, frame, foci, c, box)
 
 
 @njit(cache=True, nogil=True)
 def fill_tube(out, state, path, n_path, radius, lo, hi):
     """The union of cylinders of ``radius`` around the first ``n_path`` vertices of ``path``."""
     lengths = np.empty(n_path - 1)
+    bases = np.zeros((n_path - 1, 3, 3))
     total = 0.0
     for k in range(n_path - 1):
         lengths[k] = _dist(path[k + 1], path[k])
         total += lengths[k]
+        if lengths[k] > 0.0:
+            bases[k] = _basis(path[k + 1, 0] - path[k, 0], path[k + 1, 1] - path[k, 1], path[k + 1, 2] - path[k, 2])
+    box = _box(lo, hi)
     for s in range(out.shape[0]):
-        _tube(out, s, state, path, lengths, total, radius, lo, hi)
+        _tube(out, s, state, path, lengths, total, bases, radius, box)
 
 
 @njit(cache=True, nogil=True)
@@ -182,10 +223,11 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
     proportion to their volumes. Lengths and volumes are computed once per call and
     each spheroid's frame when its beacon is first drawn.
     """
-    whole = _frame(start, goal, c, lo, hi)
+    whole_direct, whole = _frame(start, goal, c, lo, hi)
+    ends, box = _foci(start, goal), _box(lo, hi)
     if n_path < 3:
         for s in range(out.shape[0]):
-            _draw(out, s, state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
+            _draw(out, s, state, whole_direct, whole, ends, c, box)
         return
     lengths = np.empty(n_path - 1)
     for s in range(n_path - 1):
@@ -201,23 +243,23 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
         v2[b] = spheroid_volume(path[b], goal, from_beacon[b])
     framed = np.zeros((n_path, 2), np.bool_)
     direct = np.zeros((n_path, 2), np.bool_)
-    rot, radii, centre = np.empty((n_path, 2, 3, 3)), np.empty((n_path, 2, 3)), np.empty((n_path, 2, 3))
+    frames = np.empty((n_path, 2, FRAME))
     for s in range(out.shape[0]):
         b = 1 + int(uniform(state) * (n_path - 2))
         if v1[b] + v2[b] <= 0.0:
-            _draw(out, s, state, whole[0], whole[1], whole[2], whole[3], start, goal, c, lo, hi)
+            _draw(out, s, state, whole_direct, whole, ends, c, box)
             continue
         side = 0 if uniform(state) * (v1[b] + v2[b]) < v1[b] else 1
         f1, f2 = (start, path[b]) if side == 0 else (path[b], goal)
         length = to_beacon[b] if side == 0 else from_beacon[b]
         if not framed[b, side]:
-            direct[b, side], frot, fradii, fcentre = _frame(f1, f2, length, lo, hi)
-            for a in range(3):
-                radii[b, side, a], centre[b, side, a] = fradii[a], fcentre[a]
-                for e in range(3):
-                    rot[b, side, a, e] = frot[a, e]
+            direct[b, side], frame = _frame(f1, f2, length, lo, hi)
+            for e in range(FRAME):
+                frames[b, side, e] = frame[e]
             framed[b, side] = True
-        _draw(out, s, state, direct[b, side], rot[b, side], radii[b, side], centre[b, side], f1, f2, length, lo, hi)
+        f = frames[b, side]
+        frame = (f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13], f[14])
+        _draw(out, s, state, direct[b, side], frame, _foci(f1, f2), length, box)
 
 
 @njit(cache=True, nogil=True)
@@ -261,11 +303,44 @@ def weighted_cells(volume, blocked):
 
 
 @njit(cache=True, nogil=True)
-def fill_region(out, state, cdf, cells):
-    """A voxel of ``cells`` (m, 3) drawn in proportion to its probability (``cdf``, cumulative), then uniform inside."""
+def guide_table(cdf):
+    """Guide table of a running sum ``cdf`` (m,) of positive weights (Chen & Asau 1974), shape (m + 1,).
+
+    Entry ``b`` is the first index whose running sum exceeds ``b`` m-ths of the total,
+    so :func:`fill_region` finds a drawn value's voxel in a step or two from its bucket
+    instead of by bisection.
+    """
+    m = cdf.shape[0]
+    step = cdf[m - 1] / m
+    guide = np.empty(m + 1, np.int64)
+    v = 0
+    for b in range(m + 1):
+        while v < m and cdf[v] <= b * step:
+            v += 1
+        guide[b] = v
+    return guide
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _first_above(cdf, guide, x):
+    """The first index ``v`` with ``cdf[v] > x`` (``len(cdf)`` when none): ``np.searchsorted(cdf, x, "right")``,
+    started from ``x``'s bucket of :func:`guide_table` and stepped to the exact answer."""
+    m = cdf.shape[0]
+    v = guide[min(max(int(x * (m / cdf[m - 1])), 0), m)]
+    while v > 0 and cdf[v - 1] > x:
+        v -= 1
+    while v < m and cdf[v] <= x:
+        v += 1
+    return v
+
+
+@njit(cache=True, nogil=True)
+def fill_region(out, state, cdf, guide, cells):
+    """A voxel of ``cells`` (m, 3) drawn in proportion to its probability (``cdf``, cumulative, and its
+    :func:`guide_table`), then uniform inside."""
     total = cdf[cdf.shape[0] - 1]
     for s in range(out.shape[0]):
-        v = min(np.searchsorted(cdf, uniform(state) * total, side="right"), cdf.shape[0] - 1)
+        v = min(_first_above(cdf, guide, uniform(state) * total), cdf.shape[0] - 1)
         out[s, 0] = cells[v, 0] + uniform(state)
         out[s, 1] = cells[v, 1] + uniform(state)
         out[s, 2] = cells[v, 2] + uniform(state)

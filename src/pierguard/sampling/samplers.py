@@ -135,7 +135,7 @@ def _warm_kernels() -> None:
     kernels.fill_spheroid(out, state, f1, f2, 1.0, lo, hi)
     kernels.fill_tube(out, state, path, 3, 1.0, lo, hi)
     kernels.fill_beacons(out, state, f1, hi, 3.0, path, 3, lo, hi)
-    kernels.fill_region(out, state, np.ones(1), np.zeros((1, 3), np.int64))
+    kernels.fill_region(out, state, np.ones(1), kernels.guide_table(np.ones(1)), np.zeros((1, 3), np.int64))
     pick = np.zeros(1, np.bool_)
     kernels.choose(state, 0.5, pick)
     kernels.scatter(out, pick, out, out)
@@ -287,10 +287,11 @@ class RegionSampler(Sampler):
             if not np.all(np.isfinite(self.weights)) or self.weights.sum() == 0.0:
                 raise ValueError(f"region volume to the power {power} has weights that are not finite or all zero")
         self.cdf = np.cumsum(self.weights)
-        self._culled: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.guide = kernels.guide_table(self.cdf)
+        self._culled: tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def fill(self, out, state, best_cost, best_path):
-        kernels.fill_region(out, state, self.cdf, self.cells)
+        kernels.fill_region(out, state, self.cdf, self.guide, self.cells)
 
     def fill_informed(self, out, state, best_cost, best_path):
         culled = self._culled
@@ -299,12 +300,13 @@ class RegionSampler(Sampler):
             wider = culled is not None and culled[0] > best_cost
             cells, weights = (culled[2], culled[3]) if wider else (self.cells, self.weights)
             cells, weights, cdf = kernels.cull_near_spheroid(cells, weights, self.start, self.goal, best_cost)
-            self._culled = culled = (best_cost, cdf, cells, weights)
-        _, cdf, cells, _ = culled
+            guide = kernels.guide_table(cdf) if len(cdf) else cdf.astype(np.int64)
+            self._culled = culled = (best_cost, cdf, cells, weights, guide)
+        _, cdf, cells, _, guide = culled
         if len(cells) == 0:
             kernels.fill_spheroid(out, state, self.start, self.goal, best_cost, self.lo, self.hi)
             return
-        self._by_rejection(out, state, best_cost, lambda buffer: kernels.fill_region(buffer, state, cdf, cells))
+        self._by_rejection(out, state, best_cost, lambda buffer: kernels.fill_region(buffer, state, cdf, guide, cells))
 
 
 class MixtureSampler(Sampler):
