@@ -37,6 +37,21 @@ def test_nearest_matches_brute_force_in_clusters_at_every_cell_size(cell):
         assert nearest(trees, 0, q, cell, 600) == int(np.argmin(np.linalg.norm(points - q, axis=1)))
 
 
+def test_nearest_ties_and_nodes_on_cell_faces_match_brute_force():
+    """Nodes on the hash cells' faces and repeated nodes: a cell the search skips as farther than the best so far
+    never held a node as near, and ties still go to the smaller index (``np.argmin``'s first)."""
+    cell = 2.5
+    lattice = np.stack(np.meshgrid(*[np.arange(0.0, 20.0, cell)] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+    points = np.vstack([lattice[::3], lattice[::5], lattice[1::7] + [0.0, 1e-12, 0.0]])
+    trees = Trees.empty(len(points) + 1, (20, 20, 20), cell)
+    for n, q in enumerate(points):
+        add_node(trees, 0, q, -1 if n == 0 else 0, 0.0, cell)
+    rng = np.random.default_rng(3)
+    queries = np.vstack([lattice, lattice + cell / 2, lattice + [cell / 2, 0.0, 0.0], rng.uniform(0, 20, (300, 3))])
+    for q in queries:
+        assert nearest(trees, 0, q, cell, len(points)) == int(np.argmin(np.sum((points - q) ** 2, axis=1)))
+
+
 def test_nearest_in_a_tiny_tree_far_away():
     trees, points = filled(2)
     assert nearest(trees, 0, np.array([19.9, 19.9, 19.9]), trees.cell, 2) == int(np.argmin(np.linalg.norm(points - 19.9, axis=1)))

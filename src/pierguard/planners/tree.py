@@ -166,6 +166,23 @@ def _scan_cell(T, t, p, c, best, best_d2):
     return best, best_d2
 
 
+@njit(cache=True, inline="always")
+def _cell_gap2(u, i, cell, n):
+    """Squared distance from coordinate ``u`` to the span of hash cell ``i`` of ``n`` on one axis (the end cells
+    unbounded outwards, since positions beyond the grid are clamped into them)."""
+    lo = -np.inf if i == 0 else i * cell
+    hi = np.inf if i == n - 1 else (i + 1) * cell
+    g = max(lo - u, max(u - hi, 0.0))
+    return g * g
+
+
+@njit(cache=True, inline="always")
+def _beyond(gap2, best_d2):
+    """Whether a cell at squared distance ``gap2`` holds no node as near as ``best_d2``: a margin of 1e-9, relative and
+    absolute (voxels^2), covers a node that rounding put in the cell beside its own."""
+    return gap2 > best_d2 * (1.0 + 1e-9) + 1e-9
+
+
 @njit(cache=True)
 def _gap(u, lo, hi, cell, cells):
     """Distance from coordinate ``u`` to the unscanned cells beyond ``lo..hi`` on one axis (inf when none)."""
@@ -184,7 +201,9 @@ def nearest(T, t, p, cell, live):
     Shell search: the hash cells at Chebyshev distance ``r`` from ``p``'s cell, ring
     after ring (only the ring's faces are enumerated), until the best node is no
     farther than the cells not yet scanned; a linear scan once the rings have
-    visited more cells than four per live node.
+    visited more cells than four per live node. A cell farther from ``p`` than the
+    best node so far is not walked (:func:`_beyond`): none of its nodes can be
+    nearer or tie.
     """
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     n0, n1, n2 = cells[0], cells[1], cells[2]
@@ -198,23 +217,28 @@ def nearest(T, t, p, cell, live):
     for r in range(limit + 1):
         for i in range(max(ci - r, 0), min(ci + r, n0 - 1) + 1):
             face_i = i == ci - r or i == ci + r
+            gi = _cell_gap2(p[0], i, cell, n0)
             for j in range(max(cj - r, 0), min(cj + r, n1 - 1) + 1):
+                gj = gi + _cell_gap2(p[1], j, cell, n1)
                 row = (i * n1 + j) * n2
                 if face_i or j == cj - r or j == cj + r:
                     for k in range(max(ck - r, 0), min(ck + r, n2 - 1) + 1):
                         visited += 1
-                        best, best_d2 = _scan_cell(T, t, p, row + k, best, best_d2)
+                        if head[t, row + k] >= 0 and not _beyond(gj + _cell_gap2(p[2], k, cell, n2), best_d2):
+                            best, best_d2 = _scan_cell(T, t, p, row + k, best, best_d2)
                 else:
                     if ck - r >= 0:
                         visited += 1
-                        best, best_d2 = _scan_cell(T, t, p, row + ck - r, best, best_d2)
+                        if head[t, row + ck - r] >= 0 and not _beyond(gj + _cell_gap2(p[2], ck - r, cell, n2), best_d2):
+                            best, best_d2 = _scan_cell(T, t, p, row + ck - r, best, best_d2)
                     if r > 0 and ck + r < n2:
                         visited += 1
-                        best, best_d2 = _scan_cell(T, t, p, row + ck + r, best, best_d2)
+                        if head[t, row + ck + r] >= 0 and not _beyond(gj + _cell_gap2(p[2], ck + r, cell, n2), best_d2):
+                            best, best_d2 = _scan_cell(T, t, p, row + ck + r, best, best_d2)
         if best >= 0:
             gap = min(_gap(p[0], ci - r, ci + r, cell, n0),
                       min(_gap(p[1], cj - r, cj + r, cell, n1), _gap(p[2], ck - r, ck + r, cell, n2)))
-            if best_d2 <= gap * gap:
+            if best_d2 < gap * gap:  # strictly: a node as near beyond the ring may have a smaller index
                 return best
         if visited > 4 * live:
             break
