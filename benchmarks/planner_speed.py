@@ -16,10 +16,10 @@ Finally the wall time of ``pierguard plan`` on the demo is measured with a cold 
 a warm numba cache.
 
 ``--against SRC`` instead compares iterations per second of this checkout with another
-one's ``src`` folder (e.g. a ``git worktree`` of the previous commit), both run in the
-same command, alternating in fresh processes, so a kernel change is judged on the
-same machine at the same time: ``python benchmarks/planner_speed.py --against
-/tmp/old/src``. ``--cold-against SRC`` compares the cold and warm ``pierguard plan``
+one's ``src`` folder (e.g. a ``git worktree`` of the previous commit): one process per
+checkout, every run made by both in turn, so a kernel change is judged on the same
+machine at the same moment, run against run: ``python benchmarks/planner_speed.py
+--against /tmp/old/src``. ``--cold-against SRC`` compares the cold and warm ``pierguard plan``
 wall times the same way (two rounds).
 
 ``--work`` says where an iteration's time goes, early and late in a run (20,000 and
@@ -54,7 +54,7 @@ from pierguard.world import scenes
 
 
 def speed_problem():
-    """The hard 64^3 map2 problem every in-process measurement here plans (seed 3; ``RATE_SCRIPT`` spells it too)."""
+    """The hard 64^3 map2 problem every in-process measurement here plans (seed 3; ``RATE_WORKER`` spells it too)."""
     return sample_problems(scenes.map2(1, shape=(64, 64, 64)), 1, rng=3, hard=True)[0]
 
 
@@ -123,7 +123,7 @@ def plan_wall_time(src: str | None = None) -> tuple[float, float]:
     return times[0], times[1]
 
 
-RATE_SCRIPT = """
+RATE_WORKER = """
 import json, sys
 from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
@@ -133,41 +133,88 @@ from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes
 problem = sample_problems(scenes.map2(1, shape=(64, 64, 64)), 1, rng=3, hard=True)[0]
 heuristic = corridor(problem)
-rates = {}
-for name, spec in PLANNERS.items():
-    h = heuristic if spec.needs_heuristic else None
-    plan(problem, name, budget=Budget(max_iterations=200), rng=0, heuristic=h)
-    runs = [plan(problem, name, budget=Budget(max_iterations=20_000), rng=seed, heuristic=h) for seed in range(int(sys.argv[1]))]
-    rates[name] = [r.metrics.iterations / r.metrics.time_s for r in runs]
-print(json.dumps(rates))
+warm = set()
+print(json.dumps(list(PLANNERS)), flush=True)
+for line in sys.stdin:
+    name, seed, iterations = json.loads(line)
+    h = heuristic if PLANNERS[name].needs_heuristic else None
+    if name not in warm:
+        plan(problem, name, budget=Budget(max_iterations=200), rng=0, heuristic=h)
+        warm.add(name)
+    run = plan(problem, name, budget=Budget(max_iterations=iterations), rng=seed, heuristic=h)
+    print(json.dumps([run.metrics.iterations / run.metrics.time_s, run.cost]), flush=True)
 """
+"""A process that plans ``speed_problem()`` (spelt out again: it runs another checkout's code) on request: one JSON
+line ``[planner, seed, iterations]`` in, ``[iterations/s, cost]`` out; its first line lists its planners."""
 
 
 HERE_SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
 """This checkout's ``src`` folder."""
 
 
+class _Worker:
+    """A :data:`RATE_WORKER` process running the code of ``src``."""
+
+    def __init__(self, src: str) -> None:
+        self.process = subprocess.Popen([sys.executable, "-c", RATE_WORKER], stdin=subprocess.PIPE,
+                                        stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": src})
+        self.planners = json.loads(self._line())
+
+    def _line(self) -> str:
+        line = self.process.stdout.readline()
+        if not line:
+            raise SystemExit(f"error: the planning process of {self.process.args} ended: see its messages above")
+        return line
+
+    def run(self, name: str, seed: int, iterations: int) -> tuple[float, float]:
+        self.process.stdin.write(json.dumps([name, seed, iterations]) + "\n")
+        self.process.stdin.flush()
+        rate, cost = json.loads(self._line())
+        return rate, cost
+
+    def close(self) -> None:
+        self.process.stdin.close()
+        self.process.wait()
+
+
+def compare(other_src: str, rounds: int, seeds: int, iterations: int = 20_000) -> None:
+    """Every planner's iterations/s here and in ``other_src``, paired run by run.
+
+    One long-lived process per checkout; each run (planner, seed) is made in both, the
+    two taking turns which goes first, so a drift of the machine's speed falls on both
+    alike. Printed: the median over the runs of each checkout's iterations/s, and the
+    median of the paired ratios with its 10-90 % range; whether every pair found the
+    same path cost (the same run, when a change keeps the samples and trees).
+    """
+    here, other = _Worker(HERE_SRC), _Worker(other_src)
+    names = [name for name in here.planners if name in other.planners]
+    rates: dict[str, list[tuple[float, float]]] = {name: [] for name in names}
+    same = {name: True for name in names}
+    for r in range(rounds):
+        for name in names:
+            for seed in range(seeds):
+                pair = (here, other) if (r + seed) % 2 else (other, here)
+                done = {id(w): w.run(name, seed, iterations) for w in pair}
+                (mine, cost), (theirs, their_cost) = done[id(here)], done[id(other)]
+                rates[name].append((mine, theirs))
+                same[name] &= cost == their_cost
+        print(f"round {r + 1}/{rounds} done", file=sys.stderr)
+    here.close()
+    other.close()
+    print(f"iterations/s, {iterations:,}-iteration runs on map2 64^3 (seed-3 problem), {rounds} rounds x {seeds} seeds, "
+          "each run made by both checkouts in turn; medians, and the paired ratio's 10-90 % range")
+    print(f"{'planner':20s} {'this':>10s} {'other':>10s} {'ratio':>6s} {'range':>11s} {'same runs':>9s}")
+    for name in names:
+        pairs = np.array(rates[name])
+        ratio = pairs[:, 0] / pairs[:, 1]
+        low, high = np.percentile(ratio, [10, 90])
+        print(f"{name:20s} {np.median(pairs[:, 0]):10,.0f} {np.median(pairs[:, 1]):10,.0f} {np.median(ratio):6.2f} "
+              f"{low:5.2f}-{high:4.2f} {'yes' if same[name] else 'no':>9s}")
+
+
 def _alternating(round_: int, this: tuple[str, str], other: tuple[str, str]) -> tuple[tuple[str, str], ...]:
     """The two ``(label, src)`` pairs in round ``round_``'s order: the other checkout first in even rounds."""
     return (other, this) if round_ % 2 == 0 else (this, other)
-
-
-def compare(other_src: str, rounds: int, seeds: int) -> None:
-    """Median iterations/s of every planner here and in ``other_src``, alternating fresh processes."""
-    rates: dict[str, dict[str, list[float]]] = {"new": {}, "old": {}}
-    for r in range(rounds):
-        for label, src in _alternating(r, ("new", HERE_SRC), ("old", other_src)):
-            env = {**os.environ, "PYTHONPATH": src}
-            out = subprocess.run([sys.executable, "-c", RATE_SCRIPT, str(seeds)], check=True, capture_output=True,
-                                 text=True, env=env).stdout
-            for name, values in json.loads(out.splitlines()[-1]).items():
-                rates[label].setdefault(name, []).extend(values)
-        print(f"round {r + 1}/{rounds} done", file=sys.stderr)
-    print(f"iterations/s, 20,000-iteration runs on map2 64^3 (seed-3 problem), {rounds} rounds x {seeds} seeds, medians")
-    print(f"{'planner':20s} {'this':>10s} {'other':>10s} {'ratio':>7s}")
-    for name in (name for name in rates["new"] if name in rates["old"]):
-        new, old = float(np.median(rates["new"][name])), float(np.median(rates["old"][name]))
-        print(f"{name:20s} {new:10,.0f} {old:10,.0f} {new / old:7.2f}")
 
 
 WORK_BUDGETS = (20_000, 60_000)
@@ -219,7 +266,7 @@ def main() -> None:
                         "with another checkout's src folder")
     args = parser.parse_args()
     if args.against:
-        compare(args.against, rounds=2 if args.quick else 4, seeds=3)
+        compare(args.against, rounds=2 if args.quick else 4, seeds=4)
         return
     if args.cold_against:
         compare_cold(args.cold_against, rounds=2)
