@@ -10,10 +10,11 @@ rows (the planners' largest chunk) again and again from one generator; the figur
 the median over 5 repeats of the mean time per fill, in microseconds. A sampler's
 state that changes with its samples (a handover's count) is reset before each repeat.
 
-``--against SRC`` runs the same measurement with another checkout's ``src`` folder
-(e.g. a ``git worktree`` of the previous commit) in fresh processes, the two taking
-turns for ``--rounds`` rounds, and prints this checkout's time over the other's: a
-kernel change is judged on the same machine at the same time.
+``--against SRC`` makes the same measurements with another checkout's ``src`` folder
+(e.g. a ``git worktree`` of the previous commit): one process per checkout, every
+measurement made by both in turn, for ``--rounds`` rounds, and prints this checkout's
+time over the other's (the median of the paired ratios): a kernel change is judged on
+the same machine at the same moment.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ import numpy as np
 FILL = 256
 """Rows per fill: the strategies' largest chunk."""
 
-MEASURE = """
-import json, time
+WORKER = """
+import json, sys, time
 import numpy as np
 from pierguard.heuristic.labels import corridor
 from pierguard.planners.api import plan
@@ -46,31 +47,50 @@ solution = plan(problem, "rbi_rrt_star", budget=Budget(max_iterations=3000), rng
 path = grid.world_to_voxel(solution.path)
 cost = 1.02 * solution.cost / grid.resolution
 out = np.empty((%(fill)d, 3))
-times = {}
+samplers = {}
 for name, spec in PLANNERS.items():
-    sampler = spec.sampler(problem, region if spec.needs_heuristic else None)
-    sampler.warm_up(seed_state(0))
-    for label, c, p in (("before", np.inf, path[:0]), ("after", cost, path)):
-        state, repeats = seed_state(1), []
-        for _ in range(5):
-            sampler.begin()
-            began = time.perf_counter()
-            for _ in range(200):
-                sampler.fill(out, state, c, p)
-            repeats.append((time.perf_counter() - began) / 200 * 1e6)
-        times[name + " " + label] = float(np.median(repeats))
-print(json.dumps(times))
+    samplers[name] = spec.sampler(problem, region if spec.needs_heuristic else None)
+    samplers[name].warm_up(seed_state(0))
+print(json.dumps(list(samplers)), flush=True)
+for line in sys.stdin:
+    name, when = json.loads(line)
+    sampler = samplers[name]
+    c, p = (np.inf, path[:0]) if when == "before" else (cost, path)
+    state, repeats = seed_state(1), []
+    for _ in range(5):
+        sampler.begin()
+        began = time.perf_counter()
+        for _ in range(200):
+            sampler.fill(out, state, c, p)
+        repeats.append((time.perf_counter() - began) / 200 * 1e6)
+    print(json.dumps(float(np.median(repeats))), flush=True)
 """ % {"fill": FILL}
+"""A process that times fills on request: one JSON line ``[planner, "before" | "after"]`` in, the median over 5
+repeats of the mean microseconds per fill out; its first line lists the planners."""
 
 
-def measure(src: str | None) -> dict[str, float]:
-    """Microseconds per fill of each planner's sampler, before and after a solution (``src``: another checkout)."""
-    env = {**os.environ, **({"PYTHONPATH": src} if src else {})}
-    done = subprocess.run([sys.executable, "-c", MEASURE], capture_output=True, text=True, env=env)
-    if done.returncode != 0:
-        raise SystemExit(f"error: the measurement failed{' with ' + src if src else ''}: "
-                         f"{(done.stderr.strip().splitlines() or ['no message'])[-1]}")
-    return json.loads(done.stdout.splitlines()[-1])
+class _Worker:
+    """A :data:`WORKER` process running the code of ``src``."""
+
+    def __init__(self, src: str) -> None:
+        self.process = subprocess.Popen([sys.executable, "-c", WORKER], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                        text=True, env={**os.environ, "PYTHONPATH": src})
+        self.planners = json.loads(self._line())
+
+    def _line(self) -> str:
+        line = self.process.stdout.readline()
+        if not line:
+            raise SystemExit("error: a measuring process ended: see its messages above")
+        return line
+
+    def time(self, name: str, when: str) -> float:
+        self.process.stdin.write(json.dumps([name, when]) + "\n")
+        self.process.stdin.flush()
+        return json.loads(self._line())
+
+    def close(self) -> None:
+        self.process.stdin.close()
+        self.process.wait()
 
 
 def main() -> int:
@@ -85,29 +105,32 @@ def main() -> int:
         print(f"error: {args.against} holds no pierguard package", file=sys.stderr)
         return 2
     here = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+    mine = _Worker(here)
     if not args.against:
-        times = measure(here)
         print(f"microseconds per fill of {FILL} samples, map2 64^3 (seed-3 problem), median of 5 repeats")
         print(f"{'sampler of':20s} {'before':>8s} {'after':>8s}")
-        for name in dict.fromkeys(key.rsplit(" ", 1)[0] for key in times):
-            print(f"{name:20s} {times[name + ' before']:8.2f} {times[name + ' after']:8.2f}")
+        for name in mine.planners:
+            print(f"{name:20s} {mine.time(name, 'before'):8.2f} {mine.time(name, 'after'):8.2f}")
+        mine.close()
         return 0
-    runs: dict[str, list[dict[str, float]]] = {"this": [], "other": []}
+    other = _Worker(args.against)
+    keys = [(name, when) for name in mine.planners if name in other.planners for when in ("before", "after")]
+    times: dict[tuple[str, str], list[tuple[float, float]]] = {key: [] for key in keys}
     for r in range(args.rounds):
-        order = [("other", args.against), ("this", here)] if r % 2 == 0 else [("this", here), ("other", args.against)]
-        for label, src in order:
-            runs[label].append(measure(src))
+        for k, key in enumerate(keys):
+            first, second = (mine, other) if (r + k) % 2 else (other, mine)
+            done = {id(w): w.time(*key) for w in (first, second)}
+            times[key].append((done[id(mine)], done[id(other)]))
         print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
-    print(f"microseconds per fill of {FILL} samples, map2 64^3 (seed-3 problem); medians over {args.rounds} rounds; "
-          "ratio: this checkout's time over the other's")
+    mine.close()
+    other.close()
+    print(f"microseconds per fill of {FILL} samples, map2 64^3 (seed-3 problem); each measurement made by both "
+          f"checkouts in turn, {args.rounds} rounds; medians; ratio: this checkout's time over the other's")
     print(f"{'sampler of':20s} {'when':7s} {'this':>8s} {'other':>8s} {'ratio':>6s}")
-    for key in runs["this"][0]:
-        if key not in runs["other"][0]:
-            continue
-        mine = float(np.median([run[key] for run in runs["this"]]))
-        theirs = float(np.median([run[key] for run in runs["other"]]))
-        name, when = key.rsplit(" ", 1)
-        print(f"{name:20s} {when:7s} {mine:8.2f} {theirs:8.2f} {mine / theirs:6.2f}")
+    for (name, when), pairs in times.items():
+        pairs = np.array(pairs)
+        print(f"{name:20s} {when:7s} {np.median(pairs[:, 0]):8.2f} {np.median(pairs[:, 1]):8.2f} "
+              f"{np.median(pairs[:, 0] / pairs[:, 1]):6.2f}")
     return 0
 
 
