@@ -37,13 +37,6 @@ def _dist(p, q):
     return np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _uniform(out, s, state, lo, hi):
-    """Write a uniform point of the box into ``out[s]``."""
-    for a in range(3):
-        out[s, a] = lo[a] + (hi[a] - lo[a]) * uniform(state)
-
-
 @njit(cache=True, nogil=True)
 def _basis(x, y, z):
     """Rotation (3, 3) whose first column is the unit vector along ``(x, y, z)``, the others ``a x h`` and
@@ -108,7 +101,7 @@ def _in_box_point(x, y, z, box):
 
 @njit(cache=True, nogil=True, inline="always")
 def _box_point(state, box):
-    """A uniform point of ``box`` (:func:`_box`), drawn as :func:`_uniform` draws it."""
+    """A uniform point of ``box`` (:func:`_box`), its coordinates drawn in axis order."""
     x = box[0] + (box[3] - box[0]) * uniform(state)
     y = box[1] + (box[4] - box[1]) * uniform(state)
     z = box[2] + (box[5] - box[2]) * uniform(state)
@@ -181,8 +174,9 @@ def _tube(out, s, state, path, lengths, total, bases, radius, box):
 @njit(cache=True, nogil=True)
 def fill_uniform(out, state, lo, hi):
     """Rows of ``out`` (m, 3) uniform over the box ``[lo, hi)``."""
+    box = _box(lo, hi)
     for s in range(out.shape[0]):
-        _uniform(out, s, state, lo, hi)
+        out[s, 0], out[s, 1], out[s, 2] = _box_point(state, box)
 
 
 @njit(cache=True, nogil=True)
