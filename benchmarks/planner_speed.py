@@ -34,7 +34,6 @@ node added compares the work each planner does with what it keeps.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -51,6 +50,9 @@ from pierguard.planners.registry import PLANNERS
 from pierguard.planners.result import Budget
 from pierguard.problems.generate import sample_problems
 from pierguard.world import scenes
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paired import Worker, in_turn  # noqa: E402
 
 
 def speed_problem():
@@ -144,58 +146,31 @@ for line in sys.stdin:
     run = plan(problem, name, budget=Budget(max_iterations=iterations), rng=seed, heuristic=h)
     print(json.dumps([run.metrics.iterations / run.metrics.time_s, run.cost]), flush=True)
 """
-"""A process that plans ``speed_problem()`` (spelt out again: it runs another checkout's code) on request: one JSON
-line ``[planner, seed, iterations]`` in, ``[iterations/s, cost]`` out; its first line lists its planners."""
+"""A :class:`paired.Worker` script that plans ``speed_problem()`` (spelt out again: it runs another checkout's code):
+``[planner, seed, iterations]`` in, ``[iterations/s, cost]`` out; its first line lists its planners."""
 
 
 HERE_SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
 """This checkout's ``src`` folder."""
 
 
-class _Worker:
-    """A :data:`RATE_WORKER` process running the code of ``src``."""
-
-    def __init__(self, src: str) -> None:
-        self.process = subprocess.Popen([sys.executable, "-c", RATE_WORKER], stdin=subprocess.PIPE,
-                                        stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": src})
-        self.planners = json.loads(self._line())
-
-    def _line(self) -> str:
-        line = self.process.stdout.readline()
-        if not line:
-            raise SystemExit(f"error: the planning process of {self.process.args} ended: see its messages above")
-        return line
-
-    def run(self, name: str, seed: int, iterations: int) -> tuple[float, float]:
-        self.process.stdin.write(json.dumps([name, seed, iterations]) + "\n")
-        self.process.stdin.flush()
-        rate, cost = json.loads(self._line())
-        return rate, cost
-
-    def close(self) -> None:
-        self.process.stdin.close()
-        self.process.wait()
-
-
 def compare(other_src: str, rounds: int, seeds: int, iterations: int = 20_000) -> None:
     """Every planner's iterations/s here and in ``other_src``, paired run by run.
 
-    One long-lived process per checkout; each run (planner, seed) is made in both, the
-    two taking turns which goes first, so a drift of the machine's speed falls on both
-    alike. Printed: the median over the runs of each checkout's iterations/s, and the
+    One long-lived process per checkout (:mod:`paired`); each run (planner, seed) is
+    made in both, the two taking turns which goes first, so a drift of the machine's
+    speed falls on both alike. Printed: the median over the runs of each checkout's iterations/s, and the
     median of the paired ratios with its 10-90 % range; whether every pair found the
     same path cost (the same run, when a change keeps the samples and trees).
     """
-    here, other = _Worker(HERE_SRC), _Worker(other_src)
-    names = [name for name in here.planners if name in other.planners]
+    here, other = Worker(RATE_WORKER, HERE_SRC), Worker(RATE_WORKER, other_src)
+    names = [name for name in here.names if name in other.names]
     rates: dict[str, list[tuple[float, float]]] = {name: [] for name in names}
     same = {name: True for name in names}
     for r in range(rounds):
         for name in names:
             for seed in range(seeds):
-                pair = (here, other) if (r + seed) % 2 else (other, here)
-                done = {id(w): w.run(name, seed, iterations) for w in pair}
-                (mine, cost), (theirs, their_cost) = done[id(here)], done[id(other)]
+                (mine, cost), (theirs, their_cost) = in_turn(here, other, r + seed, name, seed, iterations)
                 rates[name].append((mine, theirs))
                 same[name] &= cost == their_cost
         print(f"round {r + 1}/{rounds} done", file=sys.stderr)

@@ -20,12 +20,13 @@ the same machine at the same moment.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from paired import Worker, in_turn  # noqa: E402
 
 FILL = 256
 """Rows per fill: the strategies' largest chunk."""
@@ -65,32 +66,8 @@ for line in sys.stdin:
         repeats.append((time.perf_counter() - began) / 200 * 1e6)
     print(json.dumps(float(np.median(repeats))), flush=True)
 """ % {"fill": FILL}
-"""A process that times fills on request: one JSON line ``[planner, "before" | "after"]`` in, the median over 5
-repeats of the mean microseconds per fill out; its first line lists the planners."""
-
-
-class _Worker:
-    """A :data:`WORKER` process running the code of ``src``."""
-
-    def __init__(self, src: str) -> None:
-        self.process = subprocess.Popen([sys.executable, "-c", WORKER], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                        text=True, env={**os.environ, "PYTHONPATH": src})
-        self.planners = json.loads(self._line())
-
-    def _line(self) -> str:
-        line = self.process.stdout.readline()
-        if not line:
-            raise SystemExit("error: a measuring process ended: see its messages above")
-        return line
-
-    def time(self, name: str, when: str) -> float:
-        self.process.stdin.write(json.dumps([name, when]) + "\n")
-        self.process.stdin.flush()
-        return json.loads(self._line())
-
-    def close(self) -> None:
-        self.process.stdin.close()
-        self.process.wait()
+"""A :class:`paired.Worker` script that times fills: ``[planner, "before" | "after"]`` in, the median over 5 repeats
+of the mean microseconds per fill out; its first line lists the planners."""
 
 
 def main() -> int:
@@ -105,22 +82,20 @@ def main() -> int:
         print(f"error: {args.against} holds no pierguard package", file=sys.stderr)
         return 2
     here = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
-    mine = _Worker(here)
+    mine = Worker(WORKER, here)
     if not args.against:
         print(f"microseconds per fill of {FILL} samples, map2 64^3 (seed-3 problem), median of 5 repeats")
         print(f"{'sampler of':20s} {'before':>8s} {'after':>8s}")
-        for name in mine.planners:
-            print(f"{name:20s} {mine.time(name, 'before'):8.2f} {mine.time(name, 'after'):8.2f}")
+        for name in mine.names:
+            print(f"{name:20s} {mine.ask(name, 'before'):8.2f} {mine.ask(name, 'after'):8.2f}")
         mine.close()
         return 0
-    other = _Worker(args.against)
-    keys = [(name, when) for name in mine.planners if name in other.planners for when in ("before", "after")]
+    other = Worker(WORKER, args.against)
+    keys = [(name, when) for name in mine.names if name in other.names for when in ("before", "after")]
     times: dict[tuple[str, str], list[tuple[float, float]]] = {key: [] for key in keys}
     for r in range(args.rounds):
         for k, key in enumerate(keys):
-            first, second = (mine, other) if (r + k) % 2 else (other, mine)
-            done = {id(w): w.time(*key) for w in (first, second)}
-            times[key].append((done[id(mine)], done[id(other)]))
+            times[key].append(in_turn(mine, other, r + k, *key))
         print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
     mine.close()
     other.close()
