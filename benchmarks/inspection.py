@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from pierguard.cli.inspect import PlannedJoin
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.inspection import Camera, default_launch, default_targets, plan_inspection
 from pierguard.world import scenes
 from pierguard.world.io import save_grid
@@ -44,7 +44,7 @@ def main() -> None:
         result = plan_inspection(grid, surface, camera=Camera(), clearance=0.5, launch=launch, join=join, jobs=2)
         seconds = time.perf_counter() - began
         r = result.report
-        ok = CollisionChecker(grid, 0.5).path_free(result.waypoints)
+        ok = SafeMap(grid, 0.5).path_free(result.waypoints)
         print(f"| {name} | {r['targets']} | {r['viewpoints']} | {100 * r['coverage_of_coverable']:.2f} % | "
               f"{r['tour_over_bound']:.4f} | {r['tour_over_nearest_neighbour']:.3f} | "
               f"{r['tour_cost_m'] / r['two_opt_m']:.3f} | {r['length_m']:.0f} | {seconds:.1f} | {'free' if ok else 'COLLIDES'} |")

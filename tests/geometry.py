@@ -34,13 +34,25 @@ def segment_box_distance(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.nd
     return np.sqrt(best)
 
 
+def border_distance(points: np.ndarray, grid: OccupancyGrid) -> float:
+    """Smallest distance from points (k, 3) to the map's outside, 0 for a point outside; metres.
+
+    Inside the box it is ``min(p - lo, hi - p)``, a minimum of linear functions, so over a
+    segment it is smallest at an end: the points of a polyline are enough.
+    """
+    lo, hi = grid.bounds
+    points = np.atleast_2d(points)
+    return float(max(np.minimum(points - lo, hi - points).min(), 0.0))
+
+
 def clearance_of(path: np.ndarray, grid: OccupancyGrid) -> float:
-    """Smallest distance from a polyline (k, 3) to any blocked cube of ``grid``, metres."""
+    """Smallest distance from a polyline (k, 3) to any blocked cube of ``grid`` or to the map's outside, metres."""
+    border = border_distance(path, grid)
     cubes = np.argwhere(grid.occupancy)
     if not len(cubes):
-        return np.inf
+        return border
     lo = grid.origin + grid.resolution * cubes
     hi = lo + grid.resolution
     if len(path) == 1:
-        return float(segment_box_distance(path[0], path[0], lo, hi).min())
-    return min(float(segment_box_distance(p, q, lo, hi).min()) for p, q in zip(path[:-1], path[1:]))
+        return min(border, float(segment_box_distance(path[0], path[0], lo, hi).min()))
+    return min(border, min(float(segment_box_distance(p, q, lo, hi).min()) for p, q in zip(path[:-1], path[1:])))

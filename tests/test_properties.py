@@ -5,7 +5,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.mission.geo import GeoOrigin, from_geodetic, to_geodetic
 from pierguard.sampling import kernels
 from pierguard.sampling.rng import seed_state
@@ -65,7 +65,7 @@ def test_shortcut_is_never_longer_and_stays_free(seed):
     short = shortcut(occupancy, points)
     assert path_length(short) <= path_length(points) + 1e-9
     assert np.array_equal(short[0], points[0]) and np.array_equal(short[-1], points[-1])
-    checker = CollisionChecker(OccupancyGrid(occupancy, 1.0), 0.0)
+    checker = SafeMap(OccupancyGrid(occupancy, 1.0), 0.0)
     assert checker.path_free(short)
 
 

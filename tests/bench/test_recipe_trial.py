@@ -7,7 +7,7 @@ import pytest
 from tests.repo_scripts import ROOT, load_script
 
 SUITE = """name = "mini"
-eps = 0.05
+eps = 0.001
 planners = ["rrt_star_connect"]
 [reference]
 seeds = 1
@@ -79,9 +79,10 @@ def test_trial_plans_a_recipe_of_ones_own_beside_a_registered_planner(trial, tmp
     assert [(r["problem"], r["seed"], r["planner"]) for r in written] == [
         (p, s, n) for p in ("m1-0", "m1-1") for s in "01" for n in ("rrt_star_connect", "region_guard")]
     assert all(r["status"] == "solved" and r["path_valid"] == "True" for r in written)
-    assert all(float(r["target"]) == pytest.approx(1.05 * held[r["problem"]]["cost"]) for r in written)
+    assert all(float(r["target"]) == pytest.approx(1.001 * held[r["problem"]]["cost"]) for r in written)
     guarded = [r for r in written if r["planner"] == "region_guard"]
     assert all(r["heuristic_time_s"] not in ("", "0.0") for r in guarded)  # its region came from the shipped model
+    # (the target lies within 0.1 % of the reference, so no run ends before the region is built)
 
 
 def test_trial_refuses_bad_input_in_one_line(trial, tmp_path, capsys):

@@ -4,6 +4,7 @@ import sys
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
@@ -38,7 +39,9 @@ def test_generate_3dmap_then_astar_by_voxel(monkeypatch, capsys, tmp_path):
     assert run(monkeypatch, capsys, "generate", "random", "--size", 16, "--seed", 1, "-o", target)[0] == 0
     grid = load_map(target)
     assert grid.resolution == 1.0 and grid.shape == (16, 16, 16)
-    start, goal = np.argwhere(~grid.inflate(0.5).occupancy)[[0, -1]]
+    labels, _ = ndimage.label(~grid.inflate(0.5).occupancy)
+    largest = np.argmax(np.bincount(labels.reshape(-1))[1:]) + 1  # the water both ends can reach
+    start, goal = np.argwhere(labels == largest)[[0, -1]]
     code, out, _ = run(monkeypatch, capsys, "astar", target, "--start", *start, "--goal", *goal, "--voxel", "--json")
     report = json.loads(out)
     assert code == 0 and report["path"][0] == (start + 0.5).tolist() and report["path"][-1] == (goal + 0.5).tolist()

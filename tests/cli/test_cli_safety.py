@@ -25,8 +25,8 @@ def one_line_error(code, err, expected_code=2):
 
 @pytest.fixture
 def pier(tmp_path):
-    occ = np.zeros((12, 10, 8), bool)
-    occ[6, :, :6] = True  # a wall with room above it
+    occ = np.zeros((12, 10, 10), bool)
+    occ[6, :, :6] = True  # a wall with room above it, below the surface's clearance
     return save_grid(OccupancyGrid(occ, 1.0), tmp_path / "pier.npz")
 
 
@@ -56,7 +56,7 @@ def test_found_tracebacks_are_one_line_errors(monkeypatch, capsys, pier, plan_fi
     assert "a geo-referenced map is written as .npz" in line and not (tmp_path / "x.3dmap").exists()
     line = one_line_error(*run(monkeypatch, capsys, "georef", pier, "--lat", 1, "--lon", 2, "--surface-z", 30, "-o",
                                tmp_path / "x.npz")[::2])
-    assert line == "error: --surface-z 30 m lies outside the map's height range 0 .. 8 m"
+    assert line == "error: --surface-z 30 m lies outside the map's height range 0 .. 10 m"
     line = one_line_error(*run(monkeypatch, capsys, "export", plan_file, "--format", "wpl", "-o", tmp_path / "x.csv",
                                "--lat", 1, "--lon", 2)[::2])
     assert "a wpl mission is written as .waypoints or .wpl or .txt, not .csv" in line
@@ -139,12 +139,12 @@ def test_a_crash_has_its_own_exit_code(monkeypatch, capsys, pier):
 
 
 def test_plans_use_the_clearance_the_map_records(monkeypatch, capsys, tmp_path):
-    occ = np.zeros((12, 10, 8), bool)
+    occ = np.zeros((16, 12, 10), bool)
     occ[6, :, :3] = True
     recorded = save_grid(OccupancyGrid(occ, 1.0, metadata={"clearance": 1.2}), tmp_path / "r.npz")
     points = ("--start", 2.5, 4.5, 2.5, "--goal", 8.5, 4.5, 1.5, "--json")
     line = one_line_error(*run(monkeypatch, capsys, "plan", recorded, *points)[::2])
-    assert line == "error: goal (8.500, 4.500, 1.500) m lies within the 1.2 m clearance of an obstacle"
+    assert line == "error: goal (8.500, 4.500, 1.500) m lies within the 1.2 m clearance of an obstacle or of the map's side"
     code, out, _ = run(monkeypatch, capsys, "plan", recorded, *points, "--clearance", 0.4)
     report = json.loads(out)
     assert code == 0 and report["clearance"] == 0.4 and report["clearance_source"] == "option"

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.inspection.camera import Camera, CameraError, in_view, optical_axes, seen
 from pierguard.world.grid import OccupancyGrid
 
@@ -60,7 +60,7 @@ def test_a_pillar_in_between_blocks_the_sight_line():
     occupancy[8, :, :] = True      # a wall: its west faces at x = 4 m
     occupancy[5, 4, :] = True      # a pillar at x 2.5-3 m, y 2-2.5 m
     grid = OccupancyGrid(occupancy, 0.5)
-    sight = CollisionChecker(grid, 0.0)
+    sight = SafeMap(grid, 0.0)
     centres, normals = wall_points(4.0, [2.25, 3.25], [1.25])
     visible = seen(Camera(max_range=3.0), sight, np.array([1.75, 2.25, 1.25]), 0.0, 0.0, centres, normals, normals, 0.5)
     np.testing.assert_array_equal(visible, [False, True])

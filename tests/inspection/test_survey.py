@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from inspection.worlds import small_pier
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.inspection import Camera, default_launch, default_targets, grid_join, plan_inspection
 from pierguard.inspection.camera import seen
@@ -28,13 +28,13 @@ def test_the_tour_sees_the_requested_share_starts_and_ends_at_launch_and_keeps_t
     launch = default_launch(pier, 0.5)
     np.testing.assert_allclose(inspection.waypoints[0], launch)
     np.testing.assert_allclose(inspection.waypoints[-1], launch)
-    assert CollisionChecker(pier, 0.5).path_free(inspection.waypoints)
+    assert SafeMap(pier, 0.5).path_free(inspection.waypoints)
     assert inspection.capture.sum() == report["viewpoints"] == len(inspection.viewpoints)
     assert report["lower_bound_m"] <= report["tour_cost_m"] + 1e-6
     assert report["tour_cost_m"] <= report["two_opt_m"] + 1e-6 and report["tour_cost_m"] <= report["nearest_neighbour_m"] + 1e-6
     # The seen flags are what the camera sees from the capture waypoints, recomputed independently.
     surface = default_targets(pier)
-    sight = CollisionChecker(pier, 0.0)
+    sight = SafeMap(pier, 0.0)
     again = np.zeros(len(surface), dtype=bool)
     for p, yaw, tilt in zip(inspection.waypoints[inspection.capture], inspection.yaw[inspection.capture],
                             inspection.tilt[inspection.capture]):
@@ -56,7 +56,7 @@ def test_patterns_circle_and_sweep_the_piles_collision_free(pier):
     launch = default_launch(pier, 0.5)
     eight = figure_eight(pier, surface, (0, 1), camera=Camera(), clearance=0.5, launch=launch, join=grid_join,
                          standoff=1.0, depths=[3.0])
-    checker = CollisionChecker(pier, 0.5)
+    checker = SafeMap(pier, 0.5)
     assert checker.path_free(eight.waypoints)
     loops = eight.waypoints[eight.capture]
     assert len(loops) == 48

@@ -4,17 +4,10 @@ import numpy as np
 import pytest
 from inspection.worlds import small_pier
 
-from pierguard.inspection.targets import (
-    TargetError,
-    box_targets,
-    default_targets,
-    mask_targets,
-    pile_targets,
-    structure_mask,
-)
+from pierguard.inspection.targets import DECK, TargetError, box_targets, default_targets, mask_targets, pile_targets
 
 
-def test_piles_and_deck_underside_are_targets_and_the_seabed_is_not():
+def test_piles_and_deck_underside_are_targets_and_the_seabed_seagrass_and_boulders_are_not():
     grid = small_pier()
     occupancy = grid.occupancy.copy()
     occupancy[28, 20, 1:4] = True   # seagrass: one voxel thick
@@ -22,19 +15,22 @@ def test_piles_and_deck_underside_are_targets_and_the_seabed_is_not():
     from pierguard.world.grid import OccupancyGrid
 
     grid = OccupancyGrid(occupancy, grid.resolution)
-    structures, deck = structure_mask(grid)
-    assert structures[6:8, 6:8, 1:14].all() and structures[14:16, 16:18, 1:12].all()
-    assert not structures[28, 20].any() and not structures[2:4, 18:20].any() and not structures[:, :, 0].any()
     surface = default_targets(grid)
     down = surface.faces[:, 2] == -1
-    # The deck underside: 32 x 16 voxels at z = 7 m, less the three pile tops that touch it.
+    # The deck underside: 32 x 16 voxels at z = 7 m, less the three pile heads that meet it.
     assert np.count_nonzero(down) == 32 * 16 - 3 * 4
     np.testing.assert_allclose(surface.centres[down, 2], 7.0)
+    assert np.all(surface.owner[down] == DECK)
+    np.testing.assert_array_equal(surface.normals[down], np.tile([0.0, 0.0, -1.0], (np.count_nonzero(down), 1)))
     sides = surface.faces[:, 2] == 0
-    # Deck piles: 4 sides x 2 voxels x 13 layers each; the free one: 4 x 2 x 11; its top face is a target too.
-    assert np.count_nonzero(sides) == 3 * 8 * 13 + 8 * 11
-    assert np.count_nonzero(surface.faces[:, 2] == 1) == 4
-    assert np.all(np.sum(surface.normals * surface.faces, axis=1) > 0.19)  # smoothed normals face outwards
+    # Deck piles: 4 sides x 2 voxels x 13 layers each; the mooring pile: 4 x 2 x 15, less the 4 faces its head
+    # presses against the deck's edge; no tops, no seagrass, no boulder.
+    assert np.count_nonzero(sides) == len(surface) - np.count_nonzero(down) == 3 * 8 * 13 + 8 * 15 - 4
+    assert np.bincount(surface.owner[sides]).tolist() == [104, 104, 116, 104]  # numbered by x, then y
+    assert not np.any(np.all(surface.voxels[:, :2] == [28, 20], axis=1))
+    # Fitted to each pile alone: horizontal, outwards, within 60 degrees of the face.
+    assert np.all(surface.normals[sides, 2] == 0)
+    assert np.all(np.sum(surface.normals[sides] * surface.faces[sides], axis=1) > 0.5)
 
 
 def test_user_targets_and_their_errors():
@@ -50,7 +46,9 @@ def test_user_targets_and_their_errors():
     with pytest.raises(TargetError, match="no exposed surface"):
         mask_targets(grid, np.zeros(grid.shape, dtype=bool))
     boxed = box_targets(grid, np.array([6.0, 8.0, 0.0, 9.0, 10.0, 8.0]))
-    assert len(boxed) == 8 * 11 + 4 + 6 * 2  # the free pile's sides and top, and the deck's north edge at y = 8 m
+    # The mooring pile's sides (8 x 15, less 4 pressed against the deck) and the deck's north edge at y = 8 m beside
+    # it (x 6-9 m: 6 voxels less the pile's 2, 2 layers).
+    assert len(boxed) == 8 * 15 - 4 + 4 * 2
     with pytest.raises(TargetError, match="outside the map"):
         box_targets(grid, np.array([50.0, 50, 0, 60, 60, 1]))
 

@@ -11,8 +11,8 @@ from pierguard.world.grid import OccupancyGrid
 
 
 def wall_problem():
-    occ = np.zeros((12, 10, 8), bool)
-    occ[6, :, :6] = True
+    occ = np.zeros((12, 10, 10), bool)
+    occ[6, :, :6] = True  # the way over it runs between its top's clearance and the surface's
     return Problem(OccupancyGrid(occ, 1.0), (2.5, 4.5, 2.5), (10.5, 4.5, 2.5), 0.4)
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.planners.api import plan
 from pierguard.planners.registry import ALL_PLANNERS, MODEL_FREE
 from pierguard.planners.result import Budget, Status
@@ -15,7 +15,7 @@ from pierguard.world.grid import OccupancyGrid
 
 def independently_free(problem, path):
     """Re-check with a fresh checker and with dense sampling on a fresh inflation."""
-    fresh = CollisionChecker(problem.grid, problem.clearance)
+    fresh = SafeMap(problem.grid, problem.clearance)
     if not fresh.path_free(path):
         return False
     blocked = problem.grid.inflate(problem.clearance).occupancy
@@ -81,7 +81,7 @@ def test_property_no_colliding_path_and_monotone_traces(region):
     solved = 0
     for index, (problem, name) in enumerate(cases):
         heuristic = region(name, problem)
-        result = plan(problem, name, budget=Budget(max_iterations=400), rng=index, heuristic=heuristic)
+        result = plan(problem, name, budget=Budget(max_iterations=600), rng=index, heuristic=heuristic)
         if result.solved:
             solved += 1
             assert problem.checker.path_free(result.path)

@@ -1,6 +1,6 @@
 import numpy as np
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.planners.postprocess import dwa_refine, shortcut_path, smooth_path
 from pierguard.world.grid import OccupancyGrid
 
@@ -8,7 +8,7 @@ from pierguard.world.grid import OccupancyGrid
 def pillar_world():
     occ = np.zeros((40, 40, 8), bool)
     occ[18:22, 18:22, :] = True
-    return CollisionChecker(OccupancyGrid(occ, 0.5), clearance=0.5)
+    return SafeMap(OccupancyGrid(occ, 0.5), clearance=0.5)
 
 
 def test_shortcut_path_keeps_ends_and_never_lengthens():
@@ -36,7 +36,7 @@ def test_smoothing_densifies_until_free_or_returns_the_path():
     occ = np.ones((12, 12, 3), bool)
     occ[1:10, 1, 1] = False
     occ[9, 1:10, 1] = False
-    checker = CollisionChecker(OccupancyGrid(occ, 1.0), clearance=0.0)
+    checker = SafeMap(OccupancyGrid(occ, 1.0), clearance=0.0)
     path = np.array([[1.5, 1.5, 1.5], [9.5, 1.5, 1.5], [9.5, 9.5, 1.5]])
     assert checker.path_free(path)
     assert smooth_path(checker, path, attempts=1) is path
@@ -57,6 +57,6 @@ def test_dwa_gives_up_when_boxed_in():
     occ = np.zeros((20, 20, 20), bool)
     occ[4:7, 4:7, 4:7] = True
     occ[5, 5, 5] = False
-    checker = CollisionChecker(OccupancyGrid(occ, 1.0), clearance=0.0)
+    checker = SafeMap(OccupancyGrid(occ, 1.0), clearance=0.0)
     path = np.array([[5.5, 5.5, 5.5], [5.6, 5.5, 5.5], [15.5, 15.5, 15.5]])
     assert dwa_refine(checker, path) is path

@@ -15,12 +15,16 @@ def room():
     return OccupancyGrid(occ, 0.5)
 
 
-def test_points_near_the_map_edge_are_valid_and_on_it_are_not(room):
-    problem = Problem(room, (0.01, 0.01, 0.01), (4.99, 4.99, 4.99), clearance=0.5)
+def test_points_within_the_clearance_of_the_maps_side_are_refused_and_on_it_too(room):
+    problem = Problem(room, (0.01, 0.01, 0.01), (4.99, 4.99, 4.99), clearance=0.0)
     assert problem.validate() is problem and problem.checker.point_free(problem.start)
     with pytest.raises(InvalidProblemError, match="goal .* lies on the map's edge") as caught:
-        Problem(room, (0.01, 0.01, 0.01), (5.0, 4.99, 4.99), clearance=0.5).validate()
+        Problem(room, (0.01, 0.01, 0.01), (5.0, 4.99, 4.99), clearance=0.0).validate()
     assert caught.value.endpoint == "goal"
+    with pytest.raises(InvalidProblemError, match=r"start \(0.400, 1.000, 1.000\) m lies within the 0.5 m clearance of "
+                                                  "an obstacle or of the map's side"):
+        Problem(room, (0.4, 1.0, 1.0), (4.0, 4.0, 4.0), clearance=0.5).validate()
+    assert Problem(room, (0.51, 1.0, 1.0), (4.0, 4.0, 4.0), clearance=0.5).validate()
 
 
 def test_valid_problem(room):

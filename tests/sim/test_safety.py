@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from sim.worlds import ROUTE, pier
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.sim import Current, Fault, Route, SafetyLimits, SafetyMonitor, simulate
 from pierguard.sim.escape import EscapeError, escape_route
 from pierguard.sim.faults import FAULTS
@@ -80,17 +80,17 @@ def test_the_escape_from_under_the_deck_goes_sideways_before_it_rises(world):
     assert route[-1][0] > 14.0 + 0.5  # the deck covers x < 14 m
     rises = np.flatnonzero(np.diff(route[:, 2]) > 0.5)
     assert len(rises) and np.all(route[rises, 0] > 14.0)
-    assert CollisionChecker(world, 0.5).path_free(route)
+    assert SafeMap(world, 0.5).path_free(route)
 
 
 def test_a_vehicle_pushed_within_the_clearance_steps_out_first(world):
     position = np.array([4.75, 2.75, 4.25])  # 0.25 m from the pile at x 5-6 m, y 2-3 m
-    checker = CollisionChecker(world, 0.5)
+    checker = SafeMap(world, 0.5)
     assert not checker.point_free(position)
     route, stepped = escape_route(world, position, 0.5)
     assert stepped and np.array_equal(route[0], position)
     assert np.linalg.norm(route[1] - position) <= 1.0
-    assert CollisionChecker(world, 0.0).segment_free(route[0], route[1]) and checker.path_free(route[1:])
+    assert SafeMap(world, 0.0).segment_free(route[0], route[1]) and checker.path_free(route[1:])
 
 
 def test_no_escape_from_a_closed_cave():

@@ -57,42 +57,62 @@ def test_clearance_field_is_centre_to_cube_distance_in_metres():
 
 
 def test_inflation_blocks_cubes_closer_than_the_radius():
-    occ = np.zeros((7, 7, 7), bool)
-    occ[3, 3, 3] = True
+    occ = np.zeros((11, 11, 11), bool)
+    occ[5, 5, 5] = True
     grid = OccupancyGrid(occ, 1.0)
+    inner = (slice(2, 9),) * 3  # clear of the two layers the border blocks at the largest radius below
+
+    def count(radius):
+        return np.count_nonzero(grid.inflate(radius).occupancy[inner])
+
     assert np.count_nonzero(grid.inflate(0.0).occupancy) == 1
     # Any positive clearance blocks the 26 voxels whose cubes touch the obstacle's.
-    assert np.count_nonzero(grid.inflate(1e-6).occupancy) == 27
-    assert np.count_nonzero(grid.inflate(1.0).occupancy) == 27  # face neighbours' neighbours sit exactly 1 away
-    assert np.count_nonzero(grid.inflate(1.01).occupancy) == 27 + 6 * 9
-    assert np.count_nonzero(grid.inflate(1.5).occupancy) == 27 + 6 * 9 + 12 * 3
-    assert np.count_nonzero(grid.inflate(2.0).occupancy) == 125
+    assert count(1e-6) == 27
+    assert count(1.0) == 27  # face neighbours' neighbours sit exactly 1 away
+    assert count(1.01) == 27 + 6 * 9
+    assert count(1.5) == 27 + 6 * 9 + 12 * 3
+    assert count(2.0) == 125
     inflated = grid.inflate(1.0)
     assert inflated.metadata["inflation_radius"] == 1.0
     assert inflated.resolution == grid.resolution and np.array_equal(inflated.origin, grid.origin)
 
 
+def test_inflation_blocks_the_band_within_the_radius_of_the_maps_outside():
+    grid = OccupancyGrid(np.zeros((6, 7, 8), bool), 0.5)
+    assert not grid.inflate(0.0).occupancy.any()
+    for radius, layers in ((1e-6, 1), (0.5, 1), (0.51, 2), (1.0, 2), (1.2, 3)):
+        blocked = grid.inflate(radius).occupancy
+        expected = np.ones(grid.shape, bool)
+        expected[layers:-layers, layers:-layers, layers:-layers] = False
+        assert np.array_equal(blocked, expected), radius
+    assert grid.inflate(2.0).occupancy.all()  # no voxel of a 3 m wide map keeps 2 m from both sides
+
+
 def test_inflation_scales_with_resolution():
-    occ = np.zeros((9, 1, 1), bool)
-    occ[4, 0, 0] = True
-    assert np.flatnonzero(OccupancyGrid(occ, 0.25).inflate(0.5).occupancy[:, 0, 0]).tolist() == [2, 3, 4, 5, 6]
-    assert np.flatnonzero(OccupancyGrid(occ, 0.25).inflate(0.51).occupancy[:, 0, 0]).tolist() == [1, 2, 3, 4, 5, 6, 7]
+    occ = np.zeros((15, 7, 7), bool)
+    occ[7, 3, 3] = True
+    row = (slice(None), 3, 3)
+    assert np.flatnonzero(OccupancyGrid(occ, 0.25).inflate(0.5).occupancy[row]).tolist() == [0, 1, 5, 6, 7, 8, 9, 13, 14]
+    assert np.flatnonzero(OccupancyGrid(occ, 0.25).inflate(0.51).occupancy[row]).tolist() == [
+        0, 1, 2, 4, 5, 6, 7, 8, 9, 10, 12, 13, 14]
 
 
 def test_inflation_equals_the_cube_distance_definition_by_brute_force():
     rng = np.random.default_rng(5)
     for trial in range(40):
-        shape = tuple(int(n) for n in rng.integers(2, 7, size=3))
-        occ = rng.random(shape) < rng.uniform(0.02, 0.2)
+        shape = tuple(int(n) for n in rng.integers(2, 9, size=3))
+        occ = rng.random(shape) < rng.uniform(0.0, 0.2)
         resolution = float(rng.choice([0.1, 0.25, 0.4, 0.5, 1.0, 1.7]))
         radius = float(rng.uniform(0, 3.2)) * resolution
         blocked = np.argwhere(occ)
         cells = np.argwhere(np.ones(shape, bool))
+        # The outside: the cube distance to the half-space beyond a face is the voxel's index from that face.
+        border = np.minimum(cells, np.array(shape) - 1 - cells).min(axis=1) * resolution
+        nearest = border
         if len(blocked):
             gap = np.maximum(np.abs(cells[:, None, :] - blocked[None, :, :]) - 1, 0) * resolution
-            expected = (np.sqrt((gap**2).sum(axis=2)).min(axis=1) < radius).reshape(shape) | occ
-        else:
-            expected = occ
+            nearest = np.minimum(nearest, np.sqrt((gap**2).sum(axis=2)).min(axis=1))
+        expected = occ | ((nearest < radius).reshape(shape) if radius > 0 else False)
         assert np.array_equal(OccupancyGrid(occ, resolution).inflate(radius).occupancy, expected), trial
 
 

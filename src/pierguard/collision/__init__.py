@@ -1,7 +1,8 @@
-"""Exact segment-versus-voxel checks (closed-cube 3-D DDA) in voxels and in metres."""
+"""The safe world: exact segment-versus-voxel checks (closed-cube 3-D DDA) and :class:`SafeMap`, a map and its
+clearance resolved once."""
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 
 __all__ = [
-    "CollisionChecker",
+    "SafeMap",
 ]

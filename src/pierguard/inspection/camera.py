@@ -5,8 +5,9 @@ underwater (Blue Robotics' product figures), on its tilt mount (+-90 degrees), w
 turbid-harbour useful range of 0.5-3.0 m and surfaces seen at most 60 degrees off
 their normal (beyond that, detail smears along the surface). A surface element is
 *seen* from a viewpoint when its centre lies in the frustum and the range, it faces
-the camera within the incidence limit, and the sight line from the camera to it
-crosses free voxels only (the exact traversal of :mod:`pierguard.collision`).
+the camera within the incidence limit (by its surface normal and by its voxel face's
+own normal: never from behind, never at a grazing angle), and the sight line from the
+camera to it crosses free voxels only (the exact traversal of :mod:`pierguard.collision`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.fileio import require_file
 
@@ -76,8 +77,12 @@ def optical_axes(yaw: np.ndarray, tilt: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def in_view(camera: Camera, position: np.ndarray, yaw: float, tilt: float, centres: np.ndarray,
-            normals: np.ndarray) -> np.ndarray:
-    """Geometric visibility (n,) bool of surface elements from one viewpoint, line of sight not checked."""
+            normals: np.ndarray, faces: np.ndarray | None = None) -> np.ndarray:
+    """Geometric visibility (n,) bool of surface elements from one viewpoint, line of sight not checked.
+
+    The element must face the camera within the incidence limit by its surface ``normals`` and, when given, by its
+    voxel ``faces``' axis normals too.
+    """
     forward, right, up = (a[0] for a in optical_axes(np.array([yaw]), np.array([tilt])))
     offset = centres - position
     distance = np.linalg.norm(offset, axis=1)
@@ -86,20 +91,23 @@ def in_view(camera: Camera, position: np.ndarray, yaw: float, tilt: float, centr
     safe = np.where(ahead, depth, 1.0)
     horizontal = np.abs(np.arctan2(offset @ right, safe))
     vertical = np.abs(np.arctan2(offset @ up, safe))
-    facing = -np.sum(offset * normals, axis=1) / np.maximum(distance, 1e-12)
+    limit = np.cos(np.radians(camera.max_incidence))
+    facing = -np.sum(offset * normals, axis=1) >= limit * distance
+    if faces is not None:
+        facing &= -np.sum(offset * faces, axis=1) >= limit * distance
     return (ahead & (distance >= camera.min_range) & (distance <= camera.max_range)
             & (horizontal <= np.radians(camera.horizontal_fov) / 2) & (vertical <= np.radians(camera.vertical_fov) / 2)
-            & (facing >= np.cos(np.radians(camera.max_incidence))))
+            & facing)
 
 
-def seen(camera: Camera, sight: CollisionChecker, position: np.ndarray, yaw: float, tilt: float,
+def seen(camera: Camera, sight: SafeMap, position: np.ndarray, yaw: float, tilt: float,
          centres: np.ndarray, normals: np.ndarray, faces: np.ndarray, resolution: float) -> np.ndarray:
     """Visibility (n,) bool: in view and with a clear sight line; ``sight`` checks on the raw map (clearance 0).
 
-    ``normals`` are the surface normals (the incidence test), ``faces`` the voxel faces' axis
-    normals: the sight line ends a quarter voxel off the face, inside the free voxel it borders.
+    ``normals`` are the surface normals and ``faces`` the voxel faces' axis normals (both pass the incidence test);
+    the sight line ends a quarter voxel off the face, inside the free voxel it borders.
     """
-    visible = in_view(camera, position, yaw, tilt, centres, normals)
+    visible = in_view(camera, position, yaw, tilt, centres, normals, faces)
     index = np.flatnonzero(visible)
     if len(index):
         ends = centres[index] + 0.25 * resolution * faces[index]

@@ -11,13 +11,13 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy import ndimage
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera, seen
+from pierguard.inspection.structure import find_structure
 from pierguard.inspection.survey import Inspection, Joiner, join_segments, stitch
-from pierguard.inspection.targets import Surface, structure_mask
+from pierguard.inspection.targets import Surface
 from pierguard.world.grid import OccupancyGrid
 
 POINTS_PER_LOOP = 24
@@ -25,18 +25,10 @@ POINTS_PER_LOOP = 24
 
 
 def pile_list(grid: OccupancyGrid) -> np.ndarray:
-    """Piles (m, 3): centre x, y and equivalent radius in metres, numbered by x then y."""
-    structures, deck = structure_mask(grid)
-    labels, count = ndimage.label(structures & ~deck, structure=np.ones((3, 3, 3), dtype=bool))
-    piles = []
-    for index in range(1, count + 1):
-        voxels = np.argwhere(labels == index)
-        centre = grid.index_to_world(voxels)[:, :2].mean(axis=0)
-        layers = len(np.unique(voxels[:, 2]))
-        area = len(voxels) / max(layers, 1) * grid.resolution**2
-        piles.append((centre[0], centre[1], np.sqrt(area / np.pi)))
-    piles.sort()
-    return np.array(piles).reshape(-1, 3)
+    """Piles (m, 3): centre x, y and equivalent radius in metres, numbered by x then y
+    (:func:`~pierguard.inspection.structure.find_structure`)."""
+    piles = find_structure(grid).piles
+    return np.array([(p.centre[0], p.centre[1], p.radius) for p in piles]).reshape(-1, 3)
 
 
 def _two(grid: OccupancyGrid, piles: tuple[int, int]) -> np.ndarray:
@@ -62,7 +54,7 @@ def _depths(grid: OccupancyGrid, depths, levels: int) -> list[float]:
 
 def _finish(grid, surface, camera, clearance, launch, join, passes, jobs, name, began) -> Inspection:
     """Join launch -> passes -> launch, check, score coverage from every pass waypoint."""
-    checker = CollisionChecker(grid, clearance)
+    checker = SafeMap(grid, clearance)
     points = np.vstack([p[0] for p in passes])
     blocked = ~checker.points_free(points)
     if blocked.any():
@@ -83,7 +75,7 @@ def _finish(grid, surface, camera, clearance, launch, join, passes, jobs, name, 
     waypoints, yaw, tilt, capture = stitch(paths, stop_yaw, np.zeros(len(stops)), np.r_[False, np.ones(len(points), bool), False])
     if not checker.path_free(waypoints):
         raise PierGuardError(f"the {name} mission failed the exact collision re-check; it is not returned")
-    sight = CollisionChecker(grid, 0.0)
+    sight = SafeMap(grid, 0.0)
     seen_any = np.zeros(len(surface), dtype=bool)
     for position, heading in zip(points, yaw_pass):
         seen_any |= seen(camera, sight, position, heading, 0.0, surface.centres, surface.normals, surface.faces,

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera
 from pierguard.inspection.cover import greedy_cover
@@ -98,7 +98,7 @@ def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
     PierGuardError
         When the map has no such water.
     """
-    checker = CollisionChecker(grid, clearance)
+    checker = SafeMap(grid, clearance)
     free = ~checker.inflated.occupancy
     centres = grid.index_to_world(np.indices(grid.shape[:2] + (1,)).reshape(3, -1).T)
     heights = grid.origin[2] + grid.resolution * (np.arange(grid.shape[2]) + 0.5)
@@ -118,7 +118,7 @@ def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
 def join_segments(grid: OccupancyGrid, stops: np.ndarray, clearance: float, join: Joiner, jobs: int | None,
                   progress: Progress | None = None) -> list[np.ndarray]:
     """Paths (list of (k, 3)) between consecutive ``stops``: straight where free, else ``join`` (in processes)."""
-    checker = CollisionChecker(grid, clearance)
+    checker = SafeMap(grid, clearance)
     straight = checker.segments_free(stops[:-1], stops[1:])
     paths: list[np.ndarray | None] = [np.array([a, b]) if ok else None for a, b, ok in zip(stops[:-1], stops[1:], straight)]
     todo = [i for i, p in enumerate(paths) if p is None]
@@ -149,7 +149,7 @@ def plan_inspection(grid: OccupancyGrid, surface: Surface, *, camera: Camera, cl
     if not (np.isfinite(coverage) and 0 < coverage <= 1):
         raise PierGuardError(f"--coverage must lie in (0, 1], got {coverage:g}")
     rng = np.random.default_rng(rng)
-    checker = CollisionChecker(grid, clearance)
+    checker = SafeMap(grid, clearance)
     launch = np.asarray(launch, dtype=np.float64)
     Problem(grid, launch, launch, clearance).validate()
     views = candidates(grid, surface, camera, checker, launch, rng, standoffs, progress)

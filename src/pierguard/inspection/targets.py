@@ -1,28 +1,20 @@
 """What to inspect: the exposed faces of a map's structures, as surface elements.
 
 A surface element is one face of a blocked voxel that borders free water: centre
-(3,) metres, area ``resolution**2``, the face's own axis normal and the surface's
-normal, estimated from the gradient of the occupancy smoothed over about a voxel (a
-voxelised pile faces radially, not in four directions). By default the targets
-are the faces of the *structures* and the deck's underside, told apart from voxels
-alone so that it works on generated, imported and ``.3dmap`` maps alike:
+(3,) metres, area ``resolution**2``, the face's own axis normal (:attr:`Surface.faces`)
+and a surface normal (:attr:`Surface.normals`). The surface normal of a pile's side
+face is fitted to that pile alone: minus the gradient of its own footprint smoothed
+over about a voxel, horizontal (a voxelised round pile faces radially, a square column
+along its sides), never mixing in the deck, the seabed or a neighbour; every other
+face's surface normal is its axis normal. A face counts as seen only when both
+normals face the camera within the incidence limit (:mod:`pierguard.inspection.camera`).
 
-- **shell**: a face layer of the map blocked all over (the one-voxel shell ``import``
-  puts around the water) is not a target and is left out of the rules below.
-- **deck**: the top layers blocked over more than half their area; only its
-  downward faces are targets (the underside).
-- **seabed**: in each column, the blocked run that starts at the bottom layer, up to
-  the local terrain height (the median of those runs over
-  :data:`~pierguard.world.arrays.TERRAIN_WINDOW` metres, wider than a pile, so a pile standing on the seabed is
-  not taken for it); its faces are not targets.
-- **thin growth** (seagrass): what a horizontal opening with a 2 x 2 voxel footprint
-  removes, i.e. anything one voxel thick; not a target.
-- **structures**: every remaining connected blocked component that reaches the deck
-  or stands at least half the water column tall (piles, columns, walls, braces joined to
-  them); shorter free-standing components are boulders and clutter, not targets.
-
-Users can give targets instead: a boolean mask (nx, ny, nz) of blocked voxels, pile
-axes (centre x, y and radius), or a box.
+By default the targets are the structure :func:`~pierguard.inspection.structure.find_structure`
+finds: every pile's and wall's shaft, every brace, and the deck's underside (its
+downward faces). Each element records its **owner**: the pile's number, :data:`DECK`
+or :data:`BRACE`. Users can give targets instead: a boolean mask (nx, ny, nz) of
+blocked voxels, pile axes (centre x, y and radius), or a box (owner :data:`USER`,
+or the given pile's index).
 """
 
 from __future__ import annotations
@@ -33,10 +25,17 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.errors import PierGuardError
-from pierguard.world.arrays import deck_layers, seabed_layers
+from pierguard.inspection.structure import Structure, find_structure
+from pierguard.world.arrays import seabed_layers
 from pierguard.world.grid import OccupancyGrid
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
+DECK = -1
+"""Owner of the deck underside's elements."""
+BRACE = -2
+"""Owner of the braces' elements."""
+USER = -3
+"""Owner of elements a user's mask or box selects."""
 
 
 class TargetError(PierGuardError):
@@ -46,70 +45,55 @@ class TargetError(PierGuardError):
 @dataclass(frozen=True)
 class Surface:
     """Surface elements: ``centres`` (n, 3) m, surface ``normals`` (n, 3), ``faces`` (n, 3) the faces' axis normals,
-    ``voxels`` (n, 3) int, ``area`` m^2 each."""
+    ``voxels`` (n, 3) int, ``owner`` (n,) int (a pile number, :data:`DECK`, :data:`BRACE` or :data:`USER`),
+    ``area`` m^2 each."""
 
     centres: np.ndarray
     normals: np.ndarray
     faces: np.ndarray
     voxels: np.ndarray
+    owner: np.ndarray
     area: float
 
     def subset(self, keep: np.ndarray) -> Surface:
         """The elements ``keep`` (indices or mask) selects."""
-        return Surface(self.centres[keep], self.normals[keep], self.faces[keep], self.voxels[keep], self.area)
+        return Surface(self.centres[keep], self.normals[keep], self.faces[keep], self.voxels[keep], self.owner[keep],
+                       self.area)
 
     def __len__(self) -> int:
         return len(self.centres)
 
 
-def shell_mask(occupancy: np.ndarray) -> np.ndarray:
-    """The map's face layers that are blocked all over (an import's shell), as a mask."""
-    shell = np.zeros_like(occupancy)
-    for axis in range(3):
-        for index in (0, occupancy.shape[axis] - 1):
-            layer = [slice(None)] * 3
-            layer[axis] = index
-            if occupancy[tuple(layer)].all():
-                shell[tuple(layer)] = True
-    return shell
-
-
-def structure_mask(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
-    """Blocked voxels of the structures (see the module notes) and of the deck, two masks (nx, ny, nz)."""
-    shell = shell_mask(grid.occupancy)
-    occupancy = grid.occupancy & ~shell
-    below_shell = occupancy.shape[2] - int(shell[:, :, -1].all())
-    deck = np.zeros_like(occupancy)
-    deck[:, :, :below_shell] = deck_layers(occupancy[:, :, :below_shell])
-    rest = occupancy & ~deck & ~seabed_layers(grid.occupancy, grid.resolution)
-    thick = ndimage.binary_opening(rest, structure=np.ones((2, 2, 1), dtype=bool))
-    labels, count = ndimage.label(thick | deck, structure=np.ones((3, 3, 3), dtype=bool))
-    keep = np.zeros(count + 1, dtype=bool)
-    deck_labels = np.unique(labels[deck])
-    keep[deck_labels[deck_labels > 0]] = True
-    water = max(int(np.count_nonzero(~deck.all(axis=(0, 1)))), 1)
-    for index, spans in enumerate(ndimage.find_objects(labels), start=1):
-        if spans is not None and spans[2].stop - spans[2].start >= 0.5 * water:
-            keep[index] = True
-    return keep[labels] & thick, deck
-
-
-def surface_normals(grid: OccupancyGrid, voxels: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Unit normals (n, 3): minus the gradient of the occupancy smoothed with a one-voxel Gaussian, averaged over
-    each face's two voxels; the face's own normal where that gradient vanishes or points into the obstacle."""
-    smooth = ndimage.gaussian_filter(grid.occupancy.astype(np.float64), sigma=1.0, mode="nearest")
-    gradient = np.stack(np.gradient(smooth), axis=-1)
-    outside = np.clip(voxels + faces.astype(np.int64), 0, np.array(grid.shape) - 1)
-    g = -(gradient[tuple(voxels.T)] + gradient[tuple(outside.T)])
-    length = np.linalg.norm(g, axis=1)
-    good = (length > 1e-6) & (np.sum(g * faces, axis=1) > 0.2 * length)
+def pile_normals(structure: Structure, voxels: np.ndarray, faces: np.ndarray, owner: np.ndarray) -> np.ndarray:
+    """Surface normals (n, 3): for the horizontal faces of piles, fitted to each pile's own footprint (see the module
+    notes); the axis normal elsewhere and where the fit is degenerate."""
     normals = faces.astype(np.float64).copy()
-    normals[good] = g[good] / length[good, None]
+    side = (owner >= 0) & (faces[:, 2] == 0)
+    for number in np.unique(owner[side]):
+        mine = np.flatnonzero(side & (owner == number))
+        plan = (structure.pile_label == number + 1).any(axis=2)
+        cells = np.argwhere(plan)
+        lo = np.maximum(cells.min(axis=0) - 3, 0)
+        hi = np.minimum(cells.max(axis=0) + 4, np.array(plan.shape))
+        local = plan[lo[0]:hi[0], lo[1]:hi[1]].astype(np.float64)
+        smooth = ndimage.gaussian_filter(local, sigma=1.0, mode="constant")
+        gx, gy = np.gradient(smooth)
+        inside = voxels[mine, :2] - lo
+        outside = np.clip(inside + faces[mine, :2], 0, np.array(local.shape) - 1)
+        g = -np.column_stack([gx[tuple(inside.T)] + gx[tuple(outside.T)], gy[tuple(inside.T)] + gy[tuple(outside.T)]])
+        length = np.linalg.norm(g, axis=1)
+        good = (length > 1e-9) & (np.sum(g * faces[mine, :2], axis=1) > 0.2 * length)
+        normals[mine[good], :2] = g[good] / length[good, None]
     return normals
 
 
-def exposed_faces(grid: OccupancyGrid, blocked: np.ndarray, directions: np.ndarray = DIRECTIONS) -> Surface:
-    """The faces of voxels ``blocked`` (nx, ny, nz) that border free voxels of ``grid``, for each direction given."""
+def exposed_faces(grid: OccupancyGrid, blocked: np.ndarray, directions: np.ndarray = DIRECTIONS,
+                  owner: np.ndarray | int = USER) -> Surface:
+    """The faces of voxels ``blocked`` (nx, ny, nz) that border free voxels of ``grid``, for each direction given.
+
+    ``owner`` is one owner for all, or an int array (nx, ny, nz) read at each face's voxel. Surface normals are the
+    axis normals (see :func:`pile_normals` for the piles').
+    """
     free = ~grid.occupancy
     centres, normals, voxels = [], [], []
     for d in directions:
@@ -119,27 +103,31 @@ def exposed_faces(grid: OccupancyGrid, blocked: np.ndarray, directions: np.ndarr
         neighbour[src] = free[dst]
         index = np.argwhere(blocked & neighbour)
         centres.append(grid.index_to_world(index) + 0.5 * grid.resolution * d)
-        normals.append(np.broadcast_to(d.astype(np.float64), index.shape))
+        normals.append(np.broadcast_to(d.astype(np.int64), index.shape))
         voxels.append(index)
     voxels = np.vstack(voxels).astype(np.int64)
     faces = np.vstack(normals)
-    return Surface(np.vstack(centres), surface_normals(grid, voxels, faces), faces, voxels, grid.resolution**2)
+    owners = np.asarray(owner)[tuple(voxels.T)] if np.ndim(owner) == 3 else np.full(len(voxels), int(owner))
+    return Surface(np.vstack(centres), faces.astype(np.float64), faces, voxels, owners.astype(np.int64),
+                   grid.resolution**2)
 
 
-def default_targets(grid: OccupancyGrid) -> Surface:
-    """The structures' exposed faces and the deck's underside (see the module notes)."""
-    structures, deck = structure_mask(grid)
-    sides = exposed_faces(grid, structures)
-    underside = exposed_faces(grid, deck, DIRECTIONS[5:6])
+def default_targets(grid: OccupancyGrid, structure: Structure | None = None) -> Surface:
+    """The structure's exposed faces and the deck's underside (see the module notes)."""
+    structure = structure if structure is not None else find_structure(grid)
+    owner = np.where(structure.pile_label > 0, structure.pile_label.astype(np.int64) - 1, BRACE)
+    sides = exposed_faces(grid, (structure.pile_label > 0) | structure.brace, owner=owner)
+    underside = exposed_faces(grid, structure.deck, DIRECTIONS[5:6], owner=DECK)
     surface = _join(sides, underside)
     if not len(surface):
         raise TargetError("the map has no structure to inspect (no piles, walls or deck found); give targets")
-    return surface
+    normals = pile_normals(structure, surface.voxels, surface.faces, surface.owner)
+    return Surface(surface.centres, normals, surface.faces, surface.voxels, surface.owner, surface.area)
 
 
 def _join(a: Surface, b: Surface) -> Surface:
     return Surface(np.vstack([a.centres, b.centres]), np.vstack([a.normals, b.normals]), np.vstack([a.faces, b.faces]),
-                   np.vstack([a.voxels, b.voxels]), a.area)
+                   np.vstack([a.voxels, b.voxels]), np.concatenate([a.owner, b.owner]), a.area)
 
 
 def mask_targets(grid: OccupancyGrid, mask: np.ndarray) -> Surface:
@@ -165,13 +153,13 @@ def pile_targets(grid: OccupancyGrid, piles: np.ndarray) -> Surface:
         raise TargetError(f"pile at ({x:g}, {y:g}) m lies outside the map")
     centres = grid.index_to_world(np.indices(grid.shape).reshape(3, -1).T).reshape(*grid.shape, 3)
     standing = grid.occupancy & ~seabed_layers(grid.occupancy, grid.resolution)
-    mask = np.zeros(grid.shape, dtype=bool)
-    for x, y, radius in piles:
+    owner = np.full(grid.shape, USER, dtype=np.int64)
+    for number, (x, y, radius) in enumerate(piles):
         near = np.hypot(centres[..., 0] - x, centres[..., 1] - y) <= radius + grid.resolution
         if not np.any(near & standing):
             raise TargetError(f"no obstacle stands at the pile ({x:g}, {y:g}) m")
-        mask |= near & standing
-    return _nonempty(exposed_faces(grid, mask), "the piles")
+        owner[near & standing & (owner == USER)] = number
+    return _nonempty(exposed_faces(grid, owner >= 0, owner=owner), "the piles")
 
 
 def box_targets(grid: OccupancyGrid, box: np.ndarray) -> Surface:

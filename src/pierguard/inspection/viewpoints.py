@@ -18,7 +18,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera, in_view, seen
 from pierguard.inspection.targets import Surface
@@ -51,7 +51,7 @@ def look_angles(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return yaw, tilt
 
 
-def reachable(checker: CollisionChecker, launch: np.ndarray) -> np.ndarray:
+def reachable(checker: SafeMap, launch: np.ndarray) -> np.ndarray:
     """Free voxels (nx, ny, nz) of the inflated map connected to the launch point's voxel."""
     free = ~checker.inflated.occupancy
     labels, _ = ndimage.label(free)
@@ -61,7 +61,7 @@ def reachable(checker: CollisionChecker, launch: np.ndarray) -> np.ndarray:
     return labels == own
 
 
-def candidates(grid: OccupancyGrid, surface: Surface, camera: Camera, checker: CollisionChecker, launch: np.ndarray,
+def candidates(grid: OccupancyGrid, surface: Surface, camera: Camera, checker: SafeMap, launch: np.ndarray,
                rng: np.random.Generator, standoffs=DEFAULT_STANDOFFS, progress: Progress | None = None) -> Viewpoints:
     """Sample candidate viewpoints and compute what each sees (see the module notes)."""
     standoffs = np.asarray(standoffs, dtype=np.float64)
@@ -83,7 +83,7 @@ def candidates(grid: OccupancyGrid, surface: Surface, camera: Camera, checker: C
     positions, looking = positions[ok], looking[ok]
     yaw, tilt = look_angles(looking)
     tree = cKDTree(surface.centres)
-    sight = CollisionChecker(grid, 0.0)
+    sight = SafeMap(grid, 0.0)
     sees, framed = [], np.zeros(len(surface), dtype=bool)
     for i, position in enumerate(positions):
         near = np.asarray(tree.query_ball_point(position, camera.max_range), dtype=np.int64)

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import BSpline
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.search.shortcut import path_length, shortcut
 
 
-def shortcut_path(checker: CollisionChecker, path: np.ndarray) -> np.ndarray:
+def shortcut_path(checker: SafeMap, path: np.ndarray) -> np.ndarray:
     """Greedy shortcut of a free polyline, shape (k, 3) metres."""
     grid = checker.inflated
     short = shortcut(checker.blocked, grid.world_to_voxel(path))
@@ -38,7 +38,7 @@ def _bspline(control: np.ndarray, samples: int) -> np.ndarray:
     return BSpline(knots, control, k)(np.linspace(0.0, 1.0, samples))
 
 
-def smooth_path(checker: CollisionChecker, path: np.ndarray, *, attempts: int = 5) -> np.ndarray:
+def smooth_path(checker: SafeMap, path: np.ndarray, *, attempts: int = 5) -> np.ndarray:
     """A smooth free curve through the path's end points, or the path itself.
 
     The path's vertices are the control points of a clamped cubic B-spline sampled
@@ -72,7 +72,7 @@ class Vehicle:
     horizon: float = 2.5
 
 
-def dwa_refine(checker: CollisionChecker, path: np.ndarray, vehicle: Vehicle = Vehicle(), *, max_steps: int = 4000) -> np.ndarray:
+def dwa_refine(checker: SafeMap, path: np.ndarray, vehicle: Vehicle = Vehicle(), *, max_steps: int = 4000) -> np.ndarray:
     """Fly ``path`` with a dynamic window approach; return the flown track or ``path``.
 
     The vehicle is a unicycle in the horizontal plane with independent heave. Each

@@ -7,7 +7,7 @@ from functools import cached_property
 
 import numpy as np
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import InvalidProblemError
 from pierguard.search.grid_planner import GridPath, solve_grid
 from pierguard.world.grid import OccupancyGrid
@@ -61,9 +61,9 @@ class Problem:
         object.__setattr__(self, "clearance", float(self.clearance))
 
     @cached_property
-    def checker(self) -> CollisionChecker:
+    def checker(self) -> SafeMap:
         """Collision checker on the grid inflated by the clearance (built once)."""
-        return CollisionChecker(self.grid, self.clearance)
+        return SafeMap(self.grid, self.clearance)
 
     def with_endpoints(self, start: np.ndarray, goal: np.ndarray, name: str = "", metadata: dict | None = None) -> Problem:
         """The same map and clearance with other end points, sharing the inflated grid."""
@@ -115,4 +115,5 @@ class Problem:
         if grid.occupancy[tuple(index)]:
             raise InvalidProblemError(f"{label} {where} lies inside an obstacle (voxel {tuple(int(i) for i in index)})", label)
         if not self.checker.point_free(point):
-            raise InvalidProblemError(f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle", label)
+            raise InvalidProblemError(f"{label} {where} lies within the {self.clearance:g} m clearance of an obstacle "
+                                      "or of the map's side", label)

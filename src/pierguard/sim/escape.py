@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.problems.problem import Problem
 from pierguard.world.arrays import open_water, water_top
@@ -64,7 +64,7 @@ def step_out(grid: OccupancyGrid, free: np.ndarray, position: np.ndarray) -> np.
         return None
     points = grid.index_to_world(cells)
     order = np.argsort(np.linalg.norm(points - position, axis=1), kind="stable")
-    raw = CollisionChecker(grid, 0.0)
+    raw = SafeMap(grid, 0.0)
     for point in points[order]:
         if np.linalg.norm(point - position) > STEP_OUT:
             break

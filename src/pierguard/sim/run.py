@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pierguard.collision.checker import CollisionChecker
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED
@@ -107,7 +107,7 @@ class Route:
             raise SimError("the route reaches outside the map: it was made on another one")
         if np.any(self.waypoints[:, 2] > grid.surface_z):
             raise SimError(f"the route rises above the water surface (z = {grid.surface_z:g} m)")
-        if not CollisionChecker(grid, self.clearance).path_free(self.waypoints):
+        if not SafeMap(grid, self.clearance).path_free(self.waypoints):
             raise SimError(f"the route fails the exact collision re-check at its {self.clearance:g} m clearance; "
                            "it will not be flown")
 
@@ -337,7 +337,7 @@ def escape_is_safe(run: SimRun, grid: OccupancyGrid) -> bool:
     except a first step out to it, which must touch no blocked voxel."""
     if run.escape is None:
         return False
-    checker = CollisionChecker(grid, run.route.clearance)
+    checker = SafeMap(grid, run.route.clearance)
     if not run.stepped_out:
         return checker.path_free(run.escape)
-    return CollisionChecker(grid, 0.0).segment_free(run.escape[0], run.escape[1]) and checker.path_free(run.escape[1:])
+    return SafeMap(grid, 0.0).segment_free(run.escape[0], run.escape[1]) and checker.path_free(run.escape[1:])

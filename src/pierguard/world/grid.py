@@ -249,12 +249,15 @@ class OccupancyGrid:
         return field.astype(np.float32)
 
     def inflate(self, radius: float) -> OccupancyGrid:
-        """Block every voxel whose cube comes within ``radius`` metres of a blocked voxel's cube.
+        """Block every voxel whose cube comes within ``radius`` metres of a blocked voxel's cube or of the map's outside.
 
         Rule and guarantee. Voxels ``u`` and ``v`` (integer indices) have closed cubes at
         distance ``resolution * sqrt(sum_a max(|u_a - v_a| - 1, 0)^2)``. The result blocks
         ``u`` exactly when that distance is below ``radius`` for some blocked ``v``
-        (``radius = 0`` blocks nothing new). Proof that this keeps the clearance: a
+        (``radius = 0`` blocks nothing new). Everything outside the map counts as blocked:
+        the voxels ``v`` beyond each face of the map are as blocked as any inside it, so a
+        voxel ``i`` voxels from a face (0 for the outermost layer) is blocked when
+        ``i * resolution < radius``. Proof that this keeps the clearance: a
         segment the checker accepts touches only voxels free in the result
         (:mod:`pierguard.collision.traversal`), so each of its points ``p`` lies in the
         closed cube of some free ``u``; for every blocked ``v``,
@@ -281,13 +284,37 @@ class OccupancyGrid:
         radius = float(radius)
         if not np.isfinite(radius) or radius < 0:
             raise ValueError(f"clearance must be a non-negative number of metres, got {radius:g}")
-        if radius == 0 or not self.occupancy.any():
+        if radius == 0:
             inflated = self.occupancy
         else:
             check_grid_size(self.shape, "inflating the map", INFLATION_BYTES_PER_VOXEL)
-            inflated = inflate_cubes(self.occupancy, radius / self.resolution)
+            if self.occupancy.any():
+                inflated = inflate_cubes(self.occupancy, radius / self.resolution)
+            else:
+                inflated = np.zeros(self.shape, dtype=bool)
+            block_border(inflated, radius / self.resolution)
         meta = {**self.metadata, "inflation_radius": radius}
         return OccupancyGrid(inflated, self.resolution, self.origin, meta)
+
+
+def block_border(occupancy: np.ndarray, radius: float) -> None:
+    """Block, in place, the voxels whose cube lies within ``radius`` voxel edges of the map's outside.
+
+    The outermost layer touches the outside (distance 0); layer ``i`` lies ``i`` edges
+    from it, so the first ``i`` with ``i * i >= radius * radius`` stays as it was.
+    """
+    if radius <= 0:
+        return
+    layers = int(np.ceil(radius - 1e-12))
+    while layers > 0 and (layers - 1) ** 2 >= radius * radius:
+        layers -= 1
+    for axis, n in enumerate(occupancy.shape):
+        band = min(layers, n)
+        index = [slice(None)] * 3
+        index[axis] = slice(0, band)
+        occupancy[tuple(index)] = True
+        index[axis] = slice(n - band, n)
+        occupancy[tuple(index)] = True
 
 
 def inflate_cubes(occupancy: np.ndarray, radius: float) -> np.ndarray:

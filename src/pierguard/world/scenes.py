@@ -47,6 +47,33 @@ class _Canvas:
         self.unit_h = float(min(extent[0], extent[1])) / PAPER_WIDTH_UNITS
         self.unit_v = float(extent[2]) / PAPER_DEPTH_UNITS
         self.extent = extent
+        self.piles: list[dict] = []
+        self.braces: list[dict] = []
+        self.deck: dict | None = None
+
+    def pile(self, cx: float, cy: float, size: float, z1: float, shape: str = "round") -> None:
+        """A pile from the seabed to ``z1`` (metres): a cylinder of radius ``size`` or a square column of half side
+        ``size``, recorded as structure."""
+        if shape == "round":
+            self.cylinder(cx, cy, size, 0.0, z1)
+        else:
+            self.box(cx - size, cx + size, cy - size, cy + size, 0.0, z1)
+        i, j = (min(max(int(c / self.resolution), 0), n - 1) for c, n in zip((cx, cy), self.occupancy.shape))
+        self.occupancy[i, j, self._range(2, 0.0, z1)] = True  # a pile thinner than a voxel still stands
+        self.piles.append({"x": round(float(cx), 6), "y": round(float(cy), 6), "size": round(float(size), 6),
+                           "shape": shape, "top": round(float(z1), 6)})
+
+    def brace(self, p0, p1, radius: float) -> None:
+        """A brace (:meth:`rod`), recorded as structure."""
+        self.rod(p0, p1, radius)
+        self.braces.append({"from": [round(float(v), 6) for v in p0], "to": [round(float(v), 6) for v in p1],
+                            "radius": round(float(radius), 6)})
+
+    def deck_slab(self, x0: float, x1: float, y0: float, y1: float, z0: float) -> None:
+        """The deck: a slab from ``z0`` to the map's top over the plan box, recorded as structure."""
+        self.box(x0, x1, y0, y1, z0, self.extent[2])
+        self.deck = {"x0": round(float(x0), 6), "x1": round(float(x1), 6), "y0": round(float(y0), 6),
+                     "y1": round(float(y1), 6), "underside": round(float(z0), 6)}
 
     def _range(self, axis: int, lo: float, hi: float) -> slice:
         c = self.centres[axis]
@@ -80,6 +107,9 @@ class _Canvas:
         self.occupancy |= self.centres[2][None, None, :] < height[:, :, None]
 
     def grid(self, metadata: dict) -> OccupancyGrid:
+        """The scene, its recorded structure (piles, braces, deck; metres) in ``metadata["structure"]``."""
+        if self.piles or self.braces or self.deck:
+            metadata = {**metadata, "structure": {"piles": self.piles, "braces": self.braces, "deck": self.deck}}
         return OccupancyGrid(self.occupancy, self.resolution, (0.0, 0.0, 0.0), metadata)
 
 
@@ -220,11 +250,8 @@ def map2(
             size = rng.uniform(0.8, 1.4) * canvas.unit_h
             if kind < 0.1:
                 continue
-            if kind < 0.3:
-                canvas.box(px + jx - size, px + jx + size, py + jy - size, py + jy + size, 0.0, deck)
-            else:
-                canvas.cylinder(px + jx, py + jy, size, 0.0, deck)
-    canvas.box(x0, x1, y0, y1, deck, ez)
+            canvas.pile(px + jx, py + jy, size, deck, "square" if kind < 0.3 else "round")
+    canvas.deck_slab(x0, x1, y0, y1, deck)
 
     if seagrass:
         for _ in range(max(1, _cylinder_count(canvas, 0.125))):
@@ -293,7 +320,7 @@ def _pier(canvas: _Canvas, rng: np.random.Generator, clutter: float) -> tuple[fl
     _clutter(canvas, rng, seabed, _cylinder_count(canvas, clutter))
     x0, x1, y0, y1 = 0.1 * ex, 0.9 * ex, 0.1 * ey, 0.9 * ey
     deck = DECK_UNDERSIDE_UNITS * canvas.unit_v
-    canvas.box(x0, x1, y0, y1, deck, ez)
+    canvas.deck_slab(x0, x1, y0, y1, deck)
     return x0, x1, y0, y1, deck, float(seabed[0, 0])
 
 
@@ -323,7 +350,7 @@ def sheet_wall(
     spacing = 8.0 * canvas.unit_h
     for px in np.arange(x0 + spacing / 2, x1, spacing):
         for py in np.arange(y0 + spacing / 2, y1, spacing):
-            canvas.cylinder(px, py, rng.uniform(0.8, 1.2) * canvas.unit_h, 0.0, deck)
+            canvas.pile(px, py, rng.uniform(0.8, 1.2) * canvas.unit_h, deck)
     thickness = max(canvas.unit_h, 2 * resolution)
     wx = rng.uniform(0.35, 0.65) * ex
     slab = canvas._range(0, wx - thickness, wx + thickness)  # the wall and half its thickness each side
@@ -336,7 +363,9 @@ def sheet_wall(
         z0 = rng.uniform(bed + resolution, max(bed + resolution, deck - height - resolution))
         canvas.occupancy[slab, canvas._range(1, cy - width / 2, cy + width / 2), canvas._range(2, z0, z0 + height)] = False
         holes.append([round(float(cy), 3), round(float(width), 3), round(float(z0), 3), round(float(height), 3)])
-    return canvas.grid({"generator": "sheet_wall", "seed": seed, "wall_x": round(float(wx), 3), "openings": holes})
+    canvas.piles = [p for p in canvas.piles if abs(p["x"] - wx) > thickness + p["size"]]  # the slab cleared these
+    return canvas.grid({"generator": "sheet_wall", "seed": seed, "wall_x": round(float(wx), 3), "openings": holes,
+                        "wall": {"x": round(float(wx), 6), "thickness": round(float(thickness), 6)}})
 
 
 def pile_bents(
@@ -350,7 +379,7 @@ def pile_bents(
     Under a deck as in :func:`map2`: a bent every 8-10 units along x, each a row of
     piles every 5-7 units along y (radius 0.6-0.9 units) from the seabed to the deck,
     braced between neighbouring piles by X braces (radius 0.3 units, at least half a
-    voxel) in two or three depth bands, and now and then a horizontal waler joining
+    voxel diagonal, so that a brace is one piece) in two or three depth bands, and now and then a horizontal waler joining
     two bents. Map 1's clutter at a quarter of its density.
     """
     shape, resolution = _check_shape(shape, resolution)
@@ -358,23 +387,23 @@ def pile_bents(
     rng = np.random.default_rng(rng)
     canvas = _Canvas(shape, resolution)
     x0, x1, y0, y1, deck, bed = _pier(canvas, rng, 0.25)
-    brace = max(0.3 * canvas.unit_h, 0.5 * resolution)
+    brace = max(0.3 * canvas.unit_h, 0.5 * np.sqrt(3) * resolution)  # every voxel the axis crosses: one piece
     bents = np.arange(x0 + 4.0 * canvas.unit_h, x1 - 2.0 * canvas.unit_h, rng.uniform(8.0, 10.0) * canvas.unit_h)
     rows = np.arange(y0 + 2.0 * canvas.unit_h, y1 - 1.0 * canvas.unit_h, rng.uniform(5.0, 7.0) * canvas.unit_h)
     bands = np.sort(rng.uniform(bed + 0.1 * (deck - bed), deck - 0.1 * (deck - bed), size=int(rng.integers(2, 4))))
     band_height = 0.5 * (deck - bed) / (len(bands) + 1)
     for bx in bents:
         for py in rows:
-            canvas.cylinder(bx, py, rng.uniform(0.6, 0.9) * canvas.unit_h, 0.0, deck)
+            canvas.pile(bx, py, rng.uniform(0.6, 0.9) * canvas.unit_h, deck)
         for ya, yb in zip(rows[:-1], rows[1:]):
             for z in bands:
                 lo, hi = z - band_height / 2, z + band_height / 2
-                canvas.rod((bx, ya, lo), (bx, yb, hi), brace)
-                canvas.rod((bx, ya, hi), (bx, yb, lo), brace)
+                canvas.brace((bx, ya, lo), (bx, yb, hi), brace)
+                canvas.brace((bx, ya, hi), (bx, yb, lo), brace)
     for xa, xb in zip(bents[:-1], bents[1:]):
         if rng.random() < 0.5:
             py, z = rows[int(rng.integers(len(rows)))], rng.uniform(bands[0], bands[-1])
-            canvas.rod((xa, py, z), (xb, py, z), brace)
+            canvas.brace((xa, py, z), (xb, py, z), brace)
     return canvas.grid({"generator": "pile_bents", "seed": seed})
 
 
@@ -402,11 +431,11 @@ def fender_rows(
             offset = row * pitch / 2
             py = edge + inward * (1.0 + 1.5 * row) * canvas.unit_h
             for px in np.arange(x0 + offset, x1, pitch):
-                canvas.cylinder(px, py, rng.uniform(0.5, 0.7) * canvas.unit_h, 0.0, deck)
+                canvas.pile(px, py, rng.uniform(0.5, 0.7) * canvas.unit_h, deck)
     spacing = 12.0 * canvas.unit_h
     for px in np.arange(x0 + spacing / 2, x1, spacing):
         for py in np.arange(y0 + spacing / 2 + 3.0 * canvas.unit_h, y1 - 3.0 * canvas.unit_h, spacing):
-            canvas.cylinder(px, py, rng.uniform(0.8, 1.2) * canvas.unit_h, 0.0, deck)
+            canvas.pile(px, py, rng.uniform(0.8, 1.2) * canvas.unit_h, deck)
     return canvas.grid({"generator": "fender_rows", "seed": seed})
 
 

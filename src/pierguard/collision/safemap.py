@@ -1,20 +1,27 @@
-"""Point and segment validity in metres on an inflated grid.
+"""The safe world: a map and the robot's clearance, resolved once, with exact validity queries in metres.
 
-The robot is a ball of radius ``clearance``: the checker inflates the map once
-(:meth:`OccupancyGrid.inflate`) and then treats the robot as a point. Validity
-follows the contact rule of :mod:`pierguard.collision.traversal`.
+A :class:`SafeMap` is what every stage that moves the robot takes (problems, planners,
+inspection, simulator, view) instead of ``(grid, clearance)``: it inflates the map once
+(:meth:`OccupancyGrid.inflate`: every voxel within the clearance of a blocked voxel's
+cube *or of the map's outside* is blocked) and then treats the robot as a point.
+Validity follows the contact rule of :mod:`pierguard.collision.traversal`, under which
+leaving the map is never free. :attr:`SafeMap.sight` is the raw map at clearance 0, for
+lines of sight.
 """
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
+from scipy import ndimage
 
 from pierguard.collision import traversal
 from pierguard.world.grid import OccupancyGrid
 
 
-class CollisionChecker:
-    """Exact validity queries against ``grid`` inflated by ``clearance`` metres.
+class SafeMap:
+    """Exact validity queries against ``grid`` inflated by ``clearance`` metres, the map's outside blocked.
 
     Parameters
     ----------
@@ -27,6 +34,8 @@ class CollisionChecker:
     ----------
     inflated : OccupancyGrid
         The map the queries run on.
+    blocked : ndarray of bool, shape (nx, ny, nz)
+        ``inflated.occupancy``.
     """
 
     def __init__(self, grid: OccupancyGrid, clearance: float) -> None:
@@ -34,6 +43,24 @@ class CollisionChecker:
         self.clearance = float(clearance)
         self.inflated = grid.inflate(self.clearance)
         self.blocked = self.inflated.occupancy
+
+    @cached_property
+    def sight(self) -> SafeMap:
+        """The raw map at clearance 0 (nothing inflated): lines of sight, contact with the map itself."""
+        return self if self.clearance == 0 else SafeMap(self.grid, 0.0)
+
+    def component(self, point: np.ndarray) -> np.ndarray:
+        """Free voxels (nx, ny, nz) bool of the inflated map connected (6-neighbours) to ``point``'s voxel.
+
+        Raises
+        ------
+        ValueError
+            When ``point`` lies within the clearance of an obstacle or of the map's outside.
+        """
+        if not self.point_free(point):
+            raise ValueError("the point lies within the clearance of an obstacle or of the map's side")
+        labels, _ = ndimage.label(~self.blocked)
+        return labels == labels[tuple(self.inflated.voxel_of(np.asarray(point, dtype=np.float64)))]
 
     def _voxel(self, points: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(self.inflated.world_to_voxel(points), dtype=np.float64)
