@@ -40,6 +40,7 @@ class Cam:
     min_range: float = 0.5
     max_range: float = 3.0
     max_incidence: float = 60.0
+    face_incidence: float | None = None  # limit for the face's axis normal d; None: max_incidence (both normals)
 
 
 def _as_occupancy(occupancy) -> np.ndarray:
@@ -116,7 +117,8 @@ def _cheap_tests(cam: Cam, p: np.ndarray, yaw: float, tilt: float, c: np.ndarray
     with np.errstate(divide="ignore", invalid="ignore"):
         back = -w / dist[:, None]  # unit direction from face centre to camera
     ok &= dist > 0
-    ok &= np.einsum("ij,ij->i", back, d) >= cos_limit
+    face_limit = cos_limit if cam.face_incidence is None else np.cos(np.radians(cam.face_incidence))
+    ok &= np.einsum("ij,ij->i", back, d) >= face_limit
     if fitted is not None:
         given = ~np.any(np.isnan(fitted), axis=1)
         ok &= ~given | (np.einsum("ij,ij->i", back, np.nan_to_num(fitted)) >= cos_limit)

@@ -1,14 +1,18 @@
-"""An inspection of a small pier end to end, and the two patterns."""
+"""An inspection of a small pier end to end, scored again by the independent visibility test, and the two patterns."""
 
 import numpy as np
 import pytest
+from inspection.independent_visibility import Cam, seen_by_any
 from inspection.worlds import small_pier
 
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.inspection import Camera, default_launch, default_targets, grid_join, plan_inspection
-from pierguard.inspection.camera import seen
-from pierguard.inspection.patterns import figure_eight, lawnmower, pile_list
+from pierguard.inspection.passes import SAMPLE_STEP
+from pierguard.inspection.patterns import figure_eight, lawnmower
+from pierguard.inspection.structure import find_structure
+
+CLEARANCE = 0.5
 
 
 @pytest.fixture(scope="module")
@@ -17,63 +21,122 @@ def pier():
 
 
 @pytest.fixture(scope="module")
-def inspection(pier):
-    return plan_inspection(pier, default_targets(pier), camera=Camera(), clearance=0.5,
-                           launch=default_launch(pier, 0.5), join=grid_join, rng=3, jobs=1)
+def safe(pier):
+    return SafeMap(pier, CLEARANCE)
 
 
-def test_the_tour_sees_the_requested_share_starts_and_ends_at_launch_and_keeps_the_clearance(pier, inspection):
-    report = inspection.report
-    assert report["coverage_of_coverable"] >= 0.99
-    launch = default_launch(pier, 0.5)
+@pytest.fixture(scope="module")
+def structure(pier):
+    return find_structure(pier)
+
+
+@pytest.fixture(scope="module")
+def inspection(pier, safe, structure):
+    return plan_inspection(safe, default_targets(pier, structure), camera=Camera(), launch=default_launch(safe),
+                           join=grid_join, structure=structure, rng=3, jobs=1)
+
+
+def poses(mission):
+    """The mission's camera poses as an independent reader takes them: each still, and every SAMPLE_STEP metres
+    along each video leg with the leg's first yaw and tilt."""
+    points, yaw, tilt = [], [], []
+    for i in np.flatnonzero(mission.capture):
+        points.append(mission.waypoints[i])
+        yaw.append(mission.yaw[i])
+        tilt.append(mission.tilt[i])
+    for i in np.flatnonzero(mission.video):
+        a, b = mission.waypoints[i], mission.waypoints[i + 1]
+        count = max(1, int(np.ceil(np.linalg.norm(b - a) / SAMPLE_STEP))) + 1
+        for t in np.linspace(0, 1, count):
+            points.append(a * (1 - t) + b * t)
+            yaw.append(mission.yaw[i])
+            tilt.append(mission.tilt[i])
+    return np.array(points), np.array(yaw), np.array(tilt)
+
+
+def test_the_mission_sees_what_an_independent_reading_of_its_poses_sees(pier, safe, inspection):
+    surface = inspection.surface
+    points, yaw, tilt = poses(inspection)
+    again = seen_by_any(pier.occupancy, pier.resolution, pier.origin, Cam(face_incidence=90.0), points, yaw, tilt,
+                        surface.voxels, surface.faces, fitted=surface.normals)
+    # The independent test may see a few more (grazing sight lines, where the product is the stricter); never fewer.
+    assert np.all(again[inspection.seen])
+    assert np.count_nonzero(again & ~inspection.seen) <= 0.005 * len(surface)
+    report = inspection.report["coverage"]
+    assert report["all"]["seen"] == pytest.approx(inspection.seen.mean(), abs=1e-5)
+    assert report["pile_surface"]["seen"] >= 0.98 and report["deck_underside"]["seen"] >= 0.98
+
+
+def test_the_tour_starts_and_ends_at_launch_keeps_the_clearance_and_records_on_passes(safe, inspection):
+    launch = default_launch(safe)
     np.testing.assert_allclose(inspection.waypoints[0], launch)
     np.testing.assert_allclose(inspection.waypoints[-1], launch)
-    assert SafeMap(pier, 0.5).path_free(inspection.waypoints)
-    assert inspection.capture.sum() == report["viewpoints"] == len(inspection.viewpoints)
-    assert report["lower_bound_m"] <= report["tour_cost_m"] + 1e-6
-    assert report["tour_cost_m"] <= report["two_opt_m"] + 1e-6 and report["tour_cost_m"] <= report["nearest_neighbour_m"] + 1e-6
-    # The seen flags are what the camera sees from the capture waypoints, recomputed independently.
-    surface = default_targets(pier)
-    sight = SafeMap(pier, 0.0)
-    again = np.zeros(len(surface), dtype=bool)
-    for p, yaw, tilt in zip(inspection.waypoints[inspection.capture], inspection.yaw[inspection.capture],
-                            inspection.tilt[inspection.capture]):
-        again |= seen(Camera(), sight, p, yaw, tilt, surface.centres, surface.normals, surface.faces, pier.resolution)
-    np.testing.assert_array_equal(again, inspection.seen)
+    assert safe.path_free(inspection.waypoints)
+    assert len(inspection.video) == len(inspection.waypoints) - 1
+    report = inspection.report
+    assert report["passes"] == sum(p.kind != "still" for p in inspection.passes) >= 8
+    legs = np.linalg.norm(np.diff(inspection.waypoints, axis=0), axis=1)
+    assert report["video_m"] == pytest.approx(legs[inspection.video].sum(), abs=1e-3)
+    assert report["lower_bound_m"] <= report["length_m"] + 1e-6
+    # Along a video leg the camera is held: the leg's two waypoints share their yaw and tilt.
+    legs = np.flatnonzero(inspection.video)
+    np.testing.assert_allclose(inspection.yaw[legs], inspection.yaw[legs + 1])
+    np.testing.assert_allclose(inspection.tilt[legs], inspection.tilt[legs + 1])
+    # Column passes are vertical, deck lanes horizontal with the camera looking up.
+    for p in inspection.passes:
+        if p.kind == "column":
+            assert np.allclose(p.ends[0, :2], p.ends[1, :2]) and p.tilt == 0
+        elif p.kind == "deck":
+            assert p.ends[0, 2] == p.ends[1, 2] and p.tilt == pytest.approx(np.pi / 2)
 
 
-def test_the_same_seed_gives_the_same_mission(pier, inspection):
-    again = plan_inspection(pier, default_targets(pier), camera=Camera(), clearance=0.5,
-                            launch=default_launch(pier, 0.5), join=grid_join, rng=3, jobs=1)
+def test_the_same_seed_gives_the_same_mission(pier, safe, structure, inspection):
+    again = plan_inspection(safe, default_targets(pier, structure), camera=Camera(), launch=default_launch(safe),
+                            join=grid_join, structure=structure, rng=3, jobs=1)
     np.testing.assert_array_equal(again.waypoints, inspection.waypoints)
 
 
-def test_patterns_circle_and_sweep_the_piles_collision_free(pier):
-    piles = pile_list(pier)
-    assert len(piles) == 4
-    np.testing.assert_allclose(piles[:, 2], np.sqrt(1.0 / np.pi))  # 1 m^2 cross-sections
-    surface = default_targets(pier)
-    launch = default_launch(pier, 0.5)
-    eight = figure_eight(pier, surface, (0, 1), camera=Camera(), clearance=0.5, launch=launch, join=grid_join,
-                         standoff=1.0, depths=[3.0])
-    checker = SafeMap(pier, 0.5)
-    assert checker.path_free(eight.waypoints)
-    loops = eight.waypoints[eight.capture]
-    assert len(loops) == 48
-    for centre, ring in ((piles[0, :2], loops[:24]), (piles[1, :2], loops[24:])):
-        np.testing.assert_allclose(np.linalg.norm(ring[:, :2] - centre, axis=1), piles[0, 2] + 1.0)
-    # The camera faces the pile it circles.
-    facing = np.column_stack([np.cos(eight.yaw[eight.capture]), np.sin(eight.yaw[eight.capture])])
-    towards = np.r_[np.repeat(piles[:1, :2], 24, 0), np.repeat(piles[1:2, :2], 24, 0)] - loops[:, :2]
-    assert np.all(np.sum(facing * towards, axis=1) > 0.99 * np.linalg.norm(towards, axis=1))
-    assert eight.report["seen"] > 0
-    sweep = lawnmower(pier, surface, (0, 2), camera=Camera(), clearance=0.5, launch=launch, join=grid_join,
-                      standoff=1.0)
-    assert checker.path_free(sweep.waypoints)
-    assert len(np.unique(np.round(sweep.waypoints[sweep.capture][:, 2], 6))) == 3  # three depths
+def test_stills_mode_takes_pictures_only(pier, safe, structure):
+    stills = plan_inspection(safe, default_targets(pier, structure), camera=Camera(), launch=default_launch(safe),
+                             join=grid_join, structure=structure, mode="stills", rng=3, jobs=1)
+    assert not stills.video.any() and stills.capture.sum() == stills.report["stills"] > 0
+    assert stills.report["coverage"]["all"]["seen"] >= 0.95
 
 
-def test_a_pattern_through_an_obstacle_is_refused(pier):
-    with pytest.raises(PierGuardError, match="within the 0.5 m clearance|not collision-free"):
-        figure_eight(pier, default_targets(pier), (0, 1), camera=Camera(), clearance=0.5,
-                     launch=default_launch(pier, 0.5), join=grid_join, standoff=0.2, depths=[3.0])
+def test_patterns_circle_and_sweep_the_piles_collision_free(pier, safe, structure):
+    surface = default_targets(pier, structure)
+    launch = default_launch(safe)
+    p, q = structure.piles[0], structure.piles[1]
+    eight = figure_eight(safe, surface, structure, (0, 1), camera=Camera(), launch=launch, join=grid_join,
+                         standoff=1.0, depths=[4.0])
+    assert safe.path_free(eight.waypoints)
+    loop = eight.waypoints[np.r_[eight.video, False] | np.r_[False, eight.video]]
+    assert np.allclose(loop[:, 2], pier.surface_z - 4.0)
+    near_p = np.abs(np.linalg.norm(loop[:, :2] - p.centre, axis=1) - (p.reach + 1.0)) < 1e-9
+    near_q = np.abs(np.linalg.norm(loop[:, :2] - q.centre, axis=1) - (q.reach + 1.0)) < 1e-9
+    assert np.all(near_p | near_q) and near_p.sum() > 12 and near_q.sum() > 12
+    # One continuous eight: it crosses itself once, between the piles, where the two crossing legs meet.
+    crossing = [i for i in range(len(loop) - 1) if near_p[i] != near_p[i + 1]]
+    assert len(crossing) == 2
+    mids = [0.5 * (loop[i] + loop[i + 1])[:2] for i in crossing]
+    between = p.centre + (q.centre - p.centre) * (p.reach + 1.0) / (p.reach + q.reach + 2.0)
+    np.testing.assert_allclose(mids, [between, between], atol=1e-9)
+    sweep = lawnmower(safe, surface, structure, (0, 2), camera=Camera(), launch=launch, join=grid_join, standoff=1.0)
+    assert safe.path_free(sweep.waypoints)
+    ends = sweep.waypoints[np.r_[sweep.video, False]]
+    assert len(np.unique(np.round(ends[:, 2], 6))) == 3 and eight.report["seen"] > 0
+
+
+def test_bad_patterns_are_refused_in_one_line(pier, safe, structure):
+    surface, launch = default_targets(pier, structure), default_launch(safe)
+    with pytest.raises(PierGuardError, match="within the 0.5 m clearance|not collision-free|overlap"):
+        figure_eight(safe, surface, structure, (0, 1), camera=Camera(), launch=launch, join=grid_join, standoff=0.2,
+                     depths=[4.0])
+    with pytest.raises(PierGuardError, match="pile numbers from 0 to 3"):
+        figure_eight(safe, surface, structure, (0, 9), camera=Camera(), launch=launch, join=grid_join, standoff=1.0)
+    with pytest.raises(PierGuardError, match="outside the water"):
+        lawnmower(safe, surface, structure, (0, 2), camera=Camera(), launch=launch, join=grid_join, standoff=1.0,
+                  depths=[0.2])
+    with pytest.raises(PierGuardError, match="more than twice the camera's 1 m range"):
+        lawnmower(safe, surface, structure, (0, 2), camera=Camera(min_range=0.5, max_range=1.0), launch=launch,
+                  join=grid_join, standoff=0.8)

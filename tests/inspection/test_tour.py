@@ -5,7 +5,18 @@ import itertools
 import numpy as np
 import pytest
 
-from pierguard.inspection.tour import lkh, nearest_neighbour, one_tree_bound, path_costs, tour_length, two_opt
+from pierguard.collision.safemap import SafeMap
+from pierguard.inspection.tour import (
+    DETOUR_PENALTY,
+    lkh,
+    nearest_neighbour,
+    one_tree_bound,
+    order_passes,
+    pass_bound,
+    tour_length,
+    transfer_costs,
+    two_opt,
+)
 from pierguard.world.grid import OccupancyGrid
 
 
@@ -21,7 +32,7 @@ def test_lkh_finds_the_optimal_tour_of_eight_points_and_the_bound_lies_below(see
     best = brute_force(costs)
     order = lkh(costs, start=0)
     assert order[0] == 0 and sorted(order) == list(range(8))
-    assert tour_length(costs, order) == pytest.approx(best, abs=8e-3)  # LKH runs on millimetres
+    assert tour_length(costs, order) == pytest.approx(best, abs=0.04)  # LKH runs on centimetres
     greedy = tour_length(costs, nearest_neighbour(costs))
     improved = tour_length(costs, two_opt(costs, nearest_neighbour(costs)))
     assert best - 1e-9 <= improved <= greedy + 1e-9
@@ -29,17 +40,54 @@ def test_lkh_finds_the_optimal_tour_of_eight_points_and_the_bound_lies_below(see
     assert 0.8 * best <= bound <= best + 1e-9
 
 
-def test_graph_costs_go_around_a_wall():
-    occupancy = np.zeros((9, 9, 1), dtype=bool)
-    occupancy[4, 0:8, 0] = True  # a wall with a gap at y index 8
-    grid = OccupancyGrid(occupancy, 1.0)
-    points = grid.index_to_world(np.array([[0, 0, 0], [8, 0, 0]]))
-    costs, lower = path_costs(grid, points, radius=30.0)
-    # Around the wall: diagonal steps to (3, 7), then (3, 7) -> (4, 8) -> (5, 7) is blocked by the box rule;
-    # the shortest box-legal route: 7 steps up with 3 diagonal, through (3, 8), (4, 8), (5, 8), and down again.
-    expected = 2 * (5 + 3 * np.sqrt(2)) + 2.0
-    assert costs[0, 1] == pytest.approx(expected)
-    assert costs[1, 0] == costs[0, 1] and costs[0, 0] == 0
-    np.testing.assert_array_equal(lower, costs)  # within the search radius both are the graph cost
-    far, bound = path_costs(grid, points, radius=5.0)
-    assert far[0, 1] == pytest.approx(2 * 8.0 + 5.0) and bound[0, 1] == pytest.approx(8.0)
+def wall_world():
+    """A 12 x 10 m slab of water at 1 m voxels, 3 m tall (the clearance bands the map's floor and top), a wall
+    across x = 6 m with a gap at its far end."""
+    occupancy = np.zeros((12, 10, 3), dtype=bool)
+    occupancy[6, 0:7, :] = True
+    return SafeMap(OccupancyGrid(occupancy, 1.0), 0.4)
+
+
+def test_transfer_costs_are_straight_where_free_and_around_the_wall_where_not():
+    safe = wall_world()
+    points = np.array([[2.5, 2.5, 1.5], [9.5, 2.5, 1.5], [2.5, 5.5, 1.5]])
+    costs = transfer_costs(safe, points)
+    assert costs[0, 2] == costs[2, 0] == pytest.approx(3.0)  # a free straight line costs its length
+    # Blocked: the shortcut A* path round the wall's free end. The inflation leaves only the row of cubes y = 8..9
+    # free from x = 5 to 8, so any path is at least as long as the one through (5, 8) and (8, 8).
+    corners = np.array([[5.0, 8.0, 1.5], [8.0, 8.0, 1.5]])
+    detour = float(np.sum(np.linalg.norm(np.diff(np.vstack([points[0], corners, points[1]]), axis=0), axis=1)))
+    assert detour - 1e-9 <= costs[0, 1] <= 1.15 * detour
+    assert costs[1, 0] == costs[0, 1] and np.all(np.diag(costs) == 0)
+    far = transfer_costs(safe, points, neighbours=0)  # no search: the ordering penalty
+    assert far[0, 1] == pytest.approx(2 * 7.0 + DETOUR_PENALTY)
+
+
+def brute_force_passes(costs, pairs):
+    """The shortest closed tour from node 0 that flies each pair's two nodes one after the other."""
+    n = len(costs)
+    best = np.inf
+    for perm in itertools.permutations(range(1, n)):
+        order = [0, *perm]
+        position = {v: k for k, v in enumerate(order)}
+        if all(abs(position[i] - position[j]) in (1, n - 1) for i, j in pairs):
+            best = min(best, tour_length(costs, order))
+    return best
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_passes_are_flown_whole_on_an_optimal_tour_and_the_bound_lies_below(seed):
+    rng = np.random.default_rng(seed)
+    launch = rng.uniform(0, 10, (1, 3))
+    passes = [np.array([a, a + rng.normal(0, 2, 3)]) for a in rng.uniform(0, 10, (3, 3))]
+    stills = [rng.uniform(0, 10, (1, 3))]
+    points = np.vstack([launch, *passes, *stills])
+    pairs = [(1, 2), (3, 4), (5, 6)]
+    costs = np.linalg.norm(points[:, None] - points[None], axis=2)
+    order = order_passes(costs, pairs)
+    assert order[0] == 0 and sorted(order) == list(range(len(points)))
+    best = brute_force_passes(costs, pairs)
+    assert tour_length(costs, order) == pytest.approx(best, abs=0.05)  # LKH runs on centimetres
+    lengths = np.array([0.0] + [np.linalg.norm(p[1] - p[0]) for p in passes] + [0.0])
+    bound = pass_bound([launch, *passes, *stills], lengths)
+    assert 0.7 * best <= bound <= best + 1e-9

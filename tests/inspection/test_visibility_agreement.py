@@ -55,8 +55,9 @@ def test_the_product_and_the_independent_test_agree_on_every_face_but_grazing_on
             yaw, tilt = np.arctan2(look[1], look[0]), np.arctan2(look[2], np.hypot(look[0], look[1]))
         product = seen(camera, sight, position, yaw, tilt, surface.centres, surface.normals, surface.faces,
                        grid.resolution)
-        other = seen_from(grid.occupancy, grid.resolution, grid.origin, Cam(), position, yaw, tilt, surface.voxels,
-                          surface.faces, fitted=surface.normals)
+        # The rule: within the incidence limit of the surface normal, never from behind the voxel face.
+        other = seen_from(grid.occupancy, grid.resolution, grid.origin, Cam(face_incidence=90.0), position, yaw, tilt,
+                          surface.voxels, surface.faces, fitted=surface.normals)
         seen_count += int(product.sum())
         differ = np.flatnonzero(product != other)
         agree += len(product) - len(differ)

@@ -20,20 +20,30 @@ from pierguard.cli.common import (
     out,
     progress_bar,
 )
+from pierguard.collision.safemap import SafeMap
 from pierguard.errors import NoPathError, PierGuardError
 from pierguard.fileio import atomic_write_text, require_file
 from pierguard.heuristic.resolve import heuristic_volume
 from pierguard.heuristic.runtime import ModelError
 from pierguard.inspection.camera import Camera
-from pierguard.inspection.patterns import PATTERNS, pile_list
-from pierguard.inspection.survey import default_launch, plan_inspection
+from pierguard.inspection.patterns import PATTERNS
+from pierguard.inspection.structure import find_structure
+from pierguard.inspection.survey import (
+    DEFAULT_COVERAGE,
+    DEFAULT_OVERLAP,
+    DEFAULT_SPEED,
+    DEFAULT_STANDOFF,
+    MODES,
+    default_launch,
+    plan_inspection,
+)
 from pierguard.inspection.targets import box_targets, default_targets, mask_targets, pile_targets
-from pierguard.inspection.viewpoints import DEFAULT_STANDOFFS
 from pierguard.mission.plan_io import plan_record
 from pierguard.planners.api import plan as run_planner
 from pierguard.planners.registry import MODEL_FREE
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
+from pierguard.sim.guidance import MAX_SPEED
 from pierguard.world.io import load_map
 
 SEGMENT_BUDGET = Budget(max_iterations=4000, max_time_s=1.0)
@@ -74,34 +84,45 @@ def _joiner() -> PlannedJoin:
 def inspect(
     map_path: Annotated[Path, typer.Argument(help="Map file (.npz or .3dmap).")],
     output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Mission JSON to write (required unless --list-piles).")] = None,
-    pattern: Annotated[Pattern, typer.Option("--pattern", help="coverage: viewpoints, set cover and a tour (default); "
-                                                               "figure-eight around two piles; lawnmower along a pile row.")] = Pattern.coverage,
-    coverage: Annotated[float, typer.Option(help="Share of the coverable target surface to see.")] = 0.99,
-    standoff: Annotated[Optional[list[float]], typer.Option("--standoff", help=f"Viewpoint distance from the surface, m (repeatable; default {' '.join(map(str, DEFAULT_STANDOFFS))}; patterns: the first).")] = None,
+    pattern: Annotated[Pattern, typer.Option("--pattern", help="coverage: video passes around every pile and under the deck, "
+                                                               "stills where passes cannot see (default); figure-eight "
+                                                               "around two piles; lawnmower along a pile row.")] = Pattern.coverage,
+    mode: Annotated[str, typer.Option("--mode", help=f"Coverage missions: {' or '.join(MODES)} (stop-and-shoot only).")] = "video",
+    coverage: Annotated[float, typer.Option(help="Share of the reachable target surface to see.")] = DEFAULT_COVERAGE,
+    standoff: Annotated[float, typer.Option("--standoff", help="Distance of video passes (and patterns) from the pile's surface, m.")] = DEFAULT_STANDOFF,
+    overlap: Annotated[float, typer.Option(help="Share of a pass's camera footprint its neighbour's overlaps.")] = DEFAULT_OVERLAP,
+    speed: Annotated[float, typer.Option(help="Speed along passes and transfers, m/s.")] = DEFAULT_SPEED,
     camera_file: Annotated[Optional[Path], typer.Option("--camera", help="Camera TOML (horizontal_fov, vertical_fov, min_range, max_range, max_incidence).")] = None,
     launch: Annotated[Optional[tuple[float, float, float]], typer.Option("--launch", help="Launch and recovery point X Y Z (default: open water nearest the map origin).")] = None,
     piles: Annotated[Optional[tuple[int, int]], typer.Option("--piles", help="Two pile numbers (see --list-piles) for figure-eight and lawnmower.")] = None,
-    depths: Annotated[Optional[list[float]], typer.Option("--depth", help="Map z of a pattern pass (repeatable; default: mid water, lawnmower three levels).")] = None,
+    depths: Annotated[Optional[list[float]], typer.Option("--depth", help="Depth of a pattern pass, metres below the water surface (repeatable; default: mid water, lawnmower three levels).")] = None,
     targets: Annotated[Optional[Path], typer.Option("--targets", help="Boolean .npy mask of the blocked voxels to inspect.")] = None,
     pile: Annotated[Optional[list[str]], typer.Option("--pile", help="Inspect the pile at 'X,Y,RADIUS' metres (repeatable).")] = None,
     box: Annotated[Optional[tuple[float, float, float, float, float, float]], typer.Option("--box", help="Inspect structures inside X0 Y0 Z0 X1 Y1 Z1.")] = None,
-    list_piles: Annotated[bool, typer.Option("--list-piles", help="Print the piles found in the map, numbered, and stop.")] = False,
+    list_piles: Annotated[bool, typer.Option("--list-piles", help="Print the piles found in the map (position, height, room around each) and stop.")] = False,
     clearance: ClearanceOpt = None,
-    seed: Annotated[int, typer.Option(help="Seed of the viewpoint sampling.")] = 0,
+    seed: Annotated[int, typer.Option(help="Seed of the still-viewpoint sampling.")] = 0,
     jobs: Annotated[int, typer.Option(help="Processes planning tour segments (0: all cores).")] = 0,
 ) -> None:
-    """Plan an inspection mission: every pile face and the deck underside in view of the camera, in a short safe tour."""
+    """Plan an inspection mission: video passes that see every pile and the deck underside, in a short safe tour."""
     grid = load_map(map_path)
+    structure = find_structure(grid)
     if list_piles:
-        for number, (x, y, radius) in enumerate(pile_list(grid)):
-            out.print(f"{number}: x {x:.2f} m, y {y:.2f} m, radius {radius:.2f} m")
+        _list_piles(grid, structure)
         return
     if output is None:
         raise PierGuardError("give -o MISSION.json for the mission")
     if output.suffix.lower() != ".json":
         raise PierGuardError(f"{output}: the mission is a .json file")
+    if mode not in MODES:
+        raise PierGuardError(f"--mode {mode!r}: choose one of {', '.join(MODES)}")
+    if not (np.isfinite(speed) and 0 < speed <= MAX_SPEED):
+        raise PierGuardError(f"--speed must lie in (0, {MAX_SPEED:g}] m/s, got {speed:g}")
     clearance_m, source = clearance_of(grid, clearance)
     camera = Camera.from_toml(camera_file) if camera_file is not None else Camera()
+    if camera.max_range <= clearance_m:
+        raise PierGuardError(f"the camera's range ({camera.max_range:g} m) does not reach past the {clearance_m:g} m "
+                             "clearance: it could never see a surface")
     chosen = [o for o, given in (("--targets", targets), ("--pile", pile), ("--box", box)) if given]
     if len(chosen) > 1:
         raise PierGuardError(f"give one of --targets, --pile and --box, not {' and '.join(chosen)}")
@@ -112,35 +133,59 @@ def inspect(
     elif box is not None:
         surface = box_targets(grid, np.array(box))
     else:
-        surface = default_targets(grid)
-    start = np.array(launch, dtype=np.float64) if launch is not None else default_launch(grid, clearance_m)
-    Problem(grid, start, start, clearance_m).validate()
+        surface = default_targets(grid, structure)
+    safe = SafeMap(grid, clearance_m)
+    start = np.array(launch, dtype=np.float64) if launch is not None else default_launch(safe)
+    Problem.on(safe, start, start).validate()
     compiling_notice()
     join = _joiner()
     with progress_bar() as bar:
         if pattern.value == "coverage":
-            result = plan_inspection(grid, surface, camera=camera, clearance=clearance_m, launch=start, join=join,
-                                     coverage=coverage, standoffs=tuple(standoff or DEFAULT_STANDOFFS), rng=seed,
-                                     jobs=jobs_option(jobs), progress=bar_callback(bar))
+            result = plan_inspection(safe, surface, camera=camera, launch=start, join=join, structure=structure,
+                                     mode=mode, coverage=coverage, standoff=standoff, overlap=overlap, speed=speed,
+                                     rng=seed, jobs=jobs_option(jobs), progress=bar_callback(bar))
         else:
             if piles is None:
                 raise PierGuardError(f"--pattern {pattern.value} needs --piles P Q (numbers from --list-piles)")
-            result = PATTERNS[pattern.value](grid, surface, piles, camera=camera, clearance=clearance_m, launch=start,
-                                             join=join, standoff=(standoff or [DEFAULT_STANDOFFS[0]])[0],
-                                             depths=depths, jobs=jobs_option(jobs))
-    document = {**result.to_document(), "pattern": pattern.value,
+            result = PATTERNS[pattern.value](safe, surface, structure, piles, camera=camera, launch=start, join=join,
+                                             standoff=standoff, depths=depths, jobs=jobs_option(jobs))
+    document = {**result.to_document(), "pattern": pattern.value, "speed": speed,
                 **plan_record(grid, start, start, clearance_m, source, str(map_path))}
     atomic_write_text(output, json.dumps(document, indent=1) + "\n")
-    report = result.report
-    out.print(f"{pattern.value}: {report['viewpoints']} viewpoints, {len(result.waypoints)} waypoints, {report['length_m']:.1f} m; "
-              f"{100 * report['coverage_of_coverable']:.1f} % of the coverable surface seen "
-              f"({report['seen']} of {report['coverable']} elements; {report['targets'] - report['coverable']} no viewpoint sees: "
-              f"{report['unseen_occluded']} occluded, {report['unseen_out_of_reach']} out of reach)")
-    if "tour_over_bound" in report:
-        out.print(f"tour {report['tour_cost_m']:.1f} m: {report['tour_over_bound']:.3f}x the Held-Karp bound "
-                  f"({report['lower_bound_m']:.1f} m), {report['tour_over_nearest_neighbour']:.3f}x nearest-neighbour; "
-                  f"planned in {report['planning_s']:.1f} s")
+    _summary(result, pattern.value)
     out.print(f"wrote {output}")
+
+
+def _list_piles(grid, structure) -> None:
+    if not structure.piles:
+        out.print("no piles found (columns from the seabed to the deck or the surface)")
+    for p in structure.piles:
+        out.print(f"{p.number}: {p.kind} at x {p.centre[0]:.2f} m, y {p.centre[1]:.2f} m; radius {p.radius:.2f} m "
+                  f"(reach {p.reach:.2f} m); from {grid.surface_z - p.bottom:.2f} to {grid.surface_z - p.top:.2f} m "
+                  f"deep ({p.top - p.bottom:.2f} m of shaft); room around it {p.room:.2f} m")
+    rejected = structure.rejected
+    out.print(f"{len(structure.piles)} piles and walls; left out: {rejected['seagrass']} seagrass, "
+              f"{rejected['clutter']} clutter, {rejected['land']} land")
+
+
+def _summary(result, pattern: str) -> None:
+    report = result.report
+    c = report["coverage"]
+    out.print(f"{pattern}: {report['passes']} video passes ({report['video_m']:.0f} m), {report['stills']} stills, "
+              f"{report['waypoints']} waypoints, {report['length_m']:.0f} m")
+    out.print(f"seen of all target surface: {100 * c['all']['seen']:.1f} % (reachable at the clearance "
+              f"{100 * c['all']['reachable']:.1f} %); piles {100 * c['pile_surface']['seen']:.1f} %, deck underside "
+              f"{100 * c['deck_underside']['seen']:.1f} %, braces {100 * c['braces']['seen']:.1f} %")
+    if "bands" in c:
+        bands = ", ".join(f"{name} {100 * v['seen']:.1f} %" for name, v in c["bands"].items())
+        out.print(f"pile surface by depth: {bands}")
+    if "worst_pile" in c:
+        worst = c["worst_pile"]
+        out.print(f"least seen pile: {worst['number']} at {100 * worst['seen']:.1f} % (reachable {100 * worst['reachable']:.1f} %)")
+    if "lower_bound_m" in report:
+        out.print(f"tour {report['length_m']:.0f} m: {report['length_over_bound']:.3f}x the lower bound "
+                  f"({report['lower_bound_m']:.0f} m); about {report['flight_time_estimate_min']:.0f} min at "
+                  f"{report['speed']:g} m/s; planned in {report['planning_s']:.1f} s")
 
 
 def _mask(path: Path) -> np.ndarray:

@@ -5,8 +5,8 @@ underwater (Blue Robotics' product figures), on its tilt mount (+-90 degrees), w
 turbid-harbour useful range of 0.5-3.0 m and surfaces seen at most 60 degrees off
 their normal (beyond that, detail smears along the surface). A surface element is
 *seen* from a viewpoint when its centre lies in the frustum and the range, it faces
-the camera within the incidence limit (by its surface normal and by its voxel face's
-own normal: never from behind, never at a grazing angle), and the sight line from the
+the camera within the incidence limit by its surface normal, the camera lies in front
+of the voxel face's own plane (never from behind), and the sight line from the
 camera to it crosses free voxels only (the exact traversal of :mod:`pierguard.collision`).
 """
 
@@ -80,8 +80,8 @@ def in_view(camera: Camera, position: np.ndarray, yaw: float, tilt: float, centr
             normals: np.ndarray, faces: np.ndarray | None = None) -> np.ndarray:
     """Geometric visibility (n,) bool of surface elements from one viewpoint, line of sight not checked.
 
-    The element must face the camera within the incidence limit by its surface ``normals`` and, when given, by its
-    voxel ``faces``' axis normals too.
+    The element must face the camera within the incidence limit by its surface ``normals`` and, when its voxel
+    ``faces``' axis normals are given, lie in front of its face's plane (never seen from behind).
     """
     forward, right, up = (a[0] for a in optical_axes(np.array([yaw]), np.array([tilt])))
     offset = centres - position
@@ -94,7 +94,7 @@ def in_view(camera: Camera, position: np.ndarray, yaw: float, tilt: float, centr
     limit = np.cos(np.radians(camera.max_incidence))
     facing = -np.sum(offset * normals, axis=1) >= limit * distance
     if faces is not None:
-        facing &= -np.sum(offset * faces, axis=1) >= limit * distance
+        facing &= -np.sum(offset * faces, axis=1) > 1e-9 * distance  # never from behind the voxel face
     return (ahead & (distance >= camera.min_range) & (distance <= camera.max_range)
             & (horizontal <= np.radians(camera.horizontal_fov) / 2) & (vertical <= np.radians(camera.vertical_fov) / 2)
             & facing)
@@ -104,8 +104,8 @@ def seen(camera: Camera, sight: SafeMap, position: np.ndarray, yaw: float, tilt:
          centres: np.ndarray, normals: np.ndarray, faces: np.ndarray, resolution: float) -> np.ndarray:
     """Visibility (n,) bool: in view and with a clear sight line; ``sight`` checks on the raw map (clearance 0).
 
-    ``normals`` are the surface normals and ``faces`` the voxel faces' axis normals (both pass the incidence test);
-    the sight line ends a quarter voxel off the face, inside the free voxel it borders.
+    ``normals`` are the surface normals (the incidence test) and ``faces`` the voxel faces' axis normals (the camera
+    must lie in front of the face); the sight line ends a quarter voxel off the face, inside the free voxel it borders.
     """
     visible = in_view(camera, position, yaw, tilt, centres, normals, faces)
     index = np.flatnonzero(visible)

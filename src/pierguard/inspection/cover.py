@@ -56,3 +56,50 @@ def greedy_cover(sets: list[np.ndarray], universe: int, share: float) -> list[in
         count += best_gain
         gains[best] = 0
     return chosen
+
+
+def weighted_cover(sets: list[np.ndarray], costs: np.ndarray, universe: int, share: float) -> list[int]:
+    """Indices of sets chosen to cover ``share`` of the covered union at a low total ``costs`` (n,) > 0.
+
+    Greedy by gain per cost: each step takes the set with the most not-yet-covered elements per unit of cost (ties
+    to the lower index); stale gains are upper bounds, so they are recounted lazily. For covering all elements it
+    costs at most ``H(d)`` times the optimum (Chvatal 1979), ``d`` the largest set.
+
+    Raises
+    ------
+    PierGuardError
+        For a share outside (0, 1], a cost that is not positive, or sets that cover nothing.
+    """
+    if not (np.isfinite(share) and 0 < share <= 1):
+        raise PierGuardError(f"--coverage must lie in (0, 1], got {share:g}")
+    costs = np.asarray(costs, dtype=np.float64)
+    if len(costs) != len(sets) or not np.all(costs > 0):
+        raise PierGuardError("every candidate needs a positive cost")
+    coverable = np.zeros(universe, dtype=bool)
+    for s in sets:
+        coverable[s] = True
+    total = int(np.count_nonzero(coverable))
+    if total == 0:
+        raise PierGuardError("no pass or viewpoint sees any target surface")
+    need = int(np.ceil(share * total - 1e-9))
+    covered = np.zeros(universe, dtype=bool)
+    gains = np.array([len(s) for s in sets], dtype=np.float64)
+    chosen: list[int] = []
+    count = 0
+    while count < need:
+        ratio = gains / costs
+        best, best_ratio, best_gain = -1, 0.0, 0
+        for i in np.argsort(-ratio, kind="stable"):
+            if ratio[i] <= best_ratio:
+                break
+            gains[i] = float(np.count_nonzero(~covered[sets[i]]))
+            ratio[i] = gains[i] / costs[i]
+            if ratio[i] > best_ratio or (ratio[i] == best_ratio and i < best):
+                best, best_ratio, best_gain = int(i), float(ratio[i]), int(gains[i])
+        if best < 0:
+            break
+        chosen.append(best)
+        covered[sets[best]] = True
+        count += best_gain
+        gains[best] = 0.0
+    return chosen

@@ -1,10 +1,19 @@
-"""An inspection mission end to end: targets -> viewpoints -> set cover -> tour -> joined, re-checked segments.
+"""An inspection mission end to end: structure -> targets -> passes and viewpoints -> cover -> tour -> joined,
+re-checked legs.
 
-Consecutive tour stops are joined by the straight segment where it keeps the clearance
-and otherwise by a planner (by default the shipped PierGuard recipe, injected by the
-caller so this package needs no network), the planned segments in parallel processes.
-Every segment of the result is re-checked exactly; a mission that fails is never
-returned.
+The default (``mode="video"``) is pile-centred continuous video: the vertical column
+passes and deck lanes of :mod:`pierguard.inspection.passes`, with held stills beside
+them, chosen together by weighted set cover on flight time per newly seen element (a
+still's time is its hold and the detour to it, :data:`STILL_COST_S`), so a still is
+flown only where it sees what passes would need much longer for; the ``"stills"``
+mode keeps stop-and-shoot viewpoints alone. The passes and stills are
+ordered by LKH (:func:`~pierguard.inspection.tour.order_passes`), each pass flown whole.
+Consecutive stops are joined by the straight segment where it keeps the clearance and
+otherwise by a planner (injected by the caller, so this package needs no network), in
+parallel processes. Coverage is scored from the mission itself (:func:`rescore`): the
+camera poses every :data:`~pierguard.inspection.passes.SAMPLE_STEP` metres along each
+video leg and at each still. Every segment of the result is re-checked exactly; a
+mission that fails is never returned.
 """
 
 from __future__ import annotations
@@ -19,17 +28,37 @@ import numpy as np
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera
-from pierguard.inspection.cover import greedy_cover
+from pierguard.inspection.cover import weighted_cover
+from pierguard.inspection.passes import Pass, Scorer, offer, still_passes
+from pierguard.inspection.report import coverage_report
+from pierguard.inspection.structure import Structure
 from pierguard.inspection.targets import Surface
-from pierguard.inspection.tour import lkh, nearest_neighbour, one_tree_bound, path_costs, tour_length, two_opt
-from pierguard.inspection.viewpoints import DEFAULT_STANDOFFS, candidates
+from pierguard.inspection.tour import order_passes, pass_bound, transfer_costs
+from pierguard.inspection.viewpoints import candidates
 from pierguard.problems.problem import Problem
 from pierguard.progress import Progress
 from pierguard.world.arrays import open_water, water_top
-from pierguard.world.grid import OccupancyGrid
 
 Joiner = Callable[[Problem], np.ndarray]
 """Plans one segment: a solved path (k, 3) from ``problem.start`` to ``problem.goal``, or raises NoPathError."""
+MODES = ("video", "stills")
+"""Inspection modes: pile-centred video passes (default) or stop-and-shoot stills."""
+DEFAULT_STANDOFF = 1.0
+"""m from a pile's surface to its column passes."""
+DEFAULT_OVERLAP = 0.1
+"""Share of a pass's footprint shared with its neighbour's."""
+DEFAULT_COVERAGE = 0.995
+"""Share of the reachable target surface the cover stops at."""
+DEFAULT_SPEED = 0.5
+"""m/s along passes and transfers (ArduSub's WPNAV_SPEED is set to it on export)."""
+PASS_OVERHEAD_S = 6.0
+"""s a pass costs besides its length: stopping at its ends, turning to the structure, the transfer's share."""
+STILL_STANDOFFS = (0.75, 1.25, 2.0)
+"""m from the surface at which held stills are offered."""
+STILL_HOLD_S = 5.0
+"""s held at a still: turn, settle, shoot."""
+STILL_COST_S = 15.0
+"""s a still costs in the cover: its hold and the detour to it (a pass's detour is shared along its length)."""
 
 
 @dataclass(frozen=True)
@@ -41,88 +70,94 @@ class Inspection:
     waypoints : ndarray (k, 3)
         Map metres, from the launch point back to it.
     yaw : ndarray (k,)
-        Map yaw (radians from +x, anticlockwise): the viewpoint's at viewpoints, the direction of travel elsewhere.
+        Map yaw (radians from +x, anticlockwise) held from each waypoint on: the pass's or still's along passes and at
+        stills, the direction of travel elsewhere.
     tilt : ndarray (k,)
-        Camera tilt (radians, up positive) to hold from each waypoint on.
+        Camera tilt (radians, up positive) held from each waypoint on.
     capture : ndarray (k,) of bool
-        Whether to take a picture at the waypoint.
+        A still at the waypoint (held there).
+    video : ndarray (k - 1,) of bool
+        Recording on the leg from waypoint ``i`` to ``i + 1`` (a video pass).
+    passes : list of Pass
+        The passes and stills in the order flown.
+    surface : Surface
+    seen : ndarray (n,) bool
+        Elements the mission's camera poses see (:func:`rescore`).
+    reachable : ndarray (n,) bool
+        Elements some candidate pose at the clearance sees.
     report : dict
-        Coverage, tour and timing figures.
     """
 
     waypoints: np.ndarray
     yaw: np.ndarray
     tilt: np.ndarray
     capture: np.ndarray
-    viewpoints: np.ndarray
+    video: np.ndarray
+    passes: list
     surface: Surface
     seen: np.ndarray
+    reachable: np.ndarray
     report: dict = field(default_factory=dict)
 
     def to_document(self) -> dict:
-        """The mission JSON ``pierguard inspect`` writes (``waypoints`` and ``yaw`` are what ``simulate`` reads)."""
+        """The mission JSON ``pierguard inspect`` writes: ``waypoints``, ``yaw``, ``tilt``, ``capture`` and ``video``
+        (any tool can re-score it), the targets with their seen flags, and the report."""
         return {"kind": "inspection", "waypoints": np.round(self.waypoints, 6).tolist(),
                 "yaw": np.round(self.yaw, 6).tolist(), "tilt": np.round(self.tilt, 6).tolist(),
-                "capture": self.capture.tolist(), "viewpoints": np.round(self.viewpoints, 6).tolist(),
-                "surface": np.column_stack([np.round(self.surface.centres, 3), self.seen]).tolist(), **self.report}
+                "capture": self.capture.tolist(), "video": self.video.tolist(),
+                "surface": np.column_stack([np.round(self.surface.centres, 3), self.surface.faces, self.surface.owner,
+                                            self.seen]).tolist(),
+                "surface_columns": ["x", "y", "z", "face_x", "face_y", "face_z", "owner", "seen"], **self.report}
 
 
-def stitch(paths: list[np.ndarray], stop_yaw: np.ndarray, stop_tilt: np.ndarray, seen_at: np.ndarray):
-    """One mission from the paths (each (m, 3)) between consecutive stops ``0..n``.
-
-    Path ``k`` ends at stop ``k + 1``. A stop where ``seen_at`` is set gets its own yaw and
-    tilt and a capture; every other waypoint faces the direction of travel and keeps the
-    camera tilt of the stop before it. Returns waypoints (k, 3), yaw (k,), tilt (k,) and
-    capture (k,) bool.
-    """
-    waypoints, yaw, tilt, capture = [paths[0][:1]], [0.0], [0.0], [False]
-    for k, path in enumerate(paths):
-        inner = path[1:]
-        travel = np.diff(path, axis=0)
-        heading = np.arctan2(travel[:, 1], travel[:, 0])
-        stop = seen_at[k + 1]
-        waypoints.append(inner)
-        yaw.extend(list(heading[:-1]) + [stop_yaw[k + 1] if stop else heading[-1]])
-        tilt.extend([stop_tilt[k]] * (len(inner) - 1) + [stop_tilt[k + 1] if stop else 0.0])
-        capture.extend([False] * (len(inner) - 1) + [bool(stop)])
-    return np.vstack(waypoints), np.asarray(yaw), np.asarray(tilt), np.asarray(capture, dtype=bool)
+def rescore(safe: SafeMap, surface: Surface, camera: Camera, waypoints: np.ndarray, yaw: np.ndarray, tilt: np.ndarray,
+            capture: np.ndarray, video: np.ndarray) -> np.ndarray:
+    """Elements (n,) bool a mission's camera sees: from each still, and every :data:`SAMPLE_STEP` metres along each
+    video leg with the yaw and tilt of the leg's first waypoint."""
+    scorer = Scorer(safe, surface, camera)
+    seen = np.zeros(len(surface), dtype=bool)
+    for i in np.flatnonzero(capture):
+        seen[scorer.sees(waypoints[i][None], yaw[i], tilt[i])[0]] = True
+    for i in np.flatnonzero(video):
+        leg = Pass("column", waypoints[i:i + 2], float(yaw[i]), float(tilt[i]), -9, waypoints[i, :2],
+                   np.empty(0, np.int64))
+        seen[scorer.sees(leg.samples(), yaw[i], tilt[i])[0]] = True
+    return seen
 
 
-def default_launch(grid: OccupancyGrid, clearance: float) -> np.ndarray:
+def default_launch(safe: SafeMap) -> np.ndarray:
     """A launch point in open water: in the top free layer at least the clearance below the surface, in the column
-    of water open to it (free at the clearance all the way up) nearest the map's origin corner, and at least the
-    clearance inside the map's sides.
+    of water open to it (free at the clearance all the way up) nearest the map's origin corner (the map's sides keep
+    their clearance: :class:`~pierguard.collision.safemap.SafeMap`).
 
     Raises
     ------
     PierGuardError
         When the map has no such water.
     """
-    checker = SafeMap(grid, clearance)
-    free = ~checker.inflated.occupancy
+    grid = safe.grid
+    free = ~safe.blocked
     centres = grid.index_to_world(np.indices(grid.shape[:2] + (1,)).reshape(3, -1).T)
     heights = grid.origin[2] + grid.resolution * (np.arange(grid.shape[2]) + 0.5)
-    top = water_top(free, heights, grid.surface_z - clearance, 2 * grid.resolution)
+    top = water_top(free, heights, grid.surface_z - safe.clearance, 2 * grid.resolution + safe.clearance)
     if top < 0:
         raise PierGuardError("the map has no free water just under its surface for a launch point; give --launch X Y Z")
-    lo, hi = grid.bounds
-    inside = np.all((centres[:, :2] >= lo[:2] + clearance) & (centres[:, :2] <= hi[:2] - clearance), axis=1)
-    columns = open_water(free, top)[:, :, top].reshape(-1) & inside
+    columns = open_water(free, top)[:, :, top].reshape(-1)
     if not columns.any():
         raise PierGuardError("the map has no water open to the surface for a launch point; give --launch X Y Z")
     cells = np.flatnonzero(columns)
+    lo = grid.bounds[0]
     nearest = cells[np.argmin(np.sum((centres[cells, :2] - lo[:2]) ** 2, axis=1))]
     return np.r_[centres[nearest, :2], heights[top]]
 
 
-def join_segments(grid: OccupancyGrid, stops: np.ndarray, clearance: float, join: Joiner, jobs: int | None,
+def join_segments(safe: SafeMap, stops: np.ndarray, join: Joiner, jobs: int | None,
                   progress: Progress | None = None) -> list[np.ndarray]:
     """Paths (list of (k, 3)) between consecutive ``stops``: straight where free, else ``join`` (in processes)."""
-    checker = SafeMap(grid, clearance)
-    straight = checker.segments_free(stops[:-1], stops[1:])
+    straight = safe.segments_free(stops[:-1], stops[1:])
     paths: list[np.ndarray | None] = [np.array([a, b]) if ok else None for a, b, ok in zip(stops[:-1], stops[1:], straight)]
     todo = [i for i, p in enumerate(paths) if p is None]
-    problems = [Problem(grid, stops[i], stops[i + 1], clearance) for i in todo]
+    problems = [Problem.on(safe, stops[i], stops[i + 1]) for i in todo]
     if problems:
         workers = 1 if jobs == 1 or len(problems) < 4 else jobs
         if workers == 1:
@@ -141,74 +176,156 @@ def join_segments(grid: OccupancyGrid, stops: np.ndarray, clearance: float, join
     return paths  # type: ignore[return-value]
 
 
-def plan_inspection(grid: OccupancyGrid, surface: Surface, *, camera: Camera, clearance: float, launch: np.ndarray,
-                    join: Joiner, coverage: float = 0.99, standoffs=DEFAULT_STANDOFFS, rng=0, jobs: int | None = None,
-                    progress: Progress | None = None) -> Inspection:
-    """Plan an inspection of ``surface`` from and back to ``launch`` (see the module notes)."""
+def _route(passes: list[Pass], order: list[int], owner: list[tuple[int, int]], points: np.ndarray):
+    """The stops in tour order and, for each, its pass (or -1 for the launch) and end index."""
+    stops, which = [], []
+    for node in order + [order[0]]:
+        stops.append(points[node])
+        which.append(owner[node])
+    return np.array(stops), which
+
+
+def _assemble(paths: list[np.ndarray], which: list[tuple[int, int]], passes: list[Pass]):
+    """Waypoints (k, 3), yaw (k,), tilt (k,), capture (k,), video (k - 1,) from the legs between consecutive stops."""
+    waypoints, yaw, tilt, capture, video = [paths[0][:1]], [0.0], [0.0], [False], []
+    for k, path in enumerate(paths):
+        here, there = which[k], which[k + 1]
+        inner = path[1:]
+        same = here[0] >= 0 and here[0] == there[0]  # flying a pass from one end to the other
+        if same:
+            p = passes[here[0]]
+            yaw[-1], tilt[-1] = p.yaw, p.tilt
+            waypoints.append(inner)
+            yaw.append(p.yaw)
+            tilt.append(p.tilt)
+            capture.append(False)
+            video.append(True)
+            continue
+        travel = np.diff(path, axis=0)
+        heading = np.arctan2(travel[:, 1], travel[:, 0])
+        nxt = passes[there[0]] if there[0] >= 0 else None
+        waypoints.append(inner)
+        yaw.extend(list(heading[:-1]) + [nxt.yaw if nxt is not None else heading[-1]])
+        tilt.extend([tilt[-1]] * (len(inner) - 1) + [nxt.tilt if nxt is not None else 0.0])
+        capture.extend([False] * (len(inner) - 1) + [nxt is not None and nxt.kind == "still"])
+        video.extend([False] * len(inner))
+    return (np.vstack(waypoints), np.asarray(yaw), np.asarray(tilt), np.asarray(capture, dtype=bool),
+            np.asarray(video, dtype=bool))
+
+
+def _cover(candidates: list[Pass], universe: int, coverage: float, speed: float) -> list[Pass]:
+    """Passes and stills chosen by time per newly seen element (:func:`~pierguard.inspection.cover.weighted_cover`)
+    until they see ``coverage`` of what all of them can see, then any whose every element another chosen one sees
+    dropped (the latest chosen first)."""
+    costs = np.array([p.length / speed + (PASS_OVERHEAD_S if p.kind != "still" else STILL_COST_S) for p in candidates])
+    picked = weighted_cover([p.sees for p in candidates], costs, universe, coverage)
+    counts = np.zeros(universe, dtype=np.int64)
+    for i in picked:
+        counts[candidates[i].sees] += 1
+    kept = []
+    for i in reversed(picked):
+        if np.all(counts[candidates[i].sees] > 1):
+            counts[candidates[i].sees] -= 1
+        else:
+            kept.append(i)
+    return [candidates[i] for i in sorted(kept)]
+
+
+def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: np.ndarray, join: Joiner,
+                    structure: Structure | None = None, mode: str = "video", coverage: float = DEFAULT_COVERAGE,
+                    standoff: float = DEFAULT_STANDOFF, overlap: float = DEFAULT_OVERLAP, speed: float = DEFAULT_SPEED,
+                    rng=0, jobs: int | None = None, progress: Progress | None = None) -> Inspection:
+    """Plan an inspection of ``surface`` from and back to ``launch`` (see the module notes).
+
+    ``structure`` (:func:`~pierguard.inspection.structure.find_structure`) is needed for video passes and the
+    per-pile report.
+    """
     began = time.perf_counter()
+    if mode not in MODES:
+        raise PierGuardError(f"unknown inspection mode {mode!r}; choose one of {', '.join(MODES)}")
     if not (np.isfinite(coverage) and 0 < coverage <= 1):
         raise PierGuardError(f"--coverage must lie in (0, 1], got {coverage:g}")
+    if not camera.min_range <= standoff <= camera.max_range:
+        raise PierGuardError(f"--standoff {standoff:g} m lies outside the camera's range "
+                             f"{camera.min_range:g}..{camera.max_range:g} m")
+    if not 0 <= overlap < 1:
+        raise PierGuardError(f"--overlap must lie in [0, 1), got {overlap:g}")
+    if camera.max_range <= safe.clearance:
+        raise PierGuardError(f"the camera's range {camera.max_range:g} m does not reach past the {safe.clearance:g} m "
+                             "clearance: nothing can be seen")
     rng = np.random.default_rng(rng)
-    checker = SafeMap(grid, clearance)
     launch = np.asarray(launch, dtype=np.float64)
-    Problem(grid, launch, launch, clearance).validate()
-    views = candidates(grid, surface, camera, checker, launch, rng, standoffs, progress)
-    if not len(views.positions):
-        raise PierGuardError("no viewpoint keeps the clearance near the targets; lower --clearance or move the targets")
-    chosen = greedy_cover(views.sees, len(surface), coverage)
-    seen = np.zeros(len(surface), dtype=bool)
-    for i in chosen:
-        seen[views.sees[i]] = True
-    coverable = np.zeros(len(surface), dtype=bool)
-    for s in views.sees:
-        coverable[s] = True
-    stops = np.vstack([launch[None], views.positions[chosen]])
+    Problem.on(safe, launch, launch).validate()
+    reach = safe.component(launch)
+    offered: list[Pass] = []  # video passes, then the stills
+    framed = np.zeros(len(surface), dtype=bool)
+    if mode == "video" and structure is not None:
+        offered, frames = offer(safe, structure, surface, camera, reach, standoff, overlap, progress)
+        framed[frames] = True
+    views = candidates(safe, surface, camera, reach, rng, STILL_STANDOFFS, progress)
+    framed |= views.in_frustum
+    stills = still_passes(views.positions, views.yaw, views.tilt, views.sees)
+    if not offered + stills:
+        raise PierGuardError("no pass or viewpoint keeps the clearance near the targets; lower --clearance or move "
+                             "the targets")
+    offered += stills
+    chosen = _cover(offered, len(surface), coverage, speed)
+    reachable = np.zeros(len(surface), dtype=bool)
+    for p in offered:
+        reachable[p.sees] = True
     if progress is not None:
         progress("tour costs", 0, 1)
-    n = len(stops)
-    a, b = np.triu_indices(n, 1)
-    free = np.zeros((n, n), dtype=bool)
-    free[a, b] = checker.segments_free(stops[a], stops[b])
-    costs, lower = path_costs(checker.inflated, stops, free | free.T)
+    points, owner, pairs = [launch], [(-1, 0)], []
+    for index, p in enumerate(chosen):
+        first = len(points)
+        for end, point in enumerate(p.ends):
+            points.append(point)
+            owner.append((index, end))
+        if len(p.ends) == 2:
+            pairs.append((first, first + 1))
+    points = np.array(points)
+    tour_costs = transfer_costs(safe, points)
+    order = order_passes(tour_costs, pairs, 0)
     if progress is not None:
         progress("tour costs", 1, 1)
-    order = lkh(costs, start=0)
-    greedy = nearest_neighbour(costs, 0)
-    improved = two_opt(costs, greedy)
-    bound = one_tree_bound(lower)
-    route = stops[order + [0]]
-    paths = join_segments(grid, route, clearance, join, jobs, progress)
-    stop_yaw = np.r_[0.0, views.yaw[chosen]][order + [0]]
-    stop_tilt = np.r_[0.0, views.tilt[chosen]][order + [0]]
-    stops_seen = np.r_[False, np.ones(len(chosen), dtype=bool), False]
-    waypoints, yaw, tilt, capture = stitch(paths, stop_yaw, stop_tilt, stops_seen)
-    if not checker.path_free(waypoints):
+    stops, which = _route(chosen, order, owner, points)
+    paths = join_segments(safe, stops, join, jobs, progress)
+    waypoints, yaw, tilt, capture, video = _assemble(paths, which, chosen)
+    if not safe.path_free(waypoints):
         raise PierGuardError("the inspection tour failed the exact collision re-check; it is not returned")
-    targets = len(surface)
+    seen = rescore(safe, surface, camera, waypoints, yaw, tilt, capture, video)
+    legs = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
+    length = float(legs.sum())
+    bound = pass_bound([launch[None]] + [p.ends for p in chosen], np.array([0.0] + [p.length for p in chosen]))
+    flown_order = [chosen[w[0]] for k, w in enumerate(which) if w[0] >= 0 and (k == 0 or which[k - 1][0] != w[0])]
     report = {
-        "targets": targets,
-        "target_area_m2": round(targets * surface.area, 3),
-        "coverable": int(coverable.sum()),
+        "mode": mode,
+        "coverage": coverage_report(surface, structure, seen, reachable),
+        "targets": len(surface),
+        "target_area_m2": round(len(surface) * surface.area, 3),
         "seen": int(seen.sum()),
-        "coverage_of_coverable": round(float(seen.sum() / max(coverable.sum(), 1)), 5),
-        "coverage_of_targets": round(float(seen.sum() / targets), 5),
-        "unseen_occluded": int(np.count_nonzero(~coverable & views.in_frustum)),
-        "unseen_out_of_reach": int(np.count_nonzero(~coverable & ~views.in_frustum)),
-        "candidates": int(len(views.positions)),
-        "viewpoints": len(chosen),
-        "tour_cost_m": round(tour_length(costs, order), 3),
-        "tour_over_bound": round(tour_length(costs, order) / max(bound, 1e-9), 4),
-        "tour_over_nearest_neighbour": round(tour_length(costs, order) / max(tour_length(costs, greedy), 1e-9), 4),
-        "nearest_neighbour_m": round(tour_length(costs, greedy), 3),
-        "two_opt_m": round(tour_length(costs, improved), 3),
+        "reachable": int(reachable.sum()),
+        "unseen_occluded": int(np.count_nonzero(~reachable & framed)),
+        "unseen_out_of_reach": int(np.count_nonzero(~reachable & ~framed)),
+        "candidates": len(offered),
+        "passes": sum(p.kind != "still" for p in chosen),
+        "stills": int(capture.sum()),
+        "waypoints": len(waypoints),
+        "video_m": round(float(legs[video].sum()), 3),
+        "video_min": round(float(legs[video].sum()) / speed / 60.0, 2),
+        "length_m": round(length, 3),
         "lower_bound_m": round(bound, 3),
-        "length_m": round(float(np.sum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))), 3),
-        "clearance": clearance,
+        "length_over_bound": round(length / max(bound, 1e-9), 4),
+        "flight_time_estimate_min": round((length / speed + PASS_OVERHEAD_S * sum(p.kind != "still" for p in chosen)
+                                           + STILL_HOLD_S * int(capture.sum())) / 60.0, 2),
+        "speed": speed,
+        "standoff_m": standoff,
+        "overlap": overlap,
+        "clearance": safe.clearance,
         "camera": camera.__dict__,
         "planning_s": round(time.perf_counter() - began, 2),
     }
-    return Inspection(waypoints, yaw, tilt, capture,
-                      views.positions[chosen][np.array(order[1:], dtype=np.int64) - 1], surface, seen, report)
+    return Inspection(waypoints, yaw, tilt, capture, video, flown_order, surface, seen, reachable, report)
 
 
 def grid_join(problem: Problem) -> np.ndarray:

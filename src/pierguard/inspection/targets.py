@@ -6,8 +6,9 @@ and a surface normal (:attr:`Surface.normals`). The surface normal of a pile's s
 face is fitted to that pile alone: minus the gradient of its own footprint smoothed
 over about a voxel, horizontal (a voxelised round pile faces radially, a square column
 along its sides), never mixing in the deck, the seabed or a neighbour; every other
-face's surface normal is its axis normal. A face counts as seen only when both
-normals face the camera within the incidence limit (:mod:`pierguard.inspection.camera`).
+face's surface normal is its axis normal. A face counts as seen only when its surface
+normal faces the camera within the incidence limit and the camera lies in front of the
+voxel face itself (:mod:`pierguard.inspection.camera`).
 
 By default the targets are the structure :func:`~pierguard.inspection.structure.find_structure`
 finds: every pile's and wall's shaft, every brace, and the deck's underside (its

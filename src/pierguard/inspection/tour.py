@@ -1,95 +1,96 @@
-"""The tour: visiting order of viewpoints over the costs of safe paths between them, with a lower bound.
+"""The tour: the order in which passes and viewpoints are visited, over the costs of safe paths between them, with a
+lower bound on what is flown.
 
-Costs are shortest-path lengths through the map inflated by the robot's clearance on
-the 26-connected voxel graph, a move allowed only when its bounding box is free (grid
-A*'s rule), so each is the cost of a path the vehicle can fly. The order is solved with
-LKH (Helsgaun 2000) through ``elkai``; nearest-neighbour and 2-opt orders are kept for
-comparison, and the Held-Karp 1-tree bound (Held & Karp 1970, subgradient ascent) says
-how far from optimal any tour can be.
+Costs (:func:`transfer_costs`) are straight distances where the straight segment
+keeps the clearance (exact check), and otherwise the length of a shortcut grid-A*
+path through the inflated map for each point's :data:`NEIGHBOURS` nearest blocked
+pairs; farther blocked pairs cost twice their distance plus :data:`DETOUR_PENALTY`
+(an ordering penalty a good tour never pays). Memory is O(points^2 + map): no
+points x voxels matrix. The order is solved with LKH (Helsgaun 2000) through ``elkai``;
+a pass's two ends are kept adjacent by costing every other edge :data:`APART` more
+(:func:`order_passes`). The lower bound (:func:`pass_bound`) is the passes' own
+lengths plus a Held-Karp 1-tree bound (Held & Karp 1970, subgradient ascent) over
+straight distances between passes, which no flown tour can beat.
 """
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components, dijkstra
 
-from pierguard.errors import PierGuardError
-from pierguard.world.grid import OccupancyGrid
+from pierguard.collision.safemap import SafeMap
+from pierguard.errors import NoPathError, PierGuardError
+from pierguard.problems.problem import Problem
 
-
-def _offsets() -> list[np.ndarray]:
-    return [np.array(d) for d in itertools.product((-1, 0, 1), repeat=3) if d > (0, 0, 0)]
-
-
-def voxel_graph(free: np.ndarray, resolution: float):
-    """Sparse symmetric graph (metres) over ``free`` voxels, 26-connected, moves with a free bounding box only."""
-    index = np.full(free.shape, -1, dtype=np.int64)
-    index[free] = np.arange(int(np.count_nonzero(free)))
-    rows, cols, weights = [], [], []
-    n = np.array(free.shape)
-    for d in _offsets():
-        lo = np.maximum(-d, 0)
-        hi = n - np.maximum(d, 0)
-        ok = np.ones(tuple(hi - lo), dtype=bool)
-        for corner in itertools.product(*[(0, int(c)) if c else (0,) for c in d]):
-            c = np.array(corner)
-            ok &= free[tuple(slice(lo[i] + c[i], hi[i] + c[i]) for i in range(3))]
-        a = index[tuple(slice(lo[i], hi[i]) for i in range(3))][ok]
-        b = index[tuple(slice(lo[i] + d[i], hi[i] + d[i]) for i in range(3))][ok]
-        rows.append(a)
-        cols.append(b)
-        weights.append(np.full(len(a), resolution * float(np.linalg.norm(d))))
-    rows, cols, weights = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
-    size = int(np.count_nonzero(free))
-    graph = coo_matrix((np.r_[weights, weights], (np.r_[rows, cols], np.r_[cols, rows])), shape=(size, size)).tocsr()
-    return graph, index
+NEIGHBOURS = 8
+"""Blocked pairs per point whose cost is found by grid A*."""
+DETOUR_PENALTY = 12.0
+"""m added to twice the distance of a blocked pair whose cost is not searched."""
+APART = 1.0e4
+"""m added to every edge that would split a pass's two ends (:func:`order_passes`)."""
 
 
-SEARCH_RADIUS = 12.0
-"""m: how far the graph search from each point reaches (farther pairs: see :func:`path_costs`)."""
-
-
-def path_costs(inflated: OccupancyGrid, points: np.ndarray, straight: np.ndarray | None = None,
-               radius: float = SEARCH_RADIUS) -> tuple[np.ndarray, np.ndarray]:
-    """Costs (n, n) of safe paths between ``points`` (n, 3), and lower bounds (n, n) on them, metres.
-
-    Pairs whose straight segment is free (``straight`` (n, n) bool, from the exact check)
-    cost their distance; the others the shortest path through free voxels (each point's
-    own voxel standing for it, the offsets to the voxel centres added) when it is shorter
-    than ``radius``. Pairs farther apart through the water cost twice their distance
-    plus ``radius`` in the first matrix (an ordering penalty a good tour never pays) and
-    ``max(radius, distance)`` in the second, which stays a lower bound on any path.
+def transfer_costs(safe: SafeMap, points: np.ndarray, neighbours: int = NEIGHBOURS) -> np.ndarray:
+    """Costs (n, n), metres, of safe paths between ``points`` (n, 3) (see the module notes), symmetric.
 
     Raises
     ------
     PierGuardError
-        When a point lies in a blocked voxel or cannot reach the others.
+        When a point lies within the clearance of an obstacle.
     """
-    free = ~inflated.occupancy
-    voxels = inflated.voxel_of(points)
-    if not np.all(free[tuple(voxels.T)]):
+    points = np.asarray(points, dtype=np.float64)
+    n = len(points)
+    if not np.all(safe.points_free(points)):
         raise PierGuardError("a tour point lies within the clearance of an obstacle")
-    graph, index = voxel_graph(free, inflated.resolution)
-    nodes = index[tuple(voxels.T)]
-    unique, inverse = np.unique(nodes, return_inverse=True)
-    distances = dijkstra(graph, directed=False, indices=unique, limit=radius)[:, unique][inverse][:, inverse]
-    _, labels = connected_components(graph, directed=False)
-    if len(np.unique(labels[nodes])) > 1:
-        raise PierGuardError("some viewpoints cannot be reached from the others through free water")
-    offset = np.linalg.norm(points - inflated.index_to_world(voxels), axis=1)
     euclid = np.linalg.norm(points[:, None] - points[None], axis=2)
-    known = np.isfinite(distances)
-    through = np.where(known, distances + offset[:, None] + offset[None, :], 2 * euclid + radius)
-    lower = np.where(known, through, np.maximum(radius, euclid))
-    if straight is not None:
-        through = np.where(straight, euclid, through)
-        lower = np.where(straight, euclid, lower)
-    for matrix in (through, lower):
-        np.fill_diagonal(matrix, 0.0)
-    return np.minimum(through, through.T), np.minimum(lower, lower.T)
+    a, b = np.triu_indices(n, 1)
+    free = np.zeros((n, n), dtype=bool)
+    free[a, b] = safe.segments_free(points[a], points[b])
+    free |= free.T
+    costs = np.where(free, euclid, np.inf)
+    np.fill_diagonal(costs, 0.0)
+    for i in range(n):
+        blocked = np.flatnonzero(~np.isfinite(costs[i]))
+        for j in blocked[np.argsort(euclid[i, blocked], kind="stable")[:neighbours]]:
+            if np.isfinite(costs[i, j]):
+                continue
+            try:
+                costs[i, j] = costs[j, i] = Problem.on(safe, points[i], points[j]).grid_path().cost
+            except NoPathError:
+                raise PierGuardError(f"no safe path joins the tour points {points[i].round(2)} and {points[j].round(2)}; "
+                                     "they lie in water cut off from each other") from None
+    return np.where(np.isfinite(costs), costs, 2.0 * euclid + DETOUR_PENALTY)
+
+
+def order_passes(costs: np.ndarray, pairs: list[tuple[int, int]], start: int = 0) -> list[int]:
+    """A closed tour over every point of ``costs`` (n, n) from ``start`` that visits the two ends of each pass in
+    ``pairs`` one after the other (in either direction); LKH on the costs with :data:`APART` added to every edge
+    but a pass's own."""
+    n = len(costs)
+    if n <= 3:
+        return list(range(start, n)) + list(range(start))
+    apart = costs + APART
+    for i, j in pairs:
+        apart[i, j] = apart[j, i] = 0.0
+    np.fill_diagonal(apart, 0.0)
+    order = lkh(apart, start)
+    position = np.empty(n, dtype=np.int64)
+    position[order] = np.arange(n)
+    for i, j in pairs:
+        if abs(int(position[i]) - int(position[j])) not in (1, n - 1):
+            raise PierGuardError("the tour split a pass; this is a bug, please report it")
+    return order
+
+
+def pass_bound(ends: list[np.ndarray], lengths: np.ndarray) -> float:
+    """A lower bound (m) on any closed tour that flies every pass whole: the passes' lengths plus a 1-tree bound on
+    the tour between them, each pair of passes (or points: ``ends[i]`` (1 or 2, 3)) costed at the straight distance
+    between their nearest ends."""
+    m = len(ends)
+    gaps = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1, m):
+            gaps[i, j] = gaps[j, i] = np.linalg.norm(ends[i][:, None] - ends[j][None], axis=2).min()
+    return float(np.sum(lengths)) + one_tree_bound(gaps)
 
 
 def tour_length(costs: np.ndarray, order: list[int]) -> float:
@@ -137,7 +138,7 @@ def lkh(costs: np.ndarray, start: int = 0, runs: int = 2) -> list[int]:
     n = len(costs)
     if n <= 3:
         return list(range(start, n)) + list(range(start))
-    scaled = np.round(costs * 1000.0).astype(np.int64)  # millimetres: LKH works on integers
+    scaled = np.round(costs * 100.0).astype(np.int64)  # centimetres: LKH works on integers
     order = elkai.DistanceMatrix(scaled.tolist()).solve_tsp(runs=runs)[:-1]
     k = order.index(start)
     return order[k:] + order[:k]

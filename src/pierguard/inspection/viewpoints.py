@@ -15,17 +15,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
-from scipy.spatial import cKDTree
 
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
-from pierguard.inspection.camera import Camera, in_view, seen
+from pierguard.inspection.camera import Camera
+from pierguard.inspection.passes import Scorer
 from pierguard.inspection.targets import Surface
 from pierguard.progress import Progress
-from pierguard.world.grid import OccupancyGrid
 
-DEFAULT_STANDOFFS = (1.5, 2.25)
+DEFAULT_STANDOFFS = (1.0, 1.5, 2.25)
 """m: distances from the surface at which candidates are placed."""
 MAX_SAMPLES = 2500
 """Surface elements sampled as candidate anchors (all when there are fewer)."""
@@ -51,19 +49,11 @@ def look_angles(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return yaw, tilt
 
 
-def reachable(checker: SafeMap, launch: np.ndarray) -> np.ndarray:
-    """Free voxels (nx, ny, nz) of the inflated map connected to the launch point's voxel."""
-    free = ~checker.inflated.occupancy
-    labels, _ = ndimage.label(free)
-    own = labels[tuple(checker.inflated.voxel_of(launch))]
-    if own == 0:
-        raise PierGuardError("the launch point lies within the clearance of an obstacle")
-    return labels == own
-
-
-def candidates(grid: OccupancyGrid, surface: Surface, camera: Camera, checker: SafeMap, launch: np.ndarray,
-               rng: np.random.Generator, standoffs=DEFAULT_STANDOFFS, progress: Progress | None = None) -> Viewpoints:
-    """Sample candidate viewpoints and compute what each sees (see the module notes)."""
+def candidates(safe: SafeMap, surface: Surface, camera: Camera, reach: np.ndarray, rng: np.random.Generator,
+               standoffs=DEFAULT_STANDOFFS, progress: Progress | None = None) -> Viewpoints:
+    """Sample candidate viewpoints in the water ``reach`` (nx, ny, nz) bool and compute what each sees (see the module
+    notes)."""
+    grid = safe.grid
     standoffs = np.asarray(standoffs, dtype=np.float64)
     if not len(standoffs) or not np.all(np.isfinite(standoffs)) or np.any(standoffs < camera.min_range) \
             or np.any(standoffs > camera.max_range):
@@ -78,22 +68,16 @@ def candidates(grid: OccupancyGrid, surface: Surface, camera: Camera, checker: S
     lo, hi = grid.bounds
     inside = np.all((positions > lo) & (positions < hi), axis=1) & (positions[:, 2] < grid.surface_z)
     positions, looking = positions[inside], looking[inside]
-    ok = checker.points_free(positions)
-    ok[ok] &= reachable(checker, launch)[tuple(checker.inflated.voxel_of(positions[ok]).T)]
+    ok = safe.points_free(positions)
+    ok[ok] &= reach[tuple(safe.inflated.voxel_of(positions[ok]).T)]
     positions, looking = positions[ok], looking[ok]
     yaw, tilt = look_angles(looking)
-    tree = cKDTree(surface.centres)
-    sight = SafeMap(grid, 0.0)
+    scorer = Scorer(safe, surface, camera)
     sees, framed = [], np.zeros(len(surface), dtype=bool)
     for i, position in enumerate(positions):
-        near = np.asarray(tree.query_ball_point(position, camera.max_range), dtype=np.int64)
-        if len(near):
-            framed[near[in_view(camera, position, yaw[i], tilt[i], surface.centres[near], surface.normals[near])]] = True
-            mask = seen(camera, sight, position, yaw[i], tilt[i], surface.centres[near], surface.normals[near],
-                        surface.faces[near], grid.resolution)
-            sees.append(near[mask])
-        else:
-            sees.append(np.empty(0, dtype=np.int64))
+        found, frames = scorer.sees(position[None], yaw[i], tilt[i])
+        framed[frames] = True
+        sees.append(found)
         if progress is not None and i % 200 == 0:
             progress("viewpoints", i, len(positions))
     if progress is not None:

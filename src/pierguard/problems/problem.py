@@ -65,6 +65,13 @@ class Problem:
         """Collision checker on the grid inflated by the clearance (built once)."""
         return SafeMap(self.grid, self.clearance)
 
+    @classmethod
+    def on(cls, safe: SafeMap, start: np.ndarray, goal: np.ndarray, name: str = "", metadata: dict | None = None) -> Problem:
+        """A problem on a :class:`~pierguard.collision.safemap.SafeMap`: its map and clearance, its inflation shared."""
+        problem = cls(safe.grid, start, goal, safe.clearance, name, dict(metadata or {}))
+        problem.__dict__["checker"] = safe
+        return problem
+
     def with_endpoints(self, start: np.ndarray, goal: np.ndarray, name: str = "", metadata: dict | None = None) -> Problem:
         """The same map and clearance with other end points, sharing the inflated grid."""
         problem = Problem(self.grid, start, goal, self.clearance, name, dict(metadata or {}))
