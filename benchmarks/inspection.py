@@ -1,60 +1,129 @@
-"""Inspection missions on the demo pier and three seeded map 2 piers: coverage, tour quality and planning time.
+"""Inspection missions measured against ground truth: the demo pier and three seeded map 2 piers, planned, exported for
+ArduSub, flown in the simulator from the exported items, and scored by the independent visibility test.
 
-For each map: the default targets (pile faces and deck underside), the default camera,
-clearance 0.5 m and launch point, coverage 0.99, seed 0, segments joined by the shipped
-PierGuard recipe as ``pierguard inspect`` does. Reported: coverage of the coverable
-surface, the tour's cost over the Held-Karp bound of the same cost matrix and over
-nearest-neighbour and 2-opt orders, planning time (in this process, kernels and model
-already loaded) and the exact re-check of the flown waypoints. A warm ``pierguard
-inspect`` of the demo pier is timed too, as a user runs it.
+For each map (clearance 0.5 m, default camera, video mode, seed 0, segments joined by the shipped
+PierGuard recipe as ``pierguard inspect`` does):
 
-    python benchmarks/inspection.py
+- piles found against every pile the generator placed (``metadata["structure"]``);
+- coverage of all pile surface below the deck and of the deck underside, by the product and by the
+  independent test (``tests/inspection/independent_visibility.py``, sampled sight lines) from the mission's
+  own camera poses; the least-seen pile; the depth bands;
+- the tour's length over its lower bound (passes' lengths plus a 1-tree over straight gaps);
+- ArduSub items and parts (at most 654 items each), stills and video;
+- the flight of the mission's items in the simulator (ArduSub's AUTO semantics): time including holds and
+  turns, energy, hull contacts, coverage re-scored from the flown camera poses;
+- planning time and the process's peak resident memory.
+
+    python benchmarks/inspection.py [--maps demo map2-1 ...]
 """
 
 from __future__ import annotations
 
-import subprocess
+import argparse
+import resource
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-from pierguard.cli.inspect import PlannedJoin
-from pierguard.collision.safemap import SafeMap
-from pierguard.inspection import Camera, default_launch, default_targets, plan_inspection
-from pierguard.world import scenes
-from pierguard.world.io import save_grid
+import numpy as np
 
-MAPS = {"demo pier (64x64x24, 0.5 m)": scenes.demo_pier, **{f"map2 seed {s} (64^3, 0.5 m)": (lambda s=s: scenes.map2(s))
-                                                            for s in (1, 2, 3)}}
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from inspection.independent_visibility import Cam, seen_by_any  # noqa: E402
+
+from pierguard.cli.inspect import PlannedJoin  # noqa: E402
+from pierguard.collision.safemap import SafeMap  # noqa: E402
+from pierguard.inspection import Camera, default_launch, default_targets, find_structure, plan_inspection  # noqa: E402
+from pierguard.inspection.passes import SAMPLE_STEP  # noqa: E402
+from pierguard.mission.ardusub import MAX_ITEMS, acceptance_radius, interpret, mission_items, split  # noqa: E402
+from pierguard.mission.geo import GeoOrigin  # noqa: E402
+from pierguard.mission.mission import Mission  # noqa: E402
+from pierguard.sim.flight import flown_coverage  # noqa: E402
+from pierguard.sim.run import Route, simulate  # noqa: E402
+from pierguard.world import scenes  # noqa: E402
+
+MAPS = {"demo": scenes.demo_pier, **{f"map2-{s}": (lambda s=s: scenes.map2(s)) for s in (1, 2, 3)}}
 
 
-def main() -> None:
+def poses(ins):
+    """The mission's camera poses read independently: each still, and every SAMPLE_STEP m along video legs."""
+    points, yaw, tilt = [], [], []
+    for i in np.flatnonzero(ins.capture):
+        points.append(ins.waypoints[i]), yaw.append(ins.yaw[i]), tilt.append(ins.tilt[i])
+    for i in np.flatnonzero(ins.video):
+        a, b = ins.waypoints[i], ins.waypoints[i + 1]
+        for t in np.linspace(0, 1, max(1, int(np.ceil(np.linalg.norm(b - a) / SAMPLE_STEP))) + 1):
+            points.append(a * (1 - t) + b * t), yaw.append(ins.yaw[i]), tilt.append(ins.tilt[i])
+    return np.array(points), np.array(yaw), np.array(tilt)
+
+
+def found_share(grid, structure) -> tuple[int, int]:
+    placed = grid.metadata["structure"]["piles"]
+    hit = 0
+    for pile in placed:
+        i, j = (min(max(int((c - o) / grid.resolution), 0), n - 1)
+                for c, o, n in zip((pile["x"], pile["y"]), grid.origin[:2], grid.shape[:2]))
+        hit += int(structure.pile_label[i, j].max() > 0)
+    return hit, len(placed)
+
+
+def measure(name: str, make, join) -> dict:
+    grid = make()
+    began = time.perf_counter()
+    safe = SafeMap(grid, 0.5)
+    structure = find_structure(grid)
+    surface = default_targets(grid, structure)
+    ins = plan_inspection(safe, surface, camera=Camera(), launch=default_launch(safe), join=join, structure=structure,
+                          jobs=2)
+    planning = time.perf_counter() - began
+    c = ins.report["coverage"]
+    points, yaw, tilt = poses(ins)
+    independent = seen_by_any(grid.occupancy, grid.resolution, grid.origin, Cam(face_incidence=90.0), points, yaw, tilt,
+                              surface.voxels, surface.faces, fitted=surface.normals)
+    piles = surface.owner >= 0
+    origin = GeoOrigin(22.3, 114.2, grid.surface_z)
+    mission = Mission(ins.waypoints, origin, speed=ins.report["speed"], yaw=ins.yaw, tilt=ins.tilt,
+                      capture=ins.capture, video=ins.video).checked(safe)
+    items = mission_items(mission)
+    flight = interpret(items, origin)
+    run = simulate(grid, Route(flight.targets, None, mission.speed, 0.5), plan=flight, radius=acceptance_radius(mission))
+    flown = flown_coverage(grid, run, Camera(), 0.5)
+    found, placed = found_share(grid, structure)
+    return {"map": name, "found": found, "placed": placed, "piles_seen": c["pile_surface"]["seen"],
+            "piles_independent": float(independent[piles].mean()), "piles_reachable": c["pile_surface"]["reachable"],
+            "deck_seen": c["deck_underside"]["seen"], "deck_independent": float(independent[surface.owner == -1].mean()),
+            "worst": c["worst_pile"], "bands": {k: v["seen"] for k, v in c["bands"].items()},
+            "flown_piles": flown["pile_surface"]["seen"], "flown_all": flown["all"]["seen"], "planned_all": c["all"]["seen"],
+            "over_bound": ins.report["length_over_bound"], "length": ins.report["length_m"],
+            "items": len(items), "parts": len(split(items)), "stills": ins.report["stills"],
+            "video_min": ins.report["video_min"], "flight_min": run.duration / 60.0, "energy_wh": run.energy / 3600.0,
+            "contact": run.contact is not None, "outcome": run.outcome, "planning_s": planning,
+            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", nargs="*", default=list(MAPS), choices=list(MAPS))
+    args = parser.parse_args(argv)
     join = PlannedJoin()
-    print("| map | targets | viewpoints | coverage of coverable | tour / bound | tour / nearest-neighbour | "
-          "tour / 2-opt | length m | planning s | re-check |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for name, make in MAPS.items():
-        grid = make()
-        surface = default_targets(grid)
-        launch = default_launch(grid, 0.5)
-        if name.startswith("demo"):  # warm-up: compile and load everything once
-            plan_inspection(grid, surface, camera=Camera(), clearance=0.5, launch=launch, join=join, jobs=2)
-        began = time.perf_counter()
-        result = plan_inspection(grid, surface, camera=Camera(), clearance=0.5, launch=launch, join=join, jobs=2)
-        seconds = time.perf_counter() - began
-        r = result.report
-        ok = SafeMap(grid, 0.5).path_free(result.waypoints)
-        print(f"| {name} | {r['targets']} | {r['viewpoints']} | {100 * r['coverage_of_coverable']:.2f} % | "
-              f"{r['tour_over_bound']:.4f} | {r['tour_over_nearest_neighbour']:.3f} | "
-              f"{r['tour_cost_m'] / r['two_opt_m']:.3f} | {r['length_m']:.0f} | {seconds:.1f} | {'free' if ok else 'COLLIDES'} |")
-    with tempfile.TemporaryDirectory() as folder:
-        pier = save_grid(scenes.demo_pier(), Path(folder) / "demo.npz")
-        began = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "pierguard", "inspect", str(pier), "-o", str(Path(folder) / "m.json")],
-                       check=True, capture_output=True)
-        print(f"\n`pierguard inspect` of the demo pier, warm: {time.perf_counter() - began:.1f} s wall (target 20 s)")
+    print("| map | piles found | pile surface seen (independent) | reachable | least-seen pile | mudline / mid / deck band "
+          "| deck underside (independent) | flown: piles / all (planned all) | tour / bound | items (parts) | stills | "
+          "video min | flight min | energy Wh | hull | planning s | peak MB |")
+    print("|" + "---|" * 18)
+    for name in args.maps:
+        r = measure(name, MAPS[name], join)
+        bands = " / ".join(f"{100 * v:.1f}" for v in r["bands"].values())
+        print(f"| {r['map']} | {r['found']}/{r['placed']} | {100 * r['piles_seen']:.2f} % ({100 * r['piles_independent']:.2f} %) "
+              f"| {100 * r['piles_reachable']:.2f} % | {r['worst']['number']}: {100 * r['worst']['seen']:.1f} % | {bands} % "
+              f"| {100 * r['deck_seen']:.2f} % ({100 * r['deck_independent']:.2f} %) "
+              f"| {100 * r['flown_piles']:.2f} / {100 * r['flown_all']:.2f} % ({100 * r['planned_all']:.2f} %) "
+              f"| {r['over_bound']:.3f} | {r['items']} ({r['parts']}) | {r['stills']} | {r['video_min']:.1f} "
+              f"| {r['flight_min']:.1f} | {r['energy_wh']:.0f} | {'CONTACT' if r['contact'] else 'none'} ({r['outcome']}) "
+              f"| {r['planning_s']:.0f} | {r['peak_mb']:.0f} |", flush=True)
+    print(f"\nArduSub items per part at most {MAX_ITEMS}; flight times from the simulator (holds, turns and stops at "
+          "every waypoint included).")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -21,57 +21,54 @@ def mission(pier):
     return pier.parent / "mission.json"
 
 
-def test_inspect_export_and_view(monkeypatch, capsys, pier, mission):
+def test_inspect_export_simulate_and_view(monkeypatch, capsys, pier, mission):
     code, stdout, err = run(monkeypatch, capsys, "inspect", pier, "-o", mission, "--seed", 1, "--jobs", 1)
     assert code == 0, err
     document = json.loads(mission.read_text())
-    assert document["kind"] == "inspection" and document["coverage_of_coverable"] >= 0.99
-    assert "% of the coverable surface seen" in stdout and "Held-Karp bound" in stdout
-    views = sum(document["capture"])
+    assert document["kind"] == "inspection" and document["coverage"]["pile_surface"]["seen"] >= 0.98
+    assert len(document["video"]) == len(document["waypoints"]) - 1 and any(document["video"])
+    assert "of all target surface" in stdout and "the lower bound" in stdout
     code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "wpl", "-o", pier.parent / "m.waypoints",
                        "--lat", 22.3, "--lon", 114.2)
     assert code == 0, err
     rows = [line.split("\t") for line in (pier.parent / "m.waypoints").read_text().splitlines()[1:]]
     commands = [int(r[3]) for r in rows]
-    assert commands.count(203) == commands.count(205) == commands.count(115) == views
-    assert commands.count(16) == len(document["waypoints"]) + 1  # and home
-    first = commands.index(115)
-    heading = (90.0 - np.degrees(document["yaw"][sum(1 for c in commands[1:first] if c == 16) - 1])) % 360
-    assert float(rows[first][4]) == pytest.approx(heading, abs=1e-5)
+    assert commands.count(2500) == commands.count(2501) >= 1 and commands.count(203) == sum(document["capture"])
+    assert not {115, 205} & set(commands)  # items ArduSub would refuse
+    assert (pier.parent / "m.param").read_text().count("WPNAV_RADIUS") == 1
     code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "plan", "-o", pier.parent / "m.plan",
                        "--lat", 22.3, "--lon", 114.2)
     assert code == 0, err
     items = json.loads((pier.parent / "m.plan").read_text())["mission"]["items"]
-    assert sum(i["command"] == 203 for i in items) == views
+    assert [i["command"] for i in items] == commands[1:]
     code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "json", "-o", pier.parent / "m-out.json")
     assert code == 0, err
     exported = json.loads((pier.parent / "m-out.json").read_text())
-    np.testing.assert_allclose(exported["yaw"], document["yaw"])
-    assert exported["capture"] == document["capture"]
+    assert exported["capture"] == document["capture"] and exported["video"] == document["video"]
     code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "csv", "-o", pier.parent / "m.csv")
     assert code == 0, err
     table = np.loadtxt(pier.parent / "m.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(table[:, 3], (90.0 - np.degrees(document["yaw"])) % 360, atol=1e-5)
-    assert table[:, 5].sum() == views
-    code, _, err = run(monkeypatch, capsys, "export", mission, "--format", "ros-yaml", "-o", pier.parent / "m.yaml")
+    code, stdout, err = run(monkeypatch, capsys, "simulate", pier.parent / "m.waypoints", "--map", pier, "-o",
+                            pier.parent / "run", "--lat", 22.3, "--lon", 114.2)
     assert code == 0, err
-    quaternion_z = [float(line.split(":")[1]) for line in (pier.parent / "m.yaml").read_text().splitlines()
-                    if line.startswith("      z:")][1::2]  # position z, then orientation z, per pose
-    np.testing.assert_allclose(quaternion_z, np.sin(np.array(document["yaw"]) / 2), atol=1e-9)
+    summary = json.loads((pier.parent / "run" / "summary.json").read_text())
+    assert summary["outcome"] == "arrived" and summary["hull_contact"] is None
+    flown = summary["flown_coverage"]["all"]["seen"]
+    assert flown == pytest.approx(document["coverage"]["all"]["seen"], abs=0.01)
     code, _, err = run(monkeypatch, capsys, "view", pier, "--plan", mission, "-o", pier.parent / "m.html")
     assert code == 0, err
-    html = (pier.parent / "m.html").read_text()
-    assert "viewpoints" in html and "surface seen" in html
 
 
 def test_patterns_from_the_command_line(monkeypatch, capsys, pier):
     code, stdout, err = run(monkeypatch, capsys, "inspect", pier, "-o", pier.parent / "x.json", "--list-piles")
-    assert code == 0 and stdout.startswith("0: x 3.50 m, y 3.50 m") and not (pier.parent / "x.json").exists()
+    assert code == 0 and stdout.startswith("0: pile at x 3.50 m, y 3.50 m") and not (pier.parent / "x.json").exists()
+    assert "from 7.50 to 1.00 m deep" in stdout and "room around it" in stdout
     out = pier.parent / "eight.json"
     code, stdout, err = run(monkeypatch, capsys, "inspect", pier, "-o", out, "--pattern", "figure-eight", "--piles", 0, 1,
-                            "--standoff", 1.0, "--depth", 3.0, "--jobs", 1)
+                            "--standoff", 1.0, "--depth", 4.0, "--jobs", 1)
     assert code == 0, err
-    assert json.loads(out.read_text())["pattern"] == "figure-eight" and stdout.startswith("figure-eight: 48 viewpoints")
+    assert json.loads(out.read_text())["pattern"] == "figure-eight" and stdout.startswith("figure-eight: 1 video passes")
 
 
 def test_plan_via_points_visits_them_in_order(monkeypatch, capsys, pier):
@@ -101,7 +98,9 @@ def test_plan_via_points_visits_them_in_order(monkeypatch, capsys, pier):
     (["--box", "50", "50", "0", "60", "60", "1"], "outside the map"),
     (["--pattern", "figure-eight"], "needs --piles"),
     (["--pattern", "lawnmower", "--piles", "0", "9"], "two different pile numbers"),
-    (["--standoff", "9"], "--standoff values must lie within"),
+    (["--standoff", "9"], "--standoff 9 m lies outside the camera's range"),
+    (["--mode", "sideways"], "--mode 'sideways'"),
+    (["--speed", "3"], "--speed must lie in"),
 ])
 def test_bad_inputs_are_one_line_errors_and_nothing_is_written(monkeypatch, capsys, pier, extra, message):
     out = pier.parent / "bad.json"

@@ -33,7 +33,12 @@ def test_wpl_depths_follow_the_map_surface(monkeypatch, capsys, planned):
     run(monkeypatch, capsys, "export", planned / "plan.json", "--format", "wpl", "-o", planned / "m.waypoints")
     plan = json.loads((planned / "plan.json").read_text())
     rows = [line.split("\t") for line in (planned / "m.waypoints").read_text().splitlines()[1:]]
-    assert [float(r[10]) for r in rows[1:]] == pytest.approx([z - 10.0 for _, _, z in plan["path"]])
+    # One NAV item a waypoint, but none for a waypoint within 0.1 m of the stop before it (no leg that short).
+    stops = [plan["path"][0]]
+    for point in plan["path"][1:]:
+        if np.linalg.norm(np.subtract(point, stops[-1])) >= 0.1:
+            stops.append(point)
+    assert [float(r[10]) for r in rows[1:]] == pytest.approx([z - 10.0 for _, _, z in stops], abs=0.005)
     assert float(rows[1][8]) == pytest.approx(48.3904 + 1.5 / 111_200, abs=1e-6)
 
 

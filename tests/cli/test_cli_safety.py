@@ -83,7 +83,7 @@ def test_bad_plans_are_refused_by_view_and_export(monkeypatch, capsys, pier, pla
     (tmp_path / "far.json").write_text(json.dumps(far))
     line = one_line_error(*run(monkeypatch, capsys, "export", tmp_path / "far.json", "--format", "wpl", "-o",
                                tmp_path / "far.waypoints", "--lat", 1, "--lon", 2)[::2])
-    assert "waypoint 1 (" in line and "lies outside the map it was planned on" in line
+    assert line.endswith("far.json reaches outside this map: it was made on another one")
     assert not (tmp_path / "far.waypoints").exists()
     high = dict(plan, path=[plan["path"][0], [6.5, 4.5, 7.9], plan["path"][-1]], surface_z=7.5)
     (tmp_path / "high.json").write_text(json.dumps(high))

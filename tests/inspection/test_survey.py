@@ -112,15 +112,15 @@ def test_patterns_circle_and_sweep_the_piles_collision_free(pier, safe, structur
     assert safe.path_free(eight.waypoints)
     loop = eight.waypoints[np.r_[eight.video, False] | np.r_[False, eight.video]]
     assert np.allclose(loop[:, 2], pier.surface_z - 4.0)
-    near_p = np.abs(np.linalg.norm(loop[:, :2] - p.centre, axis=1) - (p.reach + 1.0)) < 1e-9
-    near_q = np.abs(np.linalg.norm(loop[:, :2] - q.centre, axis=1) - (q.reach + 1.0)) < 1e-9
+    near_p = np.abs(np.linalg.norm(loop[:, :2] - p.centre, axis=1) - (p.reach + 1.0)) < 2e-6  # written to the micrometre
+    near_q = np.abs(np.linalg.norm(loop[:, :2] - q.centre, axis=1) - (q.reach + 1.0)) < 2e-6
     assert np.all(near_p | near_q) and near_p.sum() > 12 and near_q.sum() > 12
     # One continuous eight: it crosses itself once, between the piles, where the two crossing legs meet.
     crossing = [i for i in range(len(loop) - 1) if near_p[i] != near_p[i + 1]]
     assert len(crossing) == 2
     mids = [0.5 * (loop[i] + loop[i + 1])[:2] for i in crossing]
     between = p.centre + (q.centre - p.centre) * (p.reach + 1.0) / (p.reach + q.reach + 2.0)
-    np.testing.assert_allclose(mids, [between, between], atol=1e-9)
+    np.testing.assert_allclose(mids, [between, between], atol=2e-6)
     sweep = lawnmower(safe, surface, structure, (0, 2), camera=Camera(), launch=launch, join=grid_join, standoff=1.0)
     assert safe.path_free(sweep.waypoints)
     ends = sweep.waypoints[np.r_[sweep.video, False]]

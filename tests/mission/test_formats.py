@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from ruamel.yaml import YAML
 
-from pierguard.mission.formats import FORMATS, ROS_TOPIC, export, to_qgc_plan, to_wpl
+from pierguard.mission.formats import FORMATS, ROS_TOPIC, ardusub_parts, export, read_qgc_plan, read_wpl, wpl_text
 from pierguard.mission.geo import GeoError, GeoOrigin, from_geodetic
 from pierguard.mission.mission import Mission, MissionError
 
@@ -24,25 +24,28 @@ def test_wpl_reads_back_with_pymavlink(tmp_path):
     items = [loader.wp(i) for i in range(1, 5)]
     assert all((w.frame, w.command, w.autocontinue) == (3, 16, 1) for w in items)
     assert [w.z for w in items] == pytest.approx([-3.0, -4.0, -4.0, -1.5])
-    assert all(w.param2 == pytest.approx(0.4) for w in items)
     geo = np.array([[w.x, w.y, w.z] for w in items])
-    np.testing.assert_allclose(from_geodetic(geo, MISSION.origin), POINTS, atol=2e-3)
+    np.testing.assert_allclose(from_geodetic(geo, MISSION.origin), POINTS, atol=2e-2)  # 1e-7 degrees, 1 cm
+    params = (tmp_path / "m.param").read_text().splitlines()
+    assert "WPNAV_RADIUS,50" in params and "WPNAV_SPEED,50" in params and "FS_PILOT_INPUT,0" in params
 
 
-def test_wpl_coordinates_carry_eight_decimals():
-    lat = to_wpl(MISSION).splitlines()[2].split("\t")[8]
-    assert len(lat.split(".")[1]) == 8
+def test_wpl_coordinates_are_what_ardupilot_stores():
+    home, items = read_wpl(wpl_text(*ardusub_parts(MISSION)[:1], ardusub_parts(MISSION)[1][0]))
+    line = wpl_text(home, items).splitlines()[2].split("\t")
+    assert len(line[8].split(".")[1]) == 7 and len(line[10].split(".")[1]) == 2
 
 
 def test_qgc_plan_reads_back_as_json(tmp_path):
     data = json.loads(export(MISSION, "plan", tmp_path / "m.plan").read_text())
-    assert data == to_qgc_plan(MISSION)
     mission = data["mission"]
     assert (data["fileType"], mission["vehicleType"], mission["firmwareType"]) == ("Plan", 12, 3)
     assert len(mission["items"]) == 4 and all(i["command"] == 16 and i["frame"] == 3 for i in mission["items"])
+    assert all(None not in i["params"] for i in mission["items"])  # ArduPilot refuses NaN parameters
     geo = np.array([i["params"][4:7] for i in mission["items"]])
-    np.testing.assert_allclose(from_geodetic(geo, MISSION.origin), POINTS, atol=1e-4)
-    assert mission["plannedHomePosition"][:2] == [i for i in mission["items"][0]["params"][4:6]]
+    np.testing.assert_allclose(from_geodetic(geo, MISSION.origin), POINTS, atol=2e-2)
+    home, items = read_qgc_plan(data)
+    assert [i.command for i in items] == [16] * 4 and (home.x, home.y) == tuple(mission["plannedHomePosition"][:2])
 
 
 def _check_poses(poses, get):

@@ -172,7 +172,7 @@ def _summary(result, pattern: str) -> None:
     report = result.report
     c = report["coverage"]
     out.print(f"{pattern}: {report['passes']} video passes ({report['video_m']:.0f} m), {report['stills']} stills, "
-              f"{report['waypoints']} waypoints, {report['length_m']:.0f} m")
+              f"{report['waypoint_count']} waypoints, {report['length_m']:.0f} m")
     out.print(f"seen of all target surface: {100 * c['all']['seen']:.1f} % (reachable at the clearance "
               f"{100 * c['all']['reachable']:.1f} %); piles {100 * c['pile_surface']['seen']:.1f} %, deck underside "
               f"{100 * c['deck_underside']['seen']:.1f} %, braces {100 * c['braces']['seen']:.1f} %")

@@ -7,51 +7,64 @@ from typing import Annotated, Optional
 
 import typer
 
-from pierguard.cli.common import bar_callback, compiling_notice, out, progress_bar
+from pierguard.cli.common import ClearanceOpt, bar_callback, clearance_of, compiling_notice, out, progress_bar
 from pierguard.errors import PierGuardError
 from pierguard.mission.mission import DEFAULT_SPEED
-from pierguard.mission.plan_io import check_plan_fits, read_plan
 from pierguard.sim.current import Current
 from pierguard.sim.faults import FAULTS, Fault
+from pierguard.sim.flight import flown_coverage, load_flight, origin_of
 from pierguard.sim.logs import check_run_dir, write_run
-from pierguard.sim.run import Route
 from pierguard.sim.run import simulate as fly
 from pierguard.world.io import load_map
 
 
 def simulate(
-    plan_path: Annotated[Path, typer.Argument(help="Plan JSON ('pierguard plan -o PLAN.json') or mission JSON (waypoints, yaw).")],
+    plan_path: Annotated[Path, typer.Argument(help="Plan JSON ('pierguard plan'), mission JSON ('pierguard inspect') or an "
+                                                    "exported mission (.waypoints, .wpl, .txt, .plan) to fly as ArduSub runs it.")],
     map_path: Annotated[Path, typer.Option("--map", help="The map the plan was made on (.npz or .3dmap).")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Run folder to write (state.csv, imu.csv, events.json, "
                                                                  "summary.json, run.tlog).")],
     current: Annotated[tuple[float, float, float], typer.Option("--current", help="Mean water current VX VY VZ, m/s, map frame.")] = (0.0, 0.0, 0.0),
     fault: Annotated[Optional[list[str]], typer.Option("--fault", help=f"Inject KIND@SECONDS (repeatable); KIND: {', '.join(FAULTS)}.")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the current's disturbance and the sensor noise.")] = 0,
-    speed: Annotated[float, typer.Option(help="Cruise speed, m/s.")] = DEFAULT_SPEED,
+    speed: Annotated[Optional[float], typer.Option(help="Cruise speed, m/s (default: the mission's WPNAV_SPEED or speed, else "
+                                                        f"{DEFAULT_SPEED:g}).")] = None,
+    lat: Annotated[Optional[float], typer.Option(help="Latitude of the map origin an exported mission was written with.")] = None,
+    lon: Annotated[Optional[float], typer.Option(help="Longitude of the map origin.")] = None,
+    surface_z: Annotated[Optional[float], typer.Option("--surface-z", help="Map z of the surface the mission's altitudes count from (default: the map's).")] = None,
+    clearance: ClearanceOpt = None,
 ) -> None:
-    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs."""
+    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs.
+
+    Inspection missions and exported mission files are flown as ArduSub's AUTO mode runs their items (stops, holds,
+    headings, camera actions); the summary re-scores coverage from the flown camera poses.
+    """
     import pymavlink  # noqa: F401  (the .tlog needs it: say so before simulating, not after)
 
     faults = tuple(Fault.parse(text) for text in fault or ())
     grid = load_map(map_path)
-    document = read_plan(plan_path) if plan_path.suffix.lower() == ".json" else None
-    if document is None:
-        raise PierGuardError(f"{plan_path}: the plan or mission is a .json file")
-    if "start" in document:
-        check_plan_fits(grid, document, str(plan_path))
-    route = Route.from_document(document, speed)
+    flight = load_flight(plan_path, grid, origin_of(grid, lat, lon, surface_z), speed, clearance_of(grid, clearance)[0])
     check_run_dir(output)
     water = Current(current)
     compiling_notice()
     with progress_bar() as bar:
-        run = fly(grid, route, current=water, faults=faults, rng=seed, progress=bar_callback(bar))
-    write_run(run, output)
+        run = fly(grid, flight.route, current=water, faults=faults, rng=seed, progress=bar_callback(bar),
+                  plan=flight.plan, radius=flight.radius)
     summary = run.summary()
+    if flight.plan is not None:
+        summary["flown_coverage"] = flown_coverage(grid, run, flight.camera, flight.route.clearance)
+        run.settings["flown_coverage"] = summary["flown_coverage"]
+    write_run(run, output)
     trigger = summary["trigger"]
     contact = summary["hull_contact"]
     out.print(f"{summary['outcome']} after {summary['duration_s']:.1f} s; cross-track RMS {summary['cross_track_rms_m']:.3f} m, "
               f"max {summary['cross_track_max_m']:.3f} m; energy {summary['energy_wh']:.2f} Wh; "
               f"{summary['real_time_factor']:.0f}x real time")
+    if flight.plan is not None:
+        flown = summary["flown_coverage"]
+        out.print(f"camera: {summary['stills']} stills, {summary['video_s'] / 60:.1f} min of video; seen from the flown poses: "
+                  f"{100 * flown['all']['seen']:.1f} % of all target surface, piles {100 * flown['pile_surface']['seen']:.1f} %, "
+                  f"deck underside {100 * flown['deck_underside']['seen']:.1f} %")
     if trigger:
         out.print(f"safety: {trigger['kind'].removeprefix('trigger:')} at {trigger['time']:.2f} s ({trigger['message']})")
     out.print("hull: no contact" if contact is None else

@@ -49,6 +49,18 @@ class SafeMap:
         """The raw map at clearance 0 (nothing inflated): lines of sight, contact with the map itself."""
         return self if self.clearance == 0 else SafeMap(self.grid, 0.0)
 
+    def robust_path_free(self, path: np.ndarray, margin: float) -> bool:
+        """Whether the polyline (k, 3) metres is free as it is and with each segment's two ends moved, independently,
+        to every corner of the cube of half side ``margin`` about them: a path that stays free when an autopilot rounds
+        its coordinates (a screen, not a proof: the rounded path itself is what gets the exact check)."""
+        path = np.asarray(path, dtype=np.float64)
+        if not self.path_free(path):
+            return False
+        corners = margin * (2.0 * np.indices((2, 2, 2)).reshape(3, -1).T - 1.0)
+        a = (path[:-1, None, None, :] + corners[None, :, None, :]) + 0 * corners[None, None, :, :]
+        b = (path[1:, None, None, :] + corners[None, None, :, :]) + 0 * corners[None, :, None, :]
+        return bool(np.all(self.segments_free(a.reshape(-1, 3), b.reshape(-1, 3))))
+
     def component(self, point: np.ndarray) -> np.ndarray:
         """Free voxels (nx, ny, nz) bool of the inflated map connected (6-neighbours) to ``point``'s voxel.
 

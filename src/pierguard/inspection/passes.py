@@ -151,7 +151,7 @@ def column_passes(safe: SafeMap, structure: Structure, scorer: Scorer, reach: np
             runs, count = ndimage.label(column & inside)
             for run in range(1, count + 1):
                 layers = np.flatnonzero(runs == run)
-                ends = np.array([[*plan_xy[index], heights[layers[-1]]], [*plan_xy[index], heights[layers[0]]]])
+                ends = np.round([[*plan_xy[index], heights[layers[-1]]], [*plan_xy[index], heights[layers[0]]]], 6)
                 if not safe.segment_free(ends[0], ends[1]):
                     continue
                 candidate = Pass("column", ends, yaw, 0.0, pile.number, toward, np.empty(0, np.int64))
@@ -188,8 +188,10 @@ def deck_passes(safe: SafeMap, structure: Structure, scorer: Scorer, reach: np.n
                 if len(cells) < 2:
                     continue
                 y = grid.origin[1] + res * (j + 0.5)
-                ends = np.array([[grid.origin[0] + res * (cells[0] + 0.5), y, z],
-                                 [grid.origin[0] + res * (cells[-1] + 0.5), y, z]])
+                ends = np.round([[grid.origin[0] + res * (cells[0] + 0.5), y, z],
+                                 [grid.origin[0] + res * (cells[-1] + 0.5), y, z]], 6)
+                if not safe.segment_free(ends[0], ends[1]):
+                    continue
                 sees, frames = scorer.sees(Pass("deck", ends, 0.0, np.pi / 2, DECK, ends[1, :2],
                                                 np.empty(0, np.int64)).samples(), 0.0, np.pi / 2)
                 framed.append(frames)

@@ -18,7 +18,7 @@ from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera
 from pierguard.inspection.report import coverage_report
 from pierguard.inspection.structure import Pile, Structure
-from pierguard.inspection.survey import Inspection, Joiner, join_segments, rescore
+from pierguard.inspection.survey import DECIMALS, Inspection, Joiner, join_segments, rescore
 from pierguard.inspection.targets import Surface
 
 ARC_STEP = np.radians(15.0)
@@ -68,6 +68,7 @@ def _mid_depths(safe: SafeMap, piles: tuple[Pile, Pile], levels: int) -> list[fl
 def _finish(safe: SafeMap, surface: Surface, structure: Structure, camera: Camera, launch: np.ndarray, join: Joiner,
             loop: np.ndarray, facing: np.ndarray, jobs, name: str, began: float) -> Inspection:
     """Join launch -> the pattern's loop -> launch, check, and score it from its video legs."""
+    loop, launch = np.round(loop, DECIMALS), np.round(launch, DECIMALS)  # as the mission writes them
     blocked = ~safe.points_free(loop)
     if blocked.any():
         where = ", ".join(f"{v:.2f}" for v in loop[np.flatnonzero(blocked)[0]])
@@ -94,7 +95,7 @@ def _finish(safe: SafeMap, surface: Surface, structure: Structure, camera: Camer
     seen = rescore(safe, surface, camera, waypoints, yaw, tilt, capture, video)
     legs = np.linalg.norm(travel, axis=1)
     report = {"mode": name, "coverage": coverage_report(surface, structure, seen, seen), "targets": len(surface),
-              "seen": int(seen.sum()), "passes": 1, "stills": 0, "waypoints": len(waypoints),
+              "seen": int(seen.sum()), "passes": 1, "stills": 0, "waypoint_count": len(waypoints),
               "video_m": round(float(legs[video].sum()), 3), "length_m": round(float(legs.sum()), 3),
               "clearance": safe.clearance, "camera": camera.__dict__,
               "planning_s": round(time.perf_counter() - began, 2)}

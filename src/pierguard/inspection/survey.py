@@ -41,6 +41,8 @@ from pierguard.world.arrays import open_water, water_top
 
 Joiner = Callable[[Problem], np.ndarray]
 """Plans one segment: a solved path (k, 3) from ``problem.start`` to ``problem.goal``, or raises NoPathError."""
+MISSION_KEYS = ("kind", "waypoints", "yaw", "tilt", "capture", "video", "surface", "surface_columns")
+"""The mission JSON's own keys, which a report never overwrites."""
 MODES = ("video", "stills")
 """Inspection modes: pile-centred video passes (default) or stop-and-shoot stills."""
 DEFAULT_STANDOFF = 1.0
@@ -107,7 +109,19 @@ class Inspection:
                 "capture": self.capture.tolist(), "video": self.video.tolist(),
                 "surface": np.column_stack([np.round(self.surface.centres, 3), self.surface.faces, self.surface.owner,
                                             self.seen]).tolist(),
-                "surface_columns": ["x", "y", "z", "face_x", "face_y", "face_z", "owner", "seen"], **self.report}
+                "surface_columns": ["x", "y", "z", "face_x", "face_y", "face_z", "owner", "seen"],
+                **{k: v for k, v in self.report.items() if k not in MISSION_KEYS}}
+
+
+def seen_from_poses(safe: SafeMap, surface: Surface, camera: Camera, positions: np.ndarray, yaw: np.ndarray,
+                    tilt: np.ndarray) -> np.ndarray:
+    """Elements (n,) bool seen from any camera pose (``positions`` (m, 3) map metres, ``yaw`` and ``tilt`` (m,)), e.g.
+    the poses a simulated flight recorded."""
+    scorer = Scorer(safe, surface, camera)
+    seen = np.zeros(len(surface), dtype=bool)
+    for position, y, t in zip(np.asarray(positions).reshape(-1, 3), yaw, tilt):
+        seen[scorer.sees(position[None], float(y), float(t))[0]] = True
+    return seen
 
 
 def rescore(safe: SafeMap, surface: Surface, camera: Camera, waypoints: np.ndarray, yaw: np.ndarray, tilt: np.ndarray,
@@ -151,10 +165,37 @@ def default_launch(safe: SafeMap) -> np.ndarray:
     return np.r_[centres[nearest, :2], heights[top]]
 
 
+DECIMALS = 6
+"""Decimals (micrometres) a mission's coordinates are written with; every check runs on the written values."""
+ROUNDING = 0.015
+"""m: how far an autopilot may move a waypoint when it stores it (ArduPilot keeps latitude and longitude in 1e-7
+degrees, about 1.1 cm, and altitude in centimetres); every leg is kept free under such a shift."""
+
+
+def _as_written(safe: SafeMap, path: np.ndarray, problem: Problem) -> np.ndarray:
+    """``path`` rounded as it is written, re-checked, and kept free under the autopilot's :data:`ROUNDING`; where it is
+    not, the grid path (voxel centres, far from every voxel face) instead.
+
+    Raises
+    ------
+    PierGuardError
+        When neither keeps the clearance once rounded.
+    """
+    for candidate in (path, problem.grid_path().path, problem.grid_path(shortcut_path=False).path):
+        rounded = np.round(candidate, DECIMALS)
+        rounded[0], rounded[-1] = problem.start, problem.goal
+        if safe.robust_path_free(rounded, ROUNDING):
+            return rounded
+    raise PierGuardError(f"no path between tour stops {problem.start.round(2)} and {problem.goal.round(2)} keeps the "
+                         "clearance once written to the micrometre")
+
+
 def join_segments(safe: SafeMap, stops: np.ndarray, join: Joiner, jobs: int | None,
                   progress: Progress | None = None) -> list[np.ndarray]:
-    """Paths (list of (k, 3)) between consecutive ``stops``: straight where free, else ``join`` (in processes)."""
-    straight = safe.segments_free(stops[:-1], stops[1:])
+    """Paths (list of (k, 3)) between consecutive ``stops``: straight where free, else ``join`` (in processes), each
+    as it is written (:data:`DECIMALS`) and re-checked."""
+    stops = np.round(stops, DECIMALS)
+    straight = [safe.robust_path_free(np.array([a, b]), ROUNDING) for a, b in zip(stops[:-1], stops[1:])]
     paths: list[np.ndarray | None] = [np.array([a, b]) if ok else None for a, b, ok in zip(stops[:-1], stops[1:], straight)]
     todo = [i for i, p in enumerate(paths) if p is None]
     problems = [Problem.on(safe, stops[i], stops[i + 1]) for i in todo]
@@ -167,7 +208,7 @@ def join_segments(safe: SafeMap, stops: np.ndarray, join: Joiner, jobs: int | No
             results = pool.map(join, problems, chunksize=max(1, len(problems) // (4 * (workers or 2))))
         try:
             for done, (i, path) in enumerate(zip(todo, results), start=1):
-                paths[i] = np.asarray(path, dtype=np.float64)
+                paths[i] = _as_written(safe, np.asarray(path, dtype=np.float64), problems[done - 1])
                 if progress is not None:
                     progress("segments", done, len(todo))
         finally:
@@ -254,7 +295,7 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
         raise PierGuardError(f"the camera's range {camera.max_range:g} m does not reach past the {safe.clearance:g} m "
                              "clearance: nothing can be seen")
     rng = np.random.default_rng(rng)
-    launch = np.asarray(launch, dtype=np.float64)
+    launch = np.round(np.asarray(launch, dtype=np.float64), DECIMALS)
     Problem.on(safe, launch, launch).validate()
     reach = safe.component(launch)
     offered: list[Pass] = []  # video passes, then the stills
@@ -310,7 +351,7 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
         "candidates": len(offered),
         "passes": sum(p.kind != "still" for p in chosen),
         "stills": int(capture.sum()),
-        "waypoints": len(waypoints),
+        "waypoint_count": len(waypoints),
         "video_m": round(float(legs[video].sum()), 3),
         "video_min": round(float(legs[video].sum()) / speed / 60.0, 2),
         "length_m": round(length, 3),

@@ -67,8 +67,10 @@ def candidates(safe: SafeMap, surface: Surface, camera: Camera, reach: np.ndarra
     looking = -np.broadcast_to(surface.normals[anchors][:, None, :], base.shape).reshape(-1, 3)
     lo, hi = grid.bounds
     inside = np.all((positions > lo) & (positions < hi), axis=1) & (positions[:, 2] < grid.surface_z)
-    positions, looking = positions[inside], looking[inside]
+    positions, looking = np.round(positions[inside], 6), looking[inside]  # as a mission writes them
     ok = safe.points_free(positions)
+    for corner in 0.015 * (2.0 * np.indices((2, 2, 2)).reshape(3, -1).T - 1.0):  # free once an autopilot rounds it
+        ok &= safe.points_free(positions + corner)
     ok[ok] &= reach[tuple(safe.inflated.voxel_of(positions[ok]).T)]
     positions, looking = positions[ok], looking[ok]
     yaw, tilt = look_angles(looking)

@@ -3,6 +3,27 @@
 QGC WPL 110 (plain-text missions, read by ArduSub and QGroundControl)
     Tab-separated items ``index current frame command p1 p2 p3 p4 lat lon alt
     autocontinue``. Item 0 is home at the first waypoint's position on the surface
+    (frame 0, altitude 0); the rest are :func:`pierguard.mission.ardusub.mission_items`:
+    waypoints in frame 3 (altitude relative to home, negative under water), the holds,
+    headings (regions of interest), camera tilts, stills and video passes written as
+    ArduSub runs them; latitude and longitude carry 7 decimals and altitude 2, what
+    ArduPilot stores (``MISSION_ITEM_INT``: 1e-7 degrees, about 1.1 cm), so the file
+    and the vehicle hold the same points and the route is re-checked on those.
+QGroundControl ``.plan``
+    JSON with ``fileType`` "Plan", a mission of version 2 with ``vehicleType`` 12
+    (MAV_TYPE_SUBMARINE), ``firmwareType`` 3 (ArduPilot), the home position and one
+    ``SimpleItem`` per item (``params`` p1..p7, 0 where unused: ArduPilot refuses NaN).
+ArduSub parameters
+    Beside a WPL or ``.plan`` mission, a ``.param`` file (``NAME,VALUE`` lines, as
+    ArduPilot's ground stations load them) with every vehicle parameter the mission
+    assumes (:func:`pierguard.mission.ardusub.vehicle_parameters`). A mission over
+    :data:`~pierguard.mission.ardusub.MAX_ITEMS` items is written as parts
+    ``NAME-1.waypoints``, ``NAME-2.waypoints``, ..., each starting where the last ended.
+ROS ``nav_msgs/Path``.
+
+QGC WPL 110 (plain-text missions, read by ArduSub and QGroundControl)
+    Tab-separated items ``index current frame command p1 p2 p3 p4 lat lon alt
+    autocontinue``. Item 0 is home at the first waypoint's position on the surface
     (frame 0, altitude 0); every waypoint is MAV_CMD_NAV_WAYPOINT (16) in frame 3
     (global, altitude relative to home) with ``alt = -depth``, ``p2`` the acceptance
     radius; latitude and longitude carry 8 decimals (about 1 mm).
@@ -39,31 +60,35 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.fileio import atomic_write_text
+from pierguard.mission.ardusub import (
+    NAV_COMMANDS,
+    Item,
+    acceptance_radius,
+    mission_items,
+    split,
+    vehicle_parameters,
+)
 from pierguard.mission.mission import Mission, MissionError
 from pierguard.mission.plan_io import path_csv
 
 MAV_CMD_NAV_WAYPOINT = 16
-MAV_CMD_CONDITION_YAW = 115
-MAV_CMD_DO_DIGICAM_CONTROL = 203
-MAV_CMD_DO_MOUNT_CONTROL = 205
-MAV_MOUNT_MODE_MAVLINK_TARGETING = 2
-MAV_FRAME_MISSION = 2
 MAV_FRAME_GLOBAL = 0
-MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 MAV_TYPE_SUBMARINE = 12
 MAV_AUTOPILOT_ARDUPILOTMEGA = 3
 ROS_TOPIC = "/pierguard/path"
 
 
 def to_csv(mission: Mission) -> str:
-    """The waypoints as ``x,y,z`` CSV; missions with headings add ``yaw_deg`` (compass), ``tilt_deg`` and ``capture``."""
+    """The waypoints as ``x,y,z`` CSV; missions with headings add ``yaw_deg`` (compass), ``tilt_deg``, ``capture`` and
+    ``video_to_next`` (recording on the leg to the next waypoint)."""
     if mission.yaw is None:
         return path_csv(mission.waypoints)
     tilt = np.degrees(mission.tilt) if mission.tilt is not None else np.zeros(len(mission.waypoints))
     capture = mission.capture if mission.capture is not None else np.zeros(len(mission.waypoints), dtype=bool)
-    lines = ["x,y,z,yaw_deg,tilt_deg,capture"]
-    for (x, y, z), yaw, t, c in zip(mission.waypoints, compass_degrees(mission.yaw), tilt, capture):
-        lines.append(f"{x:.6f},{y:.6f},{z:.6f},{yaw:.6f},{t:.6f},{int(c)}")
+    video = np.r_[mission.video if mission.video is not None else np.zeros(len(mission.waypoints) - 1, bool), False]
+    lines = ["x,y,z,yaw_deg,tilt_deg,capture,video_to_next"]
+    for (x, y, z), yaw, t, c, v in zip(mission.waypoints, compass_degrees(mission.yaw), tilt, capture, video):
+        lines.append(f"{x:.6f},{y:.6f},{z:.6f},{yaw:.6f},{t:.6f},{int(c)},{int(v)}")
     return "\n".join(lines) + "\n"
 
 
@@ -73,7 +98,7 @@ def to_json(mission: Mission) -> str:
     data = {"name": mission.name, "frame_id": mission.frame_id, "speed": mission.speed,
             "acceptance_radius": mission.acceptance_radius, "waypoints": mission.waypoints.tolist(),
             "times_s": mission.times().tolist()}
-    for name in ("yaw", "tilt", "capture"):
+    for name in ("yaw", "tilt", "capture", "video"):
         if getattr(mission, name) is not None:
             data[name] = getattr(mission, name).tolist()
     if mission.origin is not None:
@@ -87,62 +112,168 @@ def compass_degrees(yaw: np.ndarray) -> np.ndarray:
     return np.round((90.0 - np.degrees(yaw)) % 360.0, 6) % 360.0
 
 
-def mission_items(mission: Mission) -> list[tuple[int, int, tuple, tuple]]:
-    """The mission as MAVLink items ``(command, frame, (p1, p2, p3, p4), (x, y, z))`` after home (see the notes).
-
-    ``x, y, z`` are latitude, longitude and altitude for waypoints, parameters 5-7 for DO and CONDITION items.
-    """
+def _home(mission: Mission) -> Item:
     geo = mission.geodetic()
-    headed = mission.yaw is not None
-    heading = compass_degrees(mission.headings()) if headed else [None] * len(geo)
-    items = []
-    for i, (lat, lon, alt) in enumerate(geo):
-        items.append((MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                      (0, mission.acceptance_radius, 0, None if heading[i] is None else float(heading[i])),
-                      (float(lat), float(lon), float(alt))))
-        if mission.capture is not None and mission.capture[i]:
-            tilt = float(np.round(np.degrees(mission.tilt[i]), 6)) if mission.tilt is not None else 0.0
-            items.append((MAV_CMD_CONDITION_YAW, MAV_FRAME_MISSION, (float(heading[i] or 0.0), 0, 0, 0), (0, 0, 0)))
-            items.append((MAV_CMD_DO_MOUNT_CONTROL, MAV_FRAME_MISSION, (tilt, 0, 0, 0),
-                          (0, 0, MAV_MOUNT_MODE_MAVLINK_TARGETING)))
-            items.append((MAV_CMD_DO_DIGICAM_CONTROL, MAV_FRAME_MISSION, (0, 0, 0, 0), (1, 0, 0)))
-    return items
+    return Item(MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, (0.0, 0.0, 0.0, 0.0), float(geo[0, 0]), float(geo[0, 1]), 0.0)
 
 
-def to_wpl(mission: Mission) -> str:
-    """The mission as QGC WPL 110 text (see the module notes)."""
-    geo = mission.geodetic()
-    rows = [(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, geo[0, 0], geo[0, 1], 0.0, 1)]
-    for i, (command, frame, params, xyz) in enumerate(mission_items(mission), start=1):
-        rows.append((i, 0, frame, command, *(0 if p is None else p for p in params), *xyz, 1))
+def wpl_text(home: Item, items: list[Item]) -> str:
+    """Items after ``home`` as QGC WPL 110 text."""
     lines = ["QGC WPL 110"]
-    for r in rows:
-        lines.append("\t".join([*(str(v) for v in r[:4]), *(f"{v:.6f}" for v in r[4:8]), f"{r[8]:.8f}", f"{r[9]:.8f}",
-                                f"{r[10]:.6f}", str(r[11])]))
+    for i, item in enumerate([home, *items]):
+        lines.append("\t".join([str(i), "1" if i == 0 else "0", str(item.frame), str(item.command),
+                                 *(f"{v:.6f}" for v in item.params), f"{item.x:.7f}", f"{item.y:.7f}",
+                                 f"{item.z:.2f}", "1"]))
     return "\n".join(lines) + "\n"
 
 
-def _plan_item(index: int, command: int, frame: int, params: tuple, xyz: tuple) -> dict:
-    item = {"type": "SimpleItem", "autoContinue": True, "command": command, "doJumpId": index, "frame": frame,
-            "params": [*params, *(round(float(v), 9) for v in xyz[:2]), round(float(xyz[2]), 6)]}
-    if command == MAV_CMD_NAV_WAYPOINT:
-        item.update({"AMSLAltAboveTerrain": None, "Altitude": round(float(xyz[2]), 6), "AltitudeMode": 1})
-    return item
+def read_wpl(text: str) -> tuple[Item, list[Item]]:
+    """Home and the items of QGC WPL 110 text.
+
+    Raises
+    ------
+    MissionError
+        When the text is not QGC WPL 110.
+    """
+    lines = [line for line in text.splitlines() if line.strip()]
+    if not lines or not lines[0].startswith("QGC WPL 110"):
+        raise MissionError("not a QGC WPL 110 mission (its first line must be 'QGC WPL 110')")
+    items = []
+    for number, line in enumerate(lines[1:]):
+        fields = line.split("\t")
+        try:
+            if len(fields) != 12 or int(fields[0]) != number:
+                raise ValueError
+            values = [float(v) for v in fields[4:11]]
+            items.append(Item(int(fields[3]), int(fields[2]), tuple(values[:4]), *values[4:]))
+        except ValueError:
+            raise MissionError(f"mission line {number + 2}: not 12 tab-separated fields numbered {number}") from None
+    if not items:
+        raise MissionError("the mission has no items")
+    return items[0], items[1:]
 
 
-def to_qgc_plan(mission: Mission) -> dict:
-    """The mission as a QGroundControl ``.plan`` object (see the module notes)."""
-    geo = mission.geodetic()
-    items = [_plan_item(i, *item) for i, item in enumerate(mission_items(mission), start=1)]
+def _plan_item(index: int, item: Item) -> dict:
+    entry = {"type": "SimpleItem", "autoContinue": True, "command": item.command, "doJumpId": index,
+             "frame": item.frame, "params": [*item.params, round(item.x, 9), round(item.y, 9), round(item.z, 6)]}
+    if item.command in NAV_COMMANDS:
+        entry.update({"AMSLAltAboveTerrain": None, "Altitude": round(item.z, 6), "AltitudeMode": 1})
+    return entry
+
+
+def plan_document(mission: Mission, home: Item, items: list[Item]) -> dict:
+    """Items after ``home`` as a QGroundControl ``.plan`` object."""
     return {
         "fileType": "Plan", "version": 1, "groundStation": "QGroundControl",
         "geoFence": {"circles": [], "polygons": [], "version": 2},
         "rallyPoints": {"points": [], "version": 2},
         "mission": {"version": 2, "firmwareType": MAV_AUTOPILOT_ARDUPILOTMEGA, "vehicleType": MAV_TYPE_SUBMARINE,
                     "cruiseSpeed": mission.speed, "hoverSpeed": mission.speed, "globalPlanAltitudeMode": 1,
-                    "plannedHomePosition": [round(float(geo[0, 0]), 9), round(float(geo[0, 1]), 9), 0],
-                    "items": items},
+                    "plannedHomePosition": [round(home.x, 9), round(home.y, 9), 0],
+                    "items": [_plan_item(i, item) for i, item in enumerate(items, start=1)]},
     }
+
+
+def read_qgc_plan(document: dict) -> tuple[Item, list[Item]]:
+    """Home and the items of a QGroundControl ``.plan`` object.
+
+    Raises
+    ------
+    MissionError
+        When it is not a plan of simple items.
+    """
+    try:
+        mission = document["mission"]
+        lat, lon = mission["plannedHomePosition"][:2]
+        home = Item(MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, (0.0, 0.0, 0.0, 0.0), float(lat), float(lon), 0.0)
+        items = []
+        for number, entry in enumerate(mission["items"], start=1):
+            if entry.get("type") != "SimpleItem":
+                raise MissionError(f"plan item {number} is a {entry.get('type')!r}; only simple items are flown")
+            p = [0.0 if v is None else float(v) for v in entry["params"]]
+            items.append(Item(int(entry["command"]), int(entry["frame"]), tuple(p[:4]), p[4], p[5], p[6]))
+    except (KeyError, TypeError, ValueError, IndexError):
+        raise MissionError("not a QGroundControl .plan mission (fileType Plan with mission items)") from None
+    return home, items
+
+
+MISSION_SUFFIXES = (".waypoints", ".wpl", ".txt", ".plan")
+"""Suffixes of the mission files ArduSub flies (QGC WPL 110 and QGroundControl plans)."""
+
+
+def read_mission_file(path: Path) -> tuple[Item, list[Item], dict[str, float]]:
+    """Home, the items and the parameters of an exported mission (the ``.param`` file beside it, if any).
+
+    Raises
+    ------
+    MissionError
+        When the file is not a mission of a known kind.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in MISSION_SUFFIXES:
+        raise MissionError(f"{path}: a mission file is one of {', '.join(MISSION_SUFFIXES)}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MissionError(f"{path}: cannot be read ({exc.__class__.__name__})") from None
+    if suffix == ".plan":
+        try:
+            home, items = read_qgc_plan(json.loads(text))
+        except json.JSONDecodeError:
+            raise MissionError(f"{path}: not a QGroundControl .plan (not JSON)") from None
+    else:
+        home, items = read_wpl(text)
+    beside = path.with_suffix(".param")
+    stem, _, part = path.stem.rpartition("-")
+    if not beside.is_file() and stem and part.isdigit():  # a part of a split mission: the parameters are the whole's
+        beside = path.with_name(f"{stem}.param")
+    return home, items, read_params(beside)
+
+
+def read_params(path: Path) -> dict[str, float]:
+    """``NAME,VALUE`` parameters of a ``.param`` file (an empty dict where there is none)."""
+    if not path.is_file():
+        return {}
+    values = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        name, _, value = line.replace("\t", ",").replace(" ", ",").partition(",")
+        try:
+            values[name] = float(value.split(",")[-1])
+        except ValueError:
+            raise MissionError(f"{path}: bad parameter line {line!r}") from None
+    return values
+
+
+def param_text(parameters: dict[str, float]) -> str:
+    """ArduPilot parameters as ``NAME,VALUE`` lines."""
+    lines = ["# ArduSub parameters this mission assumes (load them before flying it)"]
+    lines += [f"{name},{value:g}" for name, value in parameters.items()]
+    return "\n".join(lines) + "\n"
+
+
+def ardusub_parts(mission: Mission) -> tuple[Item, list[list[Item]], dict[str, float]]:
+    """Home, the items in parts of at most :data:`~pierguard.mission.ardusub.MAX_ITEMS`, and the parameters."""
+    items = mission_items(mission)
+    return _home(mission), split(items), vehicle_parameters(mission, acceptance_radius(mission))
+
+
+def write_ardusub(render: Callable[[Mission, Item, list[Item]], str]) -> Callable[[Mission, Path], Path]:
+    """A writer of ArduSub missions: the mission (or its parts, ``NAME-1.ext``, ...) and ``NAME.param`` beside it."""
+
+    def write(mission: Mission, destination: Path) -> Path:
+        home, parts, parameters = ardusub_parts(mission)
+        names = [destination] if len(parts) == 1 else [
+            destination.with_name(f"{destination.stem}-{k}{destination.suffix}") for k in range(1, len(parts) + 1)]
+        for name, part in zip(names, parts):
+            atomic_write_text(name, render(mission, home, part))
+        atomic_write_text(destination.with_suffix(".param"), param_text(parameters))
+        return names[0]
+
+    return write
 
 
 def _quaternions(mission: Mission) -> np.ndarray:
@@ -234,9 +365,10 @@ EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
     Exporter("csv", "x,y,z waypoints in map metres (with heading, tilt and captures for inspections)", (".csv",),
              _text(to_csv)),
     Exporter("json", "waypoints, times and geodetic points", (".json",), _text(to_json)),
-    Exporter("wpl", "QGC WPL 110 for ArduSub", (".waypoints", ".wpl", ".txt"), _text(to_wpl)),
-    Exporter("plan", "QGroundControl .plan (submarine)", (".plan",),
-             _text(lambda m: json.dumps(to_qgc_plan(m), indent=2) + "\n")),
+    Exporter("wpl", "QGC WPL 110 for ArduSub, with its .param file", (".waypoints", ".wpl", ".txt"),
+             write_ardusub(lambda m, home, items: wpl_text(home, items))),
+    Exporter("plan", "QGroundControl .plan (submarine), with its .param file", (".plan",),
+             write_ardusub(lambda m, home, items: json.dumps(plan_document(m, home, items), indent=2) + "\n")),
     Exporter("ros-yaml", "nav_msgs/Path as YAML", (".yaml", ".yml"), _text(to_ros_yaml)),
     Exporter("rosbag", "ROS 2 bag folder", ("",), write_rosbag),
 )}

@@ -29,6 +29,11 @@ def map_yaw_to_heading(yaw: np.ndarray) -> np.ndarray:
     return wrap(np.pi / 2 - np.asarray(yaw, dtype=np.float64))
 
 
+def heading_to_map_yaw(heading: np.ndarray) -> np.ndarray:
+    """Heading (clockwise from north, radians) to map yaw (anticlockwise from east), wrapped to [-pi, pi)."""
+    return wrap(np.pi / 2 - np.asarray(heading, dtype=np.float64))
+
+
 def wrap(angle):
     """Angles wrapped to [-pi, pi)."""
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi

@@ -17,6 +17,7 @@ import numpy as np
 
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
+from pierguard.mission.ardusub import FlightPlan
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED
 from pierguard.problems.problem import DEFAULT_CLEARANCE
@@ -24,9 +25,10 @@ from pierguard.progress import Progress
 from pierguard.sim.current import Current
 from pierguard.sim.escape import EscapeError, escape_route
 from pierguard.sim.faults import SENSOR_FAULTS, Fault, external_wrench
-from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
+from pierguard.sim.frames import enu_to_ned, heading_to_map_yaw, map_yaw_to_heading, ned_to_enu, rotation
 from pierguard.sim.guidance import MAX_SPEED, Gains, LineOfSight, control
 from pierguard.sim.hull import Contact, check_hull, hull_touches
+from pierguard.sim.runner import MissionRunner
 from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMonitor
 from pierguard.sim.sensors import Sensors, specific_force
 from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse
@@ -138,6 +140,10 @@ class SimRun:
         The emergency route flown, map metres.
     stepped_out : bool
         Whether the escape starts with a step back out to the clearance (see :mod:`pierguard.sim.escape`).
+    camera : dict
+        The flown camera poses (:meth:`Camera.poses`): ``time``, ``position`` (m, 3) map metres, ``yaw`` (map),
+        ``tilt`` and ``kind`` (``still`` or ``video``), from the stills taken and every
+        :data:`VIDEO_SPACING` metres flown while recording.
     """
 
     time: np.ndarray
@@ -155,6 +161,7 @@ class SimRun:
     energy: float
     wall_time: float
     settings: dict = field(default_factory=dict)
+    camera: dict = field(default_factory=dict)
 
     @property
     def duration(self) -> float:
@@ -176,9 +183,53 @@ class SimRun:
                 "voxel": list(self.contact.voxel), "outside_map": self.contact.outside},
             "trigger": None if trigger is None else trigger.to_dict(),
             "final_position": [round(float(v), 4) for v in self.position[-1]],
+            "stills": int(np.count_nonzero(np.asarray(self.camera.get("kind", [])) == "still")),
+            "video_s": round(float(self.camera.get("video_s", 0.0)), 2),
             "real_time_factor": round(self.duration / max(self.wall_time, 1e-9), 1),
             **self.settings,
         }
+
+
+VIDEO_SPACING = 0.25
+"""m flown between the camera poses recorded while the video runs."""
+
+
+class Camera:
+    """The camera's flown poses: a still when the runner logs one, and every :data:`VIDEO_SPACING` metres while video
+    records."""
+
+    def __init__(self) -> None:
+        self.seen_log = 0
+        self.recording = False
+        self.last = None
+        self.started = 0.0
+        self.video_s = 0.0
+        self.rows: list[tuple[float, np.ndarray, float, float, str]] = []
+        self.actions: list[tuple[float, str, int, tuple]] = []
+
+    def record(self, runner: MissionRunner, t: float, position: np.ndarray, heading: float) -> None:
+        """Take what the runner's camera does at time ``t`` with the vehicle at ``position`` (map metres)."""
+        yaw = float(heading_to_map_yaw(heading))
+        for _, kind, target in runner.log[self.seen_log:]:
+            self.actions.append((t, kind, target, tuple(float(v) for v in position)))
+            if kind == "still":
+                self.rows.append((t, position.copy(), yaw, runner.current_tilt, "still"))
+            elif kind == "video-start" and not self.recording:
+                self.recording, self.last, self.started = True, None, t
+            elif kind == "video-stop" and self.recording:
+                self.rows.append((t, position.copy(), yaw, runner.current_tilt, "video"))  # the pass's last frame
+                self.recording = False
+                self.video_s += t - self.started
+        self.seen_log = len(runner.log)
+        if self.recording and (self.last is None or np.linalg.norm(position - self.last) >= VIDEO_SPACING):
+            self.rows.append((t, position.copy(), yaw, runner.current_tilt, "video"))
+            self.last = position.copy()
+
+    def poses(self) -> dict:
+        rows = self.rows
+        return {"time": np.array([r[0] for r in rows]), "position": np.array([r[1] for r in rows]).reshape(-1, 3),
+                "yaw": np.array([r[2] for r in rows]), "tilt": np.array([r[3] for r in rows]),
+                "kind": np.array([r[4] for r in rows]), "video_s": self.video_s}
 
 
 def _load_kernels(model, x, inverse, gains, period) -> None:
@@ -193,7 +244,7 @@ def _load_kernels(model, x, inverse, gains, period) -> None:
 def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = None, faults: tuple[Fault, ...] = (),
              rng: np.random.Generator | int | None = 0, limits: SafetyLimits | None = None,
              vehicle: VehicleParams = BLUEROV2_HEAVY, gains: Gains = DEFAULT_GAINS, max_time: float | None = None,
-             progress: Progress | None = None) -> SimRun:
+             progress: Progress | None = None, plan: FlightPlan | None = None, radius: float = 0.5) -> SimRun:
     """Fly ``route`` through ``grid`` and return the run.
 
     Parameters
@@ -213,6 +264,12 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         Simulated seconds before giving up (default: three times the route's duration plus 60 s).
     progress : callable, optional
         ``progress("simulate", seconds_done, seconds_total)``.
+    plan : FlightPlan, optional
+        The mission's items as ArduSub runs them (:func:`pierguard.mission.ardusub.interpret`): flown by
+        :class:`~pierguard.sim.runner.MissionRunner` (stops, holds, regions of interest, camera actions) from the
+        route's first waypoint; ``route`` holds its targets for the checks. Without it the route is flown through.
+    radius : float
+        Acceptance radius, m, of the plan's waypoints (``WPNAV_RADIUS``).
     """
     route.check(grid)
     rng = np.random.default_rng(rng)
@@ -224,7 +281,14 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     length = float(np.sum(np.linalg.norm(np.diff(route.waypoints, axis=0), axis=1)))
     escape_allowance = 2.0 * (sum(grid.shape) * grid.resolution) / ESCAPE_SPEED + 60.0
     max_time = float(max_time) if max_time is not None else 3.0 * length / route.speed + 60.0
-    guidance = LineOfSight(waypoints, route.speed, None if route.yaw is None else map_yaw_to_heading(route.yaw), acceptance=0.2)
+    if plan is not None:
+        guidance = MissionRunner(plan, waypoints[0], route.speed, radius)
+        max_time = max_time if max_time is not None else 3.0 * length / route.speed + 60.0 + float(plan.hold.sum())
+    else:
+        guidance = LineOfSight(waypoints, route.speed, None if route.yaw is None else map_yaw_to_heading(route.yaw),
+                               acceptance=0.2)
+    runner = guidance if plan is not None else None
+    camera = Camera()
     period = 1.0 / CONTROL_RATE
     substeps = int(round(period / PHYSICS_STEP))
     capacity = int(np.ceil((max_time + escape_allowance) / period)) + 2
@@ -293,6 +357,8 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         if t >= deadline:
             break
         desired, yaw, finished = guidance.step(x[:3], period)
+        if runner is not None and mode == 0:
+            camera.record(runner, t, position, float(x[5]))
         if finished:
             outcome = "arrived" if mode == 0 else "surfaced"
             modes[n] = 2
@@ -328,8 +394,12 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     events.sort(key=lambda e: e.time)
     settings = {"current": list(current.mean), "faults": [str(f) for f in faults], "clearance": route.clearance,
                 "speed": route.speed}
+    for when, kind, target, where in camera.actions:
+        events.append(Event(when, f"camera:{kind}", f"{kind} as the item of target {target} starts", where))
+    events.sort(key=lambda e: e.time)
     return SimRun(times[:count].copy(), state.copy(), positions, track[:count].copy(), modes[:count].copy(),
-                  imu[:count].copy(), events, outcome, contact, route, escape, stepped, energy, wall, settings)
+                  imu[:count].copy(), events, outcome, contact, route, escape, stepped, energy, wall, settings,
+                  camera.poses())
 
 
 def escape_is_safe(run: SimRun, grid: OccupancyGrid) -> bool:
