@@ -20,6 +20,7 @@ PierGuard recipe as ``pierguard inspect`` does):
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import resource
 import sys
 import time
@@ -27,22 +28,26 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from pierguard.cli.inspect import PlannedJoin
+from pierguard.collision.safemap import SafeMap
+from pierguard.inspection import Camera, default_launch, default_targets, find_structure, plan_inspection
+from pierguard.inspection.passes import SAMPLE_STEP
+from pierguard.mission.ardusub import MAX_ITEMS, acceptance_radius, interpret, mission_items, split
+from pierguard.mission.geo import GeoOrigin
+from pierguard.mission.mission import Mission
+from pierguard.sim.flight import flown_coverage
+from pierguard.sim.run import Route, simulate
+from pierguard.world import scenes
 
-from inspection.independent_visibility import Cam, seen_by_any  # noqa: E402
+_HELPER = Path(__file__).resolve().parents[1] / "tests" / "inspection" / "independent_visibility.py"
+_spec = importlib.util.spec_from_file_location("independent_visibility", _HELPER)
+independent = importlib.util.module_from_spec(_spec)
+sys.modules["independent_visibility"] = independent
+_spec.loader.exec_module(independent)  # the test suite's independent visibility test, written apart from the product
+Cam, seen_by_any = independent.Cam, independent.seen_by_any
 
-from pierguard.cli.inspect import PlannedJoin  # noqa: E402
-from pierguard.collision.safemap import SafeMap  # noqa: E402
-from pierguard.inspection import Camera, default_launch, default_targets, find_structure, plan_inspection  # noqa: E402
-from pierguard.inspection.passes import SAMPLE_STEP  # noqa: E402
-from pierguard.mission.ardusub import MAX_ITEMS, acceptance_radius, interpret, mission_items, split  # noqa: E402
-from pierguard.mission.geo import GeoOrigin  # noqa: E402
-from pierguard.mission.mission import Mission  # noqa: E402
-from pierguard.sim.flight import flown_coverage  # noqa: E402
-from pierguard.sim.run import Route, simulate  # noqa: E402
-from pierguard.world import scenes  # noqa: E402
-
-MAPS = {"demo": scenes.demo_pier, **{f"map2-{s}": (lambda s=s: scenes.map2(s)) for s in (1, 2, 3)}}
+MAPS = {"demo": scenes.demo_pier, **{f"map2-{s}": (lambda s=s: scenes.map2(s)) for s in (1, 2, 3)},
+        "jetty-150m-0.25": lambda: scenes.SCENES["jetty"].make(0, length=150.0, resolution=0.25)}
 
 
 def poses(ins):

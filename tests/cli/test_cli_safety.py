@@ -52,6 +52,12 @@ def test_found_tracebacks_are_one_line_errors(monkeypatch, capsys, pier, plan_fi
     line = one_line_error(*run(monkeypatch, capsys, "generate", "map1", "--resolution", 0, "-o", tmp_path / "g.npz")[::2])
     assert line == "error: --resolution must be a positive number of metres, got 0"
     assert not (tmp_path / "g.npz").exists()
+    line = one_line_error(*run(monkeypatch, capsys, "generate", "jetty", "--length", 500, "--resolution", 0.02, "-o",
+                               tmp_path / "g.npz")[::2])
+    assert line.startswith("error: the scene (25400 x 1300 x 550 = ") and "over the 8,192 MB memory cap" in line
+    line = one_line_error(*run(monkeypatch, capsys, "generate", "jetty", "--length", 900, "-o", tmp_path / "g.npz")[::2])
+    assert line == "error: --length must lie in 20..500 m, got 900"
+    assert not (tmp_path / "g.npz").exists()
     line = one_line_error(*run(monkeypatch, capsys, "georef", pier, "--lat", 1, "--lon", 2, "-o", tmp_path / "x.3dmap")[::2])
     assert "a geo-referenced map is written as .npz" in line and not (tmp_path / "x.3dmap").exists()
     line = one_line_error(*run(monkeypatch, capsys, "georef", pier, "--lat", 1, "--lon", 2, "--surface-z", 30, "-o",

@@ -8,7 +8,7 @@ from pierguard.world import scenes
 from pierguard.world.grid import OccupancyGrid
 
 FAMILIES = [("demo", 0), ("map2", 1), ("map2", 3), ("pile_bents", 0), ("pile_bents", 2), ("sheet_wall", 0),
-            ("fender_rows", 1)]
+            ("fender_rows", 1), ("jetty", 0)]
 
 
 def column_at(grid, x, y):
@@ -32,6 +32,8 @@ def test_every_pile_a_generator_placed_is_found(family, seed):
         # The shaft runs from the mudline to the deck underside the generator placed.
         assert found.top == pytest.approx(grid.metadata["structure"]["deck"]["underside"], abs=grid.resolution)
     # Piles the generator kept apart are found apart, except fender rows, whose piles nearly touch.
+    if family == "jetty":  # every bent's piles and both berthing faces' fenders
+        assert len(placed) == 30 * 5 + 2 * 60 and len(structure.piles) == len(placed)
     if family != "fender_rows":
         assert len(set(owners)) == len(placed)
     # What is found beyond them is structure too: columns from the seabed to the deck (clutter grown that tall, or

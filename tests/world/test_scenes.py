@@ -79,11 +79,12 @@ def test_bad_scene_parameters(call):
 @pytest.mark.parametrize("name", list(scenes.SCENES))
 def test_every_registered_scene_is_seeded_and_sized_as_declared(name):
     scene = scenes.SCENES[name]
-    small = {"shape": (16, 16, 8), "size": 16, "density": 0.2}
+    small = {"shape": (16, 16, 8), "size": 16, "density": 0.2, "length": 20.0}
     a, b = scene.make(3, **small), scene.make(3, **small)
     assert np.array_equal(a.occupancy, b.occupancy) and 0 < a.occupied_fraction < 1
-    assert a.shape == scenes.scene_shape(name, small["shape"], small["size"])
-    assert scene.description and set(scene.options) <= {"shape", "resolution", "size", "density", "hollow_base", "seagrass"}
+    assert a.shape == scenes.scene_shape(name, small["shape"], small["size"], length=small["length"])
+    options = {"shape", "resolution", "size", "density", "hollow_base", "seagrass", "length"}  # what `generate` takes
+    assert scene.description and set(scene.options) <= options
 
 
 def test_a_rod_blocks_exactly_the_voxels_within_its_radius():
@@ -139,3 +140,21 @@ def test_fender_rows_leave_gaps_narrower_than_a_robot():
         line = grid.occupancy[7:57, 7:14, 8].any(axis=1)
         gaps = np.diff(np.flatnonzero(np.concatenate([[True], line, [True]]))) - 1
         assert line.mean() >= 0.6 and gaps.max() <= 2  # no gap wider than 1 m: closed to a 0.5 m clearance
+
+
+def test_a_jetty_is_a_real_size_pier_and_its_size_is_known_before_it_is_built():
+    from pierguard.world.jetty import BENT_SPACING, MARGIN, jetty_shape
+
+    grid = scenes.SCENES["jetty"].make(3, length=60.0, resolution=0.5)
+    assert grid.shape == jetty_shape(60.0, 0.5) == scenes.scene_shape("jetty", length=60.0, resolution=0.5)
+    assert grid.resolution == 0.5 and grid.metadata["generator"] == "jetty"
+    structure = grid.metadata["structure"]
+    bents = sorted({round(p["x"]) for p in structure["piles"] if p["size"] > 0.25})
+    assert len(bents) == 12 and np.allclose(np.diff(bents), BENT_SPACING, atol=1)
+    assert structure["deck"]["x0"] == MARGIN and structure["deck"]["x1"] == MARGIN + 60.0
+    # The seabed slopes: more water under the seaward end than under the shore end.
+    free = ~grid.occupancy
+    shore, sea = free[2].sum(axis=1).mean(), free[-3].sum(axis=1).mean()
+    assert sea > shore
+    again = scenes.SCENES["jetty"].make(3, length=60.0, resolution=0.5)
+    assert np.array_equal(again.occupancy, grid.occupancy)

@@ -50,6 +50,7 @@ def generate(
     density: Annotated[float, typer.Option(help="Blocked fraction (random).")] = 0.1,
     hollow_base: Annotated[bool, typer.Option(help="Irregular foundation under the deck (map2).")] = True,
     seagrass: Annotated[bool, typer.Option(help="Seagrass stalks (map2).")] = True,
+    length: Annotated[Optional[float], typer.Option(help="Length along the jetty, m (jetty; default 150).")] = None,
 ) -> None:
     """Generate a seeded scene and save it."""
     if resolution is not None and not (np.isfinite(resolution) and resolution > 0):
@@ -58,10 +59,13 @@ def generate(
         raise PierGuardError(f"--shape must be three positive voxel counts, got {' '.join(map(str, shape))}")
     if size < 1 or not 0 <= density < 1:
         raise PierGuardError(f"--size must be positive and --density in [0, 1), got {size} and {density:g}")
-    check_grid_size(scenes.scene_shape(kind.value, shape, size), "the scene", INFLATION_BYTES_PER_VOXEL)
+    if length is not None and not (np.isfinite(length) and 20 <= length <= 500):
+        raise PierGuardError(f"--length must lie in 20..500 m, got {length:g}")
+    check_grid_size(scenes.scene_shape(kind.value, shape, size, length=length, resolution=resolution), "the scene",
+                    INFLATION_BYTES_PER_VOXEL)
     _check_output(output)
     grid = scenes.SCENES[kind.value].make(seed, shape=shape, resolution=resolution, size=size, density=density,
-                                          hollow_base=hollow_base, seagrass=seagrass)
+                                          hollow_base=hollow_base, seagrass=seagrass, length=length)
     _write(output, grid)
     out.print(f"wrote {output}: {kind.value} {grid.shape} at {grid.resolution:g} m, {100 * grid.occupied_fraction:.1f} % blocked")
 

@@ -449,6 +449,9 @@ def demo_pier() -> OccupancyGrid:
     return OccupancyGrid(grid.occupancy, grid.resolution, grid.origin, {**grid.metadata, "name": "demo_pier"})
 
 
+from pierguard.world.jetty import jetty, jetty_shape  # noqa: E402  (it draws on the canvas above)
+
+
 @dataclass(frozen=True)
 class Scene:
     """A registered scene generator.
@@ -462,12 +465,15 @@ class Scene:
         One line for ``pierguard generate --help`` and listings.
     options : tuple of str
         Keyword options ``build`` takes besides the seed.
+    shape_of : callable, optional
+        ``shape_of(**options) -> (nx, ny, nz)``: the voxels ``build`` makes with these options, known before building.
     """
 
     name: str
     build: Callable[..., OccupancyGrid]
     description: str
     options: tuple[str, ...] = ()
+    shape_of: Callable[..., tuple[int, int, int]] | None = None
 
     def make(self, seed: int | np.random.Generator = 0, **options) -> OccupancyGrid:
         """The scene for ``seed``; options it does not take, or left ``None``, are dropped."""
@@ -483,12 +489,18 @@ SCENES: dict[str, Scene] = {scene.name: scene for scene in (
     Scene("sheet_wall", sheet_wall, "a pier crossed by a sheet-pile wall with a few small openings", ("shape", "resolution")),
     Scene("pile_bents", pile_bents, "pile bents with X bracing at several depths under a deck", ("shape", "resolution")),
     Scene("fender_rows", fender_rows, "dense fender-pile rows along both edges of a pier", ("shape", "resolution")),
+    Scene("jetty", jetty, "a jetty of real size: bents of braced piles, fenders, a sloping seabed (--length, "
+          "--resolution, default 150 m at 0.25 m)", ("length", "resolution"),
+          lambda length=None, resolution=None, **_: jetty_shape(length or 150.0, resolution or 0.25)),
 )}
 """The scene registry: name -> :class:`Scene`, listed by ``pierguard generate``."""
 
 
-def scene_shape(name: str, shape: tuple[int, int, int] | None = None, size: int | None = None) -> tuple[int, int, int]:
+def scene_shape(name: str, shape: tuple[int, int, int] | None = None, size: int | None = None,
+                **options) -> tuple[int, int, int]:
     """Voxels along x, y, z that scene ``name`` makes with these options (for memory checks before building)."""
+    if SCENES[name].shape_of is not None:
+        return SCENES[name].shape_of(**options)
     if name == "demo":
         return DEMO_SHAPE
     if name == "random":
