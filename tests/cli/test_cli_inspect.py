@@ -123,3 +123,11 @@ def test_bad_camera_and_target_files(monkeypatch, capsys, pier, tmp_path):
     code, _, err = run(monkeypatch, capsys, "inspect", pier, "-o", tmp_path / "m.json", "--targets", tmp_path / "pickled.npy")
     assert "pickled arrays are refused" in one_line_error(code, err)
     assert not (tmp_path / "m.json").exists()
+
+
+def test_inspect_refuses_before_it_allocates_past_the_memory_cap(monkeypatch, capsys, pier, tmp_path):
+    monkeypatch.setenv("PIERGUARD_MAX_MEMORY_MB", "0.1")  # the small pier's structure needs about 0.25 MB
+    code, _, err = run(monkeypatch, capsys, "inspect", pier, "-o", tmp_path / "m.json", "--jobs", 1)
+    line = one_line_error(code, err)
+    assert line.startswith("error: finding the structure of the map (32 x 24 x 16 = 12,288 voxels) would need about")
+    assert not (tmp_path / "m.json").exists()

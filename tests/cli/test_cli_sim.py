@@ -95,3 +95,21 @@ def test_a_fault_after_the_run_ended_is_reported_as_never_injected(monkeypatch, 
                             "--fault", "imu-nan@9999")
     assert code == 0, err
     assert "note: --fault imu-nan@9999 came after the run ended" in stdout and stdout.startswith("arrived")
+
+
+@pytest.mark.parametrize("row, message", [
+    ("1\t0\t3\t115\t90\t0\t0\t0\t0\t0\t0\t1", "command 115 is not one this mission reader knows"),
+    ("1\t0\t3\t16\t0\t0\t0\t0\t{lat}\t{lon}\t2.5\t1", "altitude 2.5 m; ArduSub refuses a positive altitude"),
+    ("1\t0\t0\t16\t0\t0\t0\t0\t{lat}\t{lon}\t-2.5\t1", "a NAV item in frame 0"),
+    ("1\t0\t3\t16\t0\t0", "not 12 tab-separated fields"),
+])
+def test_exported_missions_ardusub_would_refuse_are_refused_in_one_line(monkeypatch, capsys, files, tmp_path, row,
+                                                                        message):
+    lat, lon = 22.3, 114.2
+    home = f"0\t1\t0\t16\t0\t0\t0\t0\t{lat}\t{lon}\t0\t1"
+    path = tmp_path / "bad.waypoints"
+    path.write_text("QGC WPL 110\n" + home + "\n" + row.format(lat=lat + 1e-5, lon=lon + 1e-5) + "\n")
+    code, _, err = run(monkeypatch, capsys, "simulate", path, "--map", files["map"], "-o", tmp_path / "r",
+                       "--lat", lat, "--lon", lon)
+    assert message in one_line_error(code, err)
+    assert not (tmp_path / "r").exists()

@@ -17,7 +17,10 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.collision import traversal
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, check_grid_size
+
+COMPONENT_BYTES_PER_VOXEL = 6
+"""Peak bytes a voxel costs while the free water connected to a point is found (int32 labels, two masks)."""
 
 
 class SafeMap:
@@ -71,6 +74,7 @@ class SafeMap:
         """
         if not self.point_free(point):
             raise ValueError("the point lies within the clearance of an obstacle or of the map's side")
+        check_grid_size(self.grid.shape, "labelling the map's free water", COMPONENT_BYTES_PER_VOXEL)
         labels, _ = ndimage.label(~self.blocked)
         return labels == labels[tuple(self.inflated.voxel_of(np.asarray(point, dtype=np.float64)))]
 

@@ -31,8 +31,10 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.world.arrays import deck_layers, seabed_layers
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, check_grid_size
 
+STRUCTURE_BYTES_PER_VOXEL = 20
+"""Peak bytes a voxel costs while the structure is found: the masks, the closing, two int32 label arrays."""
 GAP_VOXELS = 2
 """Vertical gaps of up to this many free voxels in a column are closed before testing it for a pile."""
 MAX_HALF_WIDTH = 2.5
@@ -137,7 +139,14 @@ def full_columns(occupancy: np.ndarray, gap: int = GAP_VOXELS) -> np.ndarray:
 
 
 def find_structure(grid: OccupancyGrid) -> Structure:
-    """The map's piles, walls, braces and deck by the rule of the module notes."""
+    """The map's piles, walls, braces and deck by the rule of the module notes.
+
+    Raises
+    ------
+    ResourceLimitError
+        When its arrays would exceed the memory cap (:data:`STRUCTURE_BYTES_PER_VOXEL` a voxel).
+    """
+    check_grid_size(grid.shape, "finding the structure of the map", STRUCTURE_BYTES_PER_VOXEL)
     occupancy = grid.occupancy
     shell = shell_mask(occupancy)
     inner = occupancy & ~shell

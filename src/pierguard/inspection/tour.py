@@ -19,6 +19,7 @@ import numpy as np
 
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import NoPathError, PierGuardError
+from pierguard.limits import check_memory
 from pierguard.problems.problem import Problem
 
 NEIGHBOURS = 8
@@ -39,6 +40,7 @@ def transfer_costs(safe: SafeMap, points: np.ndarray, neighbours: int = NEIGHBOU
     """
     points = np.asarray(points, dtype=np.float64)
     n = len(points)
+    check_memory(40.0 * n * n, f"the costs between {n:,} tour points")
     if not np.all(safe.points_free(points)):
         raise PierGuardError("a tour point lies within the clearance of an obstacle")
     euclid = np.linalg.norm(points[:, None] - points[None], axis=2)
