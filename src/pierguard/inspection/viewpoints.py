@@ -1,7 +1,8 @@
 """Candidate viewpoints around the targets, and what each sees.
 
 Candidates stand off each sampled surface element along its normal at every requested
-standoff (with a seeded sideways jitter of up to a quarter of the standoff), at free
+standoff (with a seeded sideways jitter of up to a quarter of the standoff), and again
+raised by :data:`ELEVATION` degrees looking down at it, at free
 positions that keep the robot's clearance, below the surface and reachable from the
 launch point through free water; the camera looks back at the element (yaw from the
 horizontal part of the view direction, tilt from its vertical part, within the
@@ -25,6 +26,8 @@ from pierguard.progress import Progress
 
 DEFAULT_STANDOFFS = (1.0, 1.5, 2.25)
 """m: distances from the surface at which candidates are placed."""
+ELEVATION = 35.0
+"""Degrees above the element's normal from which a second candidate looks down at it."""
 MAX_SAMPLES = 2500
 """Surface elements sampled as candidate anchors (all when there are fewer)."""
 
@@ -63,8 +66,14 @@ def candidates(safe: SafeMap, surface: Surface, camera: Camera, reach: np.ndarra
     jitter = rng.uniform(-0.25, 0.25, base.shape) * standoffs[None, :, None]
     normals = np.broadcast_to(surface.normals[anchors][:, None, :], base.shape)
     jitter -= np.sum(jitter * normals, axis=2, keepdims=True) * normals  # sideways only
-    positions = (base + jitter).reshape(-1, 3)
-    looking = -np.broadcast_to(surface.normals[anchors][:, None, :], base.shape).reshape(-1, 3)
+    level = (base + jitter).reshape(-1, 3)
+    # Each also from above, looking down at the element (past low clutter in front of it), unless it faces down.
+    lift = np.broadcast_to(np.tan(np.radians(ELEVATION)) * standoffs[None, :], base.shape[:2]).reshape(-1)
+    facing_up = np.broadcast_to(surface.normals[anchors][:, None, 2] > -0.5, base.shape[:2]).reshape(-1)
+    raised = level[facing_up] + np.column_stack([np.zeros((facing_up.sum(), 2)), lift[facing_up]])
+    targets = np.broadcast_to(surface.centres[anchors][:, None, :], base.shape).reshape(-1, 3)
+    positions = np.vstack([level, raised])
+    looking = np.vstack([targets, targets[facing_up]]) - positions
     lo, hi = grid.bounds
     inside = np.all((positions > lo) & (positions < hi), axis=1) & (positions[:, 2] < grid.surface_z)
     positions, looking = np.round(positions[inside], 6), looking[inside]  # as a mission writes them
