@@ -1,10 +1,11 @@
-"""Choosing few viewpoints that together see a requested share of the surface: greedy partial set cover.
+"""Choosing passes and viewpoints that together see a requested share of the surface at little cost: greedy
+weighted partial set cover.
 
-Greedy picks, while the covered share is below the request, the viewpoint that sees
-the most surface elements not yet seen (ties to the lower index). For covering all
-elements it uses at most ``H(d) <= ln d + 1`` times the optimal number of viewpoints,
-``d`` the most elements one viewpoint sees (Chvatal 1979); the same bound holds for
-covering a share of them (Slavik 1997).
+Greedy picks, while the covered share is below the request, the candidate with the most
+surface elements not yet seen per unit of its cost (ties to the lower index). For
+covering all elements it costs at most ``H(d) <= ln d + 1`` times the optimum, ``d`` the
+most elements one candidate sees (Chvatal 1979); the same bound holds for covering a
+share of them (Slavik 1997).
 """
 
 from __future__ import annotations
@@ -20,42 +21,15 @@ def harmonic_bound(largest: int) -> float:
 
 
 def greedy_cover(sets: list[np.ndarray], universe: int, share: float) -> list[int]:
-    """Indices of the sets (arrays of element indices below ``universe``) chosen to cover ``share`` of the covered union.
+    """Indices of the sets (arrays of element indices below ``universe``) chosen to cover ``share`` of the covered
+    union, each set costing the same (:func:`weighted_cover`).
 
     Raises
     ------
     PierGuardError
         For a share outside (0, 1] or when the sets cover nothing.
     """
-    if not (np.isfinite(share) and 0 < share <= 1):
-        raise PierGuardError(f"--coverage must lie in (0, 1], got {share:g}")
-    coverable = np.zeros(universe, dtype=bool)
-    for s in sets:
-        coverable[s] = True
-    total = int(np.count_nonzero(coverable))
-    if total == 0:
-        raise PierGuardError("no viewpoint sees any target surface")
-    need = int(np.ceil(share * total - 1e-9))
-    covered = np.zeros(universe, dtype=bool)
-    gains = np.array([len(s) for s in sets])
-    chosen: list[int] = []
-    count = 0
-    while count < need:
-        # Lazy greedy: stale gains are upper bounds, so recount in their order until none can beat the best.
-        best, best_gain = -1, 0
-        for i in np.argsort(-gains, kind="stable"):
-            if gains[i] <= best_gain:
-                break
-            gains[i] = int(np.count_nonzero(~covered[sets[i]]))
-            if gains[i] > best_gain or (gains[i] == best_gain and i < best):
-                best, best_gain = int(i), int(gains[i])
-        if best < 0:
-            break
-        chosen.append(best)
-        covered[sets[best]] = True
-        count += best_gain
-        gains[best] = 0
-    return chosen
+    return weighted_cover(sets, np.ones(len(sets)), universe, share)
 
 
 def weighted_cover(sets: list[np.ndarray], costs: np.ndarray, universe: int, share: float) -> list[int]:
