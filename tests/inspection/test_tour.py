@@ -8,6 +8,7 @@ import pytest
 from pierguard.collision.safemap import SafeMap
 from pierguard.inspection.tour import (
     DETOUR_PENALTY,
+    LARGE_TOUR,
     lkh,
     nearest_neighbour,
     one_tree_bound,
@@ -91,3 +92,14 @@ def test_passes_are_flown_whole_on_an_optimal_tour_and_the_bound_lies_below(seed
     lengths = np.array([0.0] + [np.linalg.norm(p[1] - p[0]) for p in passes] + [0.0])
     bound = pass_bound([launch, *passes, *stills], lengths)
     assert 0.7 * best <= bound <= best + 1e-9
+
+
+def test_a_large_tour_runs_with_capped_lkh_and_stays_near_the_lattice_optimum():
+    """1,088 points on a 34 x 32 lattice of 1 m: a closed tour of unit steps exists, so the optimum is 1,088 m."""
+    assert 34 * 32 > LARGE_TOUR
+    i, j = np.meshgrid(np.arange(34.0), np.arange(32.0), indexing="ij")
+    points = np.column_stack([i.ravel(), j.ravel(), np.zeros(i.size)])
+    costs = np.linalg.norm(points[:, None] - points[None], axis=2)
+    order = lkh(costs, start=5)
+    assert order[0] == 5 and sorted(order) == list(range(len(points)))
+    assert len(points) - 1e-9 <= tour_length(costs, order) <= 1.02 * len(points)

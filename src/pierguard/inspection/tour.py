@@ -133,15 +133,29 @@ def two_opt(costs: np.ndarray, order: list[int]) -> list[int]:
     return tour.tolist()
 
 
+LARGE_TOUR = 1000
+"""Points above which LKH's candidate ascent and trials are capped (:data:`LKH_CAPS`)."""
+LKH_CAPS = {"RUNS": 1, "INITIAL_PERIOD": 100, "MAX_TRIALS": 200}
+"""LKH parameters for a large tour: one run, the ascent's first period (LKH's default n/2 makes the ascent O(n^3))
+and the trials (default n); the order stays deterministic."""
+
+
 def lkh(costs: np.ndarray, start: int = 0, runs: int = 2) -> list[int]:
-    """LKH's order (``elkai``), rotated to begin at ``start``; LKH is deterministic for given costs."""
-    import elkai
+    """LKH's order (``elkai``), rotated to begin at ``start``; deterministic for given costs. Tours of more than
+    :data:`LARGE_TOUR` points run with :data:`LKH_CAPS`."""
+    from elkai import _elkai
 
     n = len(costs)
     if n <= 3:
         return list(range(start, n)) + list(range(start))
     scaled = np.round(costs * 100.0).astype(np.int64)  # centimetres: LKH works on integers
-    order = elkai.DistanceMatrix(scaled.tolist()).solve_tsp(runs=runs)[:-1]
+    settings = {"RUNS": runs, **(LKH_CAPS if n > LARGE_TOUR else {})}
+    params = "".join(f"{k} = {v}\n" for k, v in settings.items()) + "PROBLEM_FILE = :stdin:\n"
+    kind = "TSP" if np.array_equal(scaled, scaled.T) else "ATSP"
+    rows = "\n".join(" ".join(map(str, row)) for row in scaled.tolist())
+    problem = (f"TYPE : {kind}\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : FULL_MATRIX\n"
+               f"EDGE_WEIGHT_SECTION\n{rows}\n")
+    order = [i - 1 for i in _elkai.solve_problem(params, problem)]  # one-based, without the return to the first
     k = order.index(start)
     return order[k:] + order[:k]
 
