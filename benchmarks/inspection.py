@@ -14,16 +14,20 @@ PierGuard recipe as ``pierguard inspect`` does):
   turns, energy, hull contacts, coverage re-scored from the flown camera poses;
 - planning time and the process's peak resident memory.
 
-    python benchmarks/inspection.py [--maps demo map2-1 ...]
+    python benchmarks/inspection.py [--maps demo map2-1 ...] [--no-flight jetty-150m-0.1]
+
+A second table gives each stage's wall time and peak memory against map size.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import multiprocessing
 import resource
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -47,7 +51,9 @@ _spec.loader.exec_module(independent)  # the test suite's independent visibility
 Cam, seen_by_any = independent.Cam, independent.seen_by_any
 
 MAPS = {"demo": scenes.demo_pier, **{f"map2-{s}": (lambda s=s: scenes.map2(s)) for s in (1, 2, 3)},
-        "jetty-150m-0.25": lambda: scenes.SCENES["jetty"].make(0, length=150.0, resolution=0.25)}
+        "jetty-150m-0.25": lambda: scenes.SCENES["jetty"].make(0, length=150.0, resolution=0.25),
+        "jetty-150m-0.1": lambda: scenes.SCENES["jetty"].make(0, length=150.0, resolution=0.1)}
+DEFAULT_MAPS = ["demo", "map2-1", "map2-2", "map2-3", "jetty-150m-0.25"]
 
 
 def poses(ins):
@@ -72,14 +78,45 @@ def found_share(grid, structure) -> tuple[int, int]:
     return hit, len(placed)
 
 
-def measure(name: str, make, join) -> dict:
+class Stages:
+    """A progress callback that records each stage's wall time and the process's peak resident memory after it."""
+
+    def __init__(self):
+        self.rows: list[list] = []  # [stage, seconds, peak MB after it]
+        self._began = time.perf_counter()
+
+    def __call__(self, stage: str, done: int = 0, total: int = 0) -> None:
+        if not self.rows or self.rows[-1][0] != stage:
+            self.close()
+            self.rows.append([stage, 0.0, 0.0])
+            print(f"  {stage} ...", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        now = time.perf_counter()
+        if self.rows:
+            self.rows[-1][1] += now - self._began
+            self.rows[-1][2] = peak_mb()
+        self._began = now
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def measure(name: str, make, join, fly: bool = True) -> dict:
+    stages = Stages()
+    stages("generate")
     grid = make()
     began = time.perf_counter()
+    stages("clearance")
     safe = SafeMap(grid, 0.5)
+    stages("structure")
     structure = find_structure(grid)
+    stages("targets")
     surface = default_targets(grid, structure)
     ins = plan_inspection(safe, surface, camera=Camera(), launch=default_launch(safe), join=join, structure=structure,
-                          jobs=2)
+                          jobs=2, progress=stages)
+    stages.close()
     planning = time.perf_counter() - began
     c = ins.report["coverage"]
     points, yaw, tilt = poses(ins)
@@ -91,32 +128,50 @@ def measure(name: str, make, join) -> dict:
                       capture=ins.capture, video=ins.video).checked(safe)
     items = mission_items(mission)
     flight = interpret(items, origin)
-    run = simulate(grid, Route(flight.targets, None, mission.speed, 0.5), plan=flight, radius=acceptance_radius(mission))
-    flown = flown_coverage(grid, run, Camera(), 0.5)
     found, placed = found_share(grid, structure)
-    return {"map": name, "found": found, "placed": placed, "piles_seen": c["pile_surface"]["seen"],
+    if fly:
+        stages("flight")
+        run = simulate(grid, Route(flight.targets, None, mission.speed, 0.5), plan=flight,
+                       radius=acceptance_radius(mission))
+        flown = flown_coverage(grid, run, Camera(), 0.5)
+        stages.close()
+    else:
+        run, flown = None, {"pile_surface": {"seen": np.nan}, "all": {"seen": np.nan}}
+    return {"size": grid.shape, "resolution": grid.resolution, "stages": stages.rows, "map": name, "found": found, "placed": placed, "piles_seen": c["pile_surface"]["seen"],
             "piles_independent": float(independent[piles].mean()), "piles_reachable": c["pile_surface"]["reachable"],
             "deck_seen": c["deck_underside"]["seen"], "deck_independent": float(independent[surface.owner == -1].mean()),
             "worst": c["worst_pile"], "bands": {k: v["seen"] for k, v in c["bands"].items()},
             "flown_piles": flown["pile_surface"]["seen"], "flown_all": flown["all"]["seen"], "planned_all": c["all"]["seen"],
             "over_bound": ins.report["length_over_bound"], "length": ins.report["length_m"],
             "items": len(items), "parts": len(split(items)), "stills": ins.report["stills"],
-            "video_min": ins.report["video_min"], "flight_min": run.duration / 60.0, "energy_wh": run.energy / 3600.0,
-            "contact": run.contact is not None, "outcome": run.outcome, "planning_s": planning,
-            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+            "video_min": ins.report["video_min"], "flight_min": run.duration / 60.0 if run else np.nan,
+            "energy_wh": run.energy / 3600.0 if run else np.nan, "contact": run is not None and run.contact is not None,
+            "outcome": run.outcome if run else "not flown", "planning_s": planning, "peak_mb": peak_mb(),
+            "workers_peak_mb": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0}
+
+
+def _measure_apart(name: str, fly: bool) -> dict:
+    """One map in a fresh process, so the peak resident memory is that map's alone."""
+    return measure(name, MAPS[name], PlannedJoin(), fly)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--maps", nargs="*", default=list(MAPS), choices=list(MAPS))
+    parser.add_argument("--maps", nargs="*", default=DEFAULT_MAPS, choices=list(MAPS))
+    parser.add_argument("--no-flight", nargs="*", default=[], choices=list(MAPS), metavar="MAP",
+                        help="maps planned and scored but not flown (the 0.1 m jetty's flight takes hours)")
     args = parser.parse_args(argv)
-    join = PlannedJoin()
     print("| map | piles found | pile surface seen (independent) | reachable | least-seen pile | mudline / mid / deck band "
           "| deck underside (independent) | flown: piles / all (planned all) | tour / bound | items (parts) | stills | "
           "video min | flight min | energy Wh | hull | planning s | peak MB |")
     print("|" + "---|" * 18)
+    results = []
+    context = multiprocessing.get_context("spawn")
     for name in args.maps:
-        r = measure(name, MAPS[name], join)
+        # not a multiprocessing.Pool: its workers are daemons and may not start the tour's segment workers
+        with ProcessPoolExecutor(1, mp_context=context) as pool:
+            r = pool.submit(_measure_apart, name, name not in args.no_flight).result()
+        results.append(r)
         bands = " / ".join(f"{100 * v:.1f}" for v in r["bands"].values())
         print(f"| {r['map']} | {r['found']}/{r['placed']} | {100 * r['piles_seen']:.2f} % ({100 * r['piles_independent']:.2f} %) "
               f"| {100 * r['piles_reachable']:.2f} % | {r['worst']['number']}: {100 * r['worst']['seen']:.1f} % | {bands} % "
@@ -126,7 +181,17 @@ def main(argv=None) -> int:
               f"| {r['flight_min']:.1f} | {r['energy_wh']:.0f} | {'CONTACT' if r['contact'] else 'none'} ({r['outcome']}) "
               f"| {r['planning_s']:.0f} | {r['peak_mb']:.0f} |", flush=True)
     print(f"\nArduSub items per part at most {MAX_ITEMS}; flight times from the simulator (holds, turns and stops at "
-          "every waypoint included).")
+          "every waypoint included).\n")
+    names = list(dict.fromkeys(stage for r in results for stage, _, _ in r["stages"]))
+    print("| map | voxels | " + " | ".join(names) + " |")
+    print("|" + "---|" * (len(names) + 2))
+    for r in results:
+        cells = {stage: f"{seconds:.1f} s, {mb:.0f} MB" for stage, seconds, mb in r["stages"]}
+        print(f"| {r['map']} | {int(np.prod(r['size'])):,} ({' x '.join(map(str, r['size']))}, {r['resolution']:g} m) | "
+              + " | ".join(cells.get(stage, "-") for stage in names) + " |")
+    workers = ", ".join(f"{r['map']} {r['workers_peak_mb']:.0f} MB" for r in results)
+    print("\nEach stage: wall seconds, and the process's peak resident memory after it (one process per map); the "
+          f"two tour-segment worker processes peaked at: {workers}.")
     return 0
 
 

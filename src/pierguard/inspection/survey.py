@@ -297,6 +297,8 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
     rng = np.random.default_rng(rng)
     launch = np.round(np.asarray(launch, dtype=np.float64), DECIMALS)
     Problem.on(safe, launch, launch).validate()
+    if progress is not None:
+        progress("free water", 0, 1)
     reach = safe.component(launch)
     offered: list[Pass] = []  # video passes, then the stills
     framed = np.zeros(len(surface), dtype=bool)
@@ -310,6 +312,8 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
         raise PierGuardError("no pass or viewpoint keeps the clearance near the targets; lower --clearance or move "
                              "the targets")
     offered += stills
+    if progress is not None:
+        progress("cover", 0, 1)
     chosen = _cover(offered, len(surface), coverage, speed)
     reachable = np.zeros(len(surface), dtype=bool)
     for p in offered:
