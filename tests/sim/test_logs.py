@@ -51,8 +51,12 @@ def test_tlog_opens_with_pymavlink_and_carries_ardusub_messages_at_their_rates(r
     assert heartbeat.autopilot == mavutil.mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA
     assert first == pytest.approx(EPOCH)
     for kind, rate in RATES.items():
+        if kind == "HEARTBEAT":
+            continue
         expected = int(np.floor(run.duration * rate + 1e-9)) + 1
         assert counts[kind] == expected, kind
+    changes = int(np.count_nonzero(np.diff(run.mode)))  # escape, then surfaced: a heartbeat at each change as well
+    assert changes == 2 and counts["HEARTBEAT"] == int(np.floor(run.duration + 1e-9)) + 1 + changes
     assert any(text.startswith("trigger:sensor") for text in texts)
 
 

@@ -31,7 +31,7 @@ from pierguard.sim.hull import Contact, check_hull, hull_touches
 from pierguard.sim.runner import MissionRunner
 from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMonitor
 from pierguard.sim.sensors import Sensors, specific_force
-from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse
+from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse, electrical_power
 from pierguard.sim.vehicle import BLUEROV2_HEAVY, STATE_SIZE, VehicleParams, derivative, rk4
 from pierguard.world.grid import OccupancyGrid
 
@@ -45,8 +45,6 @@ GUARD_MARGIN = 0.05
 """m: the safety monitor's margin around the hull box."""
 ESCAPE_SPEED = 0.3
 """m/s: cruise speed of the emergency escape."""
-FULL_THRUST_POWER = 390.0
-"""W: a T200's electrical power at full thrust on 16 V (Blue Robotics datasheet, rounded)."""
 MODES = ("mission", "escape", "done")
 DEFAULT_GAINS = Gains()
 
@@ -375,8 +373,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
             events.append(Event(t, "clamp", message, tuple(position)))
         external = external_wrench(faults, t)
         x = rk4(model, x, command, external, currents[n], current_rates[n], PHYSICS_STEP, substeps, 1.0)
-        share = np.abs(x[12:20]) / np.where(x[12:20] >= 0, FORWARD_LIMIT, REVERSE_LIMIT)
-        energy += FULL_THRUST_POWER * float(np.sum(share**1.5)) * period
+        energy += float(electrical_power(x[12:20])) * period
         if progress is not None and n % 250 == 0:
             progress("simulate", min(int(t), nominal), nominal)
     wall = clock.perf_counter() - started
@@ -393,7 +390,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         events.append(Event(contact.time, "contact", f"the hull {what} at ({where}) m", tuple(contact.position)))
     events.sort(key=lambda e: e.time)
     settings = {"current": list(current.mean), "faults": [str(f) for f in faults], "clearance": route.clearance,
-                "speed": route.speed}
+                "speed": route.speed, "surface_z": grid.surface_z}
     for when, kind, target, where in camera.actions:
         events.append(Event(when, f"camera:{kind}", f"{kind} as the item of target {target} starts", where))
     events.sort(key=lambda e: e.time)

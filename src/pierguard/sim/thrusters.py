@@ -18,6 +18,8 @@ FORWARD_LIMIT = 5.25 * KGF
 """N, T200 at 16 V."""
 REVERSE_LIMIT = 4.1 * KGF
 """N, T200 at 16 V."""
+FULL_THRUST_POWER = 390.0
+"""W: a T200's electrical power at full thrust on 16 V (Blue Robotics datasheet, rounded)."""
 THRUST_TIME_CONSTANT = 0.1
 """s: assumed first-order lag of delivered thrust (the datasheet publishes no dynamics)."""
 
@@ -54,6 +56,18 @@ def _fit(base, extra, forward_limit, reverse_limit):
         elif extra[i] < -1e-12:
             a = min(a, (-reverse_limit - base[i]) / extra[i])
     return max(a, 0.0)
+
+
+def thrust_share(thrusts: np.ndarray) -> np.ndarray:
+    """Each thrust (..., 8) N as a share of its direction's limit (forward or reverse), 0 .. 1 inside the limits."""
+    thrusts = np.asarray(thrusts, dtype=np.float64)
+    return np.abs(thrusts) / np.where(thrusts >= 0, FORWARD_LIMIT, REVERSE_LIMIT)
+
+
+def electrical_power(thrusts: np.ndarray) -> np.ndarray:
+    """W drawn by the thrusters at thrusts (..., 8) N: full power times each share to the 1.5 (thrust grows as
+    power to the 2/3 for a propeller in still water, momentum theory)."""
+    return FULL_THRUST_POWER * np.sum(thrust_share(thrusts) ** 1.5, axis=-1)
 
 
 @njit(cache=True)

@@ -1,0 +1,201 @@
+"""A run as the MAVLink telemetry log (``.tlog``) QGroundControl and MAVProxy record from an ArduSub vehicle.
+
+Each MAVLink 2 packet is preceded by its receive time, a big-endian 64-bit count of
+microseconds since the Unix epoch. The log is one stream: the messages are put in
+time order first and then packed, so the sequence numbers run 0, 1, 2, ... mod 256
+and a reader counts no lost packets. The vehicle speaks as ArduSub does (system 1,
+component 1, ``MAV_TYPE_SUBMARINE``), with ArduSub's conventions:
+
+- ``LOCAL_POSITION_NED`` from an origin on the water surface above the map origin,
+  z down (z is the depth); ``GLOBAL_POSITION_INT`` where the run has a geo origin.
+- The Bar30 (external pressure) as ``SCALED_PRESSURE2``, the enclosure's barometer as
+  ``SCALED_PRESSURE``; IMU and magnetometer as ``SCALED_IMU2``.
+- A reading that is NaN is sent as the driver would: a float field carries NaN; an
+  integer message (``SCALED_IMU2``) is not sent while its reading is NaN.
+- ``STATUSTEXT`` longer than 50 characters in chunks with ``id`` and ``chunk_seq``.
+- ``VFR_HUD``, ``SYS_STATUS``, ``BATTERY_STATUS`` and ``SERVO_OUTPUT_RAW`` (PWM from
+  thrust), so a replay shows depth, heading, battery and thrusters.
+- The mode as flown: AUTO while the mission runs, GUIDED along the escape route,
+  then POSHOLD at the mission's end or SURFACE once the escape reaches open water;
+  a HEARTBEAT goes out at each change of mode as well as at its rate.
+
+Rates follow ArduSub's stream groups at :data:`RATES`; times start at :data:`EPOCH` so
+that the same seed gives the same file.
+"""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+
+from pierguard.mission.geo import to_geodetic
+from pierguard.sim.frames import ned_to_enu, rotation
+from pierguard.sim.run import MODES, SimRun
+from pierguard.sim.sensors import ATMOSPHERE
+from pierguard.sim.thrusters import electrical_power, thrust_share
+from pierguard.sim.vehicle import GRAVITY
+
+EPOCH = 1_767_225_600.0
+"""s: 2026-01-01T00:00:00Z, the start time written into logs."""
+RATES = {"HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "BATTERY_STATUS": 1.0, "ATTITUDE": 10.0, "VFR_HUD": 4.0,
+         "SCALED_IMU2": 25.0, "SCALED_PRESSURE": 5.0, "SCALED_PRESSURE2": 5.0, "LOCAL_POSITION_NED": 5.0,
+         "GLOBAL_POSITION_INT": 5.0, "SERVO_OUTPUT_RAW": 10.0}
+"""Hz of each message (ArduSub's SRn_EXTRA1, SRn_EXTRA2, SRn_EXT_STAT, SRn_RAW_SENS, SRn_POSITION, SRn_RC_CHAN)."""
+ARDUSUB_MODE = {"AUTO": 3, "GUIDED": 4, "SURFACE": 9, "POSHOLD": 16}
+"""ArduSub's custom mode numbers (``ArduSub/mode.h``)."""
+BATTERY_CAPACITY_AH = 18.0
+"""Ah: Blue Robotics' 14.8 V 18 Ah Li-ion pack."""
+CELLS = 4
+CELL_VOLTS = (3.0, 4.2)
+"""V per Li-ion cell empty and full; the pack's rest voltage is taken linear in the charge between them."""
+PACK_RESISTANCE = 0.03
+"""Ohm: an assumed internal resistance of the pack (its voltage sags by current x resistance)."""
+FIELD_NED = np.array([350.0, 0.0, 400.0])
+"""mG: the Earth's field model, north and down (350 mG horizontal, as the heading noise assumes; 49 degrees dip)."""
+SENSORS = 0x1 | 0x2 | 0x4 | 0x8 | 0x8000
+"""SYS_STATUS sensor bits present, enabled and healthy: 3D gyro, accelerometer, magnetometer, absolute pressure,
+motor outputs."""
+PWM_DEADBAND = 25.0
+PWM_SPAN = 400.0
+"""us: the T200 ESC's dead band around 1500 us and the span to full thrust (1100 .. 1900 us); thrust grows about
+as the square of the command beyond the dead band (Blue Robotics' published curve, approximated)."""
+TEXT_LENGTH = 50
+INT16 = 32767
+
+
+def _every(times: np.ndarray, rate: float) -> np.ndarray:
+    """Indices of the samples that start each 1/rate window."""
+    slots = np.floor(times * rate + 1e-9).astype(np.int64)
+    return np.flatnonzero(np.r_[True, np.diff(slots) > 0])
+
+
+def wrap(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
+def flown_modes(run: SimRun) -> list[str]:
+    """ArduSub's mode name at each sample (see the module notes)."""
+    names = {"mission": "AUTO", "escape": "GUIDED", "done": "POSHOLD" if run.outcome == "arrived" else "SURFACE"}
+    return [names[MODES[m]] for m in run.mode]
+
+
+def battery(run: SimRun) -> dict:
+    """Pack voltage (n,) V, current (n,) A, charge used (n,) Ah and state of charge (n,) 0..1 from the thrusters'
+    electrical power (the energy the summary reports)."""
+    power = electrical_power(run.state[:, 12:20])
+    energy_wh = np.r_[0.0, np.cumsum(power[:-1] * np.diff(run.time))] / 3600.0
+    nominal = CELLS * float(np.mean(CELL_VOLTS))
+    used = energy_wh / nominal
+    charge = np.clip(1.0 - used / BATTERY_CAPACITY_AH, 0.0, 1.0)
+    rest = CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * charge)
+    current = power / rest
+    return {"voltage": rest - current * PACK_RESISTANCE, "current": current, "used_ah": used, "charge": charge}
+
+
+def pwm(thrusts: np.ndarray) -> np.ndarray:
+    """T200 command (..., 8) us for thrusts (..., 8) N (see :data:`PWM_SPAN`)."""
+    share = np.clip(thrust_share(thrusts), 0.0, 1.0)
+    step = np.where(share > 0, PWM_DEADBAND + (PWM_SPAN - PWM_DEADBAND) * np.sqrt(share), 0.0)
+    return np.round(1500.0 + np.sign(thrusts) * step).astype(np.int64)
+
+
+def text_chunks(text: str, ident: int) -> list[tuple[bytes, int, int]]:
+    """``(text, id, chunk_seq)`` of a STATUSTEXT: one with id 0 when it fits, else 50-byte chunks sharing ``ident``,
+    the last shorter than 50 (an empty one follows a text of whole chunks) so a reader knows it ended."""
+    data = text.encode("ascii", "replace")
+    if len(data) <= TEXT_LENGTH:
+        return [(data, 0, 0)]
+    pieces = [data[k:k + TEXT_LENGTH] for k in range(0, len(data), TEXT_LENGTH)]
+    if len(pieces[-1]) == TEXT_LENGTH:
+        pieces.append(b"")
+    return [(piece, ident, k) for k, piece in enumerate(pieces)]
+
+
+def _int16(values) -> list[int]:
+    return [int(np.clip(round(float(v)), -INT16, INT16)) for v in values]
+
+
+def tlog_bytes(run: SimRun) -> bytes:
+    """The run as a MAVLink 2 telemetry log (see the module notes)."""
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    records: list[tuple[float, int, object]] = []
+    t, state, imu = run.time, run.state, run.imu
+    origin = run.route.origin
+    surface_z = float(origin.surface_z if origin is not None else run.settings.get("surface_z", 0.0))
+    depth = state[:, 2] + surface_z
+    rotations = np.array([rotation(*s[3:6]) for s in state])
+    velocity = np.einsum("nij,nj->ni", rotations, state[:, 6:9])
+    modes = flown_modes(run)
+    pack = battery(run)
+
+    def add(when: float, message) -> None:
+        records.append((float(when), len(records), message))
+
+    def boot(i: int) -> int:
+        return int(round(1000 * t[i]))
+
+    changes = np.flatnonzero(np.diff(run.mode)) + 1
+    for i in np.union1d(_every(t, RATES["HEARTBEAT"]), changes):  # and at each mode change, so the last one shows
+        add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                                       mavlink.MAV_MODE_FLAG_SAFETY_ARMED | mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                                       ARDUSUB_MODE[modes[i]], mavlink.MAV_STATE_ACTIVE))
+    for i in _every(t, RATES["SYS_STATUS"]):
+        add(t[i], mav.sys_status_encode(SENSORS, SENSORS, SENSORS, 0, int(round(pack["voltage"][i] * 1000)),
+                                        int(round(pack["current"][i] * 100)), int(round(100 * pack["charge"][i])),
+                                        0, 0, 0, 0, 0, 0))
+    for i in _every(t, RATES["BATTERY_STATUS"]):
+        cells = [int(round(pack["voltage"][i] * 1000))] + [65535] * 9
+        add(t[i], mav.battery_status_encode(0, mavlink.MAV_BATTERY_FUNCTION_ALL, mavlink.MAV_BATTERY_TYPE_LION,
+                                            INT16, cells, int(round(pack["current"][i] * 100)),
+                                            int(round(pack["used_ah"][i] * 1000)),
+                                            int(round(pack["used_ah"][i] * CELLS * np.mean(CELL_VOLTS) * 36)),
+                                            int(round(100 * pack["charge"][i]))))
+    for i in _every(t, RATES["ATTITUDE"]):
+        s = state[i]
+        add(t[i], mav.attitude_encode(boot(i), *map(float, wrap(s[3:6])), *map(float, s[9:12])))
+    for i in _every(t, RATES["VFR_HUD"]):
+        share = thrust_share(state[i, 12:20])
+        heading = int(np.degrees(state[i, 5]) % 360) % 360
+        speed = float(np.hypot(velocity[i, 0], velocity[i, 1]))
+        add(t[i], mav.vfr_hud_encode(speed, speed, heading, int(round(100 * min(share.max(), 1.0))),
+                                     float(-depth[i]), float(-velocity[i, 2])))
+    for i in _every(t, RATES["SCALED_IMU2"]):
+        if not np.all(np.isfinite(imu[i, :6])) or not np.isfinite(imu[i, 8]):
+            continue  # the driver sends no integer sample for a reading it does not have
+        acc = imu[i, :3] / GRAVITY * 1000.0
+        gyro = imu[i, 3:6] * 1000.0
+        measured = rotation(float(state[i, 3]), float(state[i, 4]), float(imu[i, 8]))
+        mag = measured.T @ FIELD_NED
+        add(t[i], mav.scaled_imu2_encode(boot(i), *_int16(acc), *_int16(gyro), *_int16(mag)))
+    for i in _every(t, RATES["SCALED_PRESSURE"]):
+        add(t[i], mav.scaled_pressure_encode(boot(i), ATMOSPHERE, 0.0, 2500))
+    for i in _every(t, RATES["SCALED_PRESSURE2"]):
+        add(t[i], mav.scaled_pressure2_encode(boot(i), float(imu[i, 6]), 0.0, 1500))
+    for i in _every(t, RATES["LOCAL_POSITION_NED"]):
+        add(t[i], mav.local_position_ned_encode(boot(i), float(state[i, 0]), float(state[i, 1]), float(depth[i]),
+                                                *map(float, velocity[i])))
+    for i in _every(t, RATES["SERVO_OUTPUT_RAW"]):
+        add(t[i], mav.servo_output_raw_encode(int(round(1e6 * t[i])) % 2**32, 0, *map(int, pwm(state[i, 12:20]))))
+    if origin is not None:
+        geodetic = to_geodetic(ned_to_enu(state[:, :3]), origin)
+        for i in _every(t, RATES["GLOBAL_POSITION_INT"]):
+            lat, lon, alt = geodetic[i]
+            heading = int(round(np.degrees(state[i, 5]) % 360 * 100)) % 36000
+            add(t[i], mav.global_position_int_encode(boot(i), int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                                     int(round(alt * 1000)), int(round(-depth[i] * 1000)),
+                                                     *_int16(velocity[i] * 100), heading))
+    for ident, event in enumerate(run.events, start=1):
+        severity = (mavlink.MAV_SEVERITY_CRITICAL if event.kind.startswith(("trigger", "contact"))
+                    else mavlink.MAV_SEVERITY_INFO if event.kind.startswith("camera") else mavlink.MAV_SEVERITY_WARNING)
+        for text, chunk_id, seq in text_chunks(f"{event.kind}: {event.message}", ident % 65536 or 1):
+            add(event.time, mav.statustext_encode(severity, text, chunk_id, seq))
+    records.sort(key=lambda r: (r[0], r[1]))
+    out = bytearray()
+    for when, _, message in records:
+        out += struct.pack(">Q", int(round((EPOCH + when) * 1e6))) + message.pack(mav)
+        mav.seq = (mav.seq + 1) % 256
+    return bytes(out)
