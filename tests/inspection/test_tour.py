@@ -8,7 +8,9 @@ import pytest
 from pierguard.collision.safemap import SafeMap
 from pierguard.inspection.tour import (
     DETOUR_PENALTY,
+    GAP_ROWS,
     LARGE_TOUR,
+    _prim,
     lkh,
     nearest_neighbour,
     one_tree_bound,
@@ -103,3 +105,25 @@ def test_a_large_tour_runs_with_capped_lkh_and_stays_near_the_lattice_optimum():
     order = lkh(costs, start=5)
     assert order[0] == 5 and sorted(order) == list(range(len(points)))
     assert len(points) - 1e-9 <= tour_length(costs, order) <= 1.02 * len(points)
+
+
+def test_the_bound_of_many_passes_equals_the_pairwise_loop_and_prim_equals_scipy():
+    from scipy.sparse.csgraph import minimum_spanning_tree
+
+    rng = np.random.default_rng(4)
+    m = GAP_ROWS + 45  # more than one block of rows
+    ends = [rng.uniform(0, 40, (1 if k % 3 == 0 else 2, 3)) for k in range(m)]
+    lengths = rng.uniform(0, 5, m)
+    gaps = np.zeros((m, m))
+    for i in range(m):
+        for j in range(m):
+            if i != j:
+                gaps[i, j] = min(np.linalg.norm(a - b) for a in ends[i] for b in ends[j])
+    assert pass_bound(ends, lengths) == pytest.approx(lengths.sum() + one_tree_bound(gaps), rel=1e-12)
+    weights = gaps + 1.0  # no zero weights off the diagonal (scipy reads zero as no edge)
+    np.fill_diagonal(weights, 0.0)
+    total, degree = _prim(weights)
+    tree = minimum_spanning_tree(weights).toarray()
+    assert total == pytest.approx(tree.sum(), rel=1e-12)
+    assert degree.sum() == 2 * (m - 1)
+    np.testing.assert_array_equal(degree, np.count_nonzero(tree + tree.T, axis=1))

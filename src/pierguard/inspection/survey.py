@@ -336,6 +336,8 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
     stops, which = _route(chosen, order, owner, points)
     paths = join_segments(safe, stops, join, jobs, progress)
     waypoints, yaw, tilt, capture, video = _assemble(paths, which, chosen)
+    if progress is not None:
+        progress("re-check and score", 0, 1)
     if not safe.path_free(waypoints):
         raise PierGuardError("the inspection tour failed the exact collision re-check; it is not returned")
     seen = rescore(safe, surface, camera, waypoints, yaw, tilt, capture, video)

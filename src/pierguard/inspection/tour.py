@@ -16,6 +16,8 @@ straight distances between passes, which no flown tour can beat.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
+from scipy.spatial.distance import cdist
 
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import NoPathError, PierGuardError
@@ -28,6 +30,8 @@ DETOUR_PENALTY = 12.0
 """m added to twice the distance of a blocked pair whose cost is not searched."""
 APART = 1.0e4
 """m added to every edge that would split a pass's two ends (:func:`order_passes`)."""
+GAP_ROWS = 256
+"""Passes whose gaps to all others :func:`pass_bound` measures at a time."""
 
 
 def transfer_costs(safe: SafeMap, points: np.ndarray, neighbours: int = NEIGHBOURS) -> np.ndarray:
@@ -43,12 +47,12 @@ def transfer_costs(safe: SafeMap, points: np.ndarray, neighbours: int = NEIGHBOU
     check_memory(40.0 * n * n, f"the costs between {n:,} tour points")
     if not np.all(safe.points_free(points)):
         raise PierGuardError("a tour point lies within the clearance of an obstacle")
-    euclid = np.linalg.norm(points[:, None] - points[None], axis=2)
-    a, b = np.triu_indices(n, 1)
-    free = np.zeros((n, n), dtype=bool)
-    free[a, b] = safe.segments_free(points[a], points[b])
-    free |= free.T
-    costs = np.where(free, euclid, np.inf)
+    euclid = cdist(points, points)
+    costs = np.full((n, n), np.inf)
+    for i in range(n - 1):  # row by row: no (n^2, 3) arrays of segment ends
+        j = np.arange(i + 1, n)
+        free = j[safe.segments_free(np.broadcast_to(points[i], (len(j), 3)), points[j])]
+        costs[i, free] = costs[free, i] = euclid[i, free]
     np.fill_diagonal(costs, 0.0)
     for i in range(n):
         blocked = np.flatnonzero(~np.isfinite(costs[i]))
@@ -88,10 +92,12 @@ def pass_bound(ends: list[np.ndarray], lengths: np.ndarray) -> float:
     the tour between them, each pair of passes (or points: ``ends[i]`` (1 or 2, 3)) costed at the straight distance
     between their nearest ends."""
     m = len(ends)
-    gaps = np.zeros((m, m))
-    for i in range(m):
-        for j in range(i + 1, m):
-            gaps[i, j] = gaps[j, i] = np.linalg.norm(ends[i][:, None] - ends[j][None], axis=2).min()
+    both = np.array([e[[0, -1]] for e in ends]).reshape(2 * m, 3)  # a point's two "ends" are itself twice
+    gaps = np.empty((m, m))
+    for k in range(0, m, GAP_ROWS):  # (rows, 2, m, 2) distances at a time
+        block = cdist(both[2 * k:2 * min(k + GAP_ROWS, m)], both).reshape(-1, 2, m, 2)
+        gaps[k:k + GAP_ROWS] = block.min(axis=(1, 3))
+    np.fill_diagonal(gaps, 0.0)
     return float(np.sum(lengths)) + one_tree_bound(gaps)
 
 
@@ -160,25 +166,29 @@ def lkh(costs: np.ndarray, start: int = 0, runs: int = 2) -> list[int]:
     return order[k:] + order[:k]
 
 
-def _prim(weights: np.ndarray) -> tuple[float, np.ndarray]:
+@njit(cache=True)
+def _prim(weights):
     """Minimum spanning tree of a dense symmetric matrix (m, m): its weight and each node's degree (m,)."""
-    m = len(weights)
-    inside = np.zeros(m, dtype=bool)
-    inside[0] = True
+    m = weights.shape[0]
+    inside = np.zeros(m, dtype=np.bool_)
     best = weights[0].copy()
     parent = np.zeros(m, dtype=np.int64)
     degree = np.zeros(m, dtype=np.int64)
+    inside[0] = True
     total = 0.0
     for _ in range(m - 1):
-        candidate = np.where(inside, np.inf, best)
-        v = int(np.argmin(candidate))
-        total += candidate[v]
+        v, low = -1, np.inf
+        for u in range(m):
+            if not inside[u] and best[u] < low:
+                v, low = u, best[u]
+        total += low
         degree[v] += 1
         degree[parent[v]] += 1
         inside[v] = True
-        closer = weights[v] < best
-        best = np.where(closer, weights[v], best)
-        parent = np.where(closer, v, parent)
+        for u in range(m):
+            if not inside[u] and weights[v, u] < best[u]:
+                best[u] = weights[v, u]
+                parent[u] = v
     return total, degree
 
 
