@@ -61,6 +61,8 @@ def test_a_fault_triggers_surfacing_and_is_logged(monkeypatch, capsys, files, pl
 @pytest.mark.parametrize("extra, message", [
     (["--fault", "gust@4"], "KIND@SECONDS"),
     (["--current", "nan", "0", "0"], "--current must be three finite numbers"),
+    (["--current", "100", "0", "0"], "--current 100 0 0: 100.00 m/s is beyond the 0.72 m/s"),
+    (["--current", "0", "0.75", "0"], "is beyond the 0.72 m/s"),
     (["--speed", "0"], "speed must lie in"),
     (["--speed", "3"], "speed must lie in"),
 ])

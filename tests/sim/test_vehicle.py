@@ -5,7 +5,7 @@ import pytest
 
 from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
 from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse, allocation_matrix
-from pierguard.sim.vehicle import BLUEROV2_HEAVY, SEAWATER_DENSITY, STATE_SIZE, VehicleParams, rk4
+from pierguard.sim.vehicle import BLUEROV2_HEAVY, SEAWATER_DENSITY, STATE_SIZE, VehicleParams, holdable_current, rk4
 
 ZERO3, ZERO6, ZERO8 = np.zeros(3), np.zeros(6), np.zeros(8)
 
@@ -117,3 +117,15 @@ def test_saturated_allocation_keeps_depth_and_attitude_and_scales_the_horizontal
     np.testing.assert_allclose(delivered[[0, 1, 5]], share * wrench[[0, 1, 5]], atol=1e-9)
     assert np.all(thrust <= FORWARD_LIMIT + 1e-9) and np.all(thrust >= -REVERSE_LIMIT - 1e-9)
     assert np.isclose(thrust.max(), FORWARD_LIMIT) or np.isclose(thrust.min(), -REVERSE_LIMIT)
+
+
+def test_the_holdable_current_is_where_the_weakest_heading_saturates():
+    # Across the current (sway, no linear damping) the four 45-degree horizontals push 4 cos(45) x the reverse
+    # limit (two run backwards and min-norm shares equally); along it (surge) the linear damping counts too.
+    push = 4 * np.cos(np.pi / 4) * REVERSE_LIMIT
+    sway = np.sqrt(push / 217.0)
+    surge = (-13.7 + np.sqrt(13.7**2 + 4 * 141.0 * push)) / (2 * 141.0)
+    assert sway < surge
+    for direction in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.6, -0.8, 0.0)):
+        assert holdable_current(np.array(direction)) == pytest.approx(sway, rel=2e-3)
+    assert holdable_current(np.array([0.0, 0.0, 1.0])) > sway  # four vertical thrusters against heave damping

@@ -32,7 +32,7 @@ from pierguard.sim.runner import MissionRunner
 from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMonitor
 from pierguard.sim.sensors import Sensors, specific_force
 from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse, electrical_power
-from pierguard.sim.vehicle import BLUEROV2_HEAVY, STATE_SIZE, VehicleParams, derivative, rk4
+from pierguard.sim.vehicle import BLUEROV2_HEAVY, STATE_SIZE, VehicleParams, derivative, holdable_current, rk4
 from pierguard.world.grid import OccupancyGrid
 
 PHYSICS_STEP = 0.01
@@ -230,6 +230,15 @@ class Camera:
                 "kind": np.array([r[4] for r in rows]), "video_s": self.video_s}
 
 
+def check_holdable(current: Current, vehicle: VehicleParams = BLUEROV2_HEAVY) -> None:
+    """Refuse a mean current stronger than the vehicle holds station against (:func:`holdable_current`)."""
+    mean = np.asarray(current.mean)
+    speed = float(np.linalg.norm(mean))
+    if speed > 0 and speed > (limit := holdable_current(enu_to_ned(mean), vehicle)):
+        raise SimError(f"--current {' '.join(f'{v:g}' for v in mean)}: {speed:.2f} m/s is beyond the {limit:.2f} m/s "
+                       "the vehicle's thrusters hold station against at every heading in that direction")
+
+
 def _load_kernels(model, x, inverse, gains, period) -> None:
     """Compile or load the loop's kernels before the clock starts (the real-time factor counts simulation only)."""
     zero3, zero6 = np.zeros(3), np.zeros(6)
@@ -272,6 +281,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     route.check(grid)
     rng = np.random.default_rng(rng)
     current = current or Current(gust_std=0.0)
+    check_holdable(current, vehicle)
     limits = limits or SafetyLimits()
     model = vehicle.model()
     inverse = allocation_inverse(vehicle.allocation)

@@ -198,3 +198,39 @@ def rk4(model, x, command, external, current, current_rate, dt, steps, damping_o
     return x
 
 
+
+
+HOLD_HEADINGS = 36
+"""Headings (every 10 degrees) at which :func:`holdable_current` asks the thrusters to hold station."""
+
+
+def holdable_current(direction: np.ndarray, params: VehicleParams = BLUEROV2_HEAVY) -> float:
+    """m/s: the strongest steady current along NED ``direction`` (3,) the vehicle holds station against, level, at
+    every heading (the mission sets the heading for the camera, not for the current).
+
+    Station keeping in a current ``c`` needs ``tau = C_A(nu_r) nu_r + D(nu_r) nu_r + g(0)`` with ``nu_r = -R^T c``
+    (the model's equation with ``nu = 0``); the speed is where the allocation first saturates, by bisection.
+    """
+    from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse
+
+    model = params.model()
+    inverse = allocation_inverse(params.allocation)
+    direction = np.asarray(direction, dtype=np.float64)
+    direction = direction / np.linalg.norm(direction)
+    gravity = restoring(model, 0.0, 0.0)
+
+    def held(speed: float) -> bool:
+        for yaw in np.linspace(0.0, 2 * np.pi, HOLD_HEADINGS, endpoint=False):
+            nu_r = np.zeros(6)
+            nu_r[:3] = -speed * (rotation(0.0, 0.0, yaw).T @ direction)
+            tau = coriolis_added(model, nu_r) + (model.linear + model.quadratic * np.abs(nu_r)) * nu_r + gravity
+            thrust, _ = allocate(inverse, tau, FORWARD_LIMIT, REVERSE_LIMIT)
+            if not np.allclose(model.allocation @ thrust, tau, atol=1e-6 * (1.0 + np.abs(tau).max())):
+                return False
+        return True
+
+    low, high = 0.0, 4.0
+    for _ in range(40):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if held(middle) else (low, middle)
+    return low
