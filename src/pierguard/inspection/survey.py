@@ -199,6 +199,8 @@ def join_segments(safe: SafeMap, stops: np.ndarray, join: Joiner, jobs: int | No
     paths: list[np.ndarray | None] = [np.array([a, b]) if ok else None for a, b, ok in zip(stops[:-1], stops[1:], straight)]
     todo = [i for i, p in enumerate(paths) if p is None]
     problems = [Problem.on(safe, stops[i], stops[i + 1]) for i in todo]
+    if progress is not None:
+        progress("segments", 0, len(todo))
     if problems:
         workers = 1 if jobs == 1 or len(problems) < 4 else jobs
         if workers == 1:
