@@ -78,8 +78,9 @@ def test_positions_count_from_the_surface_z_down_and_agree_with_the_global_altit
         depth = SURFACE - clean.position[i, 2]
         assert m.z == pytest.approx(depth, abs=1e-5)
         assert m.x == pytest.approx(clean.position[i, 1], abs=1e-5) and m.y == pytest.approx(clean.position[i, 0], abs=1e-5)
-    for m, g in zip(local, of(messages, "GLOBAL_POSITION_INT")):
-        assert g.relative_alt == pytest.approx(-1000 * m.z, abs=1.0) and 0 <= g.hdg < 36000
+    for g in of(messages, "GLOBAL_POSITION_INT"):
+        depth = SURFACE - clean.position[at(clean, g), 2]
+        assert g.relative_alt == pytest.approx(-1000 * depth, abs=1.0) and 0 <= g.hdg < 36000
     hud = of(messages, "VFR_HUD")
     assert all(0 <= h.heading < 360 and 0 <= h.throttle <= 100 for h in hud)
     assert hud[len(hud) // 2].alt == pytest.approx(-(SURFACE - clean.position[at(clean, local[len(local) // 2]), 2]), abs=0.2)
@@ -141,7 +142,25 @@ def test_the_battery_drains_by_the_energy_the_summary_reports(tmp_path, clean):
     used_wh = battery[-1].energy_consumed / 36.0  # hJ
     drawn = clean.energy / 3600.0 * (battery[-1]._timestamp - EPOCH) / clean.duration
     assert used_wh == pytest.approx(drawn, rel=0.05, abs=0.03)
-    assert all(b.voltages[0] == s.voltage_battery for b, s in zip(battery, status))
+    consumed = sum(s.current_battery / 100.0 for s in status[:-1]) / 3.6  # mAh: 1 s between reports
+    assert battery[-1].current_consumed == pytest.approx(consumed, rel=0.1)
+
+
+def test_the_depth_is_the_simulated_surface_s_even_when_the_geo_origin_puts_it_elsewhere(tmp_path):
+    run = simulate(pier(), Route(ROUTE, clearance=0.5, origin=GeoOrigin(22.42, 114.21, SURFACE - 1.0)), rng=3)
+    messages, _ = replay(tmp_path, run, "shifted")
+    for m, p in zip(of(messages, "LOCAL_POSITION_NED"), of(messages, "SCALED_PRESSURE2")):
+        bar30_depth = (p.press_abs - ATMOSPHERE) * 100.0 / (1025.0 * GRAVITY)
+        assert m.z == pytest.approx(SURFACE - run.position[at(run, m), 2], abs=1e-5)
+        assert m.z == pytest.approx(bar30_depth, abs=0.02)
+
+
+def test_imu_samples_are_the_simulated_readings_in_milli_units(tmp_path, clean):
+    messages, _ = replay(tmp_path, clean, "clean")
+    for m in of(messages, "SCALED_IMU2"):
+        reading = clean.imu[at(clean, m)]
+        np.testing.assert_allclose([m.xacc, m.yacc, m.zacc], reading[:3] / GRAVITY * 1000.0, atol=0.5 + 1e-9)
+        np.testing.assert_allclose([m.xgyro, m.ygyro, m.zgyro], reading[3:6] * 1000.0, atol=0.5 + 1e-9)
 
 
 def test_modes_as_flown_and_no_imu_sample_while_it_reads_nan(tmp_path, clean, escaped):
@@ -154,6 +173,11 @@ def test_modes_as_flown_and_no_imu_sample_while_it_reads_nan(tmp_path, clean, es
     assert modes[-1] == 9 and times[-1] == pytest.approx(escaped.duration)  # SURFACE once in open water
     imu = of(messages, "SCALED_IMU2")
     assert max(m.time_boot_ms for m in imu) < 8000
+    for m in of(messages, "SYS_STATUS"):  # gyro and accelerometer unhealthy while they read NaN
+        assert (m.onboard_control_sensors_health & 0x3 == 0) == (m._timestamp - EPOCH >= 8.0)
+    states = [(m.system_status, m._timestamp - EPOCH) for m in of(messages, "HEARTBEAT")]
+    assert all((status == 5) == (when >= 8.0) for status, when in states)  # CRITICAL (5) after the trigger
+    assert {status for status, _ in states} == {4, 5}
     assert len(imu) == int(np.floor(8.0 * RATES["SCALED_IMU2"] - 1e-9)) + 1
     clean_modes = {m.custom_mode for m in of(replay(tmp_path, clean, "clean")[0], "HEARTBEAT")}
     assert clean_modes == {3, 16} and clean.outcome == "arrived"  # AUTO, then POSHOLD at the end

@@ -120,12 +120,22 @@ def test_saturated_allocation_keeps_depth_and_attitude_and_scales_the_horizontal
 
 
 def test_the_holdable_current_is_where_the_weakest_heading_saturates():
-    # Across the current (sway, no linear damping) the four 45-degree horizontals push 4 cos(45) x the reverse
-    # limit (two run backwards and min-norm shares equally); along it (surge) the linear damping counts too.
+    # Level, a horizontal current c at angle a to the bow needs surge (13.7 + 141 |u|) u and sway 217 |v| v
+    # (u = c cos a, v = c sin a); the four 45-degree horizontals share them, the most loaded one carrying
+    # (|X| + |Y|) / (4 cos 45) and the one opposite it as much in reverse, so the reverse limit binds.
+    # (Munk's moment, the added-mass coupling, is left out of this hand figure: it is small at these speeds.)
+    angles = np.radians(np.arange(0.0, 90.0, 0.01))
     push = 4 * np.cos(np.pi / 4) * REVERSE_LIMIT
+
+    def load(c):
+        u, v = c * np.cos(angles), c * np.sin(angles)
+        return ((13.7 + 141.0 * u) * u + 217.0 * v * v).max()
+
+    low, high = 0.0, 2.0
+    for _ in range(50):
+        low, high = ((low + high) / 2, high) if load((low + high) / 2) <= push else (low, (low + high) / 2)
     sway = np.sqrt(push / 217.0)
-    surge = (-13.7 + np.sqrt(13.7**2 + 4 * 141.0 * push)) / (2 * 141.0)
-    assert sway < surge
+    assert low < sway  # the weakest heading is a few degrees off the beam, not the beam itself
     for direction in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.6, -0.8, 0.0)):
-        assert holdable_current(np.array(direction)) == pytest.approx(sway, rel=2e-3)
+        assert holdable_current(np.array(direction)) == pytest.approx(low, rel=1.5e-3)
     assert holdable_current(np.array([0.0, 0.0, 1.0])) > sway  # four vertical thrusters against heave damping

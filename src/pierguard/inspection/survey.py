@@ -194,13 +194,13 @@ def join_segments(safe: SafeMap, stops: np.ndarray, join: Joiner, jobs: int | No
                   progress: Progress | None = None) -> list[np.ndarray]:
     """Paths (list of (k, 3)) between consecutive ``stops``: straight where free, else ``join`` (in processes), each
     as it is written (:data:`DECIMALS`) and re-checked."""
+    if progress is not None:
+        progress("segments", 0, len(stops) - 1)
     stops = np.round(stops, DECIMALS)
     straight = [safe.robust_path_free(np.array([a, b]), ROUNDING) for a, b in zip(stops[:-1], stops[1:])]
     paths: list[np.ndarray | None] = [np.array([a, b]) if ok else None for a, b, ok in zip(stops[:-1], stops[1:], straight)]
     todo = [i for i, p in enumerate(paths) if p is None]
     problems = [Problem.on(safe, stops[i], stops[i + 1]) for i in todo]
-    if progress is not None:
-        progress("segments", 0, len(todo))
     if problems:
         workers = 1 if jobs == 1 or len(problems) < 4 else jobs
         if workers == 1:

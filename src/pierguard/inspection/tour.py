@@ -181,6 +181,8 @@ def _prim(weights):
         for u in range(m):
             if not inside[u] and best[u] < low:
                 v, low = u, best[u]
+        if v < 0:
+            raise ValueError("the weights leave part of the graph unreachable (inf or NaN)")
         total += low
         degree[v] += 1
         degree[parent[v]] += 1

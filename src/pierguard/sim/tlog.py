@@ -15,6 +15,8 @@ component 1, ``MAV_TYPE_SUBMARINE``), with ArduSub's conventions:
 - ``STATUSTEXT`` longer than 50 characters in chunks with ``id`` and ``chunk_seq``.
 - ``VFR_HUD``, ``SYS_STATUS``, ``BATTERY_STATUS`` and ``SERVO_OUTPUT_RAW`` (PWM from
   thrust), so a replay shows depth, heading, battery and thrusters.
+- HEARTBEAT's system status turns CRITICAL from the first safety trigger; SYS_STATUS
+  clears a sensor's health bit while it reads NaN or beyond its range.
 - The mode as flown: AUTO while the mission runs, GUIDED along the escape route,
   then POSHOLD at the mission's end or SURFACE once the escape reaches open water;
   a HEARTBEAT goes out at each change of mode as well as at its rate.
@@ -32,7 +34,7 @@ import numpy as np
 from pierguard.mission.geo import to_geodetic
 from pierguard.sim.frames import ned_to_enu, rotation
 from pierguard.sim.run import MODES, SimRun
-from pierguard.sim.sensors import ATMOSPHERE
+from pierguard.sim.sensors import ATMOSPHERE, PRESSURE_RANGE
 from pierguard.sim.thrusters import electrical_power, thrust_share
 from pierguard.sim.vehicle import GRAVITY
 
@@ -82,16 +84,36 @@ def flown_modes(run: SimRun) -> list[str]:
 
 
 def battery(run: SimRun) -> dict:
-    """Pack voltage (n,) V, current (n,) A, charge used (n,) Ah and state of charge (n,) 0..1 from the thrusters'
-    electrical power (the energy the summary reports)."""
+    """Pack voltage (n,) V, current (n,) A, charge used (n,) Ah, energy used (n,) Wh and state of charge (n,) 0..1
+    from the thrusters' electrical power (the energy the summary reports)."""
     power = electrical_power(run.state[:, 12:20])
-    energy_wh = np.r_[0.0, np.cumsum(power[:-1] * np.diff(run.time))] / 3600.0
-    nominal = CELLS * float(np.mean(CELL_VOLTS))
-    used = energy_wh / nominal
+    steps = np.diff(run.time)
+    n = len(power)
+    used, energy, voltage, current = (np.zeros(n) for _ in range(4))
+    for i in range(n):  # the charge drawn so far sets the rest voltage, the voltage the current for the power
+        if i:
+            used[i] = used[i - 1] + current[i - 1] * steps[i - 1] / 3600.0
+            energy[i] = energy[i - 1] + power[i - 1] * steps[i - 1] / 3600.0
+        charge = max(1.0 - used[i] / BATTERY_CAPACITY_AH, 0.0)
+        rest = CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * charge)
+        current[i] = power[i] / rest
+        voltage[i] = rest - current[i] * PACK_RESISTANCE
     charge = np.clip(1.0 - used / BATTERY_CAPACITY_AH, 0.0, 1.0)
-    rest = CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * charge)
-    current = power / rest
-    return {"voltage": rest - current * PACK_RESISTANCE, "current": current, "used_ah": used, "charge": charge}
+    return {"voltage": voltage, "current": current, "used_ah": used, "energy_wh": energy, "charge": charge}
+
+
+def health(reading: np.ndarray) -> int:
+    """SYS_STATUS health bits of one IMU row (9,): a sensor reading NaN or beyond its range is unhealthy."""
+    bits = SENSORS
+    if not np.all(np.isfinite(reading[3:6])):
+        bits &= ~0x1
+    if not np.all(np.isfinite(reading[:3])):
+        bits &= ~0x2
+    if not np.isfinite(reading[8]):
+        bits &= ~0x4
+    if not (np.isfinite(reading[6]) and PRESSURE_RANGE[0] <= reading[6] <= PRESSURE_RANGE[1]):
+        bits &= ~0x8
+    return bits
 
 
 def pwm(thrusts: np.ndarray) -> np.ndarray:
@@ -125,8 +147,8 @@ def tlog_bytes(run: SimRun) -> bytes:
     records: list[tuple[float, int, object]] = []
     t, state, imu = run.time, run.state, run.imu
     origin = run.route.origin
-    surface_z = float(origin.surface_z if origin is not None else run.settings.get("surface_z", 0.0))
-    depth = state[:, 2] + surface_z
+    surface_z = float(run.settings.get("surface_z", origin.surface_z if origin is not None else 0.0))
+    depth = state[:, 2] + surface_z  # the simulated surface, which the Bar30 reads from
     rotations = np.array([rotation(*s[3:6]) for s in state])
     velocity = np.einsum("nij,nj->ni", rotations, state[:, 6:9])
     modes = flown_modes(run)
@@ -139,12 +161,15 @@ def tlog_bytes(run: SimRun) -> bytes:
         return int(round(1000 * t[i]))
 
     changes = np.flatnonzero(np.diff(run.mode)) + 1
+    tripped = min((e.time for e in run.events if e.kind.startswith(("trigger", "contact"))), default=np.inf)
+    flags = (mavlink.MAV_MODE_FLAG_SAFETY_ARMED | mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+             | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED | mavlink.MAV_MODE_FLAG_GUIDED_ENABLED)
     for i in np.union1d(_every(t, RATES["HEARTBEAT"]), changes):  # and at each mode change, so the last one shows
-        add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                                       mavlink.MAV_MODE_FLAG_SAFETY_ARMED | mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
-                                       ARDUSUB_MODE[modes[i]], mavlink.MAV_STATE_ACTIVE))
+        status = mavlink.MAV_STATE_CRITICAL if t[i] >= tripped else mavlink.MAV_STATE_ACTIVE
+        add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, flags,
+                                       ARDUSUB_MODE[modes[i]], status))
     for i in _every(t, RATES["SYS_STATUS"]):
-        add(t[i], mav.sys_status_encode(SENSORS, SENSORS, SENSORS, 0, int(round(pack["voltage"][i] * 1000)),
+        add(t[i], mav.sys_status_encode(SENSORS, SENSORS, health(imu[i]), 0, int(round(pack["voltage"][i] * 1000)),
                                         int(round(pack["current"][i] * 100)), int(round(100 * pack["charge"][i])),
                                         0, 0, 0, 0, 0, 0))
     for i in _every(t, RATES["BATTERY_STATUS"]):
@@ -152,7 +177,7 @@ def tlog_bytes(run: SimRun) -> bytes:
         add(t[i], mav.battery_status_encode(0, mavlink.MAV_BATTERY_FUNCTION_ALL, mavlink.MAV_BATTERY_TYPE_LION,
                                             INT16, cells, int(round(pack["current"][i] * 100)),
                                             int(round(pack["used_ah"][i] * 1000)),
-                                            int(round(pack["used_ah"][i] * CELLS * np.mean(CELL_VOLTS) * 36)),
+                                            int(round(pack["energy_wh"][i] * 36)),
                                             int(round(100 * pack["charge"][i]))))
     for i in _every(t, RATES["ATTITUDE"]):
         s = state[i]
@@ -186,7 +211,7 @@ def tlog_bytes(run: SimRun) -> bytes:
             lat, lon, alt = geodetic[i]
             heading = int(round(np.degrees(state[i, 5]) % 360 * 100)) % 36000
             add(t[i], mav.global_position_int_encode(boot(i), int(round(lat * 1e7)), int(round(lon * 1e7)),
-                                                     int(round(alt * 1000)), int(round(-depth[i] * 1000)),
+                                                     int(round(alt * 1000)), int(round(-depth[i] * 1000)),  # home: surface
                                                      *_int16(velocity[i] * 100), heading))
     for ident, event in enumerate(run.events, start=1):
         severity = (mavlink.MAV_SEVERITY_CRITICAL if event.kind.startswith(("trigger", "contact"))

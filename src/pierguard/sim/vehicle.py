@@ -21,7 +21,14 @@ import numpy as np
 from numba import njit
 
 from pierguard.sim.frames import euler_rates, rotation
-from pierguard.sim.thrusters import THRUST_TIME_CONSTANT, allocation_matrix
+from pierguard.sim.thrusters import (
+    FORWARD_LIMIT,
+    REVERSE_LIMIT,
+    THRUST_TIME_CONSTANT,
+    allocate,
+    allocation_inverse,
+    allocation_matrix,
+)
 
 GRAVITY = 9.81
 """m/s^2."""
@@ -200,8 +207,21 @@ def rk4(model, x, command, external, current, current_rate, dt, steps, damping_o
 
 
 
-HOLD_HEADINGS = 36
-"""Headings (every 10 degrees) at which :func:`holdable_current` asks the thrusters to hold station."""
+HOLD_HEADINGS = 360
+"""Headings (every degree) at which :func:`holdable_current` asks the thrusters to hold station."""
+
+
+@njit(cache=True)
+def _held(model, inverse, direction, speed, yaws, gravity, forward_limit, reverse_limit):
+    """Whether the thrusters hold station, level, in a current ``speed * direction`` (NED) at every heading in ``yaws``."""
+    for yaw in yaws:
+        nu_r = np.zeros(6)
+        nu_r[:3] = -speed * (rotation(0.0, 0.0, yaw).T @ direction)
+        tau = coriolis_added(model, nu_r) + (model.linear + model.quadratic * np.abs(nu_r)) * nu_r + gravity
+        thrust, _ = allocate(inverse, tau, forward_limit, reverse_limit)
+        if np.max(np.abs(model.allocation @ thrust - tau)) > 1e-6 * (1.0 + np.max(np.abs(tau))):
+            return False
+    return True
 
 
 def holdable_current(direction: np.ndarray, params: VehicleParams = BLUEROV2_HEAVY) -> float:
@@ -211,25 +231,19 @@ def holdable_current(direction: np.ndarray, params: VehicleParams = BLUEROV2_HEA
     Station keeping in a current ``c`` needs ``tau = C_A(nu_r) nu_r + D(nu_r) nu_r + g(0)`` with ``nu_r = -R^T c``
     (the model's equation with ``nu = 0``); the speed is where the allocation first saturates, by bisection.
     """
-    from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse
-
     model = params.model()
     inverse = allocation_inverse(params.allocation)
     direction = np.asarray(direction, dtype=np.float64)
     direction = direction / np.linalg.norm(direction)
-    gravity = restoring(model, 0.0, 0.0)
+    yaws = np.linspace(0.0, 2 * np.pi, HOLD_HEADINGS, endpoint=False)
+    arguments = (yaws, restoring(model, 0.0, 0.0), FORWARD_LIMIT, REVERSE_LIMIT)
 
     def held(speed: float) -> bool:
-        for yaw in np.linspace(0.0, 2 * np.pi, HOLD_HEADINGS, endpoint=False):
-            nu_r = np.zeros(6)
-            nu_r[:3] = -speed * (rotation(0.0, 0.0, yaw).T @ direction)
-            tau = coriolis_added(model, nu_r) + (model.linear + model.quadratic * np.abs(nu_r)) * nu_r + gravity
-            thrust, _ = allocate(inverse, tau, FORWARD_LIMIT, REVERSE_LIMIT)
-            if not np.allclose(model.allocation @ thrust, tau, atol=1e-6 * (1.0 + np.abs(tau).max())):
-                return False
-        return True
+        return bool(_held(model, inverse, direction, speed, *arguments))
 
-    low, high = 0.0, 4.0
+    low, high = 0.0, 1.0
+    while held(high):  # no cap: grow the bracket until it fails
+        low, high = high, 2.0 * high
     for _ in range(40):
         middle = 0.5 * (low + high)
         low, high = (middle, high) if held(middle) else (low, middle)
