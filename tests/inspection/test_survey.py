@@ -140,3 +140,25 @@ def test_bad_patterns_are_refused_in_one_line(pier, safe, structure):
     with pytest.raises(PierGuardError, match="more than twice the camera's 1 m range"):
         lawnmower(safe, surface, structure, (0, 2), camera=Camera(min_range=0.5, max_range=1.0), launch=launch,
                   join=grid_join, standoff=0.8)
+
+
+def test_anchored_candidates_look_at_their_anchor_from_the_close_standoffs(pier, safe):
+    from pierguard.inspection.survey import CLOSE_SPREAD, CLOSE_STANDOFFS
+    from pierguard.inspection.viewpoints import candidates, look_angles
+
+    surface = default_targets(pier, find_structure(pier))
+    reach = safe.component(default_launch(safe))
+    anchor = int(np.argmax(surface.normals[:, 0]))  # a face looking along +x
+    views = candidates(safe, surface, Camera(), reach, np.random.default_rng(1), CLOSE_STANDOFFS,
+                       among=np.array([anchor]), spread=CLOSE_SPREAD, repeats=3)
+    assert len(views.positions) > 0
+    offset = views.positions - surface.centres[anchor]
+    along = offset @ surface.normals[anchor]
+    # Level candidates stand off along the normal at a close standoff; raised ones only add height.
+    assert np.all(np.isclose(along[:, None], np.array(CLOSE_STANDOFFS)[None], atol=2e-6).any(axis=1)
+                  | (offset[:, 2] > 0))
+    sideways = np.linalg.norm(offset - np.outer(along, surface.normals[anchor]), axis=1)
+    assert np.all(sideways <= CLOSE_SPREAD * np.sqrt(3) * max(CLOSE_STANDOFFS) * 1.5 + 1e-6)
+    yaw, tilt = look_angles(surface.centres[anchor] - views.positions)
+    np.testing.assert_allclose(np.cos(views.yaw - yaw), 1.0, atol=1e-9)  # positions are rounded to the micrometre
+    np.testing.assert_allclose(views.tilt, tilt, atol=1e-5)

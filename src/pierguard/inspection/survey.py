@@ -57,6 +57,14 @@ PASS_OVERHEAD_S = 6.0
 """s a pass costs besides its length: stopping at its ends, turning to the structure, the transfer's share."""
 STILL_STANDOFFS = (0.75, 1.25, 2.0)
 """m from the surface at which held stills are offered."""
+CLOSE_STANDOFFS = (0.6, 0.9, 1.4)
+"""m: standoffs of the second round of stills, anchored on what the first round and the passes do not see."""
+CLOSE_SPREAD = 0.8
+"""Sideways jitter of the second round, times the standoff (oblique views past clutter)."""
+CLOSE_REPEATS = 3
+"""Candidates per standoff and anchor in the second round."""
+CLOSE_ROUNDS = 2
+"""Rounds of close stills, each anchored on what the rounds before do not see."""
 STILL_HOLD_S = 5.0
 """s held at a still: turn, settle, shoot."""
 STILL_COST_S = 15.0
@@ -310,6 +318,20 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
     views = candidates(safe, surface, camera, reach, rng, STILL_STANDOFFS, progress)
     framed |= views.in_frustum
     stills = still_passes(views.positions, views.yaw, views.tilt, views.sees)
+    # More rounds anchored on what nothing sees yet: closer, more oblique, several tries each.
+    seen_so_far = np.zeros(len(surface), dtype=bool)
+    for p in offered + stills:
+        seen_so_far[p.sees] = True
+    for _ in range(CLOSE_ROUNDS):
+        if not np.any(~seen_so_far):
+            break
+        more = candidates(safe, surface, camera, reach, rng, CLOSE_STANDOFFS, progress, among=np.flatnonzero(~seen_so_far),
+                          spread=CLOSE_SPREAD, repeats=CLOSE_REPEATS)
+        framed |= more.in_frustum
+        found = still_passes(more.positions, more.yaw, more.tilt, more.sees)
+        for p in found:
+            seen_so_far[p.sees] = True
+        stills += found
     if not offered + stills:
         raise PierGuardError("no pass or viewpoint keeps the clearance near the targets; lower --clearance or move "
                              "the targets")

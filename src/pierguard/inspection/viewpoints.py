@@ -53,17 +53,20 @@ def look_angles(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def candidates(safe: SafeMap, surface: Surface, camera: Camera, reach: np.ndarray, rng: np.random.Generator,
-               standoffs=DEFAULT_STANDOFFS, progress: Progress | None = None) -> Viewpoints:
+               standoffs=DEFAULT_STANDOFFS, progress: Progress | None = None, among: np.ndarray | None = None,
+               spread: float = 0.25, repeats: int = 1) -> Viewpoints:
     """Sample candidate viewpoints in the water ``reach`` (nx, ny, nz) bool and compute what each sees (see the module
-    notes)."""
+    notes): anchored on elements ``among`` (indices; default all), ``repeats`` times each, with a sideways jitter of up
+    to ``spread`` times the standoff."""
     grid = safe.grid
     standoffs = np.asarray(standoffs, dtype=np.float64)
     if not len(standoffs) or not np.all(np.isfinite(standoffs)) or np.any(standoffs < camera.min_range) \
             or np.any(standoffs > camera.max_range):
         raise PierGuardError(f"--standoff values must lie within the camera's range {camera.min_range:g}..{camera.max_range:g} m")
-    anchors = rng.permutation(len(surface))[:MAX_SAMPLES]
+    pool = np.arange(len(surface)) if among is None else np.asarray(among, dtype=np.int64)
+    anchors = np.tile(rng.permutation(pool)[:MAX_SAMPLES // repeats], repeats)
     base = surface.centres[anchors][:, None, :] + surface.normals[anchors][:, None, :] * standoffs[None, :, None]
-    jitter = rng.uniform(-0.25, 0.25, base.shape) * standoffs[None, :, None]
+    jitter = rng.uniform(-spread, spread, base.shape) * standoffs[None, :, None]
     normals = np.broadcast_to(surface.normals[anchors][:, None, :], base.shape)
     jitter -= np.sum(jitter * normals, axis=2, keepdims=True) * normals  # sideways only
     level = (base + jitter).reshape(-1, 3)
