@@ -14,7 +14,7 @@ PierGuard recipe as ``pierguard inspect`` does):
   turns, energy, hull contacts, coverage re-scored from the flown camera poses;
 - planning time and the process's peak resident memory.
 
-    python benchmarks/inspection.py [--maps demo map2-1 ...] [--no-flight jetty-150m-0.1]
+    python benchmarks/inspection.py [--maps demo map2-1 ...] [--no-flight MAP ...] [--no-check MAP ...]
 
 A second table gives each stage's wall time and peak memory against map size.
 """
@@ -103,7 +103,7 @@ def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def measure(name: str, make, join, fly: bool = True) -> dict:
+def measure(name: str, make, join, fly: bool = True, check: bool = True) -> dict:
     stages = Stages()
     stages("generate")
     grid = make()
@@ -120,8 +120,11 @@ def measure(name: str, make, join, fly: bool = True) -> dict:
     planning = time.perf_counter() - began
     c = ins.report["coverage"]
     points, yaw, tilt = poses(ins)
-    independent = seen_by_any(grid.occupancy, grid.resolution, grid.origin, Cam(face_incidence=90.0), points, yaw, tilt,
-                              surface.voxels, surface.faces, fitted=surface.normals)
+    if check:
+        independent = seen_by_any(grid.occupancy, grid.resolution, grid.origin, Cam(face_incidence=90.0), points, yaw,
+                                  tilt, surface.voxels, surface.faces, fitted=surface.normals)
+    else:
+        independent = np.full(len(surface), np.nan)
     piles = surface.owner >= 0
     origin = GeoOrigin(22.3, 114.2, grid.surface_z)
     mission = Mission(ins.waypoints, origin, speed=ins.report["speed"], yaw=ins.yaw, tilt=ins.tilt,
@@ -150,9 +153,15 @@ def measure(name: str, make, join, fly: bool = True) -> dict:
             "workers_peak_mb": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0}
 
 
-def _measure_apart(name: str, fly: bool) -> dict:
+def _measure_apart(name: str, fly: bool, check: bool) -> dict:
     """One map in a fresh process, so the peak resident memory is that map's alone."""
-    return measure(name, MAPS[name], PlannedJoin(), fly)
+    return measure(name, MAPS[name], PlannedJoin(), fly, check)
+
+
+def _dashes(row: str) -> str:
+    """A table row with what was not measured said so, not printed as NaN."""
+    return (row.replace("nan / nan %", "not flown").replace("(nan %)", "(not run)").replace("| nan ", "| - ")
+            .replace("none (not flown)", "-"))
 
 
 def main(argv=None) -> int:
@@ -160,6 +169,9 @@ def main(argv=None) -> int:
     parser.add_argument("--maps", nargs="*", default=DEFAULT_MAPS, choices=list(MAPS))
     parser.add_argument("--no-flight", nargs="*", default=[], choices=list(MAPS), metavar="MAP",
                         help="maps planned and scored but not flown (the 0.1 m jetty's flight takes hours)")
+    parser.add_argument("--no-check", nargs="*", default=[], choices=list(MAPS), metavar="MAP",
+                        help="maps whose coverage is not re-checked by the independent visibility test (it is a "
+                             "Python brute force: an hour on the 0.1 m jetty)")
     args = parser.parse_args(argv)
     print("| map | piles found | pile surface seen (independent) | reachable | least-seen pile | mudline / mid / deck band "
           "| deck underside (independent) | flown: piles / all (planned all) | tour / bound | items (parts) | stills | "
@@ -170,16 +182,16 @@ def main(argv=None) -> int:
     for name in args.maps:
         # not a multiprocessing.Pool: its workers are daemons and may not start the tour's segment workers
         with ProcessPoolExecutor(1, mp_context=context) as pool:
-            r = pool.submit(_measure_apart, name, name not in args.no_flight).result()
+            r = pool.submit(_measure_apart, name, name not in args.no_flight, name not in args.no_check).result()
         results.append(r)
         bands = " / ".join(f"{100 * v:.1f}" for v in r["bands"].values())
-        print(f"| {r['map']} | {r['found']}/{r['placed']} | {100 * r['piles_seen']:.2f} % ({100 * r['piles_independent']:.2f} %) "
+        print(_dashes(f"| {r['map']} | {r['found']}/{r['placed']} | {100 * r['piles_seen']:.2f} % ({100 * r['piles_independent']:.2f} %) "
               f"| {100 * r['piles_reachable']:.2f} % | {r['worst']['number']}: {100 * r['worst']['seen']:.1f} % | {bands} % "
               f"| {100 * r['deck_seen']:.2f} % ({100 * r['deck_independent']:.2f} %) "
               f"| {100 * r['flown_piles']:.2f} / {100 * r['flown_all']:.2f} % ({100 * r['planned_all']:.2f} %) "
               f"| {r['over_bound']:.3f} | {r['items']} ({r['parts']}) | {r['stills']} | {r['video_min']:.1f} "
               f"| {r['flight_min']:.1f} | {r['energy_wh']:.0f} | {'CONTACT' if r['contact'] else 'none'} ({r['outcome']}) "
-              f"| {r['planning_s']:.0f} | {r['peak_mb']:.0f} |", flush=True)
+              f"| {r['planning_s']:.0f} | {r['peak_mb']:.0f} |"), flush=True)
     print(f"\nArduSub items per part at most {MAX_ITEMS}; flight times from the simulator (holds, turns and stops at "
           "every waypoint included).\n")
     names = list(dict.fromkeys(stage for r in results for stage, _, _ in r["stages"]))
