@@ -288,9 +288,14 @@ def test_a_region_computed_during_the_run_replays_with_switch_after():
 
     problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
     volume = np.ones(problem.grid.shape)
-    free = plan(problem, "pierguard", budget=Budget(max_iterations=3000), rng=2, heuristic=lambda: volume)
+    # When the worker thread's region is ready depends on the machine's load: a run too short for it to be ready
+    # never switches, so the budget grows until one does (the replay below is then exact whatever the load).
+    for iterations in (3000, 30000, 300000):
+        free = plan(problem, "pierguard", budget=Budget(max_iterations=iterations), rng=2, heuristic=lambda: volume)
+        if "deferred_samples" in free.metrics.sampler:
+            break
     switched = free.metrics.sampler["deferred_samples"]
-    again = [plan(problem, "pierguard", budget=Budget(max_iterations=3000), rng=2, heuristic=lambda: volume,
+    again = [plan(problem, "pierguard", budget=Budget(max_iterations=iterations), rng=2, heuristic=lambda: volume,
                   switch_after=switched) for _ in range(2)]
     assert np.array_equal(again[0].path, again[1].path) and np.array_equal(again[0].path, free.path)
     assert again[0].metrics.sampler["deferred_samples"] == switched and problem.checker.path_free(free.path)
