@@ -9,6 +9,7 @@ from sim.worlds import ROUTE, pier
 
 from pierguard.mission.geo import GeoOrigin
 from pierguard.sim import Fault, Route, simulate
+from pierguard.sim.battery import HOTEL_LOAD_W
 from pierguard.sim.frames import rotation
 from pierguard.sim.safety import Event
 from pierguard.sim.sensors import ATMOSPHERE
@@ -140,7 +141,8 @@ def test_the_battery_drains_by_the_energy_the_summary_reports(tmp_path, clean):
     assert all(0 <= r <= 100 for r in remaining) and remaining == sorted(remaining, reverse=True)
     assert all(13000 < s.voltage_battery < 16900 and s.current_battery >= 0 for s in status)
     used_wh = battery[-1].energy_consumed / 36.0  # hJ
-    drawn = clean.energy / 3600.0 * (battery[-1]._timestamp - EPOCH) / clean.duration
+    last = battery[-1]._timestamp - EPOCH
+    drawn = clean.energy / 3600.0 * last / clean.duration + HOTEL_LOAD_W * last / 3600.0  # thrusters and hotel load
     assert used_wh == pytest.approx(drawn, rel=0.05, abs=0.03)
     consumed = sum(s.current_battery / 100.0 for s in status[:-1]) / 3.6  # mAh: 1 s between reports
     assert battery[-1].current_consumed == pytest.approx(consumed, rel=0.1)

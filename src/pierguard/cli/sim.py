@@ -65,6 +65,10 @@ def simulate(
         out.print(f"camera: {summary['stills']} stills, {summary['video_s'] / 60:.1f} min of video; seen from the flown poses: "
                   f"{100 * flown['all']['seen']:.1f} % of all target surface, piles {100 * flown['pile_surface']['seen']:.1f} %, "
                   f"deck underside {100 * flown['deck_underside']['seen']:.1f} %")
+    out.print(f"battery: {summary['battery_energy_wh']:.0f} Wh (thrusters {summary['energy_wh']:.0f}, lights and "
+              f"electronics {summary['hotel_energy_wh']:.0f}), {100 * summary['battery_charge_end']:.0f} % charge left"
+              + ("; WARNING: this run draws into the pack's reserve: fly it in parts, changing the pack between"
+                 if summary["battery_exceeded"] else ""))
     if trigger:
         out.print(f"safety: {trigger['kind'].removeprefix('trigger:')} at {trigger['time']:.2f} s ({trigger['message']})")
     out.print("hull: no contact" if contact is None else

@@ -22,6 +22,7 @@ from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.progress import Progress
+from pierguard.sim.battery import battery_summary
 from pierguard.sim.current import Current
 from pierguard.sim.escape import EscapeError, escape_route
 from pierguard.sim.faults import SENSOR_FAULTS, Fault, external_wrench
@@ -176,6 +177,7 @@ class SimRun:
             "cross_track_rms_m": round(float(np.sqrt(np.mean(track**2))), 4),
             "cross_track_max_m": round(float(np.max(track)), 4),
             "energy_wh": round(self.energy / 3600.0, 4),
+            **battery_summary(self.time, electrical_power(self.state[:, 12:20])),
             "hull_contact": None if self.contact is None else {
                 "time": round(self.contact.time, 3), "position": [round(float(v), 3) for v in self.contact.position],
                 "voxel": list(self.contact.voxel), "outside_map": self.contact.outside},

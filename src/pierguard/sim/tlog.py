@@ -13,8 +13,8 @@ component 1, ``MAV_TYPE_SUBMARINE``), with ArduSub's conventions:
 - A reading that is NaN is sent as the driver would: a float field carries NaN; an
   integer message (``SCALED_IMU2``) is not sent while its reading is NaN.
 - ``STATUSTEXT`` longer than 50 characters in chunks with ``id`` and ``chunk_seq``.
-- ``VFR_HUD``, ``SYS_STATUS``, ``BATTERY_STATUS`` and ``SERVO_OUTPUT_RAW`` (PWM from
-  thrust), so a replay shows depth, heading, battery and thrusters.
+- ``VFR_HUD``, ``SYS_STATUS``, ``BATTERY_STATUS`` (:mod:`pierguard.sim.battery`) and
+  ``SERVO_OUTPUT_RAW`` (PWM from thrust), so a replay shows depth, heading, battery and thrusters.
 - HEARTBEAT's system status turns CRITICAL from the first safety trigger; SYS_STATUS
   clears a sensor's health bit while it reads NaN or beyond its range.
 - The mode as flown: AUTO while the mission runs, GUIDED along the escape route,
@@ -32,6 +32,7 @@ import struct
 import numpy as np
 
 from pierguard.mission.geo import to_geodetic
+from pierguard.sim.battery import HOTEL_LOAD_W, drain
 from pierguard.sim.frames import ned_to_enu, rotation
 from pierguard.sim.run import MODES, SimRun
 from pierguard.sim.sensors import ATMOSPHERE, PRESSURE_RANGE
@@ -46,13 +47,6 @@ RATES = {"HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "BATTERY_STATUS": 1.0, "ATTITUDE":
 """Hz of each message (ArduSub's SRn_EXTRA1, SRn_EXTRA2, SRn_EXT_STAT, SRn_RAW_SENS, SRn_POSITION, SRn_RC_CHAN)."""
 ARDUSUB_MODE = {"AUTO": 3, "GUIDED": 4, "SURFACE": 9, "POSHOLD": 16}
 """ArduSub's custom mode numbers (``ArduSub/mode.h``)."""
-BATTERY_CAPACITY_AH = 18.0
-"""Ah: Blue Robotics' 14.8 V 18 Ah Li-ion pack."""
-CELLS = 4
-CELL_VOLTS = (3.0, 4.2)
-"""V per Li-ion cell empty and full; the pack's rest voltage is taken linear in the charge between them."""
-PACK_RESISTANCE = 0.03
-"""Ohm: an assumed internal resistance of the pack (its voltage sags by current x resistance)."""
 FIELD_NED = np.array([350.0, 0.0, 400.0])
 """mG: the Earth's field model, north and down (350 mG horizontal, as the heading noise assumes; 49 degrees dip)."""
 SENSORS = 0x1 | 0x2 | 0x4 | 0x8 | 0x8000
@@ -84,22 +78,8 @@ def flown_modes(run: SimRun) -> list[str]:
 
 
 def battery(run: SimRun) -> dict:
-    """Pack voltage (n,) V, current (n,) A, charge used (n,) Ah, energy used (n,) Wh and state of charge (n,) 0..1
-    from the thrusters' electrical power (the energy the summary reports)."""
-    power = electrical_power(run.state[:, 12:20])
-    steps = np.diff(run.time)
-    n = len(power)
-    used, energy, voltage, current = (np.zeros(n) for _ in range(4))
-    for i in range(n):  # the charge drawn so far sets the rest voltage, the voltage the current for the power
-        if i:
-            used[i] = used[i - 1] + current[i - 1] * steps[i - 1] / 3600.0
-            energy[i] = energy[i - 1] + power[i - 1] * steps[i - 1] / 3600.0
-        charge = max(1.0 - used[i] / BATTERY_CAPACITY_AH, 0.0)
-        rest = CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * charge)
-        current[i] = power[i] / rest
-        voltage[i] = rest - current[i] * PACK_RESISTANCE
-    charge = np.clip(1.0 - used / BATTERY_CAPACITY_AH, 0.0, 1.0)
-    return {"voltage": voltage, "current": current, "used_ah": used, "energy_wh": energy, "charge": charge}
+    """The pack over the run (:func:`pierguard.sim.battery.drain`): the thrusters' power and the hotel load."""
+    return drain(run.time, electrical_power(run.state[:, 12:20]) + HOTEL_LOAD_W)
 
 
 def health(reading: np.ndarray) -> int:

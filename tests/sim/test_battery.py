@@ -1,0 +1,43 @@
+"""The pack model against its closed form, and the summary's flag when a run would draw into the reserve."""
+
+import numpy as np
+import pytest
+
+from pierguard.sim.battery import (
+    CAPACITY_AH,
+    CELL_VOLTS,
+    CELLS,
+    HOTEL_LOAD_W,
+    USABLE_SHARE,
+    battery_summary,
+    drain,
+    pack_energy_wh,
+)
+
+
+def charge_drawn(power, seconds):
+    """Ah drawn at constant power from full: V(Q) = CELLS (v0 + dv (1 - Q / C)), so the energy CELLS ((v0 + dv) Q -
+    dv Q^2 / (2 C)) equals power x time; the smaller root of that quadratic."""
+    v0, dv = CELL_VOLTS[0], CELL_VOLTS[1] - CELL_VOLTS[0]
+    a, b, c = CELLS * dv / (2 * CAPACITY_AH), -CELLS * (v0 + dv), power * seconds / 3600.0
+    return (-b - np.sqrt(b * b - 4 * a * c)) / (2 * a)
+
+
+def test_the_charge_drawn_at_constant_power_follows_the_closed_form():
+    time = np.arange(0.0, 3600.0 + 1e-9, 0.1)
+    pack = drain(time, np.full(len(time), 150.0))
+    assert pack["energy_wh"][-1] == pytest.approx(150.0 * time[-1] / 3600.0, rel=1e-9)
+    assert pack["used_ah"][-1] == pytest.approx(charge_drawn(150.0, time[-1]), rel=1e-4)
+    assert np.all(np.diff(pack["charge"]) < 0) and np.all(np.diff(pack["voltage"]) < 0)
+    assert pack["voltage"][0] == pytest.approx(CELLS * CELL_VOLTS[1] - 150.0 / (CELLS * CELL_VOLTS[1]) * 0.03)
+    assert charge_drawn(pack_energy_wh() * 3600.0, 1.0) == pytest.approx(CAPACITY_AH)  # all of it empties the pack
+
+
+def test_a_run_into_the_reserve_is_flagged_with_the_hotel_load_counted():
+    time = np.arange(0.0, 7200.0 + 1e-9, 1.0)
+    light = battery_summary(time, np.full(len(time), 20.0))
+    assert light["hotel_energy_wh"] == pytest.approx(2 * HOTEL_LOAD_W)
+    assert light["battery_energy_wh"] == pytest.approx(2 * (20.0 + HOTEL_LOAD_W), rel=1e-3)
+    assert not light["battery_exceeded"] and light["battery_charge_end"] > 1 - USABLE_SHARE
+    heavy = battery_summary(time, np.full(len(time), 120.0))  # 320 Wh over two hours: more than the whole pack
+    assert heavy["battery_exceeded"] and heavy["battery_charge_end"] < 1 - USABLE_SHARE
