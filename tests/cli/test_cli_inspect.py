@@ -24,6 +24,7 @@ def mission(pier):
 def test_inspect_export_simulate_and_view(monkeypatch, capsys, pier, mission):
     code, stdout, err = run(monkeypatch, capsys, "inspect", pier, "-o", mission, "--seed", 1, "--jobs", 1)
     assert code == 0, err
+    stdout_inspect = stdout
     document = json.loads(mission.read_text())
     assert document["kind"] == "inspection" and document["coverage"]["pile_surface"]["seen"] >= 0.98
     assert len(document["video"]) == len(document["waypoints"]) - 1 and any(document["video"])
@@ -56,6 +57,15 @@ def test_inspect_export_simulate_and_view(monkeypatch, capsys, pier, mission):
     assert summary["outcome"] == "arrived" and summary["hull_contact"] is None
     flown = summary["flown_coverage"]["all"]["seen"]
     assert flown == pytest.approx(document["coverage"]["all"]["seen"], abs=0.01)
+    # inspect flew the same items in still water: the same stops and camera actions, so the same stills, a flight
+    # as long within the gusts' effect, and the battery counting the thrusters and the hotel load
+    flight = document["flight"]
+    assert flight["outcome"] == "arrived" and flight["hull_contact"] is None and flight["stills"] == summary["stills"]
+    assert flight["flight_min"] * 60 == pytest.approx(flight["duration_s"], abs=0.3)  # minutes to two decimals
+    assert flight["duration_s"] == pytest.approx(summary["duration_s"], rel=0.02)
+    assert flight["battery_energy_wh"] == pytest.approx(flight["energy_wh"] + flight["hotel_energy_wh"], rel=0.01)
+    assert flight["flown_seen"]["all"] == pytest.approx(document["coverage"]["all"]["seen"], abs=0.01)
+    assert "flown in the simulator" in stdout_inspect
     code, _, err = run(monkeypatch, capsys, "view", pier, "--plan", mission, "-o", pier.parent / "m.html")
     assert code == 0, err
 

@@ -43,6 +43,7 @@ from pierguard.planners.api import plan as run_planner
 from pierguard.planners.registry import MODEL_FREE
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
+from pierguard.sim.flight import fly_mission
 from pierguard.sim.guidance import MAX_SPEED
 from pierguard.world.io import load_map
 
@@ -103,6 +104,9 @@ def inspect(
     clearance: ClearanceOpt = None,
     seed: Annotated[int, typer.Option(help="Seed of the still-viewpoint sampling.")] = 0,
     jobs: Annotated[int, typer.Option(help="Processes planning tour segments (0: all cores).")] = 0,
+    fly: Annotated[bool, typer.Option("--fly/--no-fly", help="Fly the mission once in the simulator (still water, as "
+                                                             "ArduSub runs its items) and report its flight time, "
+                                                             "energy and battery.")] = True,
 ) -> None:
     """Plan an inspection mission: video passes that see every pile and the deck underside, in a short safe tour."""
     grid = load_map(map_path)
@@ -151,8 +155,13 @@ def inspect(
                                              standoff=standoff, depths=depths, jobs=jobs_option(jobs))
     document = {**result.to_document(), "pattern": pattern.value, "speed": speed,
                 **plan_record(grid, start, start, clearance_m, source, str(map_path))}
+    if fly:
+        with progress_bar() as bar:
+            document["flight"] = fly_mission(grid, document, progress=bar_callback(bar))
     atomic_write_text(output, json.dumps(document, indent=1) + "\n")
     _summary(result, pattern.value)
+    if fly:
+        _flight_summary(document["flight"])
     out.print(f"wrote {output}")
 
 
@@ -184,8 +193,18 @@ def _summary(result, pattern: str) -> None:
         out.print(f"least seen pile: {worst['number']} at {100 * worst['seen']:.1f} % (reachable {100 * worst['reachable']:.1f} %)")
     if "lower_bound_m" in report:
         out.print(f"tour {report['length_m']:.0f} m: {report['length_over_bound']:.3f}x the lower bound "
-                  f"({report['lower_bound_m']:.0f} m); about {report['flight_time_estimate_min']:.0f} min at "
+                  f"({report['lower_bound_m']:.0f} m); estimated {report['flight_time_estimate_min']:.0f} min at "
                   f"{report['speed']:g} m/s; planned in {report['planning_s']:.1f} s")
+
+
+def _flight_summary(flight: dict) -> None:
+    out.print(f"flown in the simulator: {flight['flight_min']:.1f} min ({flight['outcome']}), {flight['stills']} stills, "
+              f"{flight['video_s'] / 60:.1f} min of video; battery {flight['battery_energy_wh']:.0f} Wh, "
+              f"{100 * flight['battery_charge_end']:.0f} % left"
+              + ("; it draws into the pack's reserve: fly the exported parts with a fresh pack as needed"
+                 if flight["battery_exceeded"] else ""))
+    if flight["hull_contact"] is not None:
+        out.print(f"WARNING: the simulated hull touched an obstacle at {flight['hull_contact']['time']:.1f} s")
 
 
 def _mask(path: Path) -> np.ndarray:

@@ -27,7 +27,7 @@ from pierguard.mission.formats import MISSION_SUFFIXES, read_mission_file
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED, Mission
 from pierguard.mission.plan_io import check_plan_fits, read_plan
-from pierguard.sim.run import Route
+from pierguard.sim.run import Route, simulate
 from pierguard.world.grid import OccupancyGrid
 
 
@@ -71,26 +71,49 @@ def load_flight(path: Path, grid: OccupancyGrid, origin: GeoOrigin, speed: float
         document = read_plan(path)
         if "start" in document:
             check_plan_fits(grid, document, str(path))
-        if document.get("kind") != "inspection":
-            route = Route.from_document(document, speed if speed is not None else DEFAULT_SPEED)
-            return Flight(route, None, 0.2, Camera())
-        mission = Mission.from_plan(document, origin, **({"speed": speed} if speed is not None else {}))
-        mission = mission.checked(SafeMap(grid, float(document.get("clearance", clearance))))
-        camera = Camera(**document["camera"]) if isinstance(document.get("camera"), dict) else Camera()
-        items, radius = mission_items(mission), acceptance_radius(mission)
-        speed_ms, clearance = mission.speed, float(document.get("clearance", clearance))
-    elif suffix in MISSION_SUFFIXES:
+        return flight_of(document, grid, origin, speed, clearance, path.stem)
+    if suffix in MISSION_SUFFIXES:
         _, items, parameters = read_mission_file(path)
         radius = parameters.get("WPNAV_RADIUS", 200.0) / 100.0
         speed_ms = speed if speed is not None else parameters.get("WPNAV_SPEED", 100.0 * DEFAULT_SPEED) / 100.0
-        camera = Camera()
-    else:
-        raise PierGuardError(f"{path}: fly a plan or mission .json, or an exported mission ({', '.join(MISSION_SUFFIXES)})")
+        return _items_flight(items, origin, radius, speed_ms, clearance, path.stem, Camera())
+    raise PierGuardError(f"{path}: fly a plan or mission .json, or an exported mission ({', '.join(MISSION_SUFFIXES)})")
+
+
+def flight_of(document: dict, grid: OccupancyGrid, origin: GeoOrigin, speed: float | None, clearance: float,
+              name: str = "mission") -> Flight:
+    """The flight of a plan or inspection mission document (the JSON ``plan`` and ``inspect`` write), checked against
+    ``grid``: an inspection through the ArduSub items its export would carry."""
+    if document.get("kind") != "inspection":
+        route = Route.from_document(document, speed if speed is not None else DEFAULT_SPEED)
+        return Flight(route, None, 0.2, Camera())
+    mission = Mission.from_plan(document, origin, **({"speed": speed} if speed is not None else {}))
+    mission = mission.checked(SafeMap(grid, float(document.get("clearance", clearance))))
+    camera = Camera(**document["camera"]) if isinstance(document.get("camera"), dict) else Camera()
+    return _items_flight(mission_items(mission), origin, acceptance_radius(mission), mission.speed,
+                         float(document.get("clearance", clearance)), name, camera)
+
+
+def _items_flight(items, origin: GeoOrigin, radius: float, speed: float, clearance: float, name: str,
+                  camera: Camera) -> Flight:
     plan = interpret(items, origin)
     first = plan.targets[0]
-    route = Route(np.vstack([first, plan.targets]) if len(plan.targets) == 1 else plan.targets, None, speed_ms,
-                  clearance, path.stem, origin)
+    route = Route(np.vstack([first, plan.targets]) if len(plan.targets) == 1 else plan.targets, None, speed,
+                  clearance, name, origin)
     return Flight(route, plan, radius, camera)
+
+
+def fly_mission(grid: OccupancyGrid, document: dict, progress=None) -> dict:
+    """An inspection mission document flown once in still water as ArduSub runs its items (seed 0): the figures a
+    mission reports of its flight (JSON-ready)."""
+    flight = flight_of(document, grid, origin_of(grid, None, None, None), None, float(document["clearance"]))
+    run = simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=0, progress=progress)
+    summary = run.summary()
+    flown = flown_coverage(grid, run, flight.camera, flight.route.clearance)
+    keep = ("outcome", "duration_s", "energy_wh", "hotel_energy_wh", "battery_energy_wh", "battery_charge_end",
+            "battery_exceeded", "hull_contact", "stills", "video_s")
+    return {**{k: summary[k] for k in keep}, "flight_min": round(run.duration / 60.0, 2),
+            "flown_seen": {k: round(float(flown[k]["seen"]), 5) for k in ("all", "pile_surface", "deck_underside")}}
 
 
 def flown_coverage(grid: OccupancyGrid, run, camera: Camera, clearance: float) -> dict:
