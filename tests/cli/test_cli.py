@@ -200,3 +200,25 @@ def test_crop_writes_the_box_as_3dmap_and_refuses_a_box_outside(monkeypatch, cap
     assert held.occupancy[0].all() and not held.occupancy[1:].any()  # the wall at x = 5 lies beyond the box
     code, _, err = run(monkeypatch, capsys, "crop", room, "-o", target, "--lo", 2, 1, 0, "--shape", 50, 6, 4)
     assert "does not lie inside" in one_line_error(code, err)
+
+
+def test_the_command_index_is_each_module_s_own_and_help_imports_none_of_them():
+    import importlib
+
+    from pierguard.cli import AREAS, INDEX
+
+    found = {}
+    for area in AREAS:
+        module = importlib.import_module(f"pierguard.cli.{area}")
+        for name, command in module.COMMANDS.items():
+            found[name] = (area, command.__doc__.strip().splitlines()[0])
+        for name, group in getattr(module, "GROUPS", {}).items():
+            found[name] = (area, group.info.help)
+    assert found == INDEX and list(found) == list(INDEX)  # the same commands, areas, help and order
+    probe = ("import sys\nfrom pierguard.cli import main\nsys.argv = ['pierguard', '--help']\ntry:\n    main()\n"
+             "except SystemExit:\n    pass\nprint(' '.join(sorted(m for m in sys.modules if m.startswith('pierguard.'))))")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    loaded = set(done.stdout.split()[-1000:])
+    assert done.returncode == 0 and "inspect" in done.stdout
+    assert not loaded & {f"pierguard.cli.{area}" for area in AREAS}
+    assert not loaded & {"pierguard.problems.generate", "pierguard.planners.api", "pierguard.collision.safemap"}

@@ -11,30 +11,95 @@ line on standard error.
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 
 import typer
+from typer.core import TyperGroup
 
-from pierguard.cli import bench, inspect, learn, maps, mission, plan, sim, view
-from pierguard.cli.common import err, error, note_cache_state
 from pierguard.errors import PierGuardError
 
-AREAS = (maps, plan, learn, bench, inspect, mission, sim, view)
-"""The command modules, in the order ``--help`` lists them."""
+AREAS = ("maps", "plan", "learn", "bench", "inspect", "mission", "sim", "view")
+"""The command modules (``pierguard.cli.<area>``), in the order ``--help`` lists them."""
+INDEX = {
+    "generate": ("maps", "Generate a seeded scene and save it."),
+    "info": ("maps", "Print a map's size, resolution, occupancy and free volume."),
+    "import": ("maps", "Import a scan of a pier (mesh, point cloud, OctoMap or .3dmap) into a voxel map of its water."),
+    "crop": ("maps", "Cut a box of voxels out of a map (a region of a survey, a crop of a Moving AI map) and save it."),
+    "georef": ("maps", "Attach a WGS84 origin and a surface datum to a map; plans on it carry them into missions."),
+    "astar": ("plan", "Grid A* (26-connected, no corner cutting): the voxel path, exact to the grid."),
+    "plan": ("plan", "Plan a collision-free path with a sampling planner."),
+    "planners": ("plan", "List the planners with a one-line description and citation each, and the default."),
+    "problems": ("plan", "Sample start/goal pairs in free space with clearance."),
+    "demo": ("plan", "The main job: build the demo pier, plan across it, write the path, a summary and a 3D view."),
+    "train": ("learn", "Train the heuristic network, evaluating and exporting ONNX after every epoch."),
+    "calibrate": ("learn", "Choose the region threshold on validation problems, write it into the model, measure the "
+                           "test split."),
+    "dataset": ("learn", "Build and check labelled datasets."),
+    "bench": ("bench", "Run problems x planners x seeds of a suite (resumable); write its tables, boxplots and "
+                       "convergence curves."),
+    "ablation": ("bench", "Train the BCE, path-weighted, Hausdorff and total-loss variants, plan with each and with no "
+                          "region, and print"),
+    "inspect": ("inspect", "Plan an inspection mission: video passes that see every pile and the deck underside, in a "
+                           "short safe tour."),
+    "export": ("mission", "Export a planned path or inspection as a mission for ArduSub, QGroundControl or ROS, "
+                          "re-checked on its map."),
+    "simulate": ("sim", "Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs."),
+    "plot-imu": ("sim", "Plot accelerometer and gyroscope time series (three axes each) of a run or a vehicle log."),
+    "view": ("view", "Write an interactive 3D view of a map, its heuristic region, the trees, the path and a "
+                     "simulated run."),
+}
+"""Command -> (its area module, the first line of its help): ``--help`` lists commands from here, and a command's
+module is imported only when that command runs (a test keeps this table equal to the modules' own)."""
+HELP = "PierGuard: plan fast, safe, collision-free 3D paths under coastal piers."
 
-app = typer.Typer(
-    help="PierGuard: plan fast, safe, collision-free 3D paths under coastal piers.",
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    rich_markup_mode=None,
-    add_completion=False,
-)
-for area in AREAS:
-    for name, command in area.COMMANDS.items():
-        app.command(name)(command)
-    for name, group in getattr(area, "GROUPS", {}).items():
-        app.add_typer(group, name=name)
+
+def area_command(name: str):
+    """The command (or group) ``name`` as Typer builds it from its area module's ``COMMANDS`` or ``GROUPS``."""
+    module = importlib.import_module(f"pierguard.cli.{INDEX[name][0]}")
+    if name in getattr(module, "GROUPS", {}):
+        command = typer.main.get_group(module.GROUPS[name])
+    else:
+        single = typer.Typer(pretty_exceptions_enable=False, rich_markup_mode=None, add_completion=False)
+        single.command(name)(module.COMMANDS[name])
+        command = typer.main.get_command(single)
+    command.name = name
+    return command
+
+
+def short_help(text: str, width: int) -> str:
+    """The first sentence of ``text``, cut at a word to ``width`` characters with '...' (as ``--help`` lists them)."""
+    sentence = text.split(". ")[0].rstrip(".")
+    if len(sentence) <= width:
+        return sentence
+    return sentence[:width - 3].rsplit(" ", 1)[0] + "..."
+
+
+class LazyCommands(TyperGroup):
+    """The command line's top level: every command listed from :data:`INDEX`, each module imported when used."""
+
+    def list_commands(self, ctx) -> list[str]:
+        return list(INDEX)
+
+    def get_command(self, ctx, name: str):
+        return area_command(name) if name in INDEX else None
+
+    def format_commands(self, ctx, formatter) -> None:
+        width = max(formatter.width - 6 - max(len(name) for name in INDEX), 20)
+        with formatter.section("Commands"):
+            formatter.write_dl([(name, short_help(text, width)) for name, (_, text) in INDEX.items()])
+
+
+app = typer.Typer(cls=LazyCommands, help=HELP, no_args_is_help=True, pretty_exceptions_enable=False,
+                  rich_markup_mode=None, add_completion=False)
+"""The ``pierguard`` command: its commands come from :data:`INDEX`."""
+
+
+@app.callback()
+def _top() -> None:
+    """PierGuard: plan fast, safe, collision-free 3D paths under coastal piers."""
+
 
 EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io", "pyoctomap": "io",
           "matplotlib": "viz", "ompl": "bench"}
@@ -46,9 +111,11 @@ CRASH = 3
 
 def main() -> None:
     """Entry point: run the app and turn library errors into one-line messages."""
+    from pierguard.cli.common import err, error, note_cache_state  # here, so that --help imports no planning code
+
     note_cache_state()
     try:
-        app()
+        app(prog_name="pierguard")
     except ModuleNotFoundError as exc:
         extra = EXTRAS.get((exc.name or "").split(".")[0])
         if extra is None:

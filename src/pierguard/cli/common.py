@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
 import numpy as np
 import typer
@@ -14,8 +14,10 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from pierguard._numba_cache import kernels_cached
 from pierguard.errors import PierGuardError
-from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
-from pierguard.world.grid import OccupancyGrid
+
+if TYPE_CHECKING:
+    from pierguard.problems.problem import Problem
+    from pierguard.world.grid import OccupancyGrid
 
 out = Console(soft_wrap=True)
 err = Console(stderr=True, soft_wrap=True)
@@ -55,6 +57,8 @@ def fail(message: str, code: int = 2) -> None:
 
 def clearance_of(grid: OccupancyGrid, option: float | None) -> tuple[float, str]:
     """The clearance to plan with and where it came from: the option, the map's record, or the default."""
+    from pierguard.problems.problem import DEFAULT_CLEARANCE
+
     if option is not None:
         if not np.isfinite(option) or option < 0:
             raise PierGuardError(f"--clearance must be a non-negative number of metres, got {option:g}")
@@ -72,6 +76,8 @@ def compiling_notice() -> None:
 
 def problem_from(grid: OccupancyGrid, start: Point, goal: Point, clearance: float | None, voxel: bool) -> Problem:
     """The validated problem the options name (``--voxel`` reads voxel indices); the clearance's source is in its metadata."""
+    from pierguard.problems.problem import Problem
+
     clearance, source = clearance_of(grid, clearance)
     points = np.array([start, goal], dtype=np.float64)
     if voxel:
