@@ -101,13 +101,15 @@ def in_view(camera: Camera, position: np.ndarray, yaw: float, tilt: float, centr
 
 
 def seen(camera: Camera, sight: SafeMap, position: np.ndarray, yaw: float, tilt: float,
-         centres: np.ndarray, normals: np.ndarray, faces: np.ndarray, resolution: float) -> np.ndarray:
+         centres: np.ndarray, normals: np.ndarray, faces: np.ndarray, resolution: float,
+         framed: np.ndarray | None = None) -> np.ndarray:
     """Visibility (n,) bool: in view and with a clear sight line; ``sight`` checks on the raw map (clearance 0).
 
     ``normals`` are the surface normals (the incidence test) and ``faces`` the voxel faces' axis normals (the camera
     must lie in front of the face); the sight line ends a quarter voxel off the face, inside the free voxel it borders.
+    ``framed`` is :func:`in_view`'s answer for the same pose where the caller has it.
     """
-    visible = in_view(camera, position, yaw, tilt, centres, normals, faces)
+    visible = in_view(camera, position, yaw, tilt, centres, normals, faces) if framed is None else framed.copy()
     index = np.flatnonzero(visible)
     if len(index):
         ends = centres[index] + 0.25 * resolution * faces[index]

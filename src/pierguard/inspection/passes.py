@@ -105,10 +105,10 @@ class Scorer:
             near = np.asarray(self.tree.query_ball_point(position, self.camera.max_range), dtype=np.int64)
             if not len(near):
                 continue
-            framed.append(near[in_view(self.camera, position, yaw, tilt, s.centres[near], s.normals[near],
-                                       s.faces[near])])
+            view = in_view(self.camera, position, yaw, tilt, s.centres[near], s.normals[near], s.faces[near])
+            framed.append(near[view])
             found.append(near[seen(self.camera, self.safe.sight, position, yaw, tilt, s.centres[near],
-                                   s.normals[near], s.faces[near], self.safe.grid.resolution)])
+                                   s.normals[near], s.faces[near], self.safe.grid.resolution, framed=view)])
         join = (lambda parts: np.unique(np.concatenate(parts)) if parts else np.empty(0, np.int64))
         return join(found), join(framed)
 
