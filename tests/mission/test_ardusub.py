@@ -6,7 +6,7 @@ import pytest
 from pymavlink import mavwp
 
 from pierguard.mission.ardusub import MAX_ITEMS, SETTLE_S, interpret, mission_items, split
-from pierguard.mission.formats import export
+from pierguard.mission.formats import export, written_files
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import Mission, MissionError
 
@@ -103,6 +103,8 @@ def test_a_long_mission_is_split_into_parts_that_each_fit(tmp_path):
     written = export(mission, "wpl", tmp_path / "long.waypoints")
     assert written.name == "long-1.waypoints" and (tmp_path / "long.param").exists()
     assert len(list(tmp_path.glob("long-*.waypoints"))) == len(parts)
+    assert sorted(written_files(mission, "wpl", tmp_path / "long.waypoints")) == sorted(tmp_path.iterdir())
+    assert written_files(mission, "csv", tmp_path / "long.csv") == [tmp_path / "long.csv"]
 
 
 def test_a_waypoint_at_the_surface_is_refused():

@@ -11,7 +11,8 @@ import typer
 from pierguard.cli.common import out
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
-from pierguard.mission.formats import EXPORTERS, FORMATS
+from pierguard.mission.ardusub import MAX_ITEMS
+from pierguard.mission.formats import EXPORTERS, FORMATS, written_files
 from pierguard.mission.formats import export as write_mission
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_ACCEPTANCE, DEFAULT_SPEED, MAX_SPEED, MIN_LEG, Mission
@@ -54,10 +55,16 @@ def export(
     mission = Mission.from_plan(plan, origin, **options)
     safe = SafeMap(grid, float(plan.get("clearance", DEFAULT_CLEARANCE)))
     checked = mission.checked(safe)
-    written = write_mission(checked, fmt.value, output)
+    write_mission(checked, fmt.value, output)
+    files = written_files(checked, fmt.value, output)
     merged = len(mission.waypoints) - len(checked.waypoints)
-    out.print(f"wrote {written} ({fmt.value}, {len(checked.waypoints)} waypoints"
-              + (f", {merged} within {MIN_LEG:g} m of the one before merged" if merged else "") + ")")
+    detail = (f"{fmt.value}, {len(checked.waypoints)} waypoints"
+              + (f", {merged} within {MIN_LEG:g} m of the one before merged" if merged else ""))
+    if len(files) > 2:  # parts and the .param file
+        out.print(f"wrote {files[0]} .. {files[-2].name} ({len(files) - 1} parts of at most {MAX_ITEMS} items, each "
+                  f"starting where the last ended; {detail}) and {files[-1].name}: load the .param file first")
+    else:
+        out.print(f"wrote {' and '.join(str(f) for f in files)} ({detail})")
 
 
 def _map_of(plan: dict, given: Path | None) -> Path:

@@ -261,13 +261,19 @@ def ardusub_parts(mission: Mission) -> tuple[Item, list[list[Item]], dict[str, f
     return _home(mission), split(items), vehicle_parameters(mission, acceptance_radius(mission))
 
 
+def part_names(destination: Path, count: int) -> list[Path]:
+    """``destination`` for one part, else ``NAME-1.ext`` .. ``NAME-count.ext`` beside it."""
+    if count == 1:
+        return [destination]
+    return [destination.with_name(f"{destination.stem}-{k}{destination.suffix}") for k in range(1, count + 1)]
+
+
 def write_ardusub(render: Callable[[Mission, Item, list[Item]], str]) -> Callable[[Mission, Path], Path]:
     """A writer of ArduSub missions: the mission (or its parts, ``NAME-1.ext``, ...) and ``NAME.param`` beside it."""
 
     def write(mission: Mission, destination: Path) -> Path:
         home, parts, parameters = ardusub_parts(mission)
-        names = [destination] if len(parts) == 1 else [
-            destination.with_name(f"{destination.stem}-{k}{destination.suffix}") for k in range(1, len(parts) + 1)]
+        names = part_names(destination, len(parts))
         for name, part in zip(names, parts):
             atomic_write_text(name, render(mission, home, part))
         atomic_write_text(destination.with_suffix(".param"), param_text(parameters))
@@ -349,12 +355,15 @@ class Exporter:
         Extensions it may be written under (``""``: a folder without one).
     write : callable
         ``write(mission, destination) -> Path``, atomic.
+    ardusub : bool
+        Whether it writes ArduSub items, in parts of at most ``MAX_ITEMS`` and with the ``.param`` file.
     """
 
     name: str
     description: str
     suffixes: tuple[str, ...]
     write: Callable[[Mission, Path], Path]
+    ardusub: bool = False
 
 
 def _text(render: Callable[[Mission], str]) -> Callable[[Mission, Path], Path]:
@@ -366,9 +375,10 @@ EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
              _text(to_csv)),
     Exporter("json", "waypoints, times and geodetic points", (".json",), _text(to_json)),
     Exporter("wpl", "QGC WPL 110 for ArduSub, with its .param file", (".waypoints", ".wpl", ".txt"),
-             write_ardusub(lambda m, home, items: wpl_text(home, items))),
+             write_ardusub(lambda m, home, items: wpl_text(home, items)), ardusub=True),
     Exporter("plan", "QGroundControl .plan (submarine), with its .param file", (".plan",),
-             write_ardusub(lambda m, home, items: json.dumps(plan_document(m, home, items), indent=2) + "\n")),
+             write_ardusub(lambda m, home, items: json.dumps(plan_document(m, home, items), indent=2) + "\n"),
+             ardusub=True),
     Exporter("ros-yaml", "nav_msgs/Path as YAML", (".yaml", ".yml"), _text(to_ros_yaml)),
     Exporter("rosbag", "ROS 2 bag folder", ("",), write_rosbag),
 )}
@@ -386,3 +396,12 @@ def export(mission: Mission, fmt: str, destination: str | os.PathLike) -> Path:
         wanted = " or ".join(s or "a folder name without one" for s in exporter.suffixes)
         raise MissionError(f"{destination}: a {fmt} mission is written as {wanted}, not {suffix or 'a name without extension'}")
     return exporter.write(mission, Path(destination))
+
+
+def written_files(mission: Mission, fmt: str, destination: str | os.PathLike) -> list[Path]:
+    """The files :func:`export` writes for ``mission`` as ``fmt`` at ``destination``: the parts of an ArduSub mission
+    (``NAME-1.ext``, ...) and its ``NAME.param``, else ``destination`` alone."""
+    destination = Path(destination)
+    if not EXPORTERS[fmt].ardusub:
+        return [destination]
+    return part_names(destination, len(ardusub_parts(mission)[1])) + [destination.with_suffix(".param")]
