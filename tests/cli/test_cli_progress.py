@@ -8,7 +8,7 @@ from rich.console import Console
 from pierguard.cli.progress import PlanProgress
 
 
-def test_progress_line_appears_after_a_second_on_a_terminal_only():
+def test_progress_line_appears_after_a_second_on_a_terminal_and_once_in_a_pipe():
     screen = io.StringIO()
     with PlanProgress(Console(file=screen, force_terminal=True)) as progress:
         progress(100, 0.5, np.inf)
@@ -18,8 +18,13 @@ def test_progress_line_appears_after_a_second_on_a_terminal_only():
     assert screen.getvalue().endswith("\r")
     piped = io.StringIO()
     with PlanProgress(Console(file=piped, force_terminal=False)) as progress:
+        progress(100, 0.5, 40.0)  # within the first second: nothing
+        progress(20_000, 1.5, np.inf)  # no path yet: nothing
+        assert piped.getvalue() == ""
         progress(25_000, 5.0, 31.25)
-    assert piped.getvalue() == ""
+        progress(30_000, 6.0, 30.0)  # said once only
+    assert piped.getvalue() == ("planning: a path of 31.250 m after 5.0 s; improving it until the budget ends "
+                                "(Ctrl-C stops and writes the best so far)\n")
 
 
 def test_the_compile_notice_knows_a_warm_cache(monkeypatch, tmp_path):

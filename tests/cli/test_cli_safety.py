@@ -5,7 +5,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -189,7 +188,11 @@ def test_ctrl_c_writes_the_best_path_so_far(tmp_path, pier):
     child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              env={**os.environ, "COLUMNS": "200"},
                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(6)
+    # ready when it says a path exists and it plans on (however long a loaded machine takes to get there)
+    line = child.stderr.readline()
+    while line and not line.startswith("planning: a path of"):
+        line = child.stderr.readline()
+    assert line.startswith("planning: a path of"), "the planner never said it had a path"
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
     assert child.returncode == 130, err
