@@ -222,3 +222,10 @@ def test_the_command_index_is_each_module_s_own_and_help_imports_none_of_them():
     assert done.returncode == 0 and "inspect" in done.stdout
     assert not loaded & {f"pierguard.cli.{area}" for area in AREAS}
     assert not loaded & {"pierguard.problems.generate", "pierguard.planners.api", "pierguard.collision.safemap"}
+
+
+def test_version(monkeypatch, capsys):
+    from pierguard import __version__
+
+    code, stdout, _ = run(monkeypatch, capsys, "--version")
+    assert code == 0 and stdout == f"pierguard {__version__}\n"

@@ -96,8 +96,17 @@ app = typer.Typer(cls=LazyCommands, help=HELP, no_args_is_help=True, pretty_exce
 """The ``pierguard`` command: its commands come from :data:`INDEX`."""
 
 
+def _version(show: bool) -> None:
+    if show:
+        from pierguard import __version__
+
+        print(f"pierguard {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _top() -> None:
+def _top(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                      help="Print the version and exit.")) -> None:
     """PierGuard: plan fast, safe, collision-free 3D paths under coastal piers."""
 
 
