@@ -98,9 +98,9 @@ app = typer.Typer(cls=LazyCommands, help=HELP, no_args_is_help=True, pretty_exce
 
 def _version(show: bool) -> None:
     if show:
-        from pierguard import __version__
+        import pierguard
 
-        print(f"pierguard {__version__}")
+        print(f"pierguard {pierguard.__version__}")
         raise typer.Exit()
 
 
