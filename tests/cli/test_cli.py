@@ -59,8 +59,10 @@ def test_astar_json_is_exact_through_the_window(monkeypatch, capsys, room):
 def test_plan_writes_csv_and_json(monkeypatch, capsys, room, tmp_path):
     csv_path, json_path = tmp_path / "p.csv", tmp_path / "p.json"
     args = ["plan", room, "--start", 1.5, 1.5, 1.5, "--goal", 8.5, 1.5, 1.5, "--clearance", 0]
-    assert run(monkeypatch, capsys, *args, "-o", csv_path)[0] == 0
-    assert run(monkeypatch, capsys, *args, "-o", json_path, "--json")[0] == 0
+    code, stdout, _ = run(monkeypatch, capsys, *args, "-o", csv_path)
+    assert code == 0 and stdout.endswith(f"wrote {csv_path}\n")
+    code, stdout, _ = run(monkeypatch, capsys, *args, "-o", json_path, "--json")
+    assert code == 0 and json.loads(stdout)["cost"] > 0  # standard output stays one JSON document
     report = json.loads(json_path.read_text())
     rows = np.loadtxt(csv_path, delimiter=",", skiprows=1)
     assert np.allclose(rows, report["path"])

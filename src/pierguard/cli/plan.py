@@ -100,6 +100,8 @@ def _emit(report: dict, as_json: bool, output: Path | None) -> None:
     if output is not None:
         write_plan(report, output)
     _print_plan(report, as_json)
+    if output is not None and not as_json:  # a --json report on standard output stays one JSON document
+        out.print(f"wrote {output}")
 
 
 def _with_heuristic_time(report: dict, seconds: float) -> dict:
