@@ -55,8 +55,12 @@ def drain(time: np.ndarray, power: np.ndarray) -> dict:
 
 def battery_summary(time: np.ndarray, thrust_power: np.ndarray) -> dict:
     """JSON-ready battery figures of a run whose thrusters drew ``thrust_power`` (n,) W at ``time`` (n,) s."""
+    return pack_figures(time, drain(time, thrust_power + HOTEL_LOAD_W))
+
+
+def pack_figures(time: np.ndarray, pack: dict) -> dict:
+    """JSON-ready figures of a pack :func:`drain` gave over ``time`` (n,) s (the hotel load drawn throughout)."""
     duration = float(time[-1] - time[0]) if len(time) else 0.0
-    pack = drain(time, thrust_power + HOTEL_LOAD_W)
     end = float(pack["charge"][-1]) if len(time) else 1.0
     return {"hotel_energy_wh": round(HOTEL_LOAD_W * duration / 3600.0, 4),
             "battery_energy_wh": round(float(pack["energy_wh"][-1]) if len(time) else 0.0, 4),

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time as clock
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.progress import Progress
-from pierguard.sim.battery import battery_summary
+from pierguard.sim.battery import HOTEL_LOAD_W, drain, pack_figures
 from pierguard.sim.current import Current
 from pierguard.sim.escape import EscapeError, escape_route
 from pierguard.sim.faults import SENSOR_FAULTS, Fault, external_wrench
@@ -162,6 +163,11 @@ class SimRun:
     settings: dict = field(default_factory=dict)
     camera: dict = field(default_factory=dict)
 
+    @cached_property
+    def pack(self) -> dict:
+        """The battery over the run (:func:`~pierguard.sim.battery.drain`): the thrusters' power and the hotel load."""
+        return drain(self.time, electrical_power(self.state[:, 12:20]) + HOTEL_LOAD_W)
+
     @property
     def duration(self) -> float:
         return float(self.time[-1]) if len(self.time) else 0.0
@@ -177,7 +183,7 @@ class SimRun:
             "cross_track_rms_m": round(float(np.sqrt(np.mean(track**2))), 4),
             "cross_track_max_m": round(float(np.max(track)), 4),
             "energy_wh": round(self.energy / 3600.0, 4),
-            **battery_summary(self.time, electrical_power(self.state[:, 12:20])),
+            **pack_figures(self.time, self.pack),
             "hull_contact": None if self.contact is None else {
                 "time": round(self.contact.time, 3), "position": [round(float(v), 3) for v in self.contact.position],
                 "voxel": list(self.contact.voxel), "outside_map": self.contact.outside},

@@ -32,11 +32,10 @@ import struct
 import numpy as np
 
 from pierguard.mission.geo import to_geodetic
-from pierguard.sim.battery import HOTEL_LOAD_W, drain
-from pierguard.sim.frames import ned_to_enu, rotation
+from pierguard.sim.frames import ned_to_enu, rotation, wrap
 from pierguard.sim.run import MODES, SimRun
 from pierguard.sim.sensors import ATMOSPHERE, PRESSURE_RANGE
-from pierguard.sim.thrusters import electrical_power, thrust_share
+from pierguard.sim.thrusters import thrust_share
 from pierguard.sim.vehicle import GRAVITY
 
 EPOCH = 1_767_225_600.0
@@ -66,20 +65,10 @@ def _every(times: np.ndarray, rate: float) -> np.ndarray:
     return np.flatnonzero(np.r_[True, np.diff(slots) > 0])
 
 
-def wrap(angle: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
-
-
 def flown_modes(run: SimRun) -> list[str]:
     """ArduSub's mode name at each sample (see the module notes)."""
     names = {"mission": "AUTO", "escape": "GUIDED", "done": "POSHOLD" if run.outcome == "arrived" else "SURFACE"}
     return [names[MODES[m]] for m in run.mode]
-
-
-def battery(run: SimRun) -> dict:
-    """The pack over the run (:func:`pierguard.sim.battery.drain`): the thrusters' power and the hotel load."""
-    return drain(run.time, electrical_power(run.state[:, 12:20]) + HOTEL_LOAD_W)
 
 
 def health(reading: np.ndarray) -> int:
@@ -132,7 +121,7 @@ def tlog_bytes(run: SimRun) -> bytes:
     rotations = np.array([rotation(*s[3:6]) for s in state])
     velocity = np.einsum("nij,nj->ni", rotations, state[:, 6:9])
     modes = flown_modes(run)
-    pack = battery(run)
+    pack = run.pack
 
     def add(when: float, message) -> None:
         records.append((float(when), len(records), message))
