@@ -9,11 +9,17 @@ import typer
 
 from pierguard.cli.common import ClearanceOpt, bar_callback, clearance_of, compiling_notice, out, progress_bar
 from pierguard.errors import PierGuardError
+from pierguard.mission.formats import read_params
 from pierguard.mission.mission import DEFAULT_SPEED
+from pierguard.sim.aiding import DVLS, USBLS
 from pierguard.sim.current import Current
+from pierguard.sim.failsafe import check_parameters, check_policy
 from pierguard.sim.faults import FAULTS, Fault
 from pierguard.sim.flight import flown_coverage, load_flight, origin_of
 from pierguard.sim.logs import check_run_dir, write_run
+from pierguard.sim.montecarlo import check_runs, fly_runs
+from pierguard.sim.navigation import MODES as NAV_MODES
+from pierguard.sim.navigation import Navigation
 from pierguard.sim.run import simulate as fly
 from pierguard.world.io import load_map
 
@@ -33,8 +39,21 @@ def simulate(
     lon: Annotated[Optional[float], typer.Option(help="Longitude of the map origin.")] = None,
     surface_z: Annotated[Optional[float], typer.Option("--surface-z", help="Map z of the surface the mission's altitudes count from (default: the map's).")] = None,
     clearance: ClearanceOpt = None,
+    navigation: Annotated[str, typer.Option("--navigation", help=f"What the vehicle steers by: {' or '.join(NAV_MODES)} "
+                                                                 "(its own estimate; ideal: the true state).")] = "ekf",
+    dvl: Annotated[Optional[str], typer.Option("--dvl", help=f"DVL fitted: {', '.join([*DVLS, 'none'])} (default a50).")] = None,
+    usbl: Annotated[Optional[str], typer.Option("--usbl", help=f"USBL fitted: {', '.join([*USBLS, 'none'])} (default none).")] = None,
+    response: Annotated[str, typer.Option("--response", help="After a safety trigger: ardusub (the firmware's own failsafe "
+                                                             "under the parameters) or pierguard (the planned escape "
+                                                             "an on-board companion flies).")] = "ardusub",
+    params: Annotated[Optional[Path], typer.Option("--params", help="ArduSub .param file (NAME,VALUE lines) the vehicle "
+                                                                   "flies with (default: the mission's own, else ArduSub's defaults).")] = None,
+    runs: Annotated[int, typer.Option("--runs", help="Fly N seeded runs (random currents to --max-current, gusts, noise) "
+                                                     "in parallel and write DIR/summary.json with the contact probability.")] = 1,
+    max_current: Annotated[float, typer.Option("--max-current", help="With --runs: the strongest mean current drawn, m/s.")] = 0.5,
 ) -> None:
-    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs.
+    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with its navigation, ArduSub's failsafes and the safety
+    monitor; write logs.
 
     Inspection missions and exported mission files are flown as ArduSub's AUTO mode runs their items (stops, holds,
     headings, camera actions); the summary re-scores coverage from the flown camera poses.
@@ -42,14 +61,30 @@ def simulate(
     import pymavlink  # noqa: F401  (the .tlog needs it: say so before simulating, not after)
 
     faults = tuple(Fault.parse(text) for text in fault or ())
+    if navigation == "ideal" and (dvl not in (None, "none") or usbl not in (None, "none")):
+        raise PierGuardError("--dvl and --usbl fit sensors to the estimator: they need --navigation ekf")
+    nav = Navigation.of(navigation, "a50" if dvl is None else dvl, usbl)
+    check_policy(response)
+    if params is not None and not params.is_file():
+        raise PierGuardError(f"{params}: no such .param file")
+    extra = check_parameters(read_params(params), params) if params is not None else {}
+    check_runs(runs, max_current)
     grid = load_map(map_path)
     flight = load_flight(plan_path, grid, origin_of(grid, lat, lon, surface_z), speed, clearance_of(grid, clearance)[0])
+    parameters = {**flight.parameters, **extra}
     check_run_dir(output)
     water = Current(current)
     compiling_notice()
+    if runs > 1:
+        with progress_bar() as bar:
+            report = fly_runs(map_path, grid, plan_path, flight, runs, seed=seed, max_current=max_current, faults=faults,
+                              navigation=nav, response=response, parameters=parameters, folder=output,
+                              progress=bar_callback(bar))
+        _print_runs(report, output)
+        return
     with progress_bar() as bar:
         run = fly(grid, flight.route, current=water, faults=faults, rng=seed, progress=bar_callback(bar),
-                  plan=flight.plan, radius=flight.radius)
+                  plan=flight.plan, radius=flight.radius, navigation=nav, response=response, parameters=parameters)
     summary = run.summary()
     if flight.plan is not None:
         summary["flown_coverage"] = flown_coverage(grid, run, flight.camera, flight.route.clearance)
@@ -69,14 +104,36 @@ def simulate(
               f"electronics {summary['hotel_energy_wh']:.0f}), {100 * summary['battery_charge_end']:.0f} % charge left"
               + ("; WARNING: this run draws into the pack's reserve: fly it in parts, changing the pack between"
                  if summary["battery_exceeded"] else ""))
+    out.print(f"navigation: {summary['navigation']}" + ("" if summary["navigation"] == "ideal" else
+              f" (DVL {summary['dvl'] or 'none'}, USBL {summary['usbl'] or 'none'}); position error RMS "
+              f"{summary['position_error_rms_m']:.2f} m, max {summary['position_error_max_m']:.2f} m")
+              + f"; least hull clearance {summary['min_hull_clearance_m']:.2f} m")
     if trigger:
         out.print(f"safety: {trigger['kind'].removeprefix('trigger:')} at {trigger['time']:.2f} s ({trigger['message']})")
+        fs = summary["failsafe"]
+        how = "" if fs["parameter"] is None else f" ({fs['parameter']} = {fs['value']:g})"
+        out.print(f"response ({response}): {fs['action']}{how}, outcome {fs['outcome']}")
     out.print("hull: no contact" if contact is None else
               f"hull: CONTACT at {contact['time']:.2f} s, ({', '.join(f'{v:.2f}' for v in contact['position'])}) m")
     for late in (f for f in faults if f.time > run.duration):
         out.print(f"note: --fault {late} came after the run ended at {run.duration:.1f} s; it was never injected")
     out.print(f"wrote {output}")
     if contact is not None:
+        raise typer.Exit(1)
+
+
+def _print_runs(report: dict, output: Path) -> None:
+    p = report["contact_probability"]
+    low, high = p["interval_95"]
+    out.print(f"{report['runs']} runs: {p['contacts']} with a hull contact, probability {100 * p['estimate']:.1f} % "
+              f"(95 % interval {100 * low:.1f}-{100 * high:.1f} %)")
+    c, e = report["min_hull_clearance_m"], report["position_error_max_m"]
+    out.print(f"least hull clearance: min {c['min']:.3f} m, 5 % {c['p05']:.3f} m, median {c['median']:.3f} m; "
+              f"largest position error: median {e['median']:.3f} m, max {e['max']:.3f} m")
+    out.print(f"the clearance that kept every run clear: {report['clearance_for_every_run_m']:.2f} m "
+              f"(planned {report['clearance_m']:.2f} m)")
+    out.print(f"wrote {output / 'summary.json'}")
+    if p["contacts"]:
         raise typer.Exit(1)
 
 

@@ -223,8 +223,12 @@ def vehicle_parameters(mission: Mission, radius: float) -> dict[str, float]:
         "WPNAV_SPEED_DN": round(100.0 * speed, 1),  # cm/s: descent rate
         "WP_YAW_BEHAVIOR": 1,  # face the next waypoint unless a region of interest is set
         "MIS_RESTART": 0,  # resume where the mission stopped when AUTO is entered again
-        "FS_GCS_ENABLE": 2,  # lose the ground station for FS_GCS_TIMEOUT: disarm (ArduSub's default)
+        # A lost tether under a deck: ArduSub's default (2, disarm) floats the vehicle up into the deck, depth hold (3)
+        # lets the current carry it into a pile, surface (4) climbs into the deck; warn only (1) flies the planned,
+        # collision-free mission on to its end, where AUTO holds position (see pierguard.sim.failsafe).
+        "FS_GCS_ENABLE": 1,
         "FS_PILOT_INPUT": 0,  # no joystick input is sent during an AUTO mission: do not disarm for its absence
+        "FS_EKF_ACTION": 1,  # a bad estimate: warn the pilot (disarming under a deck floats into it)
         "MNT1_TYPE": 1,  # the camera's tilt servo mount
         "CAM1_TYPE": 5,  # MAVLink camera trigger: a companion (BlueOS) takes the still on DO_DIGICAM_CONTROL
     }

@@ -10,7 +10,7 @@ will run it, and the coverage its flown camera poses achieve.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +22,12 @@ from pierguard.inspection.report import coverage_report
 from pierguard.inspection.structure import find_structure
 from pierguard.inspection.survey import seen_from_poses
 from pierguard.inspection.targets import default_targets
-from pierguard.mission.ardusub import FlightPlan, acceptance_radius, interpret, mission_items
+from pierguard.mission.ardusub import FlightPlan, acceptance_radius, interpret, mission_items, vehicle_parameters
 from pierguard.mission.formats import MISSION_SUFFIXES, read_mission_file
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED, Mission
 from pierguard.mission.plan_io import check_plan_fits, read_plan
+from pierguard.sim.navigation import Navigation
 from pierguard.sim.run import Route, simulate
 from pierguard.world.grid import OccupancyGrid
 
@@ -39,6 +40,7 @@ class Flight:
     plan: FlightPlan | None
     radius: float
     camera: Camera
+    parameters: dict = field(default_factory=dict)
 
 
 def origin_of(grid: OccupancyGrid, lat: float | None, lon: float | None, surface_z: float | None) -> GeoOrigin:
@@ -76,7 +78,7 @@ def load_flight(path: Path, grid: OccupancyGrid, origin: GeoOrigin, speed: float
         _, items, parameters = read_mission_file(path)
         radius = parameters.get("WPNAV_RADIUS", 200.0) / 100.0
         speed_ms = speed if speed is not None else parameters.get("WPNAV_SPEED", 100.0 * DEFAULT_SPEED) / 100.0
-        return _items_flight(items, origin, radius, speed_ms, clearance, path.stem, Camera())
+        return _items_flight(items, origin, radius, speed_ms, clearance, path.stem, Camera(), parameters)
     raise PierGuardError(f"{path}: fly a plan or mission .json, or an exported mission ({', '.join(MISSION_SUFFIXES)})")
 
 
@@ -90,27 +92,29 @@ def flight_of(document: dict, grid: OccupancyGrid, origin: GeoOrigin, speed: flo
     mission = Mission.from_plan(document, origin, **({"speed": speed} if speed is not None else {}))
     mission = mission.checked(SafeMap(grid, float(document.get("clearance", clearance))))
     camera = Camera(**document["camera"]) if isinstance(document.get("camera"), dict) else Camera()
-    return _items_flight(mission_items(mission), origin, acceptance_radius(mission), mission.speed,
-                         float(document.get("clearance", clearance)), name, camera)
+    radius = acceptance_radius(mission)
+    return _items_flight(mission_items(mission), origin, radius, mission.speed,
+                         float(document.get("clearance", clearance)), name, camera, vehicle_parameters(mission, radius))
 
 
 def _items_flight(items, origin: GeoOrigin, radius: float, speed: float, clearance: float, name: str,
-                  camera: Camera) -> Flight:
+                  camera: Camera, parameters: dict) -> Flight:
     plan = interpret(items, origin)
     first = plan.targets[0]
     route = Route(np.vstack([first, plan.targets]) if len(plan.targets) == 1 else plan.targets, None, speed,
                   clearance, name, origin)
-    return Flight(route, plan, radius, camera)
+    return Flight(route, plan, radius, camera, dict(parameters))
 
 
 def fly_mission(grid: OccupancyGrid, document: dict, progress=None) -> dict:
-    """An inspection mission document flown once in still water as ArduSub runs its items (seed 0): the figures a
-    mission reports of its flight (JSON-ready)."""
+    """An inspection mission document flown once in still water as ArduSub runs its items (seed 0), navigating on
+    its own estimate (IMU, Bar30, compass and a DVL): the figures a mission reports of its flight (JSON-ready)."""
     flight = flight_of(document, grid, origin_of(grid, None, None, None), None, float(document["clearance"]))
-    run = simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=0, progress=progress)
+    run = simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=0, progress=progress,
+                   navigation=Navigation.of(), response="ardusub", parameters=flight.parameters)
     summary = run.summary()
     flown = flown_coverage(grid, run, flight.camera, flight.route.clearance)
-    keep = ("outcome", "duration_s", "energy_wh", "hotel_energy_wh", "battery_energy_wh", "battery_charge_end",
+    keep = ("outcome", "duration_s", "position_error_max_m", "min_hull_clearance_m", "energy_wh", "hotel_energy_wh", "battery_energy_wh", "battery_charge_end",
             "battery_exceeded", "hull_contact", "stills", "video_s")
     return {**{k: summary[k] for k in keep}, "flight_min": round(run.duration / 60.0, 2),
             "flown_seen": {k: round(float(flown[k]["seen"]), 5) for k in ("all", "pile_surface", "deck_underside")}}

@@ -17,12 +17,17 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.errors import PierGuardError
-from pierguard.sim.run import SimRun
+from pierguard.mission.formats import export, written_files
+from pierguard.mission.geo import GeoOrigin
+from pierguard.mission.mission import Mission
+from pierguard.sim.run import ESCAPE_SPEED
+from pierguard.sim.simrun import SimRun
 from pierguard.sim.tlog import EPOCH, RATES, tlog_bytes
 
 __all__ = ["EPOCH", "FILES", "RATES", "check_run_dir", "read_run", "tlog_bytes", "write_run"]
 
-FILES = ("state.csv", "imu.csv", "events.json", "summary.json", "run.tlog")
+FILES = ("state.csv", "imu.csv", "events.json", "summary.json", "run.tlog", "runs.jsonl", "escape.waypoints",
+         "escape.param")
 STATE_COLUMNS = ("t,x,y,z,roll,pitch,yaw,u,v,w,p,q,r," + ",".join(f"thrust{i + 1}" for i in range(8))
                  + ",cross_track,mode").split(",")
 IMU_COLUMNS = ["t", "xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro", "pressure_mbar", "depth_m", "heading_rad"]
@@ -65,6 +70,8 @@ def write_run(run: SimRun, destination: str | os.PathLike) -> Path:
             summary["escape_route"] = np.round(run.escape, 4).tolist()
         (staging / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (staging / "run.tlog").write_bytes(tlog_bytes(run))
+        if run.escape is not None and len(run.escape) >= 2:
+            write_escape(run, staging / "escape.waypoints")
         previous = destination.with_name(f".{destination.name}.old-{os.getpid()}")
         if destination.exists():
             destination.rename(previous)
@@ -74,6 +81,15 @@ def write_run(run: SimRun, destination: str | os.PathLike) -> Path:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return destination
+
+
+def write_escape(run: SimRun, destination: Path) -> list[Path]:
+    """The run's planned escape as an ArduSub mission (QGC WPL with its ``.param`` file): what a pilot, or an on-board
+    script, must fly from where the trigger fired, since ArduSub's own failsafes do not leave a deck this way."""
+    origin = run.route.origin or GeoOrigin(0.0, 0.0, float(run.settings.get("surface_z", 0.0)))
+    mission = Mission(run.escape, origin, speed=ESCAPE_SPEED, acceptance_radius=0.2, name="escape")
+    export(mission, "wpl", destination)
+    return written_files(mission, "wpl", destination)
 
 
 def read_run(folder: str | os.PathLike) -> dict:

@@ -1,243 +1,69 @@
-"""The simulation loop: a route flown by the guidance law, watched by the safety monitor, checked with the hull.
+"""The simulation loop: a route flown by the guidance law on the vehicle's own estimate, watched by the safety
+monitor, answered by the failsafe response, checked with the hull.
 
 Physics advances by fixed classical Runge-Kutta steps of :data:`PHYSICS_STEP` (its
-convergence is tested in ``tests/sim/test_vehicle.py``); guidance, control, sensors
-and the monitor run at :data:`CONTROL_RATE`. Navigation is assumed ideal: the
-controller sees the true state; the sensors feed the logs and the safety monitor.
-The monitor treats the hull box grown by :data:`GUARD_MARGIN` reaching an obstacle as
-a deviation: contact is imminent.
+convergence is tested in ``tests/sim/test_vehicle.py``); guidance, control, sensors,
+navigation (:mod:`~pierguard.sim.navigation`) and the monitor run at
+:data:`CONTROL_RATE`. The controller and the monitor see the estimate, never the true
+state (unless navigation is ``ideal``). The monitor treats the estimated hull box grown
+by :data:`GUARD_MARGIN` reaching an obstacle, or a predicted contact within the
+monitor's horizon (:func:`~pierguard.sim.proximity.time_to_contact`), as a deviation.
+After the first trigger the vehicle flies the response (:mod:`~pierguard.sim.failsafe`):
+ArduSub's own, or the planned escape. The true hull is checked against the map at
+every sample, so a contact ends the run when it happens, and the whole trajectory is
+checked again, swept between samples, afterwards.
 """
 
 from __future__ import annotations
 
 import time as clock
-from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
 from pierguard.collision.safemap import SafeMap
-from pierguard.errors import PierGuardError
 from pierguard.mission.ardusub import FlightPlan
-from pierguard.mission.geo import GeoOrigin
-from pierguard.mission.mission import DEFAULT_SPEED
-from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.progress import Progress
-from pierguard.sim.battery import HOTEL_LOAD_W, drain, pack_figures
+from pierguard.sim.camera_log import VIDEO_SPACING, Camera
 from pierguard.sim.current import Current
 from pierguard.sim.escape import EscapeError, escape_route
+from pierguard.sim.failsafe import DEPTH_HOLD, DISARM, ESCAPE, MANUAL, SURFACE, response_to
 from pierguard.sim.faults import SENSOR_FAULTS, Fault, external_wrench
-from pierguard.sim.frames import enu_to_ned, heading_to_map_yaw, map_yaw_to_heading, ned_to_enu, rotation
+from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
 from pierguard.sim.guidance import MAX_SPEED, Gains, LineOfSight, control
-from pierguard.sim.hull import Contact, check_hull, hull_touches
+from pierguard.sim.hull import HALF_EXTENTS, Contact, check_hull, hull_touches
+from pierguard.sim.navigation import IDEAL, Navigation, NavigationSystem
+from pierguard.sim.proximity import hull_clearance, predicted_contact
+from pierguard.sim.route import Route, SimError
 from pierguard.sim.runner import MissionRunner
 from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMonitor
 from pierguard.sim.sensors import Sensors, specific_force
+from pierguard.sim.simrun import MODES, SimRun
 from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse, electrical_power
 from pierguard.sim.vehicle import BLUEROV2_HEAVY, STATE_SIZE, VehicleParams, derivative, holdable_current, rk4
 from pierguard.world.grid import OccupancyGrid
 
+__all__ = ["CONTROL_RATE", "GUARD_MARGIN", "MODES", "PHYSICS_STEP", "VIDEO_SPACING", "Camera", "Route", "SimError",
+           "SimRun", "escape_is_safe", "simulate"]
+
 PHYSICS_STEP = 0.01
 """s: Runge-Kutta step."""
 CONTROL_RATE = 50.0
-"""Hz: guidance, control, sensors and safety monitor."""
+"""Hz: guidance, control, sensors, navigation and safety monitor."""
 HEARTBEAT_RATE = 1.0
 """Hz: ground-station heartbeats (as QGroundControl sends them)."""
 GUARD_MARGIN = 0.05
 """m: the safety monitor's margin around the hull box."""
 ESCAPE_SPEED = 0.3
 """m/s: cruise speed of the emergency escape."""
-MODES = ("mission", "escape", "done")
+FAILSAFE_WATCH = 120.0
+"""s: how long a failsafe's float, climb or hold is followed before the run ends."""
+SURFACED = 0.15
+"""m: the hull centre this close under the surface has surfaced."""
+HOLD_GAIN = 1.0
+"""1/s: depth hold's climb rate per metre of depth error (at most ``MAX_HOLD_RATE``)."""
+MAX_HOLD_RATE = 0.5
 DEFAULT_GAINS = Gains()
-
-
-class SimError(PierGuardError):
-    """A route that cannot be flown as given."""
-
-
-@dataclass(frozen=True)
-class Route:
-    """What the vehicle is to fly: waypoints (k, 3) in map metres, optional map yaw (k,), speed and clearance."""
-
-    waypoints: np.ndarray
-    yaw: np.ndarray | None = None
-    speed: float = DEFAULT_SPEED
-    clearance: float = DEFAULT_CLEARANCE
-    name: str = "route"
-    origin: GeoOrigin | None = None
-
-    def __post_init__(self) -> None:
-        points = np.array(self.waypoints, dtype=np.float64)
-        if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2:
-            raise SimError(f"a route needs at least two 3D waypoints, got shape {points.shape}")
-        if not np.all(np.isfinite(points)):
-            raise SimError("the route's waypoints must be finite")
-        if np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)) <= 1e-9:
-            raise SimError("the route has zero length")
-        if not (np.isfinite(self.speed) and 0 < self.speed <= MAX_SPEED):
-            raise SimError(f"speed must lie in (0, {MAX_SPEED:g}] m/s, got {self.speed:g}")
-        if self.yaw is not None:
-            yaw = np.asarray(self.yaw, dtype=np.float64).reshape(-1)
-            if yaw.shape != (len(points),) or not np.all(np.isfinite(yaw)):
-                raise SimError(f"the route needs one finite yaw per waypoint ({len(points)}), got {yaw.size}")
-            object.__setattr__(self, "yaw", yaw)
-        object.__setattr__(self, "waypoints", points)
-
-    @classmethod
-    def from_document(cls, document: dict, speed: float = DEFAULT_SPEED) -> Route:
-        """A route from a plan JSON (``path``) or a mission JSON (``waypoints`` and optional ``yaw``, radians).
-
-        The clearance and geo origin come from the document where it records them.
-        """
-        if "waypoints" in document:
-            points, yaw = document["waypoints"], document.get("yaw")
-        elif document.get("status", "solved") == "solved" and document.get("path"):
-            points, yaw = document["path"], None
-        else:
-            raise SimError(f"the plan holds no solved path (status {document.get('status')!r})")
-        try:
-            points = np.array(points, dtype=np.float64).reshape(-1, 3)
-        except (TypeError, ValueError):
-            raise SimError("the route's waypoints are not a list of [x, y, z] points") from None
-        origin = GeoOrigin.from_dict(document["geo_origin"]) if document.get("geo_origin") else None
-        clearance = float(document.get("clearance", DEFAULT_CLEARANCE))
-        return cls(points, yaw, speed, clearance, str(document.get("planner", document.get("name", "route"))), origin)
-
-    def check(self, grid: OccupancyGrid) -> None:
-        """Refuse a route outside the map, above its surface, or failing the exact re-check at its clearance."""
-        if not grid.contains(self.waypoints).all():
-            raise SimError("the route reaches outside the map: it was made on another one")
-        if np.any(self.waypoints[:, 2] > grid.surface_z):
-            raise SimError(f"the route rises above the water surface (z = {grid.surface_z:g} m)")
-        if not SafeMap(grid, self.clearance).path_free(self.waypoints):
-            raise SimError(f"the route fails the exact collision re-check at its {self.clearance:g} m clearance; "
-                           "it will not be flown")
-
-
-@dataclass
-class SimRun:
-    """A finished simulation, all arrays at the control rate.
-
-    Attributes
-    ----------
-    time : ndarray (n,)
-    state : ndarray (n, 20)
-        NED position, Euler angles, body velocities, thrusts (see :mod:`pierguard.sim.vehicle`).
-    position : ndarray (n, 3)
-        Map metres (east, north, up).
-    cross_track : ndarray (n,)
-        Distance, m, to the planned route.
-    mode : ndarray (n,) of int
-        Index into :data:`MODES`.
-    imu : ndarray (n, 9)
-        Specific force (3) m/s^2, angular rate (3) rad/s, pressure mbar, depth m, heading rad as read.
-    events : list of Event
-    outcome : str
-        ``arrived``, ``surfaced``, ``stranded`` (no escape could be planned) or ``timeout``.
-    contact : Contact or None
-        The hull's first contact with the map.
-    escape : ndarray (k, 3) or None
-        The emergency route flown, map metres.
-    stepped_out : bool
-        Whether the escape starts with a step back out to the clearance (see :mod:`pierguard.sim.escape`).
-    camera : dict
-        The flown camera poses (:meth:`Camera.poses`): ``time``, ``position`` (m, 3) map metres, ``yaw`` (map),
-        ``tilt`` and ``kind`` (``still`` or ``video``), from the stills taken and every
-        :data:`VIDEO_SPACING` metres flown while recording.
-    """
-
-    time: np.ndarray
-    state: np.ndarray
-    position: np.ndarray
-    cross_track: np.ndarray
-    mode: np.ndarray
-    imu: np.ndarray
-    events: list
-    outcome: str
-    contact: Contact | None
-    route: Route
-    escape: np.ndarray | None
-    stepped_out: bool
-    energy: float
-    wall_time: float
-    settings: dict = field(default_factory=dict)
-    camera: dict = field(default_factory=dict)
-
-    @cached_property
-    def pack(self) -> dict:
-        """The battery over the run (:func:`~pierguard.sim.battery.drain`): the thrusters' power and the hotel load."""
-        return drain(self.time, electrical_power(self.state[:, 12:20]) + HOTEL_LOAD_W)
-
-    @property
-    def duration(self) -> float:
-        return float(self.time[-1]) if len(self.time) else 0.0
-
-    def summary(self) -> dict:
-        """JSON-ready figures of the run."""
-        mission = self.mode == 0
-        track = self.cross_track[mission] if np.any(mission) else self.cross_track
-        trigger = next((e for e in self.events if e.kind.startswith("trigger:")), None)
-        return {
-            "outcome": self.outcome,
-            "duration_s": round(self.duration, 3),
-            "cross_track_rms_m": round(float(np.sqrt(np.mean(track**2))), 4),
-            "cross_track_max_m": round(float(np.max(track)), 4),
-            "energy_wh": round(self.energy / 3600.0, 4),
-            **pack_figures(self.time, self.pack),
-            "hull_contact": None if self.contact is None else {
-                "time": round(self.contact.time, 3), "position": [round(float(v), 3) for v in self.contact.position],
-                "voxel": list(self.contact.voxel), "outside_map": self.contact.outside},
-            "trigger": None if trigger is None else trigger.to_dict(),
-            "final_position": [round(float(v), 4) for v in self.position[-1]],
-            "stills": int(np.count_nonzero(np.asarray(self.camera.get("kind", [])) == "still")),
-            "video_s": round(float(self.camera.get("video_s", 0.0)), 2),
-            "real_time_factor": round(self.duration / max(self.wall_time, 1e-9), 1),
-            **self.settings,
-        }
-
-
-VIDEO_SPACING = 0.25
-"""m flown between the camera poses recorded while the video runs."""
-
-
-class Camera:
-    """The camera's flown poses: a still when the runner logs one, and every :data:`VIDEO_SPACING` metres while video
-    records."""
-
-    def __init__(self) -> None:
-        self.seen_log = 0
-        self.recording = False
-        self.last = None
-        self.started = 0.0
-        self.video_s = 0.0
-        self.rows: list[tuple[float, np.ndarray, float, float, str]] = []
-        self.actions: list[tuple[float, str, int, tuple]] = []
-
-    def record(self, runner: MissionRunner, t: float, position: np.ndarray, heading: float) -> None:
-        """Take what the runner's camera does at time ``t`` with the vehicle at ``position`` (map metres)."""
-        yaw = float(heading_to_map_yaw(heading))
-        for _, kind, target in runner.log[self.seen_log:]:
-            self.actions.append((t, kind, target, tuple(float(v) for v in position)))
-            if kind == "still":
-                self.rows.append((t, position.copy(), yaw, runner.current_tilt, "still"))
-            elif kind == "video-start" and not self.recording:
-                self.recording, self.last, self.started = True, None, t
-            elif kind == "video-stop" and self.recording:
-                self.rows.append((t, position.copy(), yaw, runner.current_tilt, "video"))  # the pass's last frame
-                self.recording = False
-                self.video_s += t - self.started
-        self.seen_log = len(runner.log)
-        if self.recording and (self.last is None or np.linalg.norm(position - self.last) >= VIDEO_SPACING):
-            self.rows.append((t, position.copy(), yaw, runner.current_tilt, "video"))
-            self.last = position.copy()
-
-    def poses(self) -> dict:
-        rows = self.rows
-        return {"time": np.array([r[0] for r in rows]), "position": np.array([r[1] for r in rows]).reshape(-1, 3),
-                "yaw": np.array([r[2] for r in rows]), "tilt": np.array([r[3] for r in rows]),
-                "kind": np.array([r[4] for r in rows]), "video_s": self.video_s}
-
-
+_HULL_REACH = float(np.linalg.norm(HALF_EXTENTS))
 def check_holdable(current: Current, vehicle: VehicleParams = BLUEROV2_HEAVY) -> None:
     """Refuse a mean current stronger than the vehicle holds station against (:func:`holdable_current`)."""
     mean = np.asarray(current.mean)
@@ -256,10 +82,24 @@ def _load_kernels(model, x, inverse, gains, period) -> None:
     rotation(0.0, 0.0, 0.0)
 
 
+def _failsafe_velocity(action: str, est: np.ndarray, hold_z: float, climb: float) -> np.ndarray:
+    """NED velocity (3,) ArduSub's SURFACE or depth hold asks for: its own estimate horizontally (no horizontal
+    thrust but the drag's feed-forward, removed by the caller), vertical from the mode."""
+    R = rotation(*est[3:6])
+    velocity = R @ est[6:9]
+    if action == SURFACE:
+        velocity[2] = -climb
+    else:
+        velocity[2] = float(np.clip(HOLD_GAIN * (hold_z - est[2]), -MAX_HOLD_RATE, MAX_HOLD_RATE))
+    return velocity
+
+
 def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = None, faults: tuple[Fault, ...] = (),
              rng: np.random.Generator | int | None = 0, limits: SafetyLimits | None = None,
              vehicle: VehicleParams = BLUEROV2_HEAVY, gains: Gains = DEFAULT_GAINS, max_time: float | None = None,
-             progress: Progress | None = None, plan: FlightPlan | None = None, radius: float = 0.5) -> SimRun:
+             progress: Progress | None = None, plan: FlightPlan | None = None, radius: float = 0.5,
+             navigation: Navigation = IDEAL, response: str = "pierguard",
+             parameters: dict | None = None) -> SimRun:
     """Fly ``route`` through ``grid`` and return the run.
 
     Parameters
@@ -273,7 +113,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     faults : tuple of Fault
         Faults to inject.
     rng : Generator or int
-        Seed of the current's disturbance and the sensors' noise.
+        Seed of the current's disturbance, the sensors' noise and the DVL's scale error.
     limits : SafetyLimits, optional
     max_time : float, optional
         Simulated seconds before giving up (default: three times the route's duration plus 60 s).
@@ -285,21 +125,30 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         route's first waypoint; ``route`` holds its targets for the checks. Without it the route is flown through.
     radius : float
         Acceptance radius, m, of the plan's waypoints (``WPNAV_RADIUS``).
+    navigation : Navigation
+        What the controller and monitor know of the state (default: the truth).
+    response : str
+        After a trigger: ``ardusub`` (the firmware's failsafe under ``parameters``) or ``pierguard`` (the planned
+        escape), see :mod:`pierguard.sim.failsafe`.
+    parameters : dict, optional
+        ArduSub parameters, name -> value (ArduSub's defaults for the rest).
     """
     route.check(grid)
     rng = np.random.default_rng(rng)
     current = current or Current(gust_std=0.0)
     check_holdable(current, vehicle)
     limits = limits or SafetyLimits()
+    parameters = dict(parameters or {})
+    climb = min(float(parameters.get("WPNAV_SPEED_UP", 250.0)) / 100.0, MAX_SPEED)
     model = vehicle.model()
     inverse = allocation_inverse(vehicle.allocation)
     waypoints = enu_to_ned(route.waypoints)
     length = float(np.sum(np.linalg.norm(np.diff(route.waypoints, axis=0), axis=1)))
-    escape_allowance = 2.0 * (sum(grid.shape) * grid.resolution) / ESCAPE_SPEED + 60.0
+    escape_allowance = 2.0 * (sum(grid.shape) * grid.resolution) / ESCAPE_SPEED + 60.0 + FAILSAFE_WATCH
     max_time = float(max_time) if max_time is not None else 3.0 * length / route.speed + 60.0
     if plan is not None:
         guidance = MissionRunner(plan, waypoints[0], route.speed, radius)
-        max_time = max_time if max_time is not None else 3.0 * length / route.speed + 60.0 + float(plan.hold.sum())
+        max_time += float(plan.hold.sum())
     else:
         guidance = LineOfSight(waypoints, route.speed, None if route.yaw is None else map_yaw_to_heading(route.yaw),
                                acceptance=0.2)
@@ -316,15 +165,19 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
             sensors.faults[which] = (kind, fault.time)
     comm_loss = min((f.time for f in faults if f.kind == "comm-loss"), default=np.inf)
     lo, hi = grid.bounds
-    monitor = SafetyMonitor(limits, depth_range=(grid.surface_z - hi[2] - 1.0, grid.surface_z - lo[2] + 1.0))
+    surface_z = grid.surface_z
+    monitor = SafetyMonitor(limits, depth_range=(surface_z - hi[2] - 1.0, surface_z - lo[2] + 1.0))
     limiter = CommandLimiter(MAX_SPEED)
 
     x = np.zeros(STATE_SIZE)
     x[:3] = waypoints[0]
     x[5] = guidance.yaw
+    topside = np.array([route.waypoints[0, 0], route.waypoints[0, 1], surface_z - 0.5])
+    nav = NavigationSystem(navigation, grid, x, topside, CONTROL_RATE, rng)
     integral = np.zeros(3)
     times = np.empty(capacity)
     states = np.empty((capacity, STATE_SIZE))
+    estimates = np.empty((capacity, 6))
     track = np.empty(capacity)
     modes = np.empty(capacity, dtype=np.int64)
     imu = np.empty((capacity, 9))
@@ -336,6 +189,11 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     command = np.zeros(8)
     external = np.zeros(6)
     deadline = max_time
+    pending = None
+    failsafe = None
+    hold_z = hold_yaw = 0.0
+    contact_now: Contact | None = None
+    previous = None
     nominal = int(np.ceil(length / route.speed))
     _load_kernels(model, x, inverse, gains, period)
     started = clock.perf_counter()
@@ -345,51 +203,99 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         R = rotation(x[3], x[4], x[5])
         rates = derivative(model, x, command, external, currents[n], current_rates[n], 1.0)
         force = specific_force(rates[6:9], x[6:9], x[9:12], R)
-        reading = sensors.sample(t, force, x[9:12], grid.surface_z + x[2], x[5])
+        reading = sensors.sample(t, force, x[9:12], surface_z + x[2], x[5])
+        est = nav.step(t, x, R, reading)
         if t < comm_loss and t - monitor.last_heartbeat >= 1.0 / HEARTBEAT_RATE - 1e-9:
             monitor.heartbeat(t)
         position = ned_to_enu(x[:3])
-        deviation = guidance.cross_track(x[:3]) if mode == 0 else 0.0
+        est_position = ned_to_enu(est[:3])
+        deviation = guidance.cross_track(est[:3]) if mode == 0 else 0.0
         times[n], states[n], track[n], modes[n] = t, x, deviation if mode == 0 else np.nan, mode
+        estimates[n, :3], estimates[n, 3:] = est_position, est[3:6]
         imu[n] = np.r_[reading.accel, reading.gyro, reading.pressure, reading.depth, reading.heading]
-        inside = mode == 0 and hull_touches(grid, position, R, GUARD_MARGIN)
-        if mode == 0 and (event := monitor.update(t, reading, x[3:5], deviation, position, inside)) is not None:
-            events.append(Event(t, f"trigger:{event.kind}", event.message, event.position))
-            try:
-                escape, stepped = escape_route(grid, position, route.clearance)
-            except EscapeError as exc:
-                events.append(Event(t, "escape-failed", str(exc), tuple(position)))
-                outcome = "stranded"
+        pad = 0.0 if previous is None else (float(np.linalg.norm(position - previous[0]))
+                                            + _HULL_REACH * float(np.max(np.abs(x[3:6] - previous[1]))))
+        previous = (position, x[3:6].copy())
+        if hull_touches(grid, position, R, min(pad, 0.5)):  # the true hull, swept since the last sample
+            window = slice(max(n - 1, 0), n + 1)
+            contact_now = check_hull(grid, times[window], ned_to_enu(states[window, :3]),
+                                     np.array([rotation(*s[3:6]) for s in states[window]]))
+            if contact_now is not None:
+                outcome = "contact"
                 break
-            how = "stepping out to the clearance, then " if stepped else ""
-            events.append(Event(t, "escape", f"surfacing: {how}{len(escape)} waypoints to open water", tuple(position)))
-            if np.sum(np.linalg.norm(np.diff(escape, axis=0), axis=1)) < 1e-9:
-                outcome = "surfaced"  # already at the top of open water
-                break
-            guidance = LineOfSight(enu_to_ned(escape), ESCAPE_SPEED, acceptance=0.2)
-            guidance.command = np.zeros(3)
-            mode = 1
-            deadline = t + escape_allowance
+        if mode == 0 and monitor.triggered is None:
+            R_est = rotation(*est[3:6])
+            contact_in = predicted_contact(grid, est_position, R_est, ned_to_enu(R_est @ est[6:9]),
+                                           limits.contact_horizon, GUARD_MARGIN)
+            inside = contact_in == 0.0
+            sigma = nav.estimator.horizontal_sigma if nav.estimator is not None else 0.0
+            if (event := monitor.update(t, reading, est[3:5], deviation, position, inside,
+                                        contact_in if contact_in > 0 else np.inf, sigma)):
+                events.append(Event(t, f"trigger:{event.kind}", event.message, event.position))
+                chosen = response_to(response, event.kind, monitor.reason, parameters, limits.heartbeat_timeout)
+                failsafe = {"trigger": event.kind, "reason": monitor.reason, **chosen.to_dict()}
+                how = "" if chosen.parameter is None else f" ({chosen.parameter} = {chosen.value:g})"
+                events.append(Event(t, "failsafe", f"{chosen.action}{how} after {chosen.delay:g} s", event.position))
+                pending = (t + chosen.delay, chosen.action)
+        if pending is not None and t + 1e-9 >= pending[0] and mode == 0:
+            action = pending[1]
+            pending = None
+            if action == ESCAPE:
+                try:
+                    escape, stepped = escape_route(grid, est_position, route.clearance)
+                except EscapeError as exc:
+                    events.append(Event(t, "escape-failed", str(exc), tuple(position)))
+                    outcome = "stranded"
+                    break
+                how = "stepping out to the clearance, then " if stepped else ""
+                events.append(Event(t, "escape", f"surfacing: {how}{len(escape)} waypoints to open water",
+                                    tuple(position)))
+                if np.sum(np.linalg.norm(np.diff(escape, axis=0), axis=1)) < 1e-9:
+                    outcome = "surfaced"  # already at the top of open water
+                    break
+                guidance = LineOfSight(enu_to_ned(escape), ESCAPE_SPEED, acceptance=0.2)
+                guidance.command = np.zeros(3)
+                mode = MODES.index("escape")
+                deadline = t + escape_allowance
+            elif action in (DISARM, MANUAL, SURFACE, DEPTH_HOLD):
+                mode = MODES.index({DISARM: "disarmed", MANUAL: "manual", SURFACE: "surface",
+                                    DEPTH_HOLD: "depth-hold"}[action])
+                hold_z, hold_yaw = float(est[2]), float(est[5])
+                deadline = t + FAILSAFE_WATCH
+                events.append(Event(t, f"mode:{MODES[mode]}", f"ArduSub: {MODES[mode]}", tuple(position)))
+        if MODES[mode] in ("disarmed", "manual", "surface") and x[2] + surface_z <= SURFACED:
+            outcome = "surfaced"
+            break
         if t >= deadline:
+            outcome = {"depth-hold": "held", "disarmed": "adrift", "manual": "adrift",
+                       "surface": "adrift"}.get(MODES[mode], outcome)
             break
-        desired, yaw, finished = guidance.step(x[:3], period)
-        if runner is not None and mode == 0:
-            camera.record(runner, t, position, float(x[5]))
-        if finished:
-            outcome = "arrived" if mode == 0 else "surfaced"
-            modes[n] = 2
-            break
-        desired, message = limiter.speed(desired)
-        if message:
-            events.append(Event(t, "clamp", message, tuple(position)))
-        held = integral
-        wrench, integral = control(model, x, desired, yaw, integral, period, gains)
-        command, scale = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
-        if scale < 1.0:
-            integral = held  # anti-windup: no integration while the thrusters saturate
-        if (message := limiter.thrust(scale)) is not None:
-            events.append(Event(t, "clamp", message, tuple(position)))
         external = external_wrench(faults, t)
+        if MODES[mode] in ("disarmed", "manual"):
+            command = np.zeros(8)  # no thrust: the vehicle floats
+        elif MODES[mode] in ("surface", "depth-hold"):
+            velocity = _failsafe_velocity(SURFACE if MODES[mode] == "surface" else DEPTH_HOLD, est, hold_z, climb)
+            wrench, integral = control(model, est, velocity, hold_yaw, integral, period, gains)
+            wrench[0] = wrench[1] = 0.0  # no pilot input: no surge or sway
+            command, _ = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+        else:
+            desired, yaw, finished = guidance.step(est[:3], period)
+            if runner is not None and mode == 0:
+                camera.record(runner, t, position, float(x[5]))
+            if finished:
+                outcome = "arrived" if mode == 0 else "surfaced"
+                modes[n] = MODES.index("done")
+                break
+            desired, message = limiter.speed(desired)
+            if message:
+                events.append(Event(t, "clamp", message, tuple(position)))
+            held = integral
+            wrench, integral = control(model, est, desired, yaw, integral, period, gains)
+            command, scale = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+            if scale < 1.0:
+                integral = held  # anti-windup: no integration while the thrusters saturate
+            if (message := limiter.thrust(scale)) is not None:
+                events.append(Event(t, "clamp", message, tuple(position)))
         x = rk4(model, x, command, external, currents[n], current_rates[n], PHYSICS_STEP, substeps, 1.0)
         energy += float(electrical_power(x[12:20])) * period
         if progress is not None and n % 250 == 0:
@@ -401,20 +307,23 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     state = states[:count]
     positions = ned_to_enu(state[:, :3])
     rotations = np.array([rotation(*s[3:6]) for s in state])
-    contact = check_hull(grid, times[:count], positions, rotations)
+    contact = check_hull(grid, times[:count], positions, rotations) or contact_now
     if contact is not None:
         where = ", ".join(f"{v:.2f}" for v in contact.position)
         what = "left the map" if contact.outside else f"touched blocked voxel {contact.voxel}"
         events.append(Event(contact.time, "contact", f"the hull {what} at ({where}) m", tuple(contact.position)))
-    events.sort(key=lambda e: e.time)
+        outcome = "contact"
+    if failsafe is not None:
+        failsafe["outcome"] = outcome
     settings = {"current": list(current.mean), "faults": [str(f) for f in faults], "clearance": route.clearance,
-                "speed": route.speed, "surface_z": grid.surface_z}
+                "speed": route.speed, "surface_z": surface_z, "response": response}
     for when, kind, target, where in camera.actions:
         events.append(Event(when, f"camera:{kind}", f"{kind} as the item of target {target} starts", where))
     events.sort(key=lambda e: e.time)
     return SimRun(times[:count].copy(), state.copy(), positions, track[:count].copy(), modes[:count].copy(),
                   imu[:count].copy(), events, outcome, contact, route, escape, stepped, energy, wall, settings,
-                  camera.poses())
+                  camera.poses(), estimates[:count].copy(), failsafe, {**navigation.to_dict(), **nav.figures()},
+                  hull_clearance(grid, positions))
 
 
 def escape_is_safe(run: SimRun, grid: OccupancyGrid) -> bool:

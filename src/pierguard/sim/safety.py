@@ -3,14 +3,19 @@
 :class:`SafetyMonitor` takes one telemetry sample at a time, so it runs the same in
 the simulation loop and on a live stream. It triggers on
 
-- communication loss: no heartbeat for ``heartbeat_timeout`` s (ArduSub's pilot
-  input failsafe, ``FS_PILOT_TIMEOUT``, defaults to 3 s);
+- communication loss: no heartbeat for ``heartbeat_timeout`` s (3 s, this monitor's
+  own; ArduSub's firmware acts on ``FS_PILOT_TIMEOUT`` and ``FS_GCS_TIMEOUT``, see
+  :mod:`pierguard.sim.failsafe`);
 - attitude instability: roll or pitch beyond ``max_tilt`` or a body rate beyond ``max_rate``;
-- deviation: the vehicle farther than ``max_deviation`` from the planned route, or so
-  close to an obstacle that its hull may touch it (the caller says which);
+- deviation: the vehicle farther than ``max_deviation`` from the planned route, so
+  close to an obstacle that its hull may touch it, or closing on the structure so fast
+  that it would reach it within ``contact_horizon`` s (the caller gives the distance and
+  the time, from the vehicle's own estimate);
 - sensor faults: a non-finite reading, an IMU reading repeated exactly for
   ``frozen_samples`` samples (real noise never repeats), a pressure outside the
-  sensor's range or a depth outside the map.
+  sensor's range, a depth outside the map, or a navigation estimate whose horizontal
+  1-sigma uncertainty exceeds ``max_position_sigma`` (the estimate can no longer be trusted
+  to keep the clearance).
 
 Each trigger's detection bound, after the condition first holds at a sample: one
 sample for attitude, deviation, non-finite and out-of-range readings;
@@ -41,10 +46,13 @@ class SafetyLimits:
     max_rate: float = np.deg2rad(90.0)
     max_deviation: float = 1.0
     frozen_samples: int = 5
+    contact_horizon: float = 1.0
+    max_position_sigma: float = 0.3
 
     def __post_init__(self) -> None:
         if not (self.heartbeat_timeout > 0 and 0 < self.max_tilt < np.pi / 2 and self.max_rate > 0
-                and self.max_deviation > 0 and self.frozen_samples >= 2):
+                and self.max_deviation > 0 and self.frozen_samples >= 2 and self.contact_horizon >= 0
+                and self.max_position_sigma > 0):
             raise ValueError("safety limits must be positive (tilt below 90 degrees, at least two frozen samples)")
 
     def bound(self, trigger: str, sample_period: float) -> float:
@@ -85,6 +93,7 @@ class SafetyMonitor:
     depth_range: tuple = (-np.inf, np.inf)
     last_heartbeat: float = 0.0
     triggered: Event | None = None
+    reason: str = ""
     _repeats: int = 0
     _previous: np.ndarray | None = None
 
@@ -93,42 +102,54 @@ class SafetyMonitor:
         self.last_heartbeat = t
 
     def update(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, position,
-               inside_clearance: bool = False) -> Event | None:
+               inside_clearance: bool = False, contact_in: float = np.inf, position_sigma: float = 0.0) -> Event | None:
         """Check one sample: IMU/depth ``reading``, (roll, pitch) radians, distance to the route (m), map
-        position (3,), and whether the vehicle is so close to an obstacle that its hull may touch it."""
+        position (3,), whether the vehicle is so close to an obstacle that its hull may touch it, the time (s) before
+        it would reach the structure at its speed, and its estimate's horizontal 1-sigma uncertainty (m).
+
+        :attr:`reason` names what tripped: ``heartbeat``, ``nan``, ``range``, ``depth``, ``frozen``, ``navigation``,
+        ``tilt``, ``rate``, ``route``, ``hull`` or ``closing``."""
         if self.triggered is not None:
             return None
-        event = self._check(t, reading, attitude, deviation, inside_clearance)
+        event = self._check(t, reading, attitude, deviation, inside_clearance, contact_in, position_sigma)
         if event is not None:
+            self.reason = event[2]
             self.triggered = Event(t, event[0], event[1], tuple(np.asarray(position, dtype=float)))
         return self.triggered
 
-    def _check(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, inside_clearance: bool):
+    def _check(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, inside_clearance: bool,
+               contact_in: float, position_sigma: float):
         limits = self.limits
         if t - self.last_heartbeat > limits.heartbeat_timeout:
-            return COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s"
+            return COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s", "heartbeat"
         values = np.r_[reading.accel, reading.gyro, reading.pressure, reading.depth, reading.heading]
         if not np.all(np.isfinite(values)):
-            return SENSOR, "non-finite sensor reading"
+            return SENSOR, "non-finite sensor reading", "nan"
         if not PRESSURE_RANGE[0] <= reading.pressure <= PRESSURE_RANGE[1]:
-            return SENSOR, f"pressure {reading.pressure:.1f} mbar outside the sensor's range"
+            return SENSOR, f"pressure {reading.pressure:.1f} mbar outside the sensor's range", "range"
         if not self.depth_range[0] <= reading.depth <= self.depth_range[1]:
-            return SENSOR, f"depth {reading.depth:.2f} m outside the map"
+            return SENSOR, f"depth {reading.depth:.2f} m outside the map", "depth"
         imu = np.r_[reading.accel, reading.gyro]
         self._repeats = self._repeats + 1 if self._previous is not None and np.array_equal(imu, self._previous) else 0
         self._previous = imu
         if self._repeats + 1 >= limits.frozen_samples:
-            return SENSOR, f"IMU frozen for {self._repeats + 1} samples"
+            return SENSOR, f"IMU frozen for {self._repeats + 1} samples", "frozen"
+        if position_sigma > limits.max_position_sigma:
+            return SENSOR, (f"navigation: position uncertain by {position_sigma:.2f} m "
+                            f"(limit {limits.max_position_sigma:g} m)"), "navigation"
         tilt = np.max(np.abs(attitude))
         if tilt > limits.max_tilt:
-            return ATTITUDE, f"tilt {np.degrees(tilt):.1f} deg beyond {np.degrees(limits.max_tilt):.0f} deg"
+            return ATTITUDE, f"tilt {np.degrees(tilt):.1f} deg beyond {np.degrees(limits.max_tilt):.0f} deg", "tilt"
         rate = np.max(np.abs(reading.gyro))
         if rate > limits.max_rate:
-            return ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s"
+            return ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s", "rate"
         if deviation > limits.max_deviation:
-            return DEVIATION, f"{deviation:.2f} m from the planned route (limit {limits.max_deviation:g} m)"
+            return DEVIATION, f"{deviation:.2f} m from the planned route (limit {limits.max_deviation:g} m)", "route"
         if inside_clearance:
-            return DEVIATION, f"the hull may touch an obstacle ({deviation:.2f} m off the route)"
+            return DEVIATION, f"the hull may touch an obstacle ({deviation:.2f} m off the route)", "hull"
+        if contact_in < limits.contact_horizon:
+            return DEVIATION, (f"closing on the structure: contact in {contact_in:.2f} s at this speed "
+                               f"({deviation:.2f} m off the route)"), "closing"
         return None
 
 

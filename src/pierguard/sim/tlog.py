@@ -6,6 +6,8 @@ time order first and then packed, so the sequence numbers run 0, 1, 2, ... mod 2
 and a reader counts no lost packets. The vehicle speaks as ArduSub does (system 1,
 component 1, ``MAV_TYPE_SUBMARINE``), with ArduSub's conventions:
 
+- Position, attitude and heading as the vehicle believes them (its navigation
+  estimate), as a real vehicle's log has them; velocities as flown.
 - ``LOCAL_POSITION_NED`` from an origin on the water surface above the map origin,
   z down (z is the depth); ``GLOBAL_POSITION_INT`` where the run has a geo origin.
 - The Bar30 (external pressure) as ``SCALED_PRESSURE2``, the enclosure's barometer as
@@ -19,6 +21,7 @@ component 1, ``MAV_TYPE_SUBMARINE``), with ArduSub's conventions:
   clears a sensor's health bit while it reads NaN or beyond its range.
 - The mode as flown: AUTO while the mission runs, GUIDED along the escape route,
   then POSHOLD at the mission's end or SURFACE once the escape reaches open water;
+  after an ArduSub failsafe, disarmed (the armed flag cleared), SURFACE, ALT_HOLD or MANUAL;
   a HEARTBEAT goes out at each change of mode as well as at its rate.
 
 Rates follow ArduSub's stream groups at :data:`RATES`; times start at :data:`EPOCH` so
@@ -32,9 +35,9 @@ import struct
 import numpy as np
 
 from pierguard.mission.geo import to_geodetic
-from pierguard.sim.frames import ned_to_enu, rotation, wrap
-from pierguard.sim.run import MODES, SimRun
+from pierguard.sim.frames import enu_to_ned, ned_to_enu, rotation, wrap
 from pierguard.sim.sensors import ATMOSPHERE, PRESSURE_RANGE
+from pierguard.sim.simrun import MODES, SimRun
 from pierguard.sim.thrusters import thrust_share
 from pierguard.sim.vehicle import GRAVITY
 
@@ -44,7 +47,7 @@ RATES = {"HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "BATTERY_STATUS": 1.0, "ATTITUDE":
          "SCALED_IMU2": 25.0, "SCALED_PRESSURE": 5.0, "SCALED_PRESSURE2": 5.0, "LOCAL_POSITION_NED": 5.0,
          "GLOBAL_POSITION_INT": 5.0, "SERVO_OUTPUT_RAW": 10.0}
 """Hz of each message (ArduSub's SRn_EXTRA1, SRn_EXTRA2, SRn_EXT_STAT, SRn_RAW_SENS, SRn_POSITION, SRn_RC_CHAN)."""
-ARDUSUB_MODE = {"AUTO": 3, "GUIDED": 4, "SURFACE": 9, "POSHOLD": 16}
+ARDUSUB_MODE = {"ALT_HOLD": 2, "AUTO": 3, "GUIDED": 4, "SURFACE": 9, "POSHOLD": 16, "MANUAL": 19}
 """ArduSub's custom mode numbers (``ArduSub/mode.h``)."""
 FIELD_NED = np.array([350.0, 0.0, 400.0])
 """mG: the Earth's field model, north and down (350 mG horizontal, as the heading noise assumes; 49 degrees dip)."""
@@ -67,7 +70,8 @@ def _every(times: np.ndarray, rate: float) -> np.ndarray:
 
 def flown_modes(run: SimRun) -> list[str]:
     """ArduSub's mode name at each sample (see the module notes)."""
-    names = {"mission": "AUTO", "escape": "GUIDED", "done": "POSHOLD" if run.outcome == "arrived" else "SURFACE"}
+    names = {"mission": "AUTO", "escape": "GUIDED", "done": "POSHOLD" if run.outcome == "arrived" else "SURFACE",
+             "disarmed": "AUTO", "surface": "SURFACE", "depth-hold": "ALT_HOLD", "manual": "MANUAL"}
     return [names[MODES[m]] for m in run.mode]
 
 
@@ -117,7 +121,9 @@ def tlog_bytes(run: SimRun) -> bytes:
     t, state, imu = run.time, run.state, run.imu
     origin = run.route.origin
     surface_z = float(run.settings.get("surface_z", origin.surface_z if origin is not None else 0.0))
-    depth = state[:, 2] + surface_z  # the simulated surface, which the Bar30 reads from
+    believed = enu_to_ned(run.estimate[:, :3]) if run.estimate is not None else state[:, :3]  # what the vehicle reports
+    attitude = run.estimate[:, 3:6] if run.estimate is not None else state[:, 3:6]
+    depth = believed[:, 2] + surface_z  # from the simulated surface, which the Bar30 reads from
     rotations = np.array([rotation(*s[3:6]) for s in state])
     velocity = np.einsum("nij,nj->ni", rotations, state[:, 6:9])
     modes = flown_modes(run)
@@ -135,7 +141,8 @@ def tlog_bytes(run: SimRun) -> bytes:
              | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED | mavlink.MAV_MODE_FLAG_GUIDED_ENABLED)
     for i in np.union1d(_every(t, RATES["HEARTBEAT"]), changes):  # and at each mode change, so the last one shows
         status = mavlink.MAV_STATE_CRITICAL if t[i] >= tripped else mavlink.MAV_STATE_ACTIVE
-        add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, flags,
+        armed = flags if MODES[run.mode[i]] != "disarmed" else flags & ~mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+        add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, armed,
                                        ARDUSUB_MODE[modes[i]], status))
     for i in _every(t, RATES["SYS_STATUS"]):
         add(t[i], mav.sys_status_encode(SENSORS, SENSORS, health(imu[i]), 0, int(round(pack["voltage"][i] * 1000)),
@@ -149,11 +156,10 @@ def tlog_bytes(run: SimRun) -> bytes:
                                             int(round(pack["energy_wh"][i] * 36)),
                                             int(round(100 * pack["charge"][i]))))
     for i in _every(t, RATES["ATTITUDE"]):
-        s = state[i]
-        add(t[i], mav.attitude_encode(boot(i), *map(float, wrap(s[3:6])), *map(float, s[9:12])))
+        add(t[i], mav.attitude_encode(boot(i), *map(float, wrap(attitude[i])), *map(float, state[i, 9:12])))
     for i in _every(t, RATES["VFR_HUD"]):
         share = thrust_share(state[i, 12:20])
-        heading = int(np.degrees(state[i, 5]) % 360) % 360
+        heading = int(np.degrees(attitude[i, 2]) % 360) % 360
         speed = float(np.hypot(velocity[i, 0], velocity[i, 1]))
         add(t[i], mav.vfr_hud_encode(speed, speed, heading, int(round(100 * min(share.max(), 1.0))),
                                      float(-depth[i]), float(-velocity[i, 2])))
@@ -170,15 +176,15 @@ def tlog_bytes(run: SimRun) -> bytes:
     for i in _every(t, RATES["SCALED_PRESSURE2"]):
         add(t[i], mav.scaled_pressure2_encode(boot(i), float(imu[i, 6]), 0.0, 1500))
     for i in _every(t, RATES["LOCAL_POSITION_NED"]):
-        add(t[i], mav.local_position_ned_encode(boot(i), float(state[i, 0]), float(state[i, 1]), float(depth[i]),
+        add(t[i], mav.local_position_ned_encode(boot(i), float(believed[i, 0]), float(believed[i, 1]), float(depth[i]),
                                                 *map(float, velocity[i])))
     for i in _every(t, RATES["SERVO_OUTPUT_RAW"]):
         add(t[i], mav.servo_output_raw_encode(int(round(1e6 * t[i])) % 2**32, 0, *map(int, pwm(state[i, 12:20]))))
     if origin is not None:
-        geodetic = to_geodetic(ned_to_enu(state[:, :3]), origin)
+        geodetic = to_geodetic(ned_to_enu(believed), origin)
         for i in _every(t, RATES["GLOBAL_POSITION_INT"]):
             lat, lon, alt = geodetic[i]
-            heading = int(round(np.degrees(state[i, 5]) % 360 * 100)) % 36000
+            heading = int(round(np.degrees(attitude[i, 2]) % 360 * 100)) % 36000
             add(t[i], mav.global_position_int_encode(boot(i), int(round(lat * 1e7)), int(round(lon * 1e7)),
                                                      int(round(alt * 1000)), int(round(-depth[i] * 1000)),  # home: surface
                                                      *_int16(velocity[i] * 100), heading))

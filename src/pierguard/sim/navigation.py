@@ -1,0 +1,228 @@
+"""The vehicle's own estimate of where it is: an attitude filter and a Kalman filter over IMU, Bar30, DVL and USBL.
+
+Attitude: a complementary filter (Mahony et al., "Nonlinear complementary filters on
+the special orthogonal group", IEEE TAC 53(5), 2008, in its Euler-angle form): the
+gyroscope integrated, roll and pitch pulled towards the accelerometer's gravity
+direction with time constant :data:`TILT_TIME`, heading towards the compass with
+:data:`HEADING_TIME`.
+
+Position: an error-state Kalman filter of the navigation state ``s = [p (3), v (3),
+b (3)]`` (NED position and velocity, accelerometer bias; Groves, *Principles of GNSS,
+Inertial, and Multisensor Integrated Navigation Systems*, 2nd ed., 2013, Ch. 14):
+propagated with the IMU's specific force turned into NED by the attitude estimate,
+``v' = R (f - b) + g``; corrected by the Bar30 depth, the DVL's body velocity (``R^T v``)
+when it has bottom lock, and USBL fixes, which arrive :attr:`UsblSpec.latency` s late
+and are compared with the estimate of that moment (kept in a short history).
+
+ArduSub's AUTO mode needs a horizontal position: without a DVL or a USBL nothing
+bounds it, and the firmware refuses the mode (its ``position_ok`` check), so the
+simulator refuses such a vehicle too.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from pierguard.errors import PierGuardError
+from pierguard.sim.aiding import Dvl, DvlSpec, Usbl, UsblSpec, dvl_spec, usbl_spec
+from pierguard.sim.frames import enu_to_ned, euler_rates, ned_to_enu, rotation
+from pierguard.sim.sensors import ACCEL_NOISE_DENSITY, BIAS_WALK, Reading
+from pierguard.sim.vehicle import GRAVITY
+
+MODES = ("ekf", "ideal")
+"""``--navigation``: the estimator (default) or the true state (the controller knows where it is)."""
+TILT_TIME = 5.0
+"""s: the complementary filter's time constant towards the accelerometer's tilt."""
+HEADING_TIME = 2.0
+"""s: its time constant towards the compass."""
+DEPTH_NOISE = 0.02
+"""m: Bar30 depth noise as fused (its 0.2 mbar resolution plus waves and density, assumed)."""
+DEPTH_PERIOD = 0.1
+"""s: depth fusion period (10 Hz)."""
+ATTITUDE_ACCEL_NOISE = 0.03
+"""m/s^2: process noise for the horizontal acceleration an attitude error of about 0.2 degrees makes."""
+ACCELERATION_WINDOW = 0.5
+"""s over which the filter's velocity is differenced for the vehicle's acceleration (taken out of the tilt)."""
+HISTORY = 5.0
+"""s of past position estimates kept to fuse late USBL fixes."""
+
+
+@dataclass(frozen=True)
+class Navigation:
+    """How the vehicle navigates: ``mode`` (:data:`MODES`), its DVL and USBL (None: not fitted)."""
+
+    mode: str = "ekf"
+    dvl: DvlSpec | None = None
+    usbl: UsblSpec | None = None
+
+    @classmethod
+    def of(cls, mode: str = "ekf", dvl: str | None = "a50", usbl: str | None = None) -> Navigation:
+        """A navigation from the CLI's names (``none`` for no sensor), checked."""
+        if mode not in MODES:
+            raise PierGuardError(f"--navigation {mode!r}: choose one of {', '.join(MODES)}")
+        nav = cls(mode, dvl_spec(dvl), usbl_spec(usbl))
+        if mode == "ekf" and nav.dvl is None and nav.usbl is None:
+            raise PierGuardError("--navigation ekf needs a position source: fit a DVL (--dvl a50) or a USBL "
+                                 "(--usbl ugps); ArduSub refuses AUTO without a position estimate")
+        return nav
+
+    def to_dict(self) -> dict:
+        return {"navigation": self.mode, "dvl": self.dvl.name if self.dvl else None,
+                "usbl": self.usbl.name if self.usbl else None}
+
+
+IDEAL = Navigation("ideal")
+
+
+@njit(cache=True)
+def ekf_predict(s, P, accel_ned, R, dt, q_velocity, q_bias):
+    """Propagate ``s`` (9,) and ``P`` (9, 9) by ``dt`` with the bias-corrected NED acceleration ``accel_ned`` (3,)."""
+    F = np.eye(9)
+    for i in range(3):
+        F[i, 3 + i] = dt
+    F[3:6, 6:9] = -R * dt
+    s = s.copy()
+    s[0:3] += s[3:6] * dt + 0.5 * accel_ned * dt * dt
+    s[3:6] += accel_ned * dt
+    P = F @ P @ F.T
+    for i in range(3):
+        P[3 + i, 3 + i] += q_velocity * dt
+        P[6 + i, 6 + i] += q_bias * dt
+    return s, P
+
+
+@njit(cache=True)
+def ekf_update(s, P, innovation, H, noise):
+    """The Kalman update for an ``innovation`` (m,) of a measurement ``H`` (m, 9) with noise variances (m,)
+    (Joseph form); the new state, covariance and the innovation's normalised square."""
+    S = H @ P @ H.T + np.diag(noise)
+    gain = P @ H.T @ np.linalg.inv(S)
+    s = s + gain @ innovation
+    A = np.eye(9) - gain @ H
+    P = A @ P @ A.T + gain @ np.diag(noise) @ gain.T
+    return s, P, float(innovation @ np.linalg.solve(S, innovation))
+
+
+class Estimator:
+    """The navigation filter, started at the true state ``x`` (20,) (the vehicle is launched at a known point)."""
+
+    def __init__(self, x: np.ndarray, surface_z: float, rate: float) -> None:
+        self.surface_z = float(surface_z)
+        self.dt = 1.0 / rate
+        self.attitude = np.array(x[3:6], dtype=np.float64)
+        self.rates = np.zeros(3)
+        R = rotation(*self.attitude)
+        self.s = np.zeros(9)
+        self.s[0:3] = x[0:3]
+        self.s[3:6] = R @ x[6:9]
+        self.P = np.diag([0.01] * 3 + [1e-4] * 3 + [1e-4] * 3)
+        self.q_velocity = ACCEL_NOISE_DENSITY**2 + ATTITUDE_ACCEL_NOISE**2
+        self.q_bias = (BIAS_WALK[0] ** 2) / 100.0
+        self.history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(HISTORY * rate) + 1)
+        self.next_depth = 0.0
+        self.healthy = True
+        self.velocities: deque[np.ndarray] = deque(maxlen=int(ACCELERATION_WINDOW * rate) + 1)
+        self.acceleration = np.zeros(3)
+
+    def predict(self, t: float, reading: Reading) -> None:
+        """One IMU sample: attitude filter and state propagation (a non-finite IMU leaves both coasting)."""
+        dt = self.dt
+        ok = bool(np.all(np.isfinite(reading.accel)) and np.all(np.isfinite(reading.gyro)))
+        self.healthy = ok
+        if ok:
+            roll, pitch, yaw = self.attitude
+            self.attitude = self.attitude + euler_rates(roll, pitch) @ reading.gyro * dt
+            # gravity's direction: the specific force less the vehicle's own acceleration (the filter's velocity, differenced)
+            f = reading.accel - self.s[6:9] - rotation(roll, pitch, yaw).T @ self.acceleration
+            tilt = np.array([np.arctan2(-f[1], -f[2]), np.arctan2(f[0], np.hypot(f[1], f[2]))])
+            self.attitude[:2] += (tilt - self.attitude[:2]) * (dt / TILT_TIME)
+            self.rates = np.asarray(reading.gyro, dtype=np.float64)
+        else:
+            self.rates = np.zeros(3)
+        if np.isfinite(reading.heading):
+            error = (reading.heading - self.attitude[2] + np.pi) % (2 * np.pi) - np.pi
+            self.attitude[2] += error * (dt / HEADING_TIME)
+        self.attitude[2] = (self.attitude[2] + np.pi) % (2 * np.pi) - np.pi
+        R = rotation(*self.attitude)
+        accel = R @ (reading.accel - self.s[6:9]) + np.array([0.0, 0.0, GRAVITY]) if ok else np.zeros(3)
+        self.s, self.P = ekf_predict(self.s, self.P, accel, R, dt, self.q_velocity, self.q_bias)
+        self.history.append((t, self.s[0:3].copy()))
+        self.velocities.append(self.s[3:6].copy())
+        if len(self.velocities) == self.velocities.maxlen:
+            self.acceleration = (self.velocities[-1] - self.velocities[0]) / ((len(self.velocities) - 1) * dt)
+        if np.isfinite(reading.depth) and t + 1e-9 >= self.next_depth:
+            self.next_depth = t + DEPTH_PERIOD
+            H = np.zeros((1, 9))
+            H[0, 2] = 1.0
+            innovation = np.array([reading.depth - self.surface_z - self.s[2]])
+            self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, np.array([DEPTH_NOISE**2]))
+
+    def fuse_dvl(self, velocity_body: np.ndarray, noise: float) -> None:
+        R = rotation(*self.attitude)
+        H = np.zeros((3, 9))
+        H[:, 3:6] = R.T
+        innovation = np.asarray(velocity_body) - R.T @ self.s[3:6]
+        variance = np.full(3, noise**2 + (0.005 * float(np.linalg.norm(velocity_body))) ** 2)
+        self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, variance)
+
+    def fuse_fix(self, taken: float, fix_map: np.ndarray, sigma: float) -> None:
+        """A USBL fix (map metres) of the position at time ``taken``: compared with the estimate of then."""
+        then = next((p for when, p in reversed(self.history) if when <= taken + 1e-9), self.s[0:3])
+        H = np.zeros((3, 9))
+        H[:, 0:3] = np.eye(3)
+        innovation = enu_to_ned(np.asarray(fix_map)) - then
+        self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, np.full(3, sigma**2))
+
+    def state(self, x: np.ndarray) -> np.ndarray:
+        """The state (20,) the controller sees: the estimate in the true state's layout (thrusts: as commanded)."""
+        est = x.copy()
+        est[0:3] = self.s[0:3]
+        est[3:6] = self.attitude
+        est[6:9] = rotation(*self.attitude).T @ self.s[3:6]
+        est[9:12] = self.rates
+        return est
+
+    @property
+    def position_map(self) -> np.ndarray:
+        return ned_to_enu(self.s[0:3])
+
+    @property
+    def horizontal_sigma(self) -> float:
+        """m: 1-sigma horizontal position uncertainty."""
+        return float(np.sqrt(max(self.P[0, 0], self.P[1, 1])))
+
+
+class NavigationSystem:
+    """The sensors and the filter a navigation fits, stepped once per control period."""
+
+    def __init__(self, nav: Navigation, grid, x: np.ndarray, topside: np.ndarray, rate: float,
+                 rng: np.random.Generator) -> None:
+        self.nav = nav
+        self.estimator = Estimator(x, grid.surface_z, rate) if nav.mode == "ekf" else None
+        self.dvl = Dvl(nav.dvl, grid, rng) if nav.dvl is not None and self.estimator is not None else None
+        self.usbl = Usbl(nav.usbl, grid, topside, rng) if nav.usbl is not None and self.estimator is not None else None
+
+    def step(self, t: float, x: np.ndarray, R: np.ndarray, reading: Reading) -> np.ndarray:
+        """The state (20,) the controller and monitor see at ``t`` for the true state ``x`` (20,)."""
+        estimator = self.estimator
+        if estimator is None:
+            return x
+        estimator.predict(t, reading)
+        if self.dvl is not None and (v := self.dvl.sample(t, ned_to_enu(x[0:3]), R, x[6:9])) is not None:
+            estimator.fuse_dvl(v, self.dvl.spec.noise)
+        if self.usbl is not None and (fix := self.usbl.sample(t, ned_to_enu(x[0:3]))) is not None:
+            estimator.fuse_fix(fix[0], fix[1], self.usbl.sigma(fix[1]))
+        return estimator.state(x)
+
+    def figures(self) -> dict:
+        """JSON-ready counts of the aiding sensors."""
+        out = {}
+        if self.dvl is not None:
+            out["dvl_pings"], out["dvl_lock_lost_share"] = self.dvl.pings, round(self.dvl.lost / max(self.dvl.pings, 1), 4)
+        if self.usbl is not None:
+            out["usbl_fixes"], out["usbl_shadowed"] = self.usbl.fixes, self.usbl.shadowed
+        return out
