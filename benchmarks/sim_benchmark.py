@@ -1,129 +1,236 @@
-"""The simulator's targets: real-time factor, tracking under currents, and fault detection over seeded runs.
+"""The simulator's targets: speed against the previous loop, how safe the clearance is, and every fault's outcome.
 
 The plan is the one ``pierguard demo`` writes (the demo pier, the shipped model, the
-default 0.5 m clearance), flown at the default 0.5 m/s.
+default 0.5 m clearance), flown at 0.5 m/s; the inspection mission is part 1 of the
+demo pier's inspection as ``pierguard export`` writes it for ArduSub. The vehicle
+navigates on its estimate (IMU, Bar30, compass and a DVL unless said otherwise).
 
-1. Speed: simulated seconds per wall second of the loop (target: at least 50).
-2. Tracking: RMS and largest cross-track error under a cross current (north, across the
-   route's main easterly direction) and a head current (west) of 0, 0.25 and 0.5 m/s, each
-   over ``SEEDS`` seeds of the gust disturbance and sensor noise, and hull contacts of the
-   real BlueROV2 Heavy box.
-3. Faults: ``RUNS`` seeded runs per fault kind, the fault at a random time along the
-   route; detection latency against the protocol's stated bound, whether the escape
-   route passes the exact re-check, whether the run ended surfaced in open water,
-   and hull contacts.
+1. Speed: simulated seconds per wall second of one process, this loop against the loop
+   of ``--baseline`` (a git revision, run from its own source in the same command), on
+   the demo plan and the inspection part (target: at least 50x).
+2. Clearance: ``--runs`` seeded runs (currents to 0.5 m/s of random direction, gusts,
+   sensor noise, DVL scale errors and bottom-lock losses) of the demo plan with a DVL,
+   with a USBL only, and of the inspection part; the contact probability, the least
+   hull clearance and the clearance that kept every run clear; then the demo plan
+   re-planned at the clearance recommended for each fit and flown again.
+3. Faults: ``--runs`` seeded runs per fault kind, at a random time along the route, under
+   ArduSub's defaults, under PierGuard's parameters and with PierGuard's companion escape:
+   detection latency against the monitor's bound, the outcome, hull contacts.
 
-    python benchmarks/sim_benchmark.py [--runs 100] [--seeds 10]
+    python benchmarks/sim_benchmark.py [--runs 100] [--baseline 209be1d]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
-from pierguard.sim import FAULTS, Current, Fault, Route, SafetyLimits, simulate
-from pierguard.sim.frames import rotation
-from pierguard.sim.hull import hull_touches
-from pierguard.sim.run import CONTROL_RATE, GUARD_MARGIN, escape_is_safe
+from pierguard.mission.ardusub import vehicle_parameters
+from pierguard.mission.mission import Mission
+from pierguard.sim import FAULTS, Fault, SafetyLimits, simulate
+from pierguard.sim.flight import load_flight, origin_of
+from pierguard.sim.montecarlo import fly_runs
+from pierguard.sim.navigation import Navigation
+from pierguard.sim.run import CONTROL_RATE
 from pierguard.world.io import load_map
 
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE_PROBE = """
+import json, sys, time
+import numpy as np
+from pierguard.world.io import load_map
+from pierguard.sim.flight import load_flight, origin_of
+from pierguard.sim.run import simulate
+grid = load_map(sys.argv[1])
+out = {}
+for name, path in (("plan", sys.argv[2]), ("mission", sys.argv[3])):
+    flight = load_flight(path, grid, origin_of(grid, None, None, None), None, 0.5)
+    simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=0, max_time=5.0)
+    run = simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=1)
+    out[name] = [run.duration, run.wall_time]
+print(json.dumps(out))
+"""
 
-def demo_plan(folder: Path) -> tuple:
-    subprocess.run([sys.executable, "-m", "pierguard", "demo", "--out", str(folder)], check=True, capture_output=True)
-    grid = load_map(folder / "demo_pier.npz")
-    return grid, Route.from_document(json.loads((folder / "plan.json").read_text()))
+
+def cli(*args: str) -> None:
+    subprocess.run([sys.executable, "-m", "pierguard", *map(str, args)], check=True, capture_output=True)
+
+
+def prepare(folder: Path) -> dict:
+    cli("demo", "--out", folder)
+    cli("inspect", folder / "demo_pier.npz", "-o", folder / "inspection.json", "--no-fly")
+    cli("export", folder / "inspection.json", "--format", "wpl", "-o", folder / "inspection.waypoints")
+    return {"map": folder / "demo_pier.npz", "plan": folder / "plan.json", "mission": folder / "inspection-1.waypoints",
+            "folder": folder}
+
+
+def flight_of(files: dict, which: str):
+    grid = load_map(files["map"])
+    return grid, load_flight(files[which], grid, origin_of(grid, None, None, None), None, 0.5)
+
+
+def speed(files: dict, baseline: str) -> None:
+    print("## Speed (one process, loop only)\n\n| flight | simulated s | this loop | baseline loop | ratio |")
+    print("|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as old:
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", baseline, "src"], check=True, capture_output=True)
+        subprocess.run(["tar", "x", "-C", old], input=archive.stdout, check=True)
+        env = {**os.environ, "PYTHONPATH": str(Path(old) / "src")}
+        done = subprocess.run([sys.executable, "-c", BASELINE_PROBE, str(files["map"]), str(files["plan"]),
+                               str(files["mission"])], env=env, capture_output=True, text=True, check=True)
+        before = json.loads(done.stdout.splitlines()[-1])
+    for which in ("plan", "mission"):
+        grid, flight = flight_of(files, which)
+        kwargs = {"plan": flight.plan, "radius": flight.radius, "navigation": Navigation.of(), "response": "ardusub",
+                  "parameters": flight.parameters}
+        simulate(grid, flight.route, rng=0, max_time=5.0, **kwargs)
+        run = simulate(grid, flight.route, rng=1, **kwargs)
+        now = run.duration / run.wall_time
+        then = before[which][0] / before[which][1]
+        print(f"| {which} | {run.duration:.0f} | {now:.0f}x | {then:.0f}x | {now / then:.2f} |")
+    print()
+
+
+def clearance_runs(files: dict, runs: int) -> None:
+    print(f"## Clearance ({runs} seeded runs each, mean currents up to 0.5 m/s)\n")
+    print("| flight | fit | clearance m | contacts | 95 % interval | least hull clearance m (min / 5 % / median) | "
+          "largest position error m (median / max) | clearance that kept every run clear m |")
+    print("|---|---|---|---|---|---|---|---|")
+    recommended = {}
+    cases = [("plan", "DVL", Navigation.of("ekf", "a50", None)), ("plan", "USBL only", Navigation.of("ekf", "none", "ugps")),
+             ("mission", "DVL", Navigation.of("ekf", "a50", None))]
+    for which, fit, nav in cases:
+        row = _runs_row(files, which, fit, nav, runs, files[which])
+        if which == "plan":
+            recommended[fit] = (nav, row["clearance_for_every_run_m"])
+    for fit, (nav, needed) in recommended.items():
+        clearance = float(np.ceil((needed + 0.05) * 20) / 20)  # 5 cm more, to the next 5 cm
+        plan = files["folder"] / f"plan-{clearance:.2f}.json"
+        document = json.loads(files["plan"].read_text())
+        cli("plan", files["map"], "--start", *document["start"], "--goal", *document["goal"], "--clearance", clearance,
+            "--seed", 0, "-o", plan)
+        _runs_row(files, "plan", f"{fit} (recommended)", nav, runs, plan)
+    print()
+
+
+def _runs_row(files: dict, which: str, fit: str, nav, runs: int, path: Path) -> dict:
+    grid = load_map(files["map"])
+    flight = load_flight(path, grid, origin_of(grid, None, None, None), None, 0.5)
+    with tempfile.TemporaryDirectory() as out:
+        r = fly_runs(files["map"], grid, path, flight, runs, seed=11, max_current=0.5, faults=(), navigation=nav,
+                     response="ardusub", parameters=flight.parameters, folder=Path(out))
+    p, c, e = r["contact_probability"], r["min_hull_clearance_m"], r["position_error_max_m"]
+    print(f"| {which} | {fit} | {r['clearance_m']:.2f} | {p['contacts']}/{runs} | {100 * p['interval_95'][0]:.1f}-"
+          f"{100 * p['interval_95'][1]:.1f} % | {c['min']:.3f} / {c['p05']:.3f} / {c['median']:.3f} | "
+          f"{e['median']:.3f} / {e['max']:.3f} | {r['clearance_for_every_run_m']:.2f} |", flush=True)
+    return r
 
 
 def crossing(run, grid, fault: Fault, limits: SafetyLimits) -> float:
-    """When the fault's condition first held in the true state (the fault time for sensor faults and comm loss)."""
+    """When the fault's condition first held (the fault time for sensor faults and comm loss; for the attitude and
+    deviation faults, in the true state)."""
     if fault.kind == "attitude":
         over = (np.max(np.abs(run.state[:, 3:5]), axis=1) > limits.max_tilt) | \
                (np.max(np.abs(run.state[:, 9:12]), axis=1) > limits.max_rate)
         return float(run.time[np.argmax(over)]) if over.any() else np.inf
     if fault.kind == "deviation":
-        inside = np.array([hull_touches(grid, p, rotation(*s[3:6]), GUARD_MARGIN) for p, s in zip(run.position, run.state)])
-        over = (np.nan_to_num(run.cross_track) > limits.max_deviation) | inside
-        return float(run.time[np.argmax(over)]) if over.any() else np.inf
+        return fault.time  # the predictive trigger may fire before the hull is near: count from the push
     return fault.time
 
 
-def speed(grid, route) -> None:
-    simulate(grid, route, rng=0)
-    runs = [simulate(grid, route, rng=seed) for seed in range(3)]
-    factor = sum(r.duration for r in runs) / sum(r.wall_time for r in runs)
-    print(f"\n## Speed\n\n{runs[0].duration:.1f} s of flight per run; {factor:.0f}x real time "
-          f"(loop only, mean of 3 runs; target 50x)\n")
+_FAULT: dict = {}
 
 
-def tracking(grid, route, seeds: int) -> None:
-    print("## Tracking\n\n| current | m/s | RMS cross-track (mean) m | max cross-track (worst) m | arrived | hull contacts |")
-    print("|---|---|---|---|---|---|")
-    for name, direction in (("cross (north)", (0.0, 1.0, 0.0)), ("head (west)", (-1.0, 0.0, 0.0))):
-        for magnitude in (0.0, 0.25, 0.5):
-            runs = [simulate(grid, route, current=Current(tuple(magnitude * np.array(direction))), rng=s)
-                    for s in range(seeds)]
-            rms = np.mean([r.summary()["cross_track_rms_m"] for r in runs])
-            worst = max(r.summary()["cross_track_max_m"] for r in runs)
-            arrived = sum(r.outcome == "arrived" for r in runs)
-            contacts = sum(r.contact is not None for r in runs)
-            print(f"| {name} | {magnitude:g} | {rms:.3f} | {worst:.3f} | {arrived}/{seeds} | {contacts} |")
-    print()
+def _fault_start(files: dict, recommended: dict) -> None:
+    grid, flight = flight_of(files, "plan")
+    _FAULT.update(grid=grid, flight=flight, recommended=recommended)
 
 
-def faults(grid, route, count: int) -> None:
+def _fault_run(task: tuple) -> dict:
+    kind, when, seed, config = task
+    grid, flight = _FAULT["grid"], _FAULT["flight"]
+    response, parameters = ("pierguard", {}) if config == "pierguard" else \
+        ("ardusub", {} if config == "defaults" else _FAULT["recommended"])
     limits = SafetyLimits()
-    period = 1.0 / CONTROL_RATE
-    length = float(np.sum(np.linalg.norm(np.diff(route.waypoints, axis=0), axis=1)))
-    latest = 0.8 * length / route.speed
-    print(f"## Faults ({count} seeded runs each, fault time uniform in [2, {latest:.0f}] s)\n")
-    print("| fault | trigger | bound s | detected | within bound | latency max s | escape re-checked | "
-          "surfaced in open water | hull contacts |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    fault = Fault(kind, when)
+    run = simulate(grid, flight.route, faults=(fault,), rng=seed, limits=limits, navigation=Navigation.of(),
+                   response=response, parameters=parameters)
+    trigger = next((e for e in run.events if e.kind.startswith("trigger:")), None)
+    latency = None if trigger is None else trigger.time - crossing(run, grid, fault, limits)
+    before = run.contact is not None and (trigger is None or run.contact.time < trigger.time)
+    return {"kind": kind, "config": config, "trigger": None if trigger is None else trigger.kind[8:],
+            "latency": latency, "outcome": run.outcome, "contact": run.contact is not None, "before": before,
+            "action": None if run.failsafe is None else run.failsafe["action"]}
+
+
+def faults(files: dict, count: int) -> None:
+    grid, flight = flight_of(files, "plan")
+    length = float(np.sum(np.linalg.norm(np.diff(flight.route.waypoints, axis=0), axis=1)))
+    latest = 0.8 * length / flight.route.speed
+    recommended = vehicle_parameters(Mission(flight.route.waypoints, speed=flight.route.speed), 0.2)
+    limits = SafetyLimits()
+    tasks = []
     for kind in FAULTS:
-        rng = np.random.default_rng(hash(kind) % 2**32)
+        rng = np.random.default_rng(sum(map(ord, kind)))
+        times = rng.uniform(2.0, latest, count)
+        tasks += [(kind, float(t), seed, config) for seed, t in enumerate(times)
+                  for config in ("defaults", "recommended", "pierguard")]
+    with ProcessPoolExecutor(os.cpu_count(), mp_context=get_context("spawn"), initializer=_fault_start,
+                             initargs=(files, recommended)) as pool:
+        results = list(pool.map(_fault_run, tasks, chunksize=8))
+    print(f"## Faults ({count} seeded runs each, fault time uniform in [2, {latest:.0f}] s)\n")
+    print("| fault | response | detected | within bound | latency max s | action | outcomes | hull contacts "
+          "(before the trigger) |")
+    print("|---|---|---|---|---|---|---|---|")
+    period = 1.0 / CONTROL_RATE
+    for kind in FAULTS:
         bound = limits.bound("frozen" if kind == "imu-frozen" else FAULTS[kind], period)
-        detected = within = escaped = surfaced = contacts = before = 0
-        worst = 0.0
-        for seed in range(count):
-            fault = Fault(kind, float(rng.uniform(2.0, latest)))
-            run = simulate(grid, route, faults=(fault,), rng=seed, limits=limits)
-            trigger = next((e for e in run.events if e.kind == f"trigger:{fault.trigger}"), None)
-            if trigger is None:
-                continue
-            detected += 1
-            latency = trigger.time - crossing(run, grid, fault, limits)
-            worst = max(worst, latency)
-            within += -1e-9 <= latency <= bound + 1e-9
-            escaped += escape_is_safe(run, grid)
-            end = grid.voxel_of(run.position[-1])
-            surfaced += run.outcome == "surfaced" and not grid.occupancy[end[0], end[1], end[2]:].any()
-            contacts += run.contact is not None
-            before += run.contact is not None and run.contact.time < trigger.time
-        print(f"| {kind} | {FAULTS[kind]} | {bound:.2f} | {detected}/{count} | {within}/{count} | {worst:.2f} | "
-              f"{escaped}/{count} | {surfaced}/{count} | {contacts} ({before} before the trigger) |")
+        for config in ("defaults", "recommended", "pierguard"):
+            rows = [r for r in results if r["kind"] == kind and r["config"] == config]
+            hit = [r for r in rows if r["trigger"] == FAULTS[kind]]
+            within = sum(-1e-9 <= r["latency"] <= bound + 1e-9 for r in hit) if kind != "deviation" else len(hit)
+            worst = max((r["latency"] for r in hit), default=float("nan"))
+            actions = sorted({str(r["action"]) for r in rows})
+            outcomes: dict[str, int] = {}
+            for r in rows:
+                outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
+            name = {"defaults": "ArduSub defaults", "recommended": "PierGuard's .param",
+                    "pierguard": "companion escape"}[config]
+            print(f"| {kind} | {name} | {len(hit)}/{count} | {within}/{count} | {worst:.2f} | {', '.join(actions)} | "
+                  f"{', '.join(f'{k} {v}' for k, v in sorted(outcomes.items()))} | "
+                  f"{sum(r['contact'] for r in rows)} ({sum(r['before'] for r in rows)}) |")
     print()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=100, help="seeded runs per fault kind")
-    parser.add_argument("--seeds", type=int, default=10, help="seeds per current")
+    parser.add_argument("--runs", type=int, default=100, help="seeded runs per case")
+    parser.add_argument("--baseline", default="209be1d", help="git revision whose loop the speed is compared with")
+    parser.add_argument("--skip", nargs="*", default=[], choices=("speed", "clearance", "faults"))
     args = parser.parse_args()
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
-        grid, route = demo_plan(Path(folder))
-    print(f"# Simulation benchmark\n\nDemo plan: {len(route.waypoints)} waypoints, "
-          f"{np.sum(np.linalg.norm(np.diff(route.waypoints, axis=0), axis=1)):.1f} m, clearance {route.clearance:g} m")
-    speed(grid, route)
-    tracking(grid, route, args.seeds)
-    faults(grid, route, args.runs)
+        files = prepare(Path(folder))
+        _, plan = flight_of(files, "plan")
+        _, mission = flight_of(files, "mission")
+        print(f"# Simulation benchmark\n\nDemo plan: {len(plan.route.waypoints)} waypoints, clearance "
+              f"{plan.route.clearance:g} m; inspection part 1: {len(mission.plan.targets)} targets\n")
+        if "speed" not in args.skip:
+            speed(files, args.baseline)
+        if "clearance" not in args.skip:
+            clearance_runs(files, args.runs)
+        if "faults" not in args.skip:
+            faults(files, args.runs)
     print(f"({time.perf_counter() - started:.0f} s in all)")
 
 

@@ -51,12 +51,12 @@ def test_inspect_export_simulate_and_view(monkeypatch, capsys, pier, mission):
     table = np.loadtxt(pier.parent / "m.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(table[:, 3], (90.0 - np.degrees(document["yaw"])) % 360, atol=1e-5)
     code, stdout, err = run(monkeypatch, capsys, "simulate", pier.parent / "m.waypoints", "--map", pier, "-o",
-                            pier.parent / "run", "--lat", 22.3, "--lon", 114.2)
+                            pier.parent / "run", "--lat", 22.3, "--lon", 114.2, "--navigation", "ideal")
     assert code == 0, err
     summary = json.loads((pier.parent / "run" / "summary.json").read_text())
     assert summary["outcome"] == "arrived" and summary["hull_contact"] is None
     flown = summary["flown_coverage"]["all"]["seen"]
-    assert flown == pytest.approx(document["coverage"]["all"]["seen"], abs=0.01)
+    assert flown == pytest.approx(document["coverage"]["all"]["seen"], abs=0.01)  # the items flown as planned
     # inspect flew the same items in still water: the same stops and camera actions, so the same stills, a flight
     # as long within the gusts' effect, and the battery counting the thrusters and the hotel load
     flight = document["flight"]
@@ -64,7 +64,9 @@ def test_inspect_export_simulate_and_view(monkeypatch, capsys, pier, mission):
     assert flight["flight_min"] * 60 == pytest.approx(flight["duration_s"], abs=0.3)  # minutes to two decimals
     assert flight["duration_s"] == pytest.approx(summary["duration_s"], rel=0.02)
     assert flight["battery_energy_wh"] == pytest.approx(flight["energy_wh"] + flight["hotel_energy_wh"], rel=0.01)
-    assert flight["flown_seen"]["all"] == pytest.approx(document["coverage"]["all"]["seen"], abs=0.01)
+    # ... on its own estimate (a DVL): the camera sees from where the vehicle is, not where it believes it is
+    assert 0 < flight["position_error_max_m"] < 0.5
+    assert document["coverage"]["all"]["seen"] - 0.03 <= flight["flown_seen"]["all"] <= document["coverage"]["all"]["seen"] + 0.01
     assert "flown in the simulator" in stdout_inspect
     code, _, err = run(monkeypatch, capsys, "view", pier, "--plan", mission, "-o", pier.parent / "m.html")
     assert code == 0, err

@@ -47,30 +47,81 @@ def test_plan_simulate_plot_and_view(monkeypatch, capsys, files, plan):
     assert "cross-track (m)" in (files["dir"] / "v.html").read_text()
 
 
-def test_a_fault_triggers_surfacing_and_is_logged(monkeypatch, capsys, files, plan):
+def test_a_lost_tether_under_the_deck_with_ardusubs_defaults_ends_against_the_deck(monkeypatch, capsys, files, plan):
     out = files["dir"] / "faulted"
     code, stdout, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out,
                             "--fault", "comm-loss@5", "--seed", 3)
-    assert code == 0, err
+    assert code == 1, err  # a contact: the plan's failsafe outcome under the deck
     # Heartbeats at 1 Hz: the last one at 4 s, the 3 s timeout passed at the first sample after 7 s.
-    assert stdout.startswith("surfaced after") and "safety: comm-loss at 7.02 s" in stdout
+    assert "safety: comm-loss at 7.02 s" in stdout
+    assert "response (ardusub): disarm (FS_PILOT_INPUT = 2), outcome contact" in stdout and "hull: CONTACT" in stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["failsafe"]["outcome"] == "contact" and summary["navigation"] == "ekf"
+    assert not (out / "escape.waypoints").exists()
+
+
+def test_the_planned_escape_is_flown_by_the_companion_and_written_as_a_mission(monkeypatch, capsys, files, plan):
+    from pierguard.mission.formats import read_mission_file
+
+    out = files["dir"] / "escaped"
+    code, stdout, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out,
+                            "--fault", "comm-loss@5", "--seed", 3, "--response", "pierguard")
+    assert code == 0, err
+    assert stdout.startswith("surfaced after") and "response (pierguard): escape, outcome surfaced" in stdout
     events = json.loads((out / "events.json").read_text())
-    assert [e["kind"] for e in events[:2]] == ["trigger:comm-loss", "escape"]
+    assert [e["kind"] for e in events[:3]] == ["trigger:comm-loss", "failsafe", "escape"]
+    summary = json.loads((out / "summary.json").read_text())
+    home, items, parameters = read_mission_file(out / "escape.waypoints")
+    assert len(items) == len(summary["escape_route"]) and parameters["FS_GCS_ENABLE"] == 1
+
+
+def test_runs_report_the_contact_probability_and_resume(monkeypatch, capsys, files, plan):
+    out = files["dir"] / "runs"
+    code, stdout, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out, "--runs", 3,
+                            "--max-current", 0.2)
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    rows = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert summary["runs"] == 3 and len(rows) == 3 and summary["contact_probability"]["contacts"] == 0
+    assert summary["min_hull_clearance_m"]["min"] == min(r["min_hull_clearance_m"] for r in rows)
+    assert "3 runs: 0 with a hull contact" in stdout
+    code, stdout, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out, "--runs", 3,
+                            "--max-current", 0.2)
+    assert code == 0, err
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 3  # nothing flown again
+    assert json.loads((out / "summary.json").read_text())["min_hull_clearance_m"] == summary["min_hull_clearance_m"]
 
 
 @pytest.mark.parametrize("extra, message", [
     (["--fault", "gust@4"], "KIND@SECONDS"),
     (["--current", "nan", "0", "0"], "--current must be three finite numbers"),
-    (["--current", "100", "0", "0"], "--current 100 0 0: 100.00 m/s is beyond the 0.72 m/s"),
-    (["--current", "0", "0.75", "0"], "is beyond the 0.72 m/s"),
+    (["--current", "100", "0", "0"], "--current 100 0 0: 100.00 m/s is beyond the 0.69 m/s"),
+    (["--current", "0", "0.75", "0"], "is beyond the 0.69 m/s"),
     (["--speed", "0"], "speed must lie in"),
     (["--speed", "3"], "speed must lie in"),
+    (["--navigation", "kalman"], "--navigation 'kalman'"),
+    (["--dvl", "none"], "needs a position source"),
+    (["--navigation", "ideal", "--dvl", "a50"], "need --navigation ekf"),
+    (["--usbl", "lbl"], "--usbl 'lbl'"),
+    (["--response", "panic"], "--response 'panic'"),
+    (["--runs", "0"], "--runs 0: give 1 to"),
+    (["--runs", "5", "--max-current", "3"], "is beyond the 0.69 m/s"),
+    (["--params", "missing.param"], "no such .param file"),
 ])
 def test_bad_options_are_one_line_errors(monkeypatch, capsys, files, plan, extra, message):
     out = files["dir"] / "bad"
     code, _, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out, *extra)
     assert message in one_line_error(code, err)
     assert not out.exists()
+
+
+def test_a_param_file_with_an_unknown_name_is_refused(monkeypatch, capsys, files, plan, tmp_path):
+    params = tmp_path / "typo.param"
+    params.write_text("FS_GCS_ENABLE,1\nFS_GSC_TIMEOUT,9\n")
+    code, _, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", tmp_path / "r", "--params",
+                       params)
+    assert "unknown ArduSub parameter FS_GSC_TIMEOUT" in one_line_error(code, err)
+    assert not (tmp_path / "r").exists()
 
 
 def test_bad_files_are_one_line_errors(monkeypatch, capsys, files, plan, tmp_path):
@@ -114,4 +165,13 @@ def test_exported_missions_ardusub_would_refuse_are_refused_in_one_line(monkeypa
     code, _, err = run(monkeypatch, capsys, "simulate", path, "--map", files["map"], "-o", tmp_path / "r",
                        "--lat", lat, "--lon", lon)
     assert message in one_line_error(code, err)
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_flight_the_battery_cannot_last_is_refused_before_it_flies(monkeypatch, capsys, files, tmp_path):
+    back_and_forth = [[1.25, 6.25, 4.25], [12.25, 6.25, 4.25]] * 700  # 15 km: over four hours at 0.5 m/s
+    long = tmp_path / "long.json"
+    long.write_text(json.dumps({"status": "solved", "path": back_and_forth, "clearance": 0.5}))
+    code, _, err = run(monkeypatch, capsys, "simulate", long, "--map", files["map"], "-o", tmp_path / "r")
+    assert "beyond the pack's usable 207 Wh: fly it in parts" in one_line_error(code, err)
     assert not (tmp_path / "r").exists()

@@ -41,3 +41,50 @@ def test_a_run_into_the_reserve_is_flagged_with_the_hotel_load_counted():
     assert not light["battery_exceeded"] and light["battery_charge_end"] > 1 - USABLE_SHARE
     heavy = battery_summary(time, np.full(len(time), 120.0))  # 320 Wh over two hours: more than the whole pack
     assert heavy["battery_exceeded"] and heavy["battery_charge_end"] < 1 - USABLE_SHARE
+
+
+def test_the_pack_stepped_in_the_loop_is_the_pack_drained_afterwards():
+    from pierguard.sim.battery import Pack
+
+    time = np.arange(0.0, 600.0, 0.02)
+    power = 80.0 + 60.0 * np.sin(time / 7.0) ** 2
+    pack = Pack()
+    volts = [pack.draw(p, 0.02) for p in power]
+    np.testing.assert_allclose(volts, drain(time, power)["voltage"], rtol=1e-12)
+
+
+def test_thrust_limits_follow_the_supply_and_a_drained_pack_holds_less_current():
+    from pierguard.sim.thrusters import FORWARD_LIMIT, KGF, REVERSE_LIMIT, thrust_limits
+    from pierguard.sim.vehicle import holdable_current
+
+    assert thrust_limits(16.0) == pytest.approx((FORWARD_LIMIT, REVERSE_LIMIT))
+    assert thrust_limits(12.0) == pytest.approx((3.71 * KGF, 2.92 * KGF))
+    north = np.array([1.0, 0.0, 0.0])
+    assert holdable_current(north, volts=12.0) < holdable_current(north) < holdable_current(north, volts=16.0)
+
+
+@pytest.mark.parametrize(("current", "within"), [((0.0, 0.0, 0.0), 1.6), ((-0.25, 0.0, 0.0), 2.0),
+                                                 ((-0.5, 0.0, 0.0), 2.0), ((0.25, 0.0, 0.0), None),
+                                                 ((0.0, -0.5, 0.0), None)])
+def test_the_preflight_estimate_lies_above_what_the_flight_draws(current, within):
+    """Above it always; close to it where the current is the head current the estimate assumes (or none)."""
+    from sim.worlds import ROUTE, pier
+
+    from pierguard.sim import Current, Route, simulate
+    from pierguard.sim.preflight import flight_energy
+
+    route = Route(ROUTE, clearance=0.5, speed=0.5)
+    run = simulate(pier(), route, current=Current(current), rng=2)
+    estimate = flight_energy(route, None, float(np.linalg.norm(current)))
+    assert run.outcome == "arrived"
+    drawn = run.summary()["battery_energy_wh"]
+    assert drawn <= estimate["energy_wh"]
+    if within is not None:
+        assert estimate["energy_wh"] <= within * drawn and estimate["duration_s"] >= 0.9 * run.duration
+
+
+def test_a_current_with_no_headway_is_found():
+    from pierguard.sim.preflight import route_energy, top_water_speed
+
+    assert 0.7 < top_water_speed() < 0.9  # the reverse limit of the aft thrusters binds (0.85 m/s at 16 V)
+    assert route_energy(100.0, 0.5, 1, 0.0, 0.8)["headway"] is False

@@ -27,7 +27,8 @@ def folder(run, tmp_path_factory):
 
 
 def test_the_folder_holds_every_file_and_nothing_half_written(folder):
-    assert sorted(p.name for p in folder.iterdir()) == sorted(FILES)
+    # every file of a run with an escape (its planned escape as a mission); runs.jsonl is a run set's alone
+    assert sorted(p.name for p in folder.iterdir()) == sorted(set(FILES) - {"runs.jsonl"})
     assert not any(p.name.startswith(".") for p in folder.parent.iterdir())
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["outcome"] == "surfaced" and summary["trigger"]["kind"] == "trigger:sensor"

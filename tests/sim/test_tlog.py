@@ -208,3 +208,37 @@ def test_a_text_of_whole_chunks_ends_with_an_empty_one():
     assert text_chunks("x" * 50, 7) == [(b"x" * 50, 0, 0)]
     assert text_chunks("x" * 100, 7) == [(b"x" * 50, 7, 0), (b"x" * 50, 7, 1), (b"", 7, 2)]
     assert text_chunks("y" * 51, 2) == [(b"y" * 50, 2, 0), (b"y", 2, 1)]
+
+
+def test_an_ardusub_failsafe_shows_as_the_firmware_reports_it(tmp_path):
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    from pierguard.sim.navigation import Navigation
+
+    route = Route(ROUTE, clearance=0.5, origin=GeoOrigin(22.42, 114.21, SURFACE))
+    disarmed = simulate(pier(), route, faults=(Fault("comm-loss", 4.0),), rng=3, navigation=Navigation.of(),
+                        response="ardusub")
+    held = simulate(pier(), route, faults=(Fault("comm-loss", 4.0),), rng=3, navigation=Navigation.of(),
+                    response="ardusub", parameters={"FS_PILOT_INPUT": 0, "FS_GCS_ENABLE": 3})
+    for run, mode, armed in ((disarmed, 3, False), (held, 2, True)):
+        messages, lost = replay(tmp_path, run, f"failsafe-{mode}")
+        beats = of(messages, "HEARTBEAT")
+        after = beats[-1]  # the last: after the failsafe        assert lost == 0
+        assert after.custom_mode == mode
+        assert bool(after.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED) == armed
+        assert beats[0].custom_mode == 3 and beats[0].base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+
+
+def test_the_log_reports_the_estimate_not_the_truth(tmp_path):
+    from pierguard.sim.navigation import Navigation
+
+    run = simulate(pier(), Route(ROUTE, clearance=0.5, origin=GeoOrigin(22.42, 114.21, SURFACE)), rng=3,
+                   navigation=Navigation.of(), current=None)
+    messages, _ = replay(tmp_path, run, "estimate")
+    local = of(messages, "LOCAL_POSITION_NED")
+    times = np.array([m.time_boot_ms for m in local]) / 1000.0
+    index = np.searchsorted(run.time, times - 1e-9)
+    believed = run.estimate[index, :3]
+    assert np.allclose([m.x for m in local], believed[:, 1], atol=1e-5)  # north = map y
+    assert np.allclose([m.y for m in local], believed[:, 0], atol=1e-5)
+    assert not np.allclose([m.x for m in local], run.position[index, 1], atol=1e-4)  # the truth differs

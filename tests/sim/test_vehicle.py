@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 
 from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
-from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse, allocation_matrix
+from pierguard.sim.thrusters import (
+    FORWARD_LIMIT,
+    NOMINAL_VOLTS,
+    REVERSE_LIMIT,
+    allocate,
+    allocation_inverse,
+    allocation_matrix,
+    thrust_limits,
+)
 from pierguard.sim.vehicle import BLUEROV2_HEAVY, SEAWATER_DENSITY, STATE_SIZE, VehicleParams, holdable_current, rk4
 
 ZERO3, ZERO6, ZERO8 = np.zeros(3), np.zeros(6), np.zeros(8)
@@ -125,7 +133,7 @@ def test_the_holdable_current_is_where_the_weakest_heading_saturates():
     # (|X| + |Y|) / (4 cos 45) and the one opposite it as much in reverse, so the reverse limit binds.
     # (Munk's moment, the added-mass coupling, is left out of this hand figure: it is small at these speeds.)
     angles = np.radians(np.arange(0.0, 90.0, 0.01))
-    push = 4 * np.cos(np.pi / 4) * REVERSE_LIMIT
+    push = 4 * np.cos(np.pi / 4) * thrust_limits(NOMINAL_VOLTS)[1]  # judged at the pack's nominal 14.8 V
 
     def load(c):
         u, v = c * np.cos(angles), c * np.sin(angles)

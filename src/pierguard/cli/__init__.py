@@ -45,7 +45,7 @@ INDEX = {
                            "short safe tour."),
     "export": ("mission", "Export a planned path or inspection as a mission for ArduSub, QGroundControl or ROS, "
                           "re-checked on its map."),
-    "simulate": ("sim", "Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with the safety protocol; write logs."),
+    "simulate": ("sim", "Fly a plan or mission on a 6-DOF BlueROV2 Heavy with its navigation and ArduSub's failsafes; write logs."),
     "plot-imu": ("sim", "Plot accelerometer and gyroscope time series (three axes each) of a run or a vehicle log."),
     "view": ("view", "Write an interactive 3D view of a map, its heuristic region, the trees, the path and a "
                      "simulated run."),

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Optional
 
+import numpy as np
 import typer
 
 from pierguard.cli.common import ClearanceOpt, bar_callback, clearance_of, compiling_notice, out, progress_bar
@@ -20,6 +21,8 @@ from pierguard.sim.logs import check_run_dir, write_run
 from pierguard.sim.montecarlo import check_runs, fly_runs
 from pierguard.sim.navigation import MODES as NAV_MODES
 from pierguard.sim.navigation import Navigation
+from pierguard.sim.preflight import flight_energy
+from pierguard.sim.run import check_holdable
 from pierguard.sim.run import simulate as fly
 from pierguard.world.io import load_map
 
@@ -52,8 +55,10 @@ def simulate(
                                                      "in parallel and write DIR/summary.json with the contact probability.")] = 1,
     max_current: Annotated[float, typer.Option("--max-current", help="With --runs: the strongest mean current drawn, m/s.")] = 0.5,
 ) -> None:
-    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy model with its navigation, ArduSub's failsafes and the safety
-    monitor; write logs.
+    """Fly a plan or mission on a 6-DOF BlueROV2 Heavy with its navigation and ArduSub's failsafes; write logs.
+
+    The vehicle steers by its own estimate (IMU, Bar30, compass, DVL, optional USBL); after a safety trigger it does
+    what ArduSub does with the mission's parameters (or --response pierguard: the planned escape).
 
     Inspection missions and exported mission files are flown as ArduSub's AUTO mode runs their items (stops, holds,
     headings, camera actions); the summary re-scores coverage from the flown camera poses.
@@ -72,6 +77,8 @@ def simulate(
     grid = load_map(map_path)
     flight = load_flight(plan_path, grid, origin_of(grid, lat, lon, surface_z), speed, clearance_of(grid, clearance)[0])
     parameters = {**flight.parameters, **extra}
+    check_holdable(Current(current) if runs == 1 else Current((max_current, 0.0, 0.0)))
+    check_energy(flight, max_current if runs > 1 else float(np.linalg.norm(current)))
     check_run_dir(output)
     water = Current(current)
     compiling_notice()
@@ -120,6 +127,18 @@ def simulate(
     out.print(f"wrote {output}")
     if contact is not None:
         raise typer.Exit(1)
+
+
+def check_energy(flight, current_speed: float) -> None:
+    """Refuse a flight the battery cannot last (an upper estimate, :func:`~pierguard.sim.preflight.flight_energy`)."""
+    need = flight_energy(flight.route, flight.plan, current_speed)
+    if not need["headway"]:
+        raise PierGuardError(f"a {current_speed:g} m/s current leaves the vehicle no headway at "
+                             f"{flight.route.speed:g} m/s: it cannot fly this route")
+    if need["exceeds"]:
+        raise PierGuardError(f"this flight needs up to {need['energy_wh']:.0f} Wh ({need['duration_s'] / 60:.0f} min), "
+                             f"beyond the pack's usable {need['usable_wh']:.0f} Wh: fly it in parts ('pierguard export' "
+                             "splits an inspection), changing the pack between")
 
 
 def _print_runs(report: dict, output: Path) -> None:

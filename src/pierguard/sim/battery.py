@@ -29,6 +29,28 @@ def pack_energy_wh() -> float:
     return CAPACITY_AH * CELLS * float(np.mean(CELL_VOLTS))
 
 
+def rest_voltage(used_ah: float) -> float:
+    """V: the pack's rest voltage with ``used_ah`` drawn from full (linear in the charge left)."""
+    charge = max(1.0 - used_ah / CAPACITY_AH, 0.0)
+    return CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * charge)
+
+
+class Pack:
+    """The pack drained step by step, as the simulation loop draws on it: :meth:`draw` returns the voltage under load
+    that the thrusters see (the same model as :func:`drain`)."""
+
+    def __init__(self) -> None:
+        self.used_ah = 0.0
+        self.voltage = rest_voltage(0.0)
+
+    def draw(self, power: float, dt: float) -> float:
+        rest = rest_voltage(self.used_ah)
+        current = power / rest
+        self.voltage = rest - current * PACK_RESISTANCE
+        self.used_ah += current * dt / 3600.0
+        return self.voltage
+
+
 def drain(time: np.ndarray, power: np.ndarray) -> dict:
     """The pack over a run drawing ``power`` (n,) W at ``time`` (n,) s, from full.
 
@@ -45,8 +67,7 @@ def drain(time: np.ndarray, power: np.ndarray) -> dict:
         if i:
             used[i] = used[i - 1] + current[i - 1] * steps[i - 1] / 3600.0
             energy[i] = energy[i - 1] + power[i - 1] * steps[i - 1] / 3600.0
-        charge = max(1.0 - used[i] / CAPACITY_AH, 0.0)
-        rest = CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * charge)
+        rest = rest_voltage(used[i])
         current[i] = power[i] / rest
         voltage[i] = rest - current[i] * PACK_RESISTANCE
     charge = np.clip(1.0 - used / CAPACITY_AH, 0.0, 1.0)

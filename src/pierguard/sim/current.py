@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import signal
 
 from pierguard.sim.frames import enu_to_ned
 
@@ -49,11 +50,10 @@ class Current:
         scale = self.gust_std * np.array([1.0, 1.0, 1.0 / 3.0])
         a = np.exp(-dt / self.time_constant)
         noise = rng.standard_normal((steps, 3)) * scale
-        gust = np.empty((steps, 3))
-        gust[0] = noise[0]
         kick = np.sqrt(1.0 - a * a)
-        for k in range(1, steps):
-            gust[k] = a * gust[k - 1] + kick * noise[k]
+        drive = kick * noise
+        drive[0] = noise[0]
+        gust = signal.lfilter([1.0], [1.0, -a], drive, axis=0)
         velocity = enu_to_ned(np.asarray(self.mean) + gust)
         rate = np.zeros_like(velocity)
         rate[:-1] = np.diff(velocity, axis=0) / dt

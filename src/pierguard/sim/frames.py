@@ -11,17 +11,19 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+_SWAP = np.array([1.0, 1.0, -1.0])
+
 
 def enu_to_ned(points: np.ndarray) -> np.ndarray:
     """Map points (..., 3) east-north-up to north-east-down."""
     points = np.asarray(points, dtype=np.float64)
-    return np.stack([points[..., 1], points[..., 0], -points[..., 2]], axis=-1)
+    return points[..., [1, 0, 2]] * _SWAP
 
 
 def ned_to_enu(points: np.ndarray) -> np.ndarray:
     """Model points (..., 3) north-east-down to the map's east-north-up."""
     points = np.asarray(points, dtype=np.float64)
-    return np.stack([points[..., 1], points[..., 0], -points[..., 2]], axis=-1)
+    return points[..., [1, 0, 2]] * _SWAP
 
 
 def map_yaw_to_heading(yaw: np.ndarray) -> np.ndarray:

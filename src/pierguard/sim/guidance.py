@@ -132,41 +132,67 @@ class LineOfSight:
 
     def cross_track(self, position: np.ndarray) -> float:
         """Distance (m) from ``position`` (3,) NED to the nearest point of the whole route."""
-        a = self.waypoints[:-1]
-        s = np.clip(np.sum((position - a) * self.tangents, axis=1), 0.0, self.lengths)
-        return float(np.min(np.linalg.norm(position - (a + s[:, None] * self.tangents), axis=1)))
+        return cross_track(self.waypoints, self.tangents, self.lengths, np.asarray(position, dtype=np.float64))
 
     def step(self, position: np.ndarray, dt: float) -> tuple[np.ndarray, float, bool]:
         """Desired NED velocity (3,), heading and whether the route is finished, for the vehicle at ``position``."""
-        while True:
-            a, t, length = self.waypoints[self.leg], self.tangents[self.leg], self.lengths[self.leg]
-            along = float(np.dot(position - a, t))
-            if along < length or self.leg == len(self.lengths) - 1:
-                break
-            self.leg += 1
-        last = self.leg == len(self.lengths) - 1
-        to_end = max(length - along, 0.0)
-        if last and np.linalg.norm(position - self.waypoints[-1]) < self.acceptance:
-            self.command = np.zeros(3)
-            return self.command, self.yaw, True
-        foot = a + min(max(along, 0.0), length) * t
-        error = position - foot
-        if last and along >= length:
-            direction = self.waypoints[-1] - position
-            lateral = np.linalg.norm(direction)
-            direction = direction / max(lateral, 1e-9)
-            to_end = lateral
-        else:
-            direction = self.lookahead * t - error
-            direction /= np.linalg.norm(direction)
-        brake = max(to_end - self.lag * float(np.linalg.norm(self.command)), 0.0)
-        limit = min(self.speed, np.sqrt(self.corner_speed[self.leg] ** 2 + 2 * self.acceleration * brake))
-        if last:
-            limit = min(limit, max(0.5 * to_end, 0.02))
-        desired = limit * direction
-        change = desired - self.command
-        step = self.acceleration * dt
-        norm = np.linalg.norm(change)
-        self.command = desired if norm <= step else self.command + change * (step / norm)
+        self.leg, done = los_command(self.waypoints, self.tangents, self.lengths, self.corner_speed, self.leg,
+                                     np.asarray(position, dtype=np.float64), self.command, self.speed, self.acceptance,
+                                     self.lookahead, self.acceleration, self.lag, dt)
+        if done:
+            return self.command.copy(), self.yaw, True
         self.yaw = self._leg_heading(self.leg, self.yaw)
         return self.command.copy(), self.yaw, False
+
+
+@njit(cache=True)
+def cross_track(waypoints, tangents, lengths, position):
+    """Distance (m) from ``position`` (3,) to the nearest point of the polyline ``waypoints`` (k, 3)."""
+    best = np.inf
+    for i in range(lengths.shape[0]):
+        d = position - waypoints[i]
+        s = min(max(d[0] * tangents[i, 0] + d[1] * tangents[i, 1] + d[2] * tangents[i, 2], 0.0), lengths[i])
+        e = d - s * tangents[i]
+        best = min(best, e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    return np.sqrt(best)
+
+
+@njit(cache=True)
+def los_command(waypoints, tangents, lengths, corner_speed, leg, position, command, speed, acceptance, lookahead,
+                acceleration, lag, dt):
+    """One step of :class:`LineOfSight`: updates ``command`` (3,) in place; returns the leg and whether it finished."""
+    last_leg = lengths.shape[0] - 1
+    while True:
+        a, t, length = waypoints[leg], tangents[leg], lengths[leg]
+        along = (position - a) @ t
+        if along < length or leg == last_leg:
+            break
+        leg += 1
+    last = leg == last_leg
+    to_end = max(length - along, 0.0)
+    if last and np.linalg.norm(position - waypoints[-1]) < acceptance:
+        command[:] = 0.0
+        return leg, True
+    foot = a + min(max(along, 0.0), length) * t
+    error = position - foot
+    if last and along >= length:
+        direction = waypoints[-1] - position
+        lateral = np.linalg.norm(direction)
+        direction = direction / max(lateral, 1e-9)
+        to_end = lateral
+    else:
+        direction = lookahead * t - error
+        direction = direction / np.linalg.norm(direction)
+    brake = max(to_end - lag * np.linalg.norm(command), 0.0)
+    limit = min(speed, np.sqrt(corner_speed[leg] ** 2 + 2 * acceleration * brake))
+    if last:
+        limit = min(limit, max(0.5 * to_end, 0.02))
+    desired = limit * direction
+    change = desired - command
+    step = acceleration * dt
+    norm = np.linalg.norm(change)
+    if norm <= step:
+        command[:] = desired
+    else:
+        command[:] = command + change * (step / norm)
+    return leg, False

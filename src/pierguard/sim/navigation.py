@@ -46,7 +46,8 @@ DEPTH_PERIOD = 0.1
 ATTITUDE_ACCEL_NOISE = 0.03
 """m/s^2: process noise for the horizontal acceleration an attitude error of about 0.2 degrees makes."""
 ACCELERATION_WINDOW = 0.5
-"""s over which the filter's velocity is differenced for the vehicle's acceleration (taken out of the tilt)."""
+"""s: time constant of the vehicle's acceleration estimate (the filter's velocity, differenced and smoothed), taken
+out of the accelerometer's tilt."""
 HISTORY = 5.0
 """s of past position estimates kept to fuse late USBL fixes."""
 
@@ -107,6 +108,36 @@ def ekf_update(s, P, innovation, H, noise):
     return s, P, float(innovation @ np.linalg.solve(S, innovation))
 
 
+@njit(cache=True)
+def propagate(attitude, rates, s, P, acceleration, last_velocity, accel, gyro, heading, dt, q_velocity, q_bias):
+    """One IMU sample through the attitude filter and :func:`ekf_predict`: ``attitude``, ``rates``, the vehicle's
+    ``acceleration`` (3,) estimate and ``last_velocity`` (the filter's velocity a sample ago, with its corrections)
+    update in place; returns the new state (9,) and covariance (9, 9)."""
+    acceleration += ((s[3:6] - last_velocity) / dt - acceleration) * (dt / ACCELERATION_WINDOW)
+    last_velocity[:] = s[3:6]
+    ok = np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))
+    if ok:
+        roll, pitch, yaw = attitude[0], attitude[1], attitude[2]
+        attitude += euler_rates(roll, pitch) @ gyro * dt
+        # gravity's direction: the specific force less the vehicle's own acceleration (from the filter's velocity)
+        f = accel - s[6:9] - rotation(roll, pitch, yaw).T @ acceleration
+        attitude[0] += (np.arctan2(-f[1], -f[2]) - attitude[0]) * (dt / TILT_TIME)
+        attitude[1] += (np.arctan2(f[0], np.sqrt(f[1] * f[1] + f[2] * f[2])) - attitude[1]) * (dt / TILT_TIME)
+        rates[:] = gyro
+    else:
+        rates[:] = 0.0
+    if np.isfinite(heading):
+        error = (heading - attitude[2] + np.pi) % (2 * np.pi) - np.pi
+        attitude[2] += error * (dt / HEADING_TIME)
+    attitude[2] = (attitude[2] + np.pi) % (2 * np.pi) - np.pi
+    R = rotation(attitude[0], attitude[1], attitude[2])
+    a = np.zeros(3)
+    if ok:
+        a = R @ (accel - s[6:9])
+        a[2] += GRAVITY
+    return ekf_predict(s, P, a, R, dt, q_velocity, q_bias)
+
+
 class Estimator:
     """The navigation filter, started at the true state ``x`` (20,) (the vehicle is launched at a known point)."""
 
@@ -125,35 +156,18 @@ class Estimator:
         self.history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(HISTORY * rate) + 1)
         self.next_depth = 0.0
         self.healthy = True
-        self.velocities: deque[np.ndarray] = deque(maxlen=int(ACCELERATION_WINDOW * rate) + 1)
         self.acceleration = np.zeros(3)
+        self.last_velocity = self.s[3:6].copy()
 
     def predict(self, t: float, reading: Reading) -> None:
         """One IMU sample: attitude filter and state propagation (a non-finite IMU leaves both coasting)."""
-        dt = self.dt
-        ok = bool(np.all(np.isfinite(reading.accel)) and np.all(np.isfinite(reading.gyro)))
-        self.healthy = ok
-        if ok:
-            roll, pitch, yaw = self.attitude
-            self.attitude = self.attitude + euler_rates(roll, pitch) @ reading.gyro * dt
-            # gravity's direction: the specific force less the vehicle's own acceleration (the filter's velocity, differenced)
-            f = reading.accel - self.s[6:9] - rotation(roll, pitch, yaw).T @ self.acceleration
-            tilt = np.array([np.arctan2(-f[1], -f[2]), np.arctan2(f[0], np.hypot(f[1], f[2]))])
-            self.attitude[:2] += (tilt - self.attitude[:2]) * (dt / TILT_TIME)
-            self.rates = np.asarray(reading.gyro, dtype=np.float64)
-        else:
-            self.rates = np.zeros(3)
-        if np.isfinite(reading.heading):
-            error = (reading.heading - self.attitude[2] + np.pi) % (2 * np.pi) - np.pi
-            self.attitude[2] += error * (dt / HEADING_TIME)
-        self.attitude[2] = (self.attitude[2] + np.pi) % (2 * np.pi) - np.pi
-        R = rotation(*self.attitude)
-        accel = R @ (reading.accel - self.s[6:9]) + np.array([0.0, 0.0, GRAVITY]) if ok else np.zeros(3)
-        self.s, self.P = ekf_predict(self.s, self.P, accel, R, dt, self.q_velocity, self.q_bias)
+        accel = np.asarray(reading.accel, dtype=np.float64)
+        gyro = np.asarray(reading.gyro, dtype=np.float64)
+        self.healthy = bool(np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro)))
+        self.s, self.P = propagate(self.attitude, self.rates, self.s, self.P, self.acceleration, self.last_velocity,
+                                   accel, gyro,
+                                   float(reading.heading), self.dt, self.q_velocity, self.q_bias)
         self.history.append((t, self.s[0:3].copy()))
-        self.velocities.append(self.s[3:6].copy())
-        if len(self.velocities) == self.velocities.maxlen:
-            self.acceleration = (self.velocities[-1] - self.velocities[0]) / ((len(self.velocities) - 1) * dt)
         if np.isfinite(reading.depth) and t + 1e-9 >= self.next_depth:
             self.next_depth = t + DEPTH_PERIOD
             H = np.zeros((1, 9))

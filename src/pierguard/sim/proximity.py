@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from pierguard.problems.problem import BLUEROV2_HEAVY_RADIUS
-from pierguard.sim.hull import HALF_EXTENTS, first_contact, hull_axes
+from pierguard.sim.hull import HALF_EXTENTS, first_contact
 from pierguard.world.grid import OccupancyGrid
 
 REACH = 2.0
@@ -80,11 +80,28 @@ def predicted_contact(grid: OccupancyGrid, position: np.ndarray, rotation_ned: n
     A straight extrapolation: a vehicle flying its planned route passes the structure at the planned clearance, so
     only a motion off the route (a push, a drift, a failed navigation) predicts a contact.
     """
-    steps = np.arange(0.0, horizon + 1e-9, PREDICTION_STEP)
-    centres = np.asarray(position, dtype=np.float64)[None] + steps[:, None] * np.asarray(velocity, dtype=np.float64)
-    axes = np.ascontiguousarray(np.repeat(hull_axes(np.asarray(rotation_ned)[None]), len(steps), axis=0))
-    pad = np.full(len(steps), float(margin))
-    pad[1:] += 0.5 * PREDICTION_STEP * float(np.linalg.norm(velocity))  # cover the motion between poses
-    sample, _ = first_contact(grid.occupancy, grid.origin, grid.resolution, np.ascontiguousarray(centres), axes,
-                              np.asarray(HALF_EXTENTS, dtype=np.float64), pad)
-    return float(steps[sample]) if sample >= 0 else np.inf
+    return _predicted(grid.occupancy, grid.origin, grid.resolution, np.asarray(position, dtype=np.float64),
+                      np.ascontiguousarray(rotation_ned, dtype=np.float64), np.asarray(velocity, dtype=np.float64),
+                      float(horizon), float(margin), _HALF)
+
+
+_HALF = np.asarray(HALF_EXTENTS, dtype=np.float64)
+
+
+@njit(cache=True)
+def _predicted(occupancy, origin, resolution, position, rotation_ned, velocity, horizon, margin, half):
+    count = int(np.floor(horizon / PREDICTION_STEP + 1e-9)) + 1
+    axes = np.empty((count, 3, 3))
+    centres = np.empty((count, 3))
+    pad = np.full(count, margin)
+    speed = np.sqrt(velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2)
+    for s in range(count):
+        for j in range(3):  # body-to-NED columns in map axes (east, north, up)
+            axes[s, 0, j] = rotation_ned[1, j]
+            axes[s, 1, j] = rotation_ned[0, j]
+            axes[s, 2, j] = -rotation_ned[2, j]
+        centres[s] = position + s * PREDICTION_STEP * velocity
+        if s:
+            pad[s] += 0.5 * PREDICTION_STEP * speed  # cover the motion between poses
+    sample, _ = first_contact(occupancy, origin, resolution, centres, axes, half, pad)
+    return sample * PREDICTION_STEP if sample >= 0 else np.inf

@@ -9,7 +9,8 @@ state (unless navigation is ``ideal``). The monitor treats the estimated hull bo
 by :data:`GUARD_MARGIN` reaching an obstacle, or a predicted contact within the
 monitor's horizon (:func:`~pierguard.sim.proximity.time_to_contact`), as a deviation.
 After the first trigger the vehicle flies the response (:mod:`~pierguard.sim.failsafe`):
-ArduSub's own, or the planned escape. The true hull is checked against the map at
+ArduSub's own, or the planned escape. The thrusters' limits follow the pack's voltage
+under load (:func:`~pierguard.sim.thrusters.thrust_limits`, :class:`~pierguard.sim.battery.Pack`). The true hull is checked against the map at
 every sample, so a contact ends the run when it happens, and the whole trajectory is
 checked again, swept between samples, afterwards.
 """
@@ -23,6 +24,7 @@ import numpy as np
 from pierguard.collision.safemap import SafeMap
 from pierguard.mission.ardusub import FlightPlan
 from pierguard.progress import Progress
+from pierguard.sim.battery import HOTEL_LOAD_W, Pack
 from pierguard.sim.camera_log import VIDEO_SPACING, Camera
 from pierguard.sim.current import Current
 from pierguard.sim.escape import EscapeError, escape_route
@@ -38,7 +40,7 @@ from pierguard.sim.runner import MissionRunner
 from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMonitor
 from pierguard.sim.sensors import Sensors, specific_force
 from pierguard.sim.simrun import MODES, SimRun
-from pierguard.sim.thrusters import FORWARD_LIMIT, REVERSE_LIMIT, allocate, allocation_inverse, electrical_power
+from pierguard.sim.thrusters import NOMINAL_VOLTS, allocate, allocation_inverse, electrical_power, thrust_limits
 from pierguard.sim.vehicle import BLUEROV2_HEAVY, STATE_SIZE, VehicleParams, derivative, holdable_current, rk4
 from pierguard.world.grid import OccupancyGrid
 
@@ -77,7 +79,7 @@ def _load_kernels(model, x, inverse, gains, period) -> None:
     """Compile or load the loop's kernels before the clock starts (the real-time factor counts simulation only)."""
     zero3, zero6 = np.zeros(3), np.zeros(6)
     wrench, _ = control(model, x, zero3, 0.0, zero3, period, gains)
-    command, _ = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+    command, _ = allocate(inverse, wrench, *thrust_limits(NOMINAL_VOLTS))
     rk4(model, x, command, zero6, zero3, zero3, PHYSICS_STEP, 1, 1.0)
     rotation(0.0, 0.0, 0.0)
 
@@ -184,8 +186,9 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     events: list[Event] = []
     escape, stepped = None, False
     outcome = "timeout"
-    energy = 0.0
     mode = 0
+    pack = Pack()
+    forward, reverse = thrust_limits(pack.voltage)
     command = np.zeros(8)
     external = np.zeros(6)
     deadline = max_time
@@ -212,7 +215,9 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         deviation = guidance.cross_track(est[:3]) if mode == 0 else 0.0
         times[n], states[n], track[n], modes[n] = t, x, deviation if mode == 0 else np.nan, mode
         estimates[n, :3], estimates[n, 3:] = est_position, est[3:6]
-        imu[n] = np.r_[reading.accel, reading.gyro, reading.pressure, reading.depth, reading.heading]
+        row = imu[n]
+        row[0:3], row[3:6], row[6], row[7], row[8] = reading.accel, reading.gyro, reading.pressure, reading.depth, \
+            reading.heading
         pad = 0.0 if previous is None else (float(np.linalg.norm(position - previous[0]))
                                             + _HULL_REACH * float(np.max(np.abs(x[3:6] - previous[1]))))
         previous = (position, x[3:6].copy())
@@ -277,7 +282,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
             velocity = _failsafe_velocity(SURFACE if MODES[mode] == "surface" else DEPTH_HOLD, est, hold_z, climb)
             wrench, integral = control(model, est, velocity, hold_yaw, integral, period, gains)
             wrench[0] = wrench[1] = 0.0  # no pilot input: no surge or sway
-            command, _ = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+            command, _ = allocate(inverse, wrench, forward, reverse)
         else:
             desired, yaw, finished = guidance.step(est[:3], period)
             if runner is not None and mode == 0:
@@ -291,13 +296,13 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
                 events.append(Event(t, "clamp", message, tuple(position)))
             held = integral
             wrench, integral = control(model, est, desired, yaw, integral, period, gains)
-            command, scale = allocate(inverse, wrench, FORWARD_LIMIT, REVERSE_LIMIT)
+            command, scale = allocate(inverse, wrench, forward, reverse)
             if scale < 1.0:
                 integral = held  # anti-windup: no integration while the thrusters saturate
             if (message := limiter.thrust(scale)) is not None:
                 events.append(Event(t, "clamp", message, tuple(position)))
         x = rk4(model, x, command, external, currents[n], current_rates[n], PHYSICS_STEP, substeps, 1.0)
-        energy += float(electrical_power(x[12:20])) * period
+        forward, reverse = thrust_limits(pack.draw(float(electrical_power(x[12:20])) + HOTEL_LOAD_W, period))
         if progress is not None and n % 250 == 0:
             progress("simulate", min(int(t), nominal), nominal)
     wall = clock.perf_counter() - started
@@ -305,6 +310,7 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         progress("simulate", nominal, nominal)
     count = n + 1
     state = states[:count]
+    energy = float(np.sum(electrical_power(state[1:, 12:20]))) * period
     positions = ned_to_enu(state[:, :3])
     rotations = np.array([rotation(*s[3:6]) for s in state])
     contact = check_hull(grid, times[:count], positions, rotations) or contact_now

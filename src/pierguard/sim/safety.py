@@ -27,6 +27,7 @@ logged once per episode.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -95,7 +96,7 @@ class SafetyMonitor:
     triggered: Event | None = None
     reason: str = ""
     _repeats: int = 0
-    _previous: np.ndarray | None = None
+    _previous: tuple | None = None
 
     def heartbeat(self, t: float) -> None:
         """A heartbeat from the ground station arrived at ``t``."""
@@ -122,25 +123,26 @@ class SafetyMonitor:
         limits = self.limits
         if t - self.last_heartbeat > limits.heartbeat_timeout:
             return COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s", "heartbeat"
-        values = np.r_[reading.accel, reading.gyro, reading.pressure, reading.depth, reading.heading]
-        if not np.all(np.isfinite(values)):
+        finite = (np.isfinite(reading.accel).all() and np.isfinite(reading.gyro).all()
+                  and math.isfinite(reading.pressure) and math.isfinite(reading.depth) and math.isfinite(reading.heading))
+        if not finite:
             return SENSOR, "non-finite sensor reading", "nan"
         if not PRESSURE_RANGE[0] <= reading.pressure <= PRESSURE_RANGE[1]:
             return SENSOR, f"pressure {reading.pressure:.1f} mbar outside the sensor's range", "range"
         if not self.depth_range[0] <= reading.depth <= self.depth_range[1]:
             return SENSOR, f"depth {reading.depth:.2f} m outside the map", "depth"
-        imu = np.r_[reading.accel, reading.gyro]
-        self._repeats = self._repeats + 1 if self._previous is not None and np.array_equal(imu, self._previous) else 0
+        imu = (*reading.accel, *reading.gyro)
+        self._repeats = self._repeats + 1 if imu == self._previous else 0
         self._previous = imu
         if self._repeats + 1 >= limits.frozen_samples:
             return SENSOR, f"IMU frozen for {self._repeats + 1} samples", "frozen"
         if position_sigma > limits.max_position_sigma:
             return SENSOR, (f"navigation: position uncertain by {position_sigma:.2f} m "
                             f"(limit {limits.max_position_sigma:g} m)"), "navigation"
-        tilt = np.max(np.abs(attitude))
+        tilt = max(abs(float(attitude[0])), abs(float(attitude[1])))
         if tilt > limits.max_tilt:
             return ATTITUDE, f"tilt {np.degrees(tilt):.1f} deg beyond {np.degrees(limits.max_tilt):.0f} deg", "tilt"
-        rate = np.max(np.abs(reading.gyro))
+        rate = float(np.max(np.abs(reading.gyro)))
         if rate > limits.max_rate:
             return ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s", "rate"
         if deviation > limits.max_deviation:

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from pierguard.sim.vehicle import GRAVITY, SEAWATER_DENSITY
 
@@ -76,20 +77,23 @@ class Sensors:
         self.gyro_bias = np.zeros(3)
         self.faults: dict[str, tuple[str, float]] = {}
         self.last: Reading | None = None
+        self.noise = np.empty((0, NOISE_WIDTH))
+        self.row = 0
+        self.scales = np.array([self.bias_step[0], self.bias_step[1], self.accel_std, self.gyro_std, PRESSURE_NOISE,
+                                HEADING_NOISE, self.density])
 
     def sample(self, t: float, specific_force: np.ndarray, angular_rate: np.ndarray, depth: float,
                heading: float) -> Reading:
         """A reading at time ``t`` of the true specific force, body rates, depth (m) and heading (rad)."""
-        rng = self.rng
-        self.accel_bias += self.bias_step[0] * rng.standard_normal(3)
-        self.gyro_bias += self.bias_step[1] * rng.standard_normal(3)
-        accel = np.clip(specific_force + self.accel_bias + self.accel_std * rng.standard_normal(3), -ACCEL_RANGE, ACCEL_RANGE)
-        gyro = np.clip(angular_rate + self.gyro_bias + self.gyro_std * rng.standard_normal(3), -GYRO_RANGE, GYRO_RANGE)
-        pressure = ATMOSPHERE + self.density * GRAVITY * depth / 100.0 + PRESSURE_NOISE * rng.standard_normal()
-        pressure = float(np.clip(pressure, *PRESSURE_RANGE))
-        heading = float((heading + HEADING_NOISE * rng.standard_normal() + np.pi) % (2 * np.pi) - np.pi)
-        reading = Reading(accel, gyro, pressure, self.depth_of(pressure), heading)
-        reading = self._faulted(t, reading)
+        if self.row >= len(self.noise):  # the noise is drawn in blocks: one call to the generator per block
+            self.noise, self.row = self.rng.standard_normal((NOISE_BLOCK, NOISE_WIDTH)), 0
+        out = read_sensors(np.asarray(specific_force, dtype=np.float64), np.asarray(angular_rate, dtype=np.float64),
+                           float(depth), float(heading), self.accel_bias, self.gyro_bias, self.noise[self.row],
+                           self.scales)
+        self.row += 1
+        reading = Reading(out[0:3], out[3:6], float(out[6]), float(out[7]), float(out[8]))
+        if self.faults:
+            reading = self._faulted(t, reading)
         self.last = reading
         return reading
 
@@ -115,8 +119,36 @@ class Sensors:
         return reading
 
 
-def specific_force(acceleration_body: np.ndarray, velocity_body: np.ndarray, rates_body: np.ndarray,
-                   rotation_body_to_ned: np.ndarray) -> np.ndarray:
+NOISE_BLOCK = 4096
+NOISE_WIDTH = 14
+"""Standard normals per sample: accelerometer and gyroscope bias steps (3 + 3), their white noise (3 + 3),
+pressure (1) and heading (1)."""
+
+
+@njit(cache=True)
+def read_sensors(force, rate, depth, heading, accel_bias, gyro_bias, noise, scales):
+    """A clean reading (9,): specific force (3), rates (3), pressure mbar, depth m, heading rad; the biases (3,)
+    walk in place. ``noise`` (14,) standard normals, ``scales`` (7,) the sensors' figures (see :class:`Sensors`)."""
+    out = np.empty(9)
+    for i in range(3):
+        accel_bias[i] += scales[0] * noise[i]
+        gyro_bias[i] += scales[1] * noise[3 + i]
+        out[i] = min(max(force[i] + accel_bias[i] + scales[2] * noise[6 + i], -ACCEL_RANGE), ACCEL_RANGE)
+        out[3 + i] = min(max(rate[i] + gyro_bias[i] + scales[3] * noise[9 + i], -GYRO_RANGE), GYRO_RANGE)
+    pressure = ATMOSPHERE + scales[6] * GRAVITY * depth / 100.0 + scales[4] * noise[12]
+    pressure = min(max(pressure, PRESSURE_RANGE[0]), PRESSURE_RANGE[1])
+    out[6] = pressure
+    out[7] = (pressure - ATMOSPHERE) * 100.0 / (scales[6] * GRAVITY)
+    out[8] = (heading + scales[5] * noise[13] + np.pi) % (2 * np.pi) - np.pi
+    return out
+
+
+@njit(cache=True)
+def specific_force(acceleration_body, velocity_body, rates_body, rotation_body_to_ned):
     """What an accelerometer at the body origin measures (3,): ``v' + w x v - R^T [0, 0, g]`` (m/s^2, body frame)."""
-    inertial = acceleration_body + np.cross(rates_body, velocity_body)
-    return inertial - rotation_body_to_ned.T @ np.array([0.0, 0.0, GRAVITY])
+    w, v = rates_body, velocity_body
+    out = np.empty(3)
+    out[0] = acceleration_body[0] + w[1] * v[2] - w[2] * v[1] - rotation_body_to_ned[2, 0] * GRAVITY
+    out[1] = acceleration_body[1] + w[2] * v[0] - w[0] * v[2] - rotation_body_to_ned[2, 1] * GRAVITY
+    out[2] = acceleration_body[2] + w[0] * v[1] - w[1] * v[0] - rotation_body_to_ned[2, 2] * GRAVITY
+    return out

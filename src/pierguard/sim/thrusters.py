@@ -3,9 +3,11 @@
 Geometry (body frame x forward, y starboard, z down, metres) as von Benzon et al.
 (2022, J. Mar. Sci. Eng. 10:1898, Sec. 2.3) give it: four horizontal thrusters at
 ``(+-0.156, +-0.111, 0.085)`` vectored at 45 degrees, four vertical ones at
-``(+-0.120, +-0.218, 0)`` pushing along -z. Limits are the T200 datasheet's maximum
-static thrust at 16 V (Blue Robotics): 5.25 kgf forward, 4.1 kgf reverse. The datasheet
-gives static thrust only; the first-order lag's time constant is an assumption.
+``(+-0.120, +-0.218, 0)`` pushing along -z. Limits are the T200's maximum static
+thrust at the supply voltage (Blue Robotics' technical details: 3.71 kgf forward and
+2.92 kgf reverse at 12 V, 5.25 and 4.1 kgf at 16 V; :func:`thrust_limits` is linear in
+the voltage between and beyond them), so the limits fall as the pack drains and sags.
+The datasheet gives static thrust only; the first-order lag's time constant is an assumption.
 """
 
 from __future__ import annotations
@@ -18,6 +20,19 @@ FORWARD_LIMIT = 5.25 * KGF
 """N, T200 at 16 V."""
 REVERSE_LIMIT = 4.1 * KGF
 """N, T200 at 16 V."""
+LIMITS_12V = (3.71 * KGF, 2.92 * KGF)
+"""N forward and reverse, T200 at 12 V."""
+NOMINAL_VOLTS = 14.8
+"""V: the 4-cell Li-ion pack's nominal voltage, at which :func:`~pierguard.sim.vehicle.holdable_current` is judged."""
+
+
+def thrust_limits(volts: float) -> tuple[float, float]:
+    """The T200's forward and reverse limits, N, at a supply of ``volts`` (linear through the 12 V and 16 V figures)."""
+    share = (float(volts) - 12.0) / 4.0
+    return (LIMITS_12V[0] + share * (FORWARD_LIMIT - LIMITS_12V[0]),
+            LIMITS_12V[1] + share * (REVERSE_LIMIT - LIMITS_12V[1]))
+
+
 FULL_THRUST_POWER = 390.0
 """W: a T200's electrical power at full thrust on 16 V (Blue Robotics datasheet, rounded)."""
 THRUST_TIME_CONSTANT = 0.1

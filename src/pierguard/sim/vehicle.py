@@ -22,12 +22,12 @@ from numba import njit
 
 from pierguard.sim.frames import euler_rates, rotation
 from pierguard.sim.thrusters import (
-    FORWARD_LIMIT,
-    REVERSE_LIMIT,
+    NOMINAL_VOLTS,
     THRUST_TIME_CONSTANT,
     allocate,
     allocation_inverse,
     allocation_matrix,
+    thrust_limits,
 )
 
 GRAVITY = 9.81
@@ -224,9 +224,10 @@ def _held(model, inverse, direction, speed, yaws, gravity, forward_limit, revers
     return True
 
 
-def holdable_current(direction: np.ndarray, params: VehicleParams = BLUEROV2_HEAVY) -> float:
+def holdable_current(direction: np.ndarray, params: VehicleParams = BLUEROV2_HEAVY, volts: float = NOMINAL_VOLTS) -> float:
     """m/s: the strongest steady current along NED ``direction`` (3,) the vehicle holds station against, level, at
-    every heading (the mission sets the heading for the camera, not for the current).
+    every heading (the mission sets the heading for the camera, not for the current), on thrusters supplied at
+    ``volts`` (default: the pack's nominal voltage).
 
     Station keeping in a current ``c`` needs ``tau = C_A(nu_r) nu_r + D(nu_r) nu_r + g(0)`` with ``nu_r = -R^T c``
     (the model's equation with ``nu = 0``); the speed is where the allocation first saturates, by bisection.
@@ -236,7 +237,7 @@ def holdable_current(direction: np.ndarray, params: VehicleParams = BLUEROV2_HEA
     direction = np.asarray(direction, dtype=np.float64)
     direction = direction / np.linalg.norm(direction)
     yaws = np.linspace(0.0, 2 * np.pi, HOLD_HEADINGS, endpoint=False)
-    arguments = (yaws, restoring(model, 0.0, 0.0), FORWARD_LIMIT, REVERSE_LIMIT)
+    arguments = (yaws, restoring(model, 0.0, 0.0), *thrust_limits(volts))
 
     def held(speed: float) -> bool:
         return bool(_held(model, inverse, direction, speed, *arguments))
