@@ -45,6 +45,8 @@ from pierguard.sim.run import CONTROL_RATE
 from pierguard.world.io import load_map
 
 ROOT = Path(__file__).resolve().parents[1]
+LAT, LON = 22.42, 114.21
+"""The geo origin the inspection is exported with (a made-up one: the map has none)."""
 BASELINE_PROBE = """
 import json, sys, time
 import numpy as np
@@ -54,7 +56,7 @@ from pierguard.sim.run import simulate
 grid = load_map(sys.argv[1])
 out = {}
 for name, path in (("plan", sys.argv[2]), ("mission", sys.argv[3])):
-    flight = load_flight(path, grid, origin_of(grid, None, None, None), None, 0.5)
+    flight = load_flight(path, grid, origin_of(grid, 22.42, 114.21, None), None, 0.5)
     simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=0, max_time=5.0)
     run = simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=1)
     out[name] = [run.duration, run.wall_time]
@@ -69,21 +71,22 @@ def cli(*args: str) -> None:
 def prepare(folder: Path) -> dict:
     cli("demo", "--out", folder)
     cli("inspect", folder / "demo_pier.npz", "-o", folder / "inspection.json", "--no-fly")
-    cli("export", folder / "inspection.json", "--format", "wpl", "-o", folder / "inspection.waypoints")
+    cli("export", folder / "inspection.json", "--format", "wpl", "-o", folder / "inspection.waypoints", "--lat", LAT,
+        "--lon", LON)
     return {"map": folder / "demo_pier.npz", "plan": folder / "plan.json", "mission": folder / "inspection-1.waypoints",
             "folder": folder}
 
 
 def flight_of(files: dict, which: str):
     grid = load_map(files["map"])
-    return grid, load_flight(files[which], grid, origin_of(grid, None, None, None), None, 0.5)
+    return grid, load_flight(files[which], grid, origin_of(grid, LAT, LON, None), None, 0.5)
 
 
-def speed(files: dict, baseline: str) -> None:
+def speed(files: dict, baseline: str, repo: Path) -> None:
     print("## Speed (one process, loop only)\n\n| flight | simulated s | this loop | baseline loop | ratio |")
     print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as old:
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", baseline, "src"], check=True, capture_output=True)
+        archive = subprocess.run(["git", "-C", str(repo), "archive", baseline, "src"], check=True, capture_output=True)
         subprocess.run(["tar", "x", "-C", old], input=archive.stdout, check=True)
         env = {**os.environ, "PYTHONPATH": str(Path(old) / "src")}
         done = subprocess.run([sys.executable, "-c", BASELINE_PROBE, str(files["map"]), str(files["plan"]),
@@ -125,7 +128,7 @@ def clearance_runs(files: dict, runs: int) -> None:
 
 def _runs_row(files: dict, which: str, fit: str, nav, runs: int, path: Path) -> dict:
     grid = load_map(files["map"])
-    flight = load_flight(path, grid, origin_of(grid, None, None, None), None, 0.5)
+    flight = load_flight(path, grid, origin_of(grid, LAT, LON, None), None, 0.5)
     with tempfile.TemporaryDirectory() as out:
         r = fly_runs(files["map"], grid, path, flight, runs, seed=11, max_current=0.5, faults=(), navigation=nav,
                      response="ardusub", parameters=flight.parameters, folder=Path(out))
@@ -216,6 +219,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=100, help="seeded runs per case")
     parser.add_argument("--baseline", default="209be1d", help="git revision whose loop the speed is compared with")
+    parser.add_argument("--repo", type=Path, default=ROOT, help="git repository holding --baseline")
     parser.add_argument("--skip", nargs="*", default=[], choices=("speed", "clearance", "faults"))
     args = parser.parse_args()
     started = time.perf_counter()
@@ -226,7 +230,7 @@ def main() -> None:
         print(f"# Simulation benchmark\n\nDemo plan: {len(plan.route.waypoints)} waypoints, clearance "
               f"{plan.route.clearance:g} m; inspection part 1: {len(mission.plan.targets)} targets\n")
         if "speed" not in args.skip:
-            speed(files, args.baseline)
+            speed(files, args.baseline, args.repo)
         if "clearance" not in args.skip:
             clearance_runs(files, args.runs)
         if "faults" not in args.skip:

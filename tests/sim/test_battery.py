@@ -43,14 +43,16 @@ def test_a_run_into_the_reserve_is_flagged_with_the_hotel_load_counted():
     assert heavy["battery_exceeded"] and heavy["battery_charge_end"] < 1 - USABLE_SHARE
 
 
-def test_the_pack_stepped_in_the_loop_is_the_pack_drained_afterwards():
-    from pierguard.sim.battery import Pack
+def test_the_pack_stepped_in_the_loop_follows_the_closed_form():
+    from pierguard.sim.battery import PACK_RESISTANCE, Pack
 
-    time = np.arange(0.0, 600.0, 0.02)
-    power = 80.0 + 60.0 * np.sin(time / 7.0) ** 2
     pack = Pack()
-    volts = [pack.draw(p, 0.02) for p in power]
-    np.testing.assert_allclose(volts, drain(time, power)["voltage"], rtol=1e-12)
+    for _ in range(int(3600 / 0.05)):
+        volts = pack.draw(150.0, 0.05)
+    used = charge_drawn(150.0, 3600.0)
+    assert pack.used_ah == pytest.approx(used, rel=1e-4)
+    rest = CELLS * (CELL_VOLTS[0] + (CELL_VOLTS[1] - CELL_VOLTS[0]) * (1 - used / CAPACITY_AH))
+    assert volts == pytest.approx(rest - 150.0 / rest * PACK_RESISTANCE, rel=1e-4)
 
 
 def test_thrust_limits_follow_the_supply_and_a_drained_pack_holds_less_current():

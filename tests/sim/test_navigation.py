@@ -34,30 +34,80 @@ def test_the_kalman_update_equals_the_textbook_form():
     assert nis == pytest.approx(innovation @ np.linalg.inv(S) @ innovation, rel=1e-10)
 
 
+def imu(force, rate, depth, heading, n):
+    """A reading of ``force`` and ``rate`` dithered by 1e-12 (an IMU repeating itself exactly has failed)."""
+    dither = 1e-12 * np.random.default_rng(n).standard_normal(6)
+    return Reading(np.asarray(force) + dither[:3], np.asarray(rate) + dither[3:], 1013.25, depth, heading)
+
+
 def test_a_still_vehicle_reading_a_perfect_imu_stays_where_it_is():
     x = np.zeros(20)
     x[:3] = [2.0, 3.0, -4.0]
     x[5] = 0.7
     estimator = Estimator(x, surface_z=8.0, rate=50.0)
-    still = Reading(np.array([0.0, 0.0, -GRAVITY]), np.zeros(3), 1013.25, 8.0 - 4.0, 0.7)
     for n in range(500):
-        estimator.predict(n * 0.02, still)
+        estimator.predict(n * 0.02, imu([0.0, 0.0, -GRAVITY], np.zeros(3), 8.0 - 4.0, 0.7, n))
+    assert estimator.healthy
     np.testing.assert_allclose(estimator.s[:6], [2.0, 3.0, -4.0, 0.0, 0.0, 0.0], atol=1e-9)
     np.testing.assert_allclose(estimator.attitude, [0.0, 0.0, 0.7], atol=1e-12)
 
 
-def test_dvl_velocities_carry_the_estimate_along_a_known_motion():
-    # Constant 0.3 m/s north, level: IMU reads gravity only, the DVL the body velocity exactly.
+def test_dvl_velocities_correct_a_wrong_velocity_on_a_turned_and_pitched_vehicle():
+    # Constant 0.3 m/s through the body's x axis, heading 60 degrees, pitched 5 degrees: the true NED velocity is
+    # R @ [0.3, 0, 0]; the filter starts believing it still, and the DVL's body velocities must bring it there.
+    roll, pitch, yaw = 0.0, np.deg2rad(5.0), np.deg2rad(60.0)
+    R = rotation(roll, pitch, yaw)
     x = np.zeros(20)
-    x[6] = 0.3
+    x[3:6] = roll, pitch, yaw
     estimator = Estimator(x, surface_z=8.0, rate=50.0)
-    reading = Reading(np.array([0.0, 0.0, -GRAVITY]), np.zeros(3), 1013.25, 8.0, 0.0)
-    for n in range(1000):
-        estimator.predict(n * 0.02, reading)
+    force = -R.T @ np.array([0.0, 0.0, GRAVITY])  # still in attitude, no acceleration: gravity alone
+    truth = R @ np.array([0.3, 0.0, 0.0])
+    for n in range(1500):
+        depth = 8.0 + truth[2] * n * 0.02  # the Bar30 follows the true descent
+        estimator.predict(n * 0.02, imu(force, np.zeros(3), depth, yaw, n))
         if n % 10 == 0:
             estimator.fuse_dvl(np.array([0.3, 0.0, 0.0]), 0.003)
-    assert estimator.s[0] == pytest.approx(0.3 * 1000 * 0.02, abs=1e-6)
-    assert estimator.horizontal_sigma < 0.15
+    np.testing.assert_allclose(estimator.s[3:6], truth, atol=2e-3)
+    np.testing.assert_allclose(estimator.attitude, [roll, pitch, yaw], atol=1e-3)
+    # the distance flown: short of the truth by what the first seconds, before the velocity converged, lost
+    flown, true = np.linalg.norm(estimator.s[:2]), np.linalg.norm(truth[:2]) * 30.0
+    assert true - 1.0 < flown < true
+
+
+def test_the_attitude_filter_pulls_a_wrong_tilt_to_gravitys():
+    x = np.zeros(20)
+    estimator = Estimator(x, surface_z=8.0, rate=50.0)
+    estimator.attitude[:] = [np.deg2rad(4.0), np.deg2rad(-3.0), 0.0]  # believed tilted, the vehicle level and still
+    for n in range(50 * 30):  # six time constants of the tilt filter
+        estimator.predict(n * 0.02, imu([0.0, 0.0, -GRAVITY], np.zeros(3), 8.0, 0.0, n))
+        if n % 10 == 0:  # the DVL holds the velocity, so the tilt error cannot pass for an acceleration
+            estimator.fuse_dvl(np.zeros(3), 0.003)
+    assert np.max(np.abs(estimator.attitude[:2])) < np.deg2rad(4.0) * np.exp(-5.0)
+
+
+def test_an_imu_repeating_itself_is_taken_as_failed_and_not_integrated():
+    x = np.zeros(20)
+    estimator = Estimator(x, surface_z=8.0, rate=50.0)
+    tilted = Reading(np.array([1.0, 0.0, -GRAVITY]), np.zeros(3), 1013.25, 8.0, 0.0)  # a frozen, wrong reading
+    for n in range(100):
+        estimator.predict(n * 0.02, tilted)
+    assert not estimator.healthy
+    assert abs(estimator.s[3]) < 1.0 * 0.02 * 4 + 1e-9  # integrated for the first four samples only
+
+
+def test_a_late_usbl_fix_is_compared_with_the_estimate_of_its_moment():
+    x = np.zeros(20)
+    x[6] = 0.5  # north at 0.5 m/s
+    estimator = Estimator(x, surface_z=8.0, rate=50.0)
+    for n in range(101):
+        estimator.predict(n * 0.02, imu([0.0, 0.0, -GRAVITY], np.zeros(3), 8.0, 0.0, n))
+    before = estimator.s.copy()
+    # a fix taken at 1.0 s (the estimate then at y = 0.5 m north), true there: no correction is due
+    estimator.fuse_fix(1.0, np.array([0.0, 0.5, -0.0]), 0.1)  # map (east, north, up)
+    np.testing.assert_allclose(estimator.s[:3], before[:3], atol=1e-6)
+    # the same position reported as taken now (2.0 s) would pull the estimate back by about half a metre
+    estimator.fuse_fix(2.0, np.array([0.0, 0.5, 0.0]), 0.1)
+    assert estimator.s[0] < before[0] - 0.1
 
 
 def flat(depth_layers: int = 2, pile: bool = False) -> OccupancyGrid:

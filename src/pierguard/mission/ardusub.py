@@ -213,6 +213,10 @@ def _last_nav(items: list[Item], k: int) -> Item:
     return Item(NAV_WAYPOINT, FRAME_RELATIVE_ALT, (0.0, 0.0, 0.0, 0.0), previous.x, previous.y, previous.z)
 
 
+FAILSAFE_PARAMETERS = {"FS_GCS_ENABLE": 1, "FS_PILOT_INPUT": 0, "FS_EKF_ACTION": 1}
+"""The failsafe parameters PierGuard's missions are flown with (see :func:`vehicle_parameters`)."""
+
+
 def vehicle_parameters(mission: Mission, radius: float) -> dict[str, float]:
     """ArduSub parameters the mission assumes, name -> value (their units: cm, cm/s)."""
     speed = float(mission.speed)
@@ -226,9 +230,9 @@ def vehicle_parameters(mission: Mission, radius: float) -> dict[str, float]:
         # A lost tether under a deck: ArduSub's default (2, disarm) floats the vehicle up into the deck, depth hold (3)
         # lets the current carry it into a pile, surface (4) climbs into the deck; warn only (1) flies the planned,
         # collision-free mission on to its end, where AUTO holds position (see pierguard.sim.failsafe).
-        "FS_GCS_ENABLE": 1,
-        "FS_PILOT_INPUT": 0,  # no joystick input is sent during an AUTO mission: do not disarm for its absence
-        "FS_EKF_ACTION": 1,  # a bad estimate: warn the pilot (disarming under a deck floats into it)
+        # FS_PILOT_INPUT 0: no joystick input is sent during an AUTO mission, do not disarm for its absence;
+        # FS_EKF_ACTION 1: a bad estimate warns the pilot (disarming under a deck floats into it)
+        **FAILSAFE_PARAMETERS,
         "MNT1_TYPE": 1,  # the camera's tilt servo mount
         "CAM1_TYPE": 5,  # MAVLink camera trigger: a companion (BlueOS) takes the still on DO_DIGICAM_CONTROL
     }

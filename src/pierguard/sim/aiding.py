@@ -2,7 +2,8 @@
 
 DVL (Water Linked DVL A50, published figures): four beams, 0.05-50 m altitude, ping
 rate by range mode (15 Hz below 0.6 m, 10 Hz to 3 m, 5 Hz to 14 m, 3 Hz beyond),
-long-term accuracy 1 % (standard edition). The beams' tilt from the vertical
+long-term accuracy 1 % (standard edition; taken here as the 2-sigma bound of a scale
+error drawn once per run). The beams' tilt from the vertical
 (:data:`BEAM_TILT`) is this module's assumption, as are the per-ping noise and the
 rules of lock: each beam is a ray through the map; it returns from the seabed when it
 first meets the ground within range at an incidence below :data:`INCIDENCE_LIMIT`
@@ -156,9 +157,11 @@ class Dvl:
             incidence = np.arccos(np.clip(-direction[2], -1.0, 1.0))
             if incidence > INCIDENCE_LIMIT or altitude < spec.min_altitude:
                 continue
-            if kind == 1 or (kind == 0 and distance < reach):  # the seabed, in the map or beyond its side
+            if kind == 1:
                 returns += 1
                 altitudes.append(altitude)
+            elif kind == 0 and distance < reach:  # the seabed beyond the map's side: a return, of unknown altitude
+                returns += 1
             elif kind == 2 and distance >= NEAR_STRUCTURE:
                 returns += 1
         self.locked = returns >= BEAMS_NEEDED

@@ -7,9 +7,10 @@ ArduSub's failsafes and their defaults, read from ``ArduSub/Parameters.cpp``,
   4 surface) after ``FS_GCS_TIMEOUT`` s (default 5) without a GCS heartbeat; pilot input
   lost: ``FS_PILOT_INPUT`` (default 2, disarm) after ``FS_PILOT_TIMEOUT`` (3 s) without a
   joystick message. A tether that parts stops both; the shorter timeout acts first.
-- EKF bad for 2 s: ``FS_EKF_ACTION`` (default 0, disabled; 1 warn, 2 disarm).
+- EKF bad for 2 s without a break: ``FS_EKF_ACTION`` (default 0, disabled; 1 warn, 2 disarm).
 - Depth sensor unhealthy: ``failsafe_sensors_check`` switches AUTO to MANUAL, always.
-- Crash (attitude error beyond 30 degrees for 2 s): ``FS_CRASH_CHECK`` (default 0; 2 disarm).
+- Crash (attitude error beyond 30 degrees for 2 s without a break): ``FS_CRASH_CHECK``
+  (default 0; 2 disarm). Nothing watches the body rates.
 - Leak: ``FS_LEAK_ENABLE`` (default 1, warn; 2 surface). Terrain data lost in AUTO:
   ``FS_TERRAIN_ENAB`` (default 0, disarm). Internal pressure and temperature
   (``FS_PRESS_ENABLE``, ``FS_TEMP_ENABLE``) only warn.
@@ -22,7 +23,8 @@ no horizontal thrust, so a current carries the vehicle.
 
 :data:`RESPONSES`: ``ardusub`` flies what the firmware does with the given parameters;
 ``pierguard`` flies what PierGuard's companion monitor commands on every trigger (the
-planned collision-free escape to open water), which ArduSub does not do by itself.
+planned collision-free escape to open water), which ArduSub does not do by itself; it
+needs a firmware that leaves a lost link to it (:func:`companion_parameters`).
 """
 
 from __future__ import annotations
@@ -30,7 +32,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from pierguard.errors import PierGuardError
+from pierguard.mission.ardusub import FAILSAFE_PARAMETERS
 
 ARDUSUB_DEFAULTS: dict[str, float] = {
     "FS_GCS_ENABLE": 2, "FS_GCS_TIMEOUT": 5.0, "FS_PILOT_INPUT": 2, "FS_PILOT_TIMEOUT": 3.0,
@@ -57,52 +62,81 @@ _DISARM_ON_2 = {0: CONTINUE, 1: CONTINUE, 2: DISARM}
 @dataclass(frozen=True)
 class Response:
     """What the vehicle does after a trigger: ``action`` (one of :data:`ACTIONS`), the parameter that chose it and its
-    value (None for a fixed behaviour), and the delay, s, from the trigger's detection to the action."""
+    value (None for a fixed behaviour), the delay, s, from the trigger's detection to the action, and the firmware's
+    condition that must hold throughout that delay for the action to happen (``crash``: an attitude error beyond 30
+    degrees; ``ekf``: a failed IMU or an estimate beyond its limit; None: none)."""
 
     action: str
     parameter: str | None
     value: float | None
     delay: float = 0.0
+    persist: str | None = None
 
     def to_dict(self) -> dict:
         return {"action": self.action, "parameter": self.parameter, "value": self.value, "delay_s": self.delay}
 
 
-def ardusub_response(trigger: str, reason: str, parameters: dict[str, float], heartbeat_timeout: float) -> Response:
-    """ArduSub's response to the monitor's ``trigger`` (with its ``reason``: ``frozen``, ``nan``, ``range``,
-    ``navigation``, ... for a sensor trigger) under ``parameters`` (ArduSub's defaults filled in).
+CRASH_ANGLE = np.deg2rad(30.0)
+"""rad: ArduSub's crash check fires on an attitude error beyond this for :data:`PERSIST` s."""
+PERSIST = 2.0
+"""s: how long the crash check's and the EKF check's condition must hold (``failsafe.cpp``)."""
 
-    ``heartbeat_timeout`` is the monitor's own, s: the firmware's timeouts count from the same last heartbeat.
+
+def ardusub_response(trigger: str, reason: str, parameters: dict[str, float]) -> Response:
+    """ArduSub's response to the monitor's ``trigger`` (with its ``reason``: ``frozen``, ``nan``, ``range``,
+    ``navigation``, ``tilt``, ... as :meth:`~pierguard.sim.safety.SafetyMonitor.update` names them) under
+    ``parameters`` (ArduSub's defaults filled in).
+
+    A lost link is the firmware's own timers' business (:func:`link_loss_actions`), not the monitor's: its response
+    here is to fly on.
     """
     p = {**ARDUSUB_DEFAULTS, **parameters}
-    if trigger == "comm-loss":
-        pilot, gcs = int(p["FS_PILOT_INPUT"]), int(p["FS_GCS_ENABLE"])
-        candidates = []
-        if pilot == 2:
-            candidates.append(Response(DISARM, "FS_PILOT_INPUT", pilot, float(p["FS_PILOT_TIMEOUT"])))
-        if _GCS.get(gcs, CONTINUE) != CONTINUE:
-            candidates.append(Response(_GCS[gcs], "FS_GCS_ENABLE", gcs, float(p["FS_GCS_TIMEOUT"])))
-        if not candidates:
-            return Response(CONTINUE, "FS_GCS_ENABLE", gcs)
-        first = min(candidates, key=lambda r: r.delay)
-        return Response(first.action, first.parameter, first.value, max(first.delay - heartbeat_timeout, 0.0))
     if trigger == "sensor" and reason in ("range", "depth"):
         return Response(MANUAL, None, None)  # failsafe_sensors_check: a bad depth sensor leaves AUTO for MANUAL
     if trigger == "sensor":  # the IMU or the estimate fails: the EKF's variances grow; 2 s of bad EKF trips FS_EKF
         action = int(p["FS_EKF_ACTION"])
-        return Response(_DISARM_ON_2.get(action, CONTINUE), "FS_EKF_ACTION", action, 2.0)
-    if trigger == "attitude":
+        return Response(_DISARM_ON_2.get(action, CONTINUE), "FS_EKF_ACTION", action, PERSIST, "ekf")
+    if trigger == "attitude" and reason == "tilt":  # the crash check watches the attitude error, never the rates
         action = int(p["FS_CRASH_CHECK"])
-        return Response(_DISARM_ON_2.get(action, CONTINUE), "FS_CRASH_CHECK", action, 2.0)
-    return Response(CONTINUE, None, None)  # deviation: no ArduSub failsafe watches the route
+        return Response(_DISARM_ON_2.get(action, CONTINUE), "FS_CRASH_CHECK", action, PERSIST, "crash")
+    return Response(CONTINUE, None, None)  # a lost link (see above), body rates, deviation: no failsafe of ArduSub's
 
 
-def response_to(policy: str, trigger: str, reason: str, parameters: dict[str, float],
-                heartbeat_timeout: float) -> Response:
+def link_loss_actions(lost: float, last_heartbeat: float, parameters: dict[str, float]) -> list[tuple[float, Response]]:
+    """The firmware's actions, in time order, when the tether's link is lost at ``lost`` s (the last GCS heartbeat
+    having come at ``last_heartbeat`` s): the pilot-input failsafe ``FS_PILOT_TIMEOUT`` after the last joystick
+    message (sent until the loss), the GCS failsafe ``FS_GCS_TIMEOUT`` after the last heartbeat."""
+    p = {**ARDUSUB_DEFAULTS, **parameters}
+    out = []
+    pilot, gcs = int(p["FS_PILOT_INPUT"]), int(p["FS_GCS_ENABLE"])
+    if _PILOT.get(pilot, CONTINUE) != CONTINUE:
+        out.append((lost + float(p["FS_PILOT_TIMEOUT"]), Response(_PILOT[pilot], "FS_PILOT_INPUT", pilot)))
+    if _GCS.get(gcs, CONTINUE) != CONTINUE:
+        out.append((last_heartbeat + float(p["FS_GCS_TIMEOUT"]), Response(_GCS[gcs], "FS_GCS_ENABLE", gcs)))
+    return sorted(out, key=lambda item: item[0])
+
+
+def response_to(policy: str, trigger: str, reason: str, parameters: dict[str, float]) -> Response:
     """The response ``policy`` (one of :data:`RESPONSES`) flies after ``trigger``."""
     if policy == "pierguard":
         return Response(ESCAPE, None, None)
-    return ardusub_response(trigger, reason, parameters, heartbeat_timeout)
+    return ardusub_response(trigger, reason, parameters)
+
+
+def companion_parameters(parameters: dict[str, float]) -> dict[str, float]:
+    """The parameters a vehicle flown by PierGuard's companion needs (:data:`FAILSAFE_PARAMETERS`) under ``parameters``:
+    a firmware that disarms, holds or surfaces on a lost link would take the vehicle from the companion.
+
+    Raises
+    ------
+    PierGuardError
+        Where ``parameters`` set the link failsafes to act.
+    """
+    merged = {**FAILSAFE_PARAMETERS, **parameters}
+    if _GCS.get(int(merged["FS_GCS_ENABLE"]), CONTINUE) != CONTINUE or int(merged["FS_PILOT_INPUT"]) == 2:
+        raise PierGuardError("--response pierguard: the companion flies the escape only on a firmware that does not act "
+                             "on a lost link itself: set FS_GCS_ENABLE 0 or 1 and FS_PILOT_INPUT 0 or 1")
+    return merged
 
 
 def check_policy(policy: str) -> str:

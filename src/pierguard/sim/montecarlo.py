@@ -18,7 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -27,7 +27,7 @@ from scipy import stats
 
 from pierguard.errors import PierGuardError
 from pierguard.fileio import atomic_write_text
-from pierguard.limits import check_memory
+from pierguard.limits import check_memory, max_memory_mb
 from pierguard.sim.current import Current
 from pierguard.world.grid import OccupancyGrid
 
@@ -96,10 +96,25 @@ def report(results: list[dict], clearance: float) -> dict:
             "outcomes": outcomes}
 
 
-def _key(flight, options: dict, runs_file: Path) -> str:
-    text = json.dumps({"route": np.round(flight.route.waypoints, 6).tolist(), "clearance": flight.route.clearance,
-                       **{k: str(v) for k, v in options.items()}}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+SCHEMA = 1
+"""Bumped when a run's figures change meaning: rows of another schema are flown again."""
+
+
+def _key(grid: OccupancyGrid, flight, options: dict) -> str:
+    """What a finished run's row depends on: the map, the route and its flight plan, the settings."""
+    digest = hashlib.sha256()
+    digest.update(json.dumps({"schema": SCHEMA, "map": grid.fingerprint(), "speed": flight.route.speed,
+                              "clearance": flight.route.clearance, "radius": flight.radius,
+                              **{k: str(v) for k, v in options.items()}}, sort_keys=True).encode())
+    for array in (flight.route.waypoints, flight.route.yaw):
+        digest.update(b"-" if array is None else np.ascontiguousarray(array, dtype=np.float64).tobytes())
+    plan = flight.plan
+    if plan is not None:
+        for array in (plan.targets, plan.hold, plan.tilt):
+            digest.update(np.ascontiguousarray(array, dtype=np.float64).tobytes())
+        digest.update(json.dumps([None if h is None else np.asarray(h, dtype=float).tolist() for h in plan.heading]
+                                 + [list(map(str, e)) for e in plan.events]).encode())
+    return digest.hexdigest()[:16]
 
 
 def _finished(runs_file: Path, key: str) -> dict[int, dict]:
@@ -123,24 +138,29 @@ def fly_runs(map_path, grid: OccupancyGrid, plan_path, flight, runs: int, *, see
     from pierguard.sim.run import check_holdable
 
     check_holdable(Current((max_current, 0.0, 0.0)))
-    jobs = max(1, min(jobs or os.cpu_count() or 1, runs))
-    check_memory(jobs * (RUN_MEMORY + grid.occupancy.nbytes * 3), f"{jobs} parallel simulations")
+    per_run = RUN_MEMORY + grid.occupancy.nbytes * 3
+    jobs = max(1, min(jobs or os.cpu_count() or 1, runs, int(max_memory_mb() * 1e6 // per_run)))
+    check_memory(jobs * per_run, f"{jobs} parallel simulations")
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     runs_file = folder / "runs.jsonl"
     options = {"seed": seed, "max_current": max_current, "faults": tuple(faults), "navigation": navigation,
                "response": response, "parameters": dict(parameters)}
-    key = _key(flight, options, runs_file)
+    key = _key(grid, flight, options)
     done = _finished(runs_file, key)
     todo = [i for i in range(runs) if i not in done]
     if progress is not None:
         progress("simulate runs", len(done), runs)
     if todo:
+        if runs_file.is_file() and runs_file.stat().st_size and not runs_file.read_bytes().endswith(b"\n"):
+            with runs_file.open("a") as log:
+                log.write("\n")  # end a line an interruption cut short, so the next row starts on its own
         with ProcessPoolExecutor(jobs, mp_context=get_context("spawn"), initializer=_start,
                                  initargs=(grid, flight, options)) as pool, runs_file.open("a") as log:
-            for row in pool.map(fly_one, todo):
+            for future in as_completed([pool.submit(fly_one, i) for i in todo]):
+                row = future.result()
                 done[row["index"]] = row
-                log.write(json.dumps({"key": key, **row}) + "\n")
+                log.write(json.dumps({"key": key, **row}) + "\n")  # kept as each ends, in whatever order
                 log.flush()
                 if progress is not None:
                     progress("simulate runs", len(done), runs)

@@ -30,7 +30,7 @@ from numba import njit
 from pierguard.errors import PierGuardError
 from pierguard.sim.aiding import Dvl, DvlSpec, Usbl, UsblSpec, dvl_spec, usbl_spec
 from pierguard.sim.frames import enu_to_ned, euler_rates, ned_to_enu, rotation
-from pierguard.sim.sensors import ACCEL_NOISE_DENSITY, BIAS_WALK, Reading
+from pierguard.sim.sensors import ACCEL_NOISE_DENSITY, BIAS_WALK, PRESSURE_RANGE, Reading
 from pierguard.sim.vehicle import GRAVITY
 
 MODES = ("ekf", "ideal")
@@ -48,6 +48,13 @@ ATTITUDE_ACCEL_NOISE = 0.03
 ACCELERATION_WINDOW = 0.5
 """s: time constant of the vehicle's acceleration estimate (the filter's velocity, differenced and smoothed), taken
 out of the accelerometer's tilt."""
+GATE_1, GATE_3 = 10.83, 16.27
+"""The chi-square test's 99.9 % points for one and three degrees of freedom: a measurement whose innovation lies
+beyond is rejected (a sensor fault, a false lock), not fused."""
+REJECTIONS = {"depth": 10, "dvl": 10, "usbl": 5}
+"""Measurements of each sensor rejected in a row before the gate opens to the next one."""
+FROZEN_REPEATS = 4
+"""An IMU repeating its reading exactly this many times has failed (real noise never repeats)."""
 HISTORY = 5.0
 """s of past position estimates kept to fuse late USBL fixes."""
 
@@ -97,15 +104,19 @@ def ekf_predict(s, P, accel_ned, R, dt, q_velocity, q_bias):
 
 
 @njit(cache=True)
-def ekf_update(s, P, innovation, H, noise):
+def ekf_update(s, P, innovation, H, noise, gate=np.inf):
     """The Kalman update for an ``innovation`` (m,) of a measurement ``H`` (m, 9) with noise variances (m,)
-    (Joseph form); the new state, covariance and the innovation's normalised square."""
+    (Joseph form); the new state, covariance and the innovation's normalised square. A measurement whose normalised
+    square exceeds ``gate`` is rejected: state and covariance come back unchanged."""
     S = H @ P @ H.T + np.diag(noise)
+    nis = float(innovation @ np.linalg.solve(S, innovation))
+    if nis > gate:
+        return s, P, nis
     gain = P @ H.T @ np.linalg.inv(S)
     s = s + gain @ innovation
     A = np.eye(9) - gain @ H
     P = A @ P @ A.T + gain @ np.diag(noise) @ gain.T
-    return s, P, float(innovation @ np.linalg.solve(S, innovation))
+    return s, P, nis
 
 
 @njit(cache=True)
@@ -119,8 +130,9 @@ def propagate(attitude, rates, s, P, acceleration, last_velocity, accel, gyro, h
     if ok:
         roll, pitch, yaw = attitude[0], attitude[1], attitude[2]
         attitude += euler_rates(roll, pitch) @ gyro * dt
-        # gravity's direction: the specific force less the vehicle's own acceleration (from the filter's velocity)
-        f = accel - s[6:9] - rotation(roll, pitch, yaw).T @ acceleration
+        # gravity's direction: the specific force less the vehicle's own acceleration (from the filter's velocity);
+        # not less the bias estimate, which would take up a tilt error as a bias and hold it
+        f = accel - rotation(roll, pitch, yaw).T @ acceleration
         attitude[0] += (np.arctan2(-f[1], -f[2]) - attitude[0]) * (dt / TILT_TIME)
         attitude[1] += (np.arctan2(f[0], np.sqrt(f[1] * f[1] + f[2] * f[2])) - attitude[1]) * (dt / TILT_TIME)
         rates[:] = gyro
@@ -156,6 +168,10 @@ class Estimator:
         self.history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(HISTORY * rate) + 1)
         self.next_depth = 0.0
         self.healthy = True
+        self.repeats = 0
+        self.previous: tuple | None = None
+        self.dvl_period = 0.2
+        self.rejected = dict.fromkeys(REJECTIONS, 0)
         self.acceleration = np.zeros(3)
         self.last_velocity = self.s[3:6].copy()
 
@@ -163,25 +179,46 @@ class Estimator:
         """One IMU sample: attitude filter and state propagation (a non-finite IMU leaves both coasting)."""
         accel = np.asarray(reading.accel, dtype=np.float64)
         gyro = np.asarray(reading.gyro, dtype=np.float64)
-        self.healthy = bool(np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro)))
+        sample = (*accel, *gyro)
+        self.repeats = self.repeats + 1 if sample == self.previous else 0
+        self.previous = sample
+        self.healthy = bool(np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))) and self.repeats < FROZEN_REPEATS
+        if not self.healthy:  # a failed IMU is not integrated: the estimate coasts on its aiding
+            accel, gyro = np.full(3, np.nan), np.full(3, np.nan)
         self.s, self.P = propagate(self.attitude, self.rates, self.s, self.P, self.acceleration, self.last_velocity,
                                    accel, gyro,
                                    float(reading.heading), self.dt, self.q_velocity, self.q_bias)
-        self.history.append((t, self.s[0:3].copy()))
-        if np.isfinite(reading.depth) and t + 1e-9 >= self.next_depth:
+        self.history.append((t + self.dt, self.s[0:3].copy()))  # the state propagated to the next sample
+        in_range = PRESSURE_RANGE[0] < reading.pressure < PRESSURE_RANGE[1]  # a reading at its limit is no depth
+        if np.isfinite(reading.depth) and in_range and t + 1e-9 >= self.next_depth:
             self.next_depth = t + DEPTH_PERIOD
             H = np.zeros((1, 9))
             H[0, 2] = 1.0
             innovation = np.array([reading.depth - self.surface_z - self.s[2]])
-            self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, np.array([DEPTH_NOISE**2]))
+            self._fuse("depth", innovation, H, np.array([DEPTH_NOISE**2]), GATE_1)
 
-    def fuse_dvl(self, velocity_body: np.ndarray, noise: float) -> None:
+    def _fuse(self, sensor: str, innovation: np.ndarray, H: np.ndarray, noise: np.ndarray, gate: float) -> None:
+        """Fuse one measurement through its gate; after :data:`REJECTIONS` in a row the gate opens (the estimate,
+        not the sensor, has gone astray: refusing the sensor for good would lock the filter out)."""
+        if self.rejected[sensor] >= REJECTIONS[sensor]:
+            gate = np.inf
+        before = self.s
+        self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, noise, gate)
+        self.rejected[sensor] = self.rejected[sensor] + 1 if self.s is before else 0
+
+    def fuse_dvl(self, velocity_body: np.ndarray, noise: float, scale_sigma: float = 0.0) -> None:
+        """A DVL velocity (3,) in the body frame, its per-ping noise (m/s) and scale error (1-sigma share).
+
+        The scale error is the same all run; fused as white noise it would let the filter believe too well in the
+        position it integrates, so the position's variance also grows by that share of the distance flown."""
         R = rotation(*self.attitude)
         H = np.zeros((3, 9))
         H[:, 3:6] = R.T
         innovation = np.asarray(velocity_body) - R.T @ self.s[3:6]
-        variance = np.full(3, noise**2 + (0.005 * float(np.linalg.norm(velocity_body))) ** 2)
-        self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, variance)
+        variance = np.full(3, noise**2 + (scale_sigma * float(np.linalg.norm(velocity_body))) ** 2)
+        self._fuse("dvl", innovation, H, variance, GATE_3)
+        step = scale_sigma * float(np.linalg.norm(velocity_body)) * self.dvl_period
+        self.P[0:3, 0:3] += np.eye(3) * step * step
 
     def fuse_fix(self, taken: float, fix_map: np.ndarray, sigma: float) -> None:
         """A USBL fix (map metres) of the position at time ``taken``: compared with the estimate of then."""
@@ -189,7 +226,7 @@ class Estimator:
         H = np.zeros((3, 9))
         H[:, 0:3] = np.eye(3)
         innovation = enu_to_ned(np.asarray(fix_map)) - then
-        self.s, self.P, _ = ekf_update(self.s, self.P, innovation, H, np.full(3, sigma**2))
+        self._fuse("usbl", innovation, H, np.full(3, sigma**2), GATE_3)
 
     def state(self, x: np.ndarray) -> np.ndarray:
         """The state (20,) the controller sees: the estimate in the true state's layout (thrusts: as commanded)."""
@@ -227,7 +264,8 @@ class NavigationSystem:
             return x
         estimator.predict(t, reading)
         if self.dvl is not None and (v := self.dvl.sample(t, ned_to_enu(x[0:3]), R, x[6:9])) is not None:
-            estimator.fuse_dvl(v, self.dvl.spec.noise)
+            estimator.dvl_period = 1.0 / self.dvl.spec.rate(self.dvl.altitude)
+            estimator.fuse_dvl(v, self.dvl.spec.noise, self.dvl.spec.scale_sigma)
         if self.usbl is not None and (fix := self.usbl.sample(t, ned_to_enu(x[0:3]))) is not None:
             estimator.fuse_fix(fix[0], fix[1], self.usbl.sigma(fix[1]))
         return estimator.state(x)

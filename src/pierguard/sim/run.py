@@ -28,7 +28,19 @@ from pierguard.sim.battery import HOTEL_LOAD_W, Pack
 from pierguard.sim.camera_log import VIDEO_SPACING, Camera
 from pierguard.sim.current import Current
 from pierguard.sim.escape import EscapeError, escape_route
-from pierguard.sim.failsafe import DEPTH_HOLD, DISARM, ESCAPE, MANUAL, SURFACE, response_to
+from pierguard.sim.failsafe import (
+    CONTINUE,
+    CRASH_ANGLE,
+    DEPTH_HOLD,
+    DISARM,
+    ESCAPE,
+    MANUAL,
+    SURFACE,
+    check_policy,
+    companion_parameters,
+    link_loss_actions,
+    response_to,
+)
 from pierguard.sim.faults import SENSOR_FAULTS, Fault, external_wrench
 from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
 from pierguard.sim.guidance import MAX_SPEED, Gains, LineOfSight, control
@@ -65,6 +77,8 @@ HOLD_GAIN = 1.0
 """1/s: depth hold's climb rate per metre of depth error (at most ``MAX_HOLD_RATE``)."""
 MAX_HOLD_RATE = 0.5
 DEFAULT_GAINS = Gains()
+DONE = MODES.index("done")
+ACTION_MODES = {DISARM: "disarmed", MANUAL: "manual", SURFACE: "surface", DEPTH_HOLD: "depth-hold"}
 _HULL_REACH = float(np.linalg.norm(HALF_EXTENTS))
 def check_holdable(current: Current, vehicle: VehicleParams = BLUEROV2_HEAVY) -> None:
     """Refuse a mean current stronger than the vehicle holds station against (:func:`holdable_current`)."""
@@ -94,6 +108,14 @@ def _failsafe_velocity(action: str, est: np.ndarray, hold_z: float, climb: float
     else:
         velocity[2] = float(np.clip(HOLD_GAIN * (hold_z - est[2]), -MAX_HOLD_RATE, MAX_HOLD_RATE))
     return velocity
+
+
+def _persists(condition: str, est: np.ndarray, nav: NavigationSystem, limits: SafetyLimits) -> bool:
+    """Whether the firmware's condition for a pending failsafe still holds (see :class:`~pierguard.sim.failsafe.Response`)."""
+    if condition == "crash":
+        return max(abs(float(est[3])), abs(float(est[4]))) > CRASH_ANGLE
+    estimator = nav.estimator
+    return estimator is not None and (not estimator.healthy or estimator.horizontal_sigma > limits.max_position_sigma)
 
 
 def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = None, faults: tuple[Fault, ...] = (),
@@ -141,6 +163,8 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     check_holdable(current, vehicle)
     limits = limits or SafetyLimits()
     parameters = dict(parameters or {})
+    if check_policy(response) == "pierguard":
+        parameters = companion_parameters(parameters)
     climb = min(float(parameters.get("WPNAV_SPEED_UP", 250.0)) / 100.0, MAX_SPEED)
     model = vehicle.model()
     inverse = allocation_inverse(vehicle.allocation)
@@ -193,7 +217,11 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     external = np.zeros(6)
     deadline = max_time
     pending = None
-    failsafe = None
+    failsafes: list[dict] = []
+    acting = None
+    end_point = waypoints[-1]
+    link = link_loss_actions(comm_loss, np.ceil(comm_loss * HEARTBEAT_RATE - 1e-9) / HEARTBEAT_RATE - 1.0 / HEARTBEAT_RATE,
+                             parameters) if response == "ardusub" and np.isfinite(comm_loss) else []
     hold_z = hold_yaw = 0.0
     contact_now: Contact | None = None
     previous = None
@@ -228,24 +256,42 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
             if contact_now is not None:
                 outcome = "contact"
                 break
-        if mode == 0 and monitor.triggered is None:
+        if mode in (0, DONE) and monitor.triggered is None:
             R_est = rotation(*est[3:6])
             contact_in = predicted_contact(grid, est_position, R_est, ned_to_enu(R_est @ est[6:9]),
-                                           limits.contact_horizon, GUARD_MARGIN)
+                                           limits.contact_horizon, GUARD_MARGIN) if mode == 0 else np.inf
             inside = contact_in == 0.0
             sigma = nav.estimator.horizontal_sigma if nav.estimator is not None else 0.0
             if (event := monitor.update(t, reading, est[3:5], deviation, position, inside,
                                         contact_in if contact_in > 0 else np.inf, sigma)):
                 events.append(Event(t, f"trigger:{event.kind}", event.message, event.position))
-                chosen = response_to(response, event.kind, monitor.reason, parameters, limits.heartbeat_timeout)
-                failsafe = {"trigger": event.kind, "reason": monitor.reason, **chosen.to_dict()}
+                chosen = response_to(response, event.kind, monitor.reason, parameters)
+                record = {"trigger": event.kind, "reason": monitor.reason, "time": round(t, 4), **chosen.to_dict()}
+                failsafes.append(record)
                 how = "" if chosen.parameter is None else f" ({chosen.parameter} = {chosen.value:g})"
                 events.append(Event(t, "failsafe", f"{chosen.action}{how} after {chosen.delay:g} s", event.position))
-                pending = (t + chosen.delay, chosen.action)
-        if pending is not None and t + 1e-9 >= pending[0] and mode == 0:
-            action = pending[1]
+                if chosen.action == CONTINUE:
+                    monitor.resume()  # flown through: every other trigger still watched
+                elif pending is None:
+                    pending = (t + chosen.delay, chosen, record)
+        if pending is not None and pending[1].persist is not None and not _persists(pending[1].persist, est, nav, limits):
+            events.append(Event(t, "failsafe-cleared", f"{pending[1].parameter}: the condition cleared within "
+                                f"{pending[1].delay:g} s", tuple(position)))
+            pending[2]["action"] = CONTINUE
             pending = None
-            if action == ESCAPE:
+            monitor.resume()
+        if link and t + 1e-9 >= link[0][0] and MODES[mode] not in ("disarmed", "escape"):
+            _, chosen = link.pop(0)
+            record = {"trigger": "link", "reason": "heartbeat", "time": round(t, 4), **chosen.to_dict()}
+            failsafes.append(record)
+            events.append(Event(t, "failsafe", f"{chosen.action} ({chosen.parameter} = {chosen.value:g}): the link is "
+                                "lost", tuple(position)))
+            pending = (t, chosen, record)
+        if pending is not None and t + 1e-9 >= pending[0]:
+            _, chosen, record = pending
+            pending = None
+            acting = record
+            if chosen.action == ESCAPE:
                 try:
                     escape, stepped = escape_route(grid, est_position, route.clearance)
                 except EscapeError as exc:
@@ -262,12 +308,12 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
                 guidance.command = np.zeros(3)
                 mode = MODES.index("escape")
                 deadline = t + escape_allowance
-            elif action in (DISARM, MANUAL, SURFACE, DEPTH_HOLD):
-                mode = MODES.index({DISARM: "disarmed", MANUAL: "manual", SURFACE: "surface",
-                                    DEPTH_HOLD: "depth-hold"}[action])
-                hold_z, hold_yaw = float(est[2]), float(est[5])
-                deadline = t + FAILSAFE_WATCH
-                events.append(Event(t, f"mode:{MODES[mode]}", f"ArduSub: {MODES[mode]}", tuple(position)))
+            elif chosen.action in ACTION_MODES:
+                if MODES[mode] not in ("disarmed", "manual") or chosen.action == DISARM:
+                    mode = MODES.index(ACTION_MODES[chosen.action])
+                    hold_z, hold_yaw = float(est[2]), float(est[5])
+                    deadline = t + FAILSAFE_WATCH
+                    events.append(Event(t, f"mode:{MODES[mode]}", f"ArduSub: {MODES[mode]}", tuple(position)))
         if MODES[mode] in ("disarmed", "manual", "surface") and x[2] + surface_z <= SURFACED:
             outcome = "surfaced"
             break
@@ -278,10 +324,14 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         external = external_wrench(faults, t)
         if MODES[mode] in ("disarmed", "manual"):
             command = np.zeros(8)  # no thrust: the vehicle floats
-        elif MODES[mode] in ("surface", "depth-hold"):
-            velocity = _failsafe_velocity(SURFACE if MODES[mode] == "surface" else DEPTH_HOLD, est, hold_z, climb)
-            wrench, integral = control(model, est, velocity, hold_yaw, integral, period, gains)
-            wrench[0] = wrench[1] = 0.0  # no pilot input: no surge or sway
+        elif MODES[mode] in ("surface", "depth-hold", "done"):
+            if MODES[mode] == "done":  # AUTO's end: hold the last waypoint while a failsafe is still to come
+                velocity = np.clip(HOLD_GAIN * (end_point - est[:3]), -MAX_HOLD_RATE, MAX_HOLD_RATE)
+                wrench, integral = control(model, est, velocity, hold_yaw, integral, period, gains)
+            else:
+                velocity = _failsafe_velocity(SURFACE if MODES[mode] == "surface" else DEPTH_HOLD, est, hold_z, climb)
+                wrench, integral = control(model, est, velocity, hold_yaw, integral, period, gains)
+                wrench[0] = wrench[1] = 0.0  # no pilot input: no surge or sway
             command, _ = allocate(inverse, wrench, forward, reverse)
         else:
             desired, yaw, finished = guidance.step(est[:3], period)
@@ -289,8 +339,11 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
                 camera.record(runner, t, position, float(x[5]))
             if finished:
                 outcome = "arrived" if mode == 0 else "surfaced"
-                modes[n] = MODES.index("done")
-                break
+                if mode == 0 and (pending is not None or (link and link[0][0] <= deadline)):
+                    mode, end_point, hold_yaw = DONE, est[:3].copy(), float(est[5])
+                else:
+                    modes[n] = DONE
+                    break
             desired, message = limiter.speed(desired)
             if message:
                 events.append(Event(t, "clamp", message, tuple(position)))
@@ -301,6 +354,8 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
                 integral = held  # anti-windup: no integration while the thrusters saturate
             if (message := limiter.thrust(scale)) is not None:
                 events.append(Event(t, "clamp", message, tuple(position)))
+        if MODES[mode] == "done" and pending is None and not (link and link[0][0] <= deadline):
+            break
         x = rk4(model, x, command, external, currents[n], current_rates[n], PHYSICS_STEP, substeps, 1.0)
         forward, reverse = thrust_limits(pack.draw(float(electrical_power(x[12:20])) + HOTEL_LOAD_W, period))
         if progress is not None and n % 250 == 0:
@@ -319,8 +374,9 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
         what = "left the map" if contact.outside else f"touched blocked voxel {contact.voxel}"
         events.append(Event(contact.time, "contact", f"the hull {what} at ({where}) m", tuple(contact.position)))
         outcome = "contact"
-    if failsafe is not None:
-        failsafe["outcome"] = outcome
+    for record in failsafes:
+        record["outcome"] = outcome
+    failsafe = acting if acting is not None else (failsafes[0] if failsafes else None)
     settings = {"current": list(current.mean), "faults": [str(f) for f in faults], "clearance": route.clearance,
                 "speed": route.speed, "surface_z": surface_z, "response": response}
     for when, kind, target, where in camera.actions:
@@ -328,7 +384,8 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     events.sort(key=lambda e: e.time)
     return SimRun(times[:count].copy(), state.copy(), positions, track[:count].copy(), modes[:count].copy(),
                   imu[:count].copy(), events, outcome, contact, route, escape, stepped, energy, wall, settings,
-                  camera.poses(), estimates[:count].copy(), failsafe, {**navigation.to_dict(), **nav.figures()},
+                  camera.poses(), estimates[:count].copy(), failsafe, {**navigation.to_dict(), **nav.figures(),
+                                                                       "failsafes": failsafes},
                   hull_clearance(grid, positions))
 
 

@@ -95,6 +95,7 @@ class SafetyMonitor:
     last_heartbeat: float = 0.0
     triggered: Event | None = None
     reason: str = ""
+    passed: set = field(default_factory=set)
     _repeats: int = 0
     _previous: tuple | None = None
 
@@ -112,47 +113,56 @@ class SafetyMonitor:
         ``tilt``, ``rate``, ``route``, ``hull`` or ``closing``."""
         if self.triggered is not None:
             return None
-        event = self._check(t, reading, attitude, deviation, inside_clearance, contact_in, position_sigma)
-        if event is not None:
-            self.reason = event[2]
-            self.triggered = Event(t, event[0], event[1], tuple(np.asarray(position, dtype=float)))
-        return self.triggered
+        for kind, message, reason in self._conditions(t, reading, attitude, deviation, inside_clearance, contact_in,
+                                                      position_sigma):
+            if reason not in self.passed:
+                self.reason = reason
+                self.triggered = Event(t, kind, message, tuple(np.asarray(position, dtype=float)))
+                return self.triggered
+        return None
 
-    def _check(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, inside_clearance: bool,
-               contact_in: float, position_sigma: float):
+    def resume(self) -> None:
+        """Watch on after a trigger the vehicle flew through (its response was to continue): the same reason does
+        not trip again, every other still does."""
+        if self.triggered is not None:
+            self.passed.add(self.reason)
+            self.triggered = None
+
+    def _conditions(self, t: float, reading: Reading, attitude: np.ndarray, deviation: float, inside_clearance: bool,
+                    contact_in: float, position_sigma: float):
+        """Every condition that holds at this sample, in the order of :attr:`reason`'s list."""
         limits = self.limits
         if t - self.last_heartbeat > limits.heartbeat_timeout:
-            return COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s", "heartbeat"
+            yield COMM_LOSS, f"no heartbeat for {t - self.last_heartbeat:.2f} s", "heartbeat"
         finite = (np.isfinite(reading.accel).all() and np.isfinite(reading.gyro).all()
                   and math.isfinite(reading.pressure) and math.isfinite(reading.depth) and math.isfinite(reading.heading))
         if not finite:
-            return SENSOR, "non-finite sensor reading", "nan"
+            yield SENSOR, "non-finite sensor reading", "nan"
         if not PRESSURE_RANGE[0] <= reading.pressure <= PRESSURE_RANGE[1]:
-            return SENSOR, f"pressure {reading.pressure:.1f} mbar outside the sensor's range", "range"
+            yield SENSOR, f"pressure {reading.pressure:.1f} mbar outside the sensor's range", "range"
         if not self.depth_range[0] <= reading.depth <= self.depth_range[1]:
-            return SENSOR, f"depth {reading.depth:.2f} m outside the map", "depth"
+            yield SENSOR, f"depth {reading.depth:.2f} m outside the map", "depth"
         imu = (*reading.accel, *reading.gyro)
         self._repeats = self._repeats + 1 if imu == self._previous else 0
         self._previous = imu
         if self._repeats + 1 >= limits.frozen_samples:
-            return SENSOR, f"IMU frozen for {self._repeats + 1} samples", "frozen"
+            yield SENSOR, f"IMU frozen for {self._repeats + 1} samples", "frozen"
         if position_sigma > limits.max_position_sigma:
-            return SENSOR, (f"navigation: position uncertain by {position_sigma:.2f} m "
-                            f"(limit {limits.max_position_sigma:g} m)"), "navigation"
+            yield SENSOR, (f"navigation: position uncertain by {position_sigma:.2f} m "
+                           f"(limit {limits.max_position_sigma:g} m)"), "navigation"
         tilt = max(abs(float(attitude[0])), abs(float(attitude[1])))
         if tilt > limits.max_tilt:
-            return ATTITUDE, f"tilt {np.degrees(tilt):.1f} deg beyond {np.degrees(limits.max_tilt):.0f} deg", "tilt"
+            yield ATTITUDE, f"tilt {np.degrees(tilt):.1f} deg beyond {np.degrees(limits.max_tilt):.0f} deg", "tilt"
         rate = float(np.max(np.abs(reading.gyro)))
         if rate > limits.max_rate:
-            return ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s", "rate"
+            yield ATTITUDE, f"body rate {np.degrees(rate):.1f} deg/s beyond {np.degrees(limits.max_rate):.0f} deg/s", "rate"
         if deviation > limits.max_deviation:
-            return DEVIATION, f"{deviation:.2f} m from the planned route (limit {limits.max_deviation:g} m)", "route"
+            yield DEVIATION, f"{deviation:.2f} m from the planned route (limit {limits.max_deviation:g} m)", "route"
         if inside_clearance:
-            return DEVIATION, f"the hull may touch an obstacle ({deviation:.2f} m off the route)", "hull"
+            yield DEVIATION, f"the hull may touch an obstacle ({deviation:.2f} m off the route)", "hull"
         if contact_in < limits.contact_horizon:
-            return DEVIATION, (f"closing on the structure: contact in {contact_in:.2f} s at this speed "
-                               f"({deviation:.2f} m off the route)"), "closing"
-        return None
+            yield DEVIATION, (f"closing on the structure: contact in {contact_in:.2f} s at this speed "
+                              f"({deviation:.2f} m off the route)"), "closing"
 
 
 @dataclass

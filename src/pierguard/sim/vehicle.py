@@ -172,14 +172,15 @@ def derivative(model, x, command, external, current, current_rate, damping_on):
     nu = x[6:12]
     thrust = x[12:20]
     R = rotation(roll, pitch, yaw)
+    Rt = np.ascontiguousarray(R.T)
     w = nu[3:]
-    c_body = R.T @ current
+    c_body = Rt @ np.ascontiguousarray(current)
     nu_c = np.zeros(6)
     nu_c[:3] = c_body
     nu_r = nu - nu_c
     # d/dt of the current seen in the body frame: R^T c' - w x (R^T c).
     current_accel = np.zeros(6)
-    current_accel[:3] = R.T @ current_rate - _cross(w, c_body)
+    current_accel[:3] = Rt @ np.ascontiguousarray(current_rate) - _cross(w, c_body)
     damping = (model.linear + model.quadratic * np.abs(nu_r)) * nu_r * damping_on
     tau = model.allocation @ thrust + external
     rhs = (tau - coriolis_rigid(model, nu) - coriolis_added(model, nu_r) - damping - restoring(model, roll, pitch)
