@@ -104,26 +104,42 @@ def speed(files: dict, baseline: str, repo: Path) -> None:
     print()
 
 
-def clearance_runs(files: dict, runs: int) -> None:
-    print(f"## Clearance ({runs} seeded runs each, mean currents up to 0.5 m/s)\n")
+CASES = {"plan-dvl": ("plan", "DVL", ("a50", None)), "plan-usbl": ("plan", "USBL only", ("none", "ugps")),
+         "mission-dvl": ("mission", "DVL", ("a50", None)), "mission-dvl-usbl": ("mission", "DVL and USBL", ("a50", "ugps"))}
+
+
+def clearance_runs(files: dict, runs: int, cases: list[str], recommended: dict[str, float], mission_runs: int) -> None:
+    print(f"## Clearance ({runs} seeded runs each unless said, mean currents up to 0.5 m/s)\n")
     print("| flight | fit | clearance m | contacts | 95 % interval | least hull clearance m (min / 5 % / median) | "
           "largest position error m (median / max) | clearance that kept every run clear m |")
     print("|---|---|---|---|---|---|---|---|")
-    recommended = {}
-    cases = [("plan", "DVL", Navigation.of("ekf", "a50", None)), ("plan", "USBL only", Navigation.of("ekf", "none", "ugps")),
-             ("mission", "DVL", Navigation.of("ekf", "a50", None))]
-    for which, fit, nav in cases:
-        row = _runs_row(files, which, fit, nav, runs, files[which])
-        if which == "plan":
-            recommended[fit] = (nav, row["clearance_for_every_run_m"])
-    for fit, (nav, needed) in recommended.items():
-        clearance = float(np.ceil((needed + 0.05) * 20) / 20)  # 5 cm more, to the next 5 cm
+    for case in cases:
+        which, fit, (dvl, usbl) = CASES[case]
+        count = runs if which == "plan" else mission_runs
+        row = _runs_row(files, which, fit, Navigation.of("ekf", dvl, usbl), count, files[which])
+        if which == "plan" and case not in recommended:
+            recommended[case] = float(np.ceil((row["clearance_for_every_run_m"] + 0.05) * 20) / 20)  # 5 cm more
+    document = json.loads(files["plan"].read_text())
+    for case, clearance in recommended.items():
+        which, fit, (dvl, usbl) = CASES[case]
         plan = files["folder"] / f"plan-{clearance:.2f}.json"
-        document = json.loads(files["plan"].read_text())
-        cli("plan", files["map"], "--start", *document["start"], "--goal", *document["goal"], "--clearance", clearance,
-            "--seed", 0, "-o", plan)
-        _runs_row(files, "plan", f"{fit} (recommended)", nav, runs, plan)
+        start, goal = (_inside(files, document[k], clearance) for k in ("start", "goal"))
+        cli("plan", files["map"], "--start", *start, "--goal", *goal, "--clearance", clearance, "--seed", 0, "-o", plan)
+        _runs_row(files, "plan", f"{fit} (recommended)", Navigation.of("ekf", dvl, usbl), runs, plan)
     print()
+
+
+def _inside(files: dict, point: list[float], clearance: float) -> list[float]:
+    """``point`` moved along x, by whole quarter metres, to where it has ``clearance`` (the demo's start is 0.75 m
+    from the map's side)."""
+    from pierguard.collision.safemap import SafeMap
+
+    safe = SafeMap(load_map(files["map"]), clearance)
+    for shift in (0.0, 0.25, -0.25, 0.5, -0.5, 0.75, -0.75, 1.0, -1.0):
+        moved = [point[0] + shift, point[1], point[2]]
+        if safe.point_free(np.array(moved)):
+            return moved
+    raise SystemExit(f"no point near {point} has the {clearance} m clearance")
 
 
 def _runs_row(files: dict, which: str, fit: str, nav, runs: int, path: Path) -> dict:
@@ -221,6 +237,10 @@ def main() -> None:
     parser.add_argument("--baseline", default="209be1d", help="git revision whose loop the speed is compared with")
     parser.add_argument("--repo", type=Path, default=ROOT, help="git repository holding --baseline")
     parser.add_argument("--skip", nargs="*", default=[], choices=("speed", "clearance", "faults"))
+    parser.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES), help="clearance cases to fly")
+    parser.add_argument("--mission-runs", type=int, default=None, help="runs of each mission case (default: --runs)")
+    parser.add_argument("--recommend", nargs="*", default=[], metavar="CASE=CLEARANCE",
+                        help="re-plan and fly these (default: from the plan cases flown)")
     args = parser.parse_args()
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
@@ -232,7 +252,8 @@ def main() -> None:
         if "speed" not in args.skip:
             speed(files, args.baseline, args.repo)
         if "clearance" not in args.skip:
-            clearance_runs(files, args.runs)
+            recommend = {k: float(v) for k, v in (item.split("=") for item in args.recommend)}
+            clearance_runs(files, args.runs, args.cases, recommend, args.mission_runs or args.runs)
         if "faults" not in args.skip:
             faults(files, args.runs)
     print(f"({time.perf_counter() - started:.0f} s in all)")

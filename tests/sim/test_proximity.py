@@ -65,13 +65,13 @@ def test_the_report_gives_the_clopper_pearson_interval_and_the_clearance_that_ke
                 "outcome": "arrived"} for i in range(100)]
     out = report(results, clearance=0.5)
     assert out["contact_probability"] == {"contacts": 0, "estimate": 0.0, "interval_95": [0.0, 0.0362]}
-    assert out["clearance_for_every_run_m"] == pytest.approx(0.4)
+    assert out["clearance_for_every_run_m"] == pytest.approx(0.4) and not out["clearance_is_lower_bound"]
     results[5] = {"hull_contact": {"time": 1.0}, "min_hull_clearance_m": -0.05, "position_error_max_m": 0.6,
                   "outcome": "contact"}
     out = report(results, clearance=0.5)
     assert out["contact_probability"]["contacts"] == 1
     assert out["contact_probability"]["interval_95"] == [0.0003, 0.0545]  # the exact binomial interval for 1 of 100
-    assert out["clearance_for_every_run_m"] == pytest.approx(0.55)
+    assert out["clearance_for_every_run_m"] == pytest.approx(0.55) and out["clearance_is_lower_bound"]
     assert out["outcomes"] == {"arrived": 99, "contact": 1}
 
 

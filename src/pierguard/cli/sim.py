@@ -149,7 +149,8 @@ def _print_runs(report: dict, output: Path) -> None:
     c, e = report["min_hull_clearance_m"], report["position_error_max_m"]
     out.print(f"least hull clearance: min {c['min']:.3f} m, 5 % {c['p05']:.3f} m, median {c['median']:.3f} m; "
               f"largest position error: median {e['median']:.3f} m, max {e['max']:.3f} m")
-    out.print(f"the clearance that kept every run clear: {report['clearance_for_every_run_m']:.2f} m "
+    at_least = "at least " if report["clearance_is_lower_bound"] else ""
+    out.print(f"the clearance that kept every run clear: {at_least}{report['clearance_for_every_run_m']:.2f} m "
               f"(planned {report['clearance_m']:.2f} m)")
     out.print(f"wrote {output / 'summary.json'}")
     if p["contacts"]:

@@ -7,7 +7,9 @@ report (:func:`report`) gives the contact probability with its Clopper-Pearson 9
 interval, the spread of each run's least hull clearance and largest position error,
 and the clearance that would have kept every run clear: the planned clearance less the
 least hull clearance seen (a vehicle that came ``d`` closer than planned would need
-``d`` more), assuming the deviations do not depend on the clearance planned.
+``d`` more), assuming the deviations do not depend on the clearance planned. A run that
+touched ends at the contact, so how much closer it would have come is unknown: with
+any contact that clearance is only a lower bound (``clearance_is_lower_bound``).
 
 Finished runs are appended to ``runs.jsonl`` as they end, so an interrupted set resumes
 where it stopped when run again with the same settings.
@@ -93,7 +95,7 @@ def report(results: list[dict], clearance: float) -> dict:
                                                "interval_95": [round(low, 4), round(high, 4)]},
             "min_hull_clearance_m": spread(clear), "position_error_max_m": spread(error),
             "clearance_m": clearance, "clearance_for_every_run_m": round(clearance - float(clear.min()), 3),
-            "outcomes": outcomes}
+            "clearance_is_lower_bound": contacts > 0, "outcomes": outcomes}
 
 
 SCHEMA = 1
