@@ -7,7 +7,7 @@ from pierguard.mission.formats import EXPORTERS
 from pierguard.world.grid import OccupancyGrid
 from pierguard.world.io import load_map, save_grid
 
-from cli_helpers import run
+from cli_helpers import one_line_error, run
 
 
 @pytest.fixture
@@ -107,3 +107,16 @@ def test_import_a_scan_then_plan_on_it(monkeypatch, capsys, tmp_path):
     (tmp_path / "bad.pcd").write_text("not a point cloud")
     code, _, err = run(monkeypatch, capsys, "import", tmp_path / "bad.pcd", "-o", tmp_path / "bad.npz")
     assert code == 2 and "bad.pcd" in err and not (tmp_path / "bad.npz").exists()
+
+
+def test_an_output_never_replaces_its_own_input(monkeypatch, capsys, planned):
+    plan, grid_path = planned / "plan.json", planned / "geo.npz"
+    before, map_before = plan.read_bytes(), grid_path.read_bytes()
+    code, _, err = run(monkeypatch, capsys, "export", plan, "--format", "json", "-o", plan)
+    assert "is the input this command reads" in one_line_error(code, err)
+    code, _, err = run(monkeypatch, capsys, "georef", grid_path, "--lat", 22.3, "--lon", 114.2, "-o", grid_path)
+    assert "is the input this command reads" in one_line_error(code, err)
+    code, _, err = run(monkeypatch, capsys, "crop", grid_path, "--lo", 0, 0, 0, "--shape", 4, 4, 4, "-o",
+                       grid_path.parent / "." / grid_path.name)
+    assert "is the input this command reads" in one_line_error(code, err)
+    assert plan.read_bytes() == before and grid_path.read_bytes() == map_before

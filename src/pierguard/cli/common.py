@@ -154,3 +154,12 @@ def bar_callback(bar: Progress | LineProgress):
         bar.update(tasks[stage], completed=done)
 
     return update
+
+
+def refuse_own_input(outputs, *inputs) -> None:
+    """Refuse to write an output over one of the files it is made from (it would replace its own input)."""
+    sources = [Path(p).resolve() for p in inputs if p is not None]
+    for output in outputs:
+        target = Path(output).resolve()
+        if target in sources:
+            raise PierGuardError(f"{output}: is the input this command reads; write the output to another file")

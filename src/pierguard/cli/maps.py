@@ -11,7 +11,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from pierguard.cli.common import JsonOpt, MapArg, clearance_of, err, out
+from pierguard.cli.common import JsonOpt, MapArg, clearance_of, err, out, refuse_own_input
 from pierguard.errors import PierGuardError
 from pierguard.mission.geo import GeoOrigin
 from pierguard.problems.problem import DEFAULT_CLEARANCE
@@ -120,6 +120,7 @@ def import_source(
 
     if output.suffix.lower() != ".npz":
         raise PierGuardError(f"{output}: imported maps are written as .npz")
+    refuse_own_input([output], source)
     water = WaterModel(seabed, surface_z, None if bounds is None else np.reshape(bounds, (2, 3)))
     grid = import_map(source, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,
                       unknown=unknown, warn=lambda line: err.print(f"warning: {line}", highlight=False))
@@ -138,6 +139,7 @@ def crop(
 ) -> None:
     """Cut a box of voxels out of a map (a region of a survey, a crop of a Moving AI map) and save it."""
     _check_output(output)
+    refuse_own_input([output], map_path)
     grid = load_map(map_path)
     box = grid.crop(lo, shape, clearance=clearance_of(grid, clearance)[0])
     _write(output, box)
@@ -156,6 +158,7 @@ def georef(
     """Attach a WGS84 origin and a surface datum to a map; plans on it carry them into missions."""
     if output.suffix.lower() != ".npz":
         raise PierGuardError(f"{output}: a geo-referenced map is written as .npz")
+    refuse_own_input([output], map_path)
     grid = load_map(map_path)
     if surface_z is not None:
         grid = grid.with_surface(surface_z)

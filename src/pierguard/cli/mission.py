@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pierguard.cli.common import out
+from pierguard.cli.common import out, refuse_own_input
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.mission.ardusub import MAX_ITEMS
@@ -55,8 +55,9 @@ def export(
     mission = Mission.from_plan(plan, origin, **options)
     safe = SafeMap(grid, float(plan.get("clearance", DEFAULT_CLEARANCE)))
     checked = mission.checked(safe)
-    write_mission(checked, fmt.value, output)
     files = written_files(checked, fmt.value, output)
+    refuse_own_input(files, plan_path, _map_of(plan, map_path))
+    write_mission(checked, fmt.value, output)
     merged = len(mission.waypoints) - len(checked.waypoints)
     detail = (f"{fmt.value}, {len(checked.waypoints)} waypoints"
               + (f", {merged} within {MIN_LEG:g} m of the one before merged" if merged else ""))
