@@ -126,7 +126,7 @@ def test_pierguards_recommended_parameters_keep_the_mission_flying_when_the_teth
 def test_a_trigger_flown_through_leaves_every_other_failsafe_armed(world):
     # A push off the route (no ArduSub failsafe: AUTO flies on), then the tether parts: the firmware still disarms.
     run = fly(world, {}, faults=(Fault("deviation", 3.0), Fault("comm-loss", 8.0)))
-    kinds = [f["trigger"] for f in run.navigation["failsafes"]]
+    kinds = [f["trigger"] for f in run.failsafes]
     assert kinds[0] == "deviation" and "link" in kinds
     assert run.failsafe["trigger"] == "link" and run.failsafe["action"] == DISARM
     assert run.outcome == "contact"  # floated into the deck

@@ -77,20 +77,21 @@ USBLS = {"ugps": UsblSpec("ugps")}
 """USBL name -> spec (the registry ``--usbl`` lists)."""
 
 
-def dvl_spec(name: str | None) -> DvlSpec | None:
+def _fitted(registry: dict, option: str, name: str | None):
+    """The spec ``name`` of ``registry`` (None for ``none``: not fitted); an unknown name is refused for ``option``."""
     if name in (None, "none"):
         return None
-    if name not in DVLS:
-        raise PierGuardError(f"--dvl {name!r}: choose one of {', '.join([*DVLS, 'none'])}")
-    return DVLS[name]
+    if name not in registry:
+        raise PierGuardError(f"{option} {name!r}: choose one of {', '.join([*registry, 'none'])}")
+    return registry[name]
+
+
+def dvl_spec(name: str | None) -> DvlSpec | None:
+    return _fitted(DVLS, "--dvl", name)
 
 
 def usbl_spec(name: str | None) -> UsblSpec | None:
-    if name in (None, "none"):
-        return None
-    if name not in USBLS:
-        raise PierGuardError(f"--usbl {name!r}: choose one of {', '.join([*USBLS, 'none'])}")
-    return USBLS[name]
+    return _fitted(USBLS, "--usbl", name)
 
 
 def seabed_map(occupancy: np.ndarray, resolution: float) -> tuple[np.ndarray, np.ndarray]:

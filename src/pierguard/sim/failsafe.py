@@ -50,8 +50,6 @@ KNOWN = frozenset(ARDUSUB_DEFAULTS) | frozenset(MISSION_PARAMETERS)
 
 CONTINUE, DISARM, SURFACE, DEPTH_HOLD, MANUAL, ESCAPE = "continue", "disarm", "surface", "depth-hold", "manual", "escape"
 ACTIONS = (CONTINUE, DISARM, SURFACE, DEPTH_HOLD, MANUAL, ESCAPE)
-FLOATING = (DISARM, MANUAL)
-"""Actions that leave the thrusters at zero."""
 RESPONSES = ("ardusub", "pierguard")
 
 _GCS = {0: CONTINUE, 1: CONTINUE, 2: DISARM, 3: DEPTH_HOLD, 4: SURFACE}

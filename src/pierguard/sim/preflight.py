@@ -57,9 +57,8 @@ def route_energy(length: float, speed: float, stops: int, hold_s: float, current
         return {"duration_s": float("inf"), "energy_wh": float("inf"), "usable_wh": round(USABLE_SHARE * pack_energy_wh(), 2),
                 "exceeds": True, "headway": False}
     cruise = length / ground + stops * speed / DEFAULT_ACCELERATION
-    held = hold_s
-    thrust = steady_power(water, vehicle) * cruise + steady_power(current_speed, vehicle) * held
-    duration = cruise + held
+    thrust = steady_power(water, vehicle) * cruise + steady_power(current_speed, vehicle) * hold_s
+    duration = cruise + hold_s
     energy = (thrust + HOTEL_LOAD_W * duration) / 3600.0
     usable = USABLE_SHARE * pack_energy_wh()
     return {"duration_s": round(duration, 1), "energy_wh": round(energy, 2), "usable_wh": round(usable, 2),

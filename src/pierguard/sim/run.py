@@ -7,7 +7,7 @@ navigation (:mod:`~pierguard.sim.navigation`) and the monitor run at
 :data:`CONTROL_RATE`. The controller and the monitor see the estimate, never the true
 state (unless navigation is ``ideal``). The monitor treats the estimated hull box grown
 by :data:`GUARD_MARGIN` reaching an obstacle, or a predicted contact within the
-monitor's horizon (:func:`~pierguard.sim.proximity.time_to_contact`), as a deviation.
+monitor's horizon (:func:`~pierguard.sim.proximity.predicted_contact`), as a deviation.
 After the first trigger the vehicle flies the response (:mod:`~pierguard.sim.failsafe`):
 ArduSub's own, or the planned escape. The thrusters' limits follow the pack's voltage
 under load (:func:`~pierguard.sim.thrusters.thrust_limits`, :class:`~pierguard.sim.battery.Pack`). The true hull is checked against the map at
@@ -384,8 +384,8 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     events.sort(key=lambda e: e.time)
     return SimRun(times[:count].copy(), state.copy(), positions, track[:count].copy(), modes[:count].copy(),
                   imu[:count].copy(), events, outcome, contact, route, escape, stepped, energy, wall, settings,
-                  camera.poses(), estimates[:count].copy(), failsafe, {**navigation.to_dict(), **nav.figures(),
-                                                                       "failsafes": failsafes},
+                  camera.poses(), estimates[:count].copy(), failsafe, {**navigation.to_dict(), **nav.figures()},
+                  failsafes,
                   hull_clearance(grid, positions))
 
 

@@ -49,7 +49,9 @@ class SimRun:
     clearance : ndarray (n,) or None
         The hull's clearance, m, at each sample (:func:`~pierguard.sim.proximity.hull_clearance`).
     failsafe : dict or None
-        The response flown after the first trigger (:class:`~pierguard.sim.failsafe.Response`) and its outcome.
+        The response that acted (:class:`~pierguard.sim.failsafe.Response`, else the first) and the run's outcome.
+    failsafes : list of dict
+        Every trigger's (and the lost link's) response, in time order.
     camera : dict
         The flown camera poses (:meth:`Camera.poses`): ``time``, ``position`` (m, 3) map metres, ``yaw`` (map),
         ``tilt`` and ``kind`` (``still`` or ``video``), from the stills taken and every
@@ -75,6 +77,7 @@ class SimRun:
     estimate: np.ndarray | None = None
     failsafe: dict | None = None
     navigation: dict = field(default_factory=dict)
+    failsafes: list = field(default_factory=list)
     clearance: np.ndarray | None = None
 
     @cached_property
@@ -108,6 +111,7 @@ class SimRun:
             "real_time_factor": round(self.duration / max(self.wall_time, 1e-9), 1),
             **self.navigation_figures(),
             "failsafe": self.failsafe,
+            "failsafes": self.failsafes,
             **self.settings,
         }
 
