@@ -1,4 +1,8 @@
-"""Shared test settings (Hypothesis runs derandomised so CI is reproducible) and small shared datasets."""
+"""Shared test settings (Hypothesis runs derandomised so CI is reproducible, caches kept in the session's
+temporary folder) and small shared datasets."""
+
+import os
+import tempfile
 
 import pytest
 from hypothesis import settings
@@ -7,6 +11,9 @@ from pierguard.heuristic import dataset as ds
 
 settings.register_profile("pierguard", derandomize=True, deadline=None, max_examples=300, print_blob=True)
 settings.load_profile("pierguard")
+
+# The inflation cache of a test run is its own (and its child processes'), never the user's.
+os.environ.setdefault("PIERGUARD_CACHE_DIR", tempfile.mkdtemp(prefix="pierguard-test-cache-"))
 
 
 @pytest.fixture(scope="module")

@@ -105,3 +105,29 @@ def test_an_edge_margin_keeps_end_points_inside_the_mapped_box():
         for point in (kept.start, kept.goal):
             assert np.all(point >= lo + 0.5) and np.all(point <= hi - 0.5)
     assert near_edge > 0  # without the margin, the edge layer is drawn
+
+
+def _harbour():
+    """A thin basin in a wide box of land: an L of water under 1 % of the box, nowhere half its diagonal long."""
+    occ = np.ones((300, 300, 6), bool)
+    occ[20:140, 10:14, 1:5] = False  # the quay channel along x
+    occ[136:140, 10:130, 1:5] = False  # and the basin's arm along y
+    occ[260:264, 250:254, 1:5] = False  # a pool not joined to the rest
+    return OccupancyGrid(occ, 1.0, metadata={"name": "harbour"})
+
+
+def test_problems_on_water_thin_in_its_box_come_from_its_largest_body_and_its_own_extent():
+    grid = _harbour()
+    problems = sample_problems(grid, 3, rng=4, clearance=0.5, max_tries=50)
+    water = np.zeros(grid.shape, bool)
+    water[21:139, 11:13, 2:4] = True  # the channel's voxels clear of the 0.5 m band
+    water[137:139, 11:129, 2:4] = True
+    extent = np.linalg.norm([118.0, 118.0, 2.0])  # the largest body's box, voxels of 1 m
+    for problem in problems:
+        for point in (problem.start, problem.goal):
+            assert water[tuple(grid.voxel_of(point))]  # never the separate pool, never land
+        assert problem.metadata["separation_m"] == pytest.approx(0.5 * extent)
+        assert problem.straight_line_distance >= 0.5 * extent
+        assert problem.grid_path().cost >= problem.straight_line_distance
+    again = sample_problems(grid, 3, rng=4, clearance=0.5, max_tries=50)
+    assert all(np.array_equal(a.start, b.start) and np.array_equal(a.goal, b.goal) for a, b in zip(problems, again))

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
+from scipy import ndimage
 
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, inflate_cubes
 
 
 def make(shape=(4, 3, 2), resolution=0.5, origin=(1.0, -2.0, 0.0)):
@@ -114,6 +115,31 @@ def test_inflation_equals_the_cube_distance_definition_by_brute_force():
             nearest = np.minimum(nearest, np.sqrt((gap**2).sum(axis=2)).min(axis=1))
         expected = occ | ((nearest < radius).reshape(shape) if radius > 0 else False)
         assert np.array_equal(OccupancyGrid(occ, resolution).inflate(radius).occupancy, expected), trial
+
+
+def _inflate_by_dilation_and_edt(occupancy, radius):
+    """A second route to the same set: dilate by the 3 x 3 x 3 block, then the Euclidean distance of the centres."""
+    touching = ndimage.binary_dilation(occupancy, structure=np.ones((3, 3, 3), bool))
+    if radius <= 1.0:
+        return touching
+    distance = ndimage.distance_transform_edt(~touching)
+    return np.rint(distance * distance) < radius * radius
+
+
+@pytest.mark.parametrize("radius", [0.3, 1.0, 1.0001, 2.5, 4.0, 5.0, 7.3, 12.0])
+def test_separable_inflation_equals_dilation_then_distance_transform(radius):
+    rng = np.random.default_rng(int(radius * 100))
+    shape = (37, 23, 29)  # lines longer than the reach on every axis, and shorter than twice it
+    occupancy = rng.random(shape) < 0.004
+    occupancy[:, 11, 14] |= rng.random(shape[0]) < 0.3  # a broken rod: runs of neighbours
+    assert np.array_equal(inflate_cubes(occupancy, radius), _inflate_by_dilation_and_edt(occupancy, radius))
+
+
+def test_inflation_beyond_the_sixteen_bit_range_stays_exact():
+    occupancy = np.zeros((3, 300, 3), bool)
+    occupancy[1, 0, 1] = True
+    row = inflate_cubes(occupancy, 260.5)[1, :, 1]  # squared radius above 65,535: wider working integers
+    assert np.flatnonzero(row).tolist() == list(range(262))  # |d| - 1 < 260.5 for |d| <= 261
 
 
 @pytest.mark.parametrize("radius", [-0.1, np.nan, np.inf])

@@ -86,7 +86,16 @@ def problem_from(grid: OccupancyGrid, start: Point, goal: Point, clearance: floa
         if not np.all(grid.index_in_bounds(points.astype(np.int64))):
             raise PierGuardError(f"a --voxel coordinate lies outside the {grid.shape} grid")
         points = grid.index_to_world(points)
-    return Problem(grid, points[0], points[1], clearance, metadata={"clearance_source": source}).validate()
+    problem = Problem(grid, points[0], points[1], clearance, metadata={"clearance_source": source}).validate()
+    note_inflation_cache(problem.checker)
+    return problem
+
+
+def note_inflation_cache(safe) -> None:
+    """Say on standard error when a cached inflation was there but not trusted (and so was rebuilt)."""
+    found = safe.cache_lookup
+    if found.problem:
+        err.print(f"inflation cache {found.path} not used: {found.problem}; inflated again", highlight=False)
 
 
 def jobs_option(jobs: int) -> int | None:

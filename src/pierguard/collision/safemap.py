@@ -18,6 +18,7 @@ from scipy import ndimage
 
 from pierguard.collision import traversal
 from pierguard.world.grid import OccupancyGrid, check_grid_size
+from pierguard.world.inflation_cache import CacheLookup, inflate_cached
 
 COMPONENT_BYTES_PER_VOXEL = 6
 """Peak bytes a voxel costs while the free water connected to a point is found (int32 labels, two masks)."""
@@ -32,6 +33,8 @@ class SafeMap:
         The raw map.
     clearance : float
         Robot radius plus safety margin in metres.
+    cache : bool
+        Read and keep the inflation in the disk cache (:mod:`pierguard.world.inflation_cache`).
 
     Attributes
     ----------
@@ -39,12 +42,17 @@ class SafeMap:
         The map the queries run on.
     blocked : ndarray of bool, shape (nx, ny, nz)
         ``inflated.occupancy``.
+    cache_lookup : CacheLookup
+        Where the inflation's cache entry lies and, when one was there but not used, why.
     """
 
-    def __init__(self, grid: OccupancyGrid, clearance: float) -> None:
+    def __init__(self, grid: OccupancyGrid, clearance: float, cache: bool = True) -> None:
         self.grid = grid
         self.clearance = float(clearance)
-        self.inflated = grid.inflate(self.clearance)
+        if cache:
+            self.inflated, self.cache_lookup = inflate_cached(grid, self.clearance)
+        else:
+            self.inflated, self.cache_lookup = grid.inflate(self.clearance), CacheLookup(None, None)
         self.blocked = self.inflated.occupancy
 
     @cached_property

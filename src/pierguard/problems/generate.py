@@ -19,15 +19,35 @@ from scipy import ndimage
 
 from pierguard.errors import PierGuardError
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
-from pierguard.world.grid import OccupancyGrid
+from pierguard.world.grid import OccupancyGrid, check_grid_size
+
+COMPONENT_BYTES_PER_VOXEL = 6
+"""Peak bytes a voxel costs while the largest body of free water is found (int32 labels, a mask, a count)."""
+SPREAD_CANDIDATES = 65536
+"""Goals a spread draw considers for one start (a random subset of the free water)."""
 
 
-def _largest_free_component(blocked: np.ndarray) -> np.ndarray:
+def _largest_free_component(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The largest 6-connected body of free voxels: its flat indices (C order, int64) and its bounding box's
+    edge lengths in voxels, shape (3,)."""
+    check_grid_size(blocked.shape, "labelling the map's free water", COMPONENT_BYTES_PER_VOXEL)
     labels, count = ndimage.label(~blocked)
     if count == 0:
-        return np.empty((0, 3), np.int64)
+        return np.empty(0, np.int64), np.zeros(3)
     sizes = np.bincount(labels.reshape(-1))[1:]
-    return np.argwhere(labels == 1 + int(np.argmax(sizes)))
+    best = int(np.argmax(sizes))
+    box = ndimage.find_objects(labels, max_label=best + 1)[best]
+    return np.flatnonzero(labels == best + 1), np.array([b.stop - b.start for b in box], dtype=np.float64)
+
+
+def _spread_pair(cells: np.ndarray, shape, rng: np.random.Generator, need: float) -> np.ndarray | None:
+    """Two voxel indices (2, 3) of ``cells`` at least ``need`` voxel edges apart: a start, then a goal among a random
+    subset of the water far enough from it (None when that subset holds none)."""
+    start = np.array(np.unravel_index(cells[rng.integers(len(cells))], shape))
+    subset = cells[rng.integers(len(cells), size=min(len(cells), SPREAD_CANDIDATES))]
+    points = np.stack(np.unravel_index(subset, shape), axis=1)
+    far = points[np.sum((points - start) ** 2, axis=1) >= need * need]
+    return None if len(far) == 0 else np.stack([start, far[rng.integers(len(far))]])
 
 
 def sample_problems(
@@ -84,19 +104,30 @@ def sample_problems(
     rng = np.random.default_rng(rng)
     probe = Problem(grid, grid.index_to_world(np.zeros(3)), grid.index_to_world(np.zeros(3)), clearance)
     inflated = probe.checker.inflated
-    cells = _largest_free_component(inflated.occupancy)
+    cells, extent = _largest_free_component(inflated.occupancy)
     lo, hi = grid.bounds
     if edge_margin > 0:
-        centres = grid.index_to_world(cells)
+        centres = grid.index_to_world(np.stack(np.unravel_index(cells, grid.shape), axis=1))
         cells = cells[np.all((centres >= lo + edge_margin) & (centres <= hi - edge_margin), axis=1)]
     need = min_separation * float(np.linalg.norm(hi - lo))
     label = grid.metadata.get("name") or grid.metadata.get("generator") or "map"
     problems: list[Problem] = []
+    spread = False  # set once the map's diagonal proved too long a separation for its water
     for index in range(count):
-        for _ in range(max_tries):
+        for attempt in range(max_tries if spread else 2 * max_tries):
             if len(cells) < 2:
                 break
-            start, goal = grid.index_to_world(cells[rng.choice(len(cells), size=2, replace=False)])
+            if attempt == max_tries and not spread:  # no pair that far apart in max_tries: measure the water instead
+                spread = True
+                need = min(need, min_separation * grid.resolution * float(np.linalg.norm(extent)))
+            if spread:
+                pair = _spread_pair(cells, grid.shape, rng, need / grid.resolution)
+                if pair is None:
+                    continue
+                start, goal = grid.index_to_world(pair)
+            else:
+                flat = cells[rng.choice(len(cells), size=2, replace=False)]
+                start, goal = grid.index_to_world(np.stack(np.unravel_index(flat, grid.shape), axis=1))
             straight = float(np.linalg.norm(goal - start))
             if straight < need:
                 continue
@@ -111,7 +142,7 @@ def sample_problems(
             if hard and estimate < (1.0 + min_detour) * straight:
                 continue
             candidate.metadata.update(
-                straight_line=straight, astar_cost=found.grid_cost, shortcut_cost=found.cost, line_blocked=blocked_line,
+                separation_m=need, straight_line=straight, astar_cost=found.grid_cost, shortcut_cost=found.cost, line_blocked=blocked_line,
                 optimum_estimate=estimate,
             )
             problems.append(candidate)

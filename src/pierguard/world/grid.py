@@ -16,11 +16,13 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.limits import check_memory
+from pierguard.world.inflation import BYTES_PER_VOXEL as INFLATION_KERNEL_BYTES
+from pierguard.world.inflation import inflate_exact
 
 GRID_BYTES_PER_VOXEL = 2
 """Peak bytes a voxel costs while a map is built or read (the grid and one temporary)."""
-INFLATION_BYTES_PER_VOXEL = 48
-"""Peak bytes a voxel costs while inflating (dilation, exact distance transform, comparison), measured."""
+INFLATION_BYTES_PER_VOXEL = INFLATION_KERNEL_BYTES
+"""Peak bytes a voxel costs while inflating (:data:`pierguard.world.inflation.BYTES_PER_VOXEL`)."""
 
 
 def check_grid_size(shape, what: str = "the map", bytes_per_voxel: float = GRID_BYTES_PER_VOXEL,
@@ -265,11 +267,9 @@ class OccupancyGrid:
         accepted path therefore keeps at least ``radius`` from every blocked cube, at any
         resolution and for clearances below one voxel too.
 
-        Computation: ``max(|d| - 1, 0)`` is ``min`` over ``e`` in ``{-1, 0, 1}`` of
-        ``|d + e|`` on each axis, so the cube distance to the blocked set is the centre
-        distance to the blocked set dilated by the 3 x 3 x 3 block. That distance is taken
-        as an exact integer (squared lattice distance) and compared with
-        ``(radius / resolution)^2``.
+        Computation: the squared cube distance in voxel edges is an exact integer, found
+        axis by axis and compared with ``(radius / resolution)^2``
+        (:mod:`pierguard.world.inflation`).
 
         Parameters
         ----------
@@ -320,6 +320,8 @@ def block_border(occupancy: np.ndarray, radius: float) -> None:
 def inflate_cubes(occupancy: np.ndarray, radius: float) -> np.ndarray:
     """Voxels whose cube lies within ``radius`` voxel edges of a blocked cube (see :meth:`OccupancyGrid.inflate`).
 
+    Computed by :func:`pierguard.world.inflation.inflate_exact` (separable, exact, 4 bytes a voxel).
+
     Parameters
     ----------
     occupancy : ndarray of bool, shape (nx, ny, nz)
@@ -330,9 +332,4 @@ def inflate_cubes(occupancy: np.ndarray, radius: float) -> np.ndarray:
     -------
     ndarray of bool, shape (nx, ny, nz)
     """
-    touching = ndimage.binary_dilation(occupancy, structure=np.ones((3, 3, 3), bool))
-    if radius <= 1.0:
-        # Squared lattice distances are whole numbers: below 1 only the touching block is that close.
-        return touching
-    distance = ndimage.distance_transform_edt(~touching)
-    return np.rint(distance * distance) < radius * radius
+    return inflate_exact(occupancy, radius)
