@@ -91,7 +91,10 @@ def test_variants_switch_off_one_device_each():
     assert built.pop("pierguard_corridor") == built.pop("pierguard_untightened") == built["pierguard"]
     assert built.pop("pierguard_unguided") == shape(ours.waiting(problem)) == (
         "informed", ("mixture", 0.1, "guild", "uniform"))
-    assert {n for n, v in ALL_PLANNERS.items() if v.heuristic_source != "model"} == {"pierguard_corridor"}
+    sources = {n: v.heuristic_source for n, v in ALL_PLANNERS.items() if v.needs_heuristic}
+    assert {n for n, s in sources.items() if s == "corridor"} == {"pierguard_corridor"}
+    assert {n for n, s in sources.items() if s == "whole-map"} == {  # the paper's network and its direct ablations
+        "neural_rrt_star", "pierguard_paper", "pierguard_informed", "pierguard_reconstruct"}
     assert SHARPEN == 3.0
     sharp, plain = ("region", 8.0), ("region", 2.0)
     paper = ("mixture", 0.1, plain, "uniform")

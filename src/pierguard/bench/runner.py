@@ -110,6 +110,8 @@ def _heuristic(problem: Problem, spec, threads: int):
         return None
     if spec.heuristic_source == "corridor":
         return functools.partial(corridor, problem)
+    if spec.heuristic_source == "whole-map":
+        return functools.partial(_model(threads).whole_map, problem)
     return functools.partial(_model(threads).heuristic, problem)
 
 

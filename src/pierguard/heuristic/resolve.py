@@ -1,8 +1,11 @@
 """Which heuristic volume a planning run uses, from the name a user gives.
 
-``model`` is the shipped network, ``corridor`` the problem's dilated A* path (an
-oracle, for tests and comparisons), a path to an ``.onnx`` file a trained model, and
-a path to an ``.npy`` file any probability volume of the map's shape.
+``model`` is the shipped network at the map's own resolution (tile by tile along a
+coarse route, :mod:`pierguard.heuristic.tiles`), ``whole-map`` the shipped network on
+the whole map pooled to its cube (the paper's), ``corridor`` the problem's dilated A*
+path (an oracle, for tests and comparisons), a path to an ``.onnx`` file a trained
+model (read tile by tile), and a path to an ``.npy`` file any probability volume of
+the map's shape.
 """
 
 from __future__ import annotations
@@ -17,13 +20,59 @@ from pierguard.heuristic.labels import corridor
 from pierguard.heuristic.runtime import HeuristicModel, shipped_model
 from pierguard.problems.problem import Problem
 
+HEURISTIC_SOURCES = ("model", "whole-map", "corridor")
+"""The heuristic names that are not files."""
+
+
+def heuristic_source(spec: str):
+    """The function ``problem -> volume`` that ``spec`` names (loading a model once), for a planner to run beside
+    its search.
+
+    Raises
+    ------
+    PierGuardError
+        For a missing, foreign or malformed file.
+    """
+    if spec == "model":
+        return shipped_model().heuristic
+    if spec == "whole-map":
+        return shipped_model().whole_map
+    if spec == "corridor":
+        return corridor
+    path = require_file(spec, "heuristic file")
+    if path.suffix.lower() == ".onnx":
+        return HeuristicModel(path).heuristic
+    volume = _volume_file(path)
+    return lambda problem: _checked_shape(path, volume, problem)
+
+
+def _volume_file(path) -> np.ndarray:
+    if path.suffix.lower() != ".npy":
+        raise PierGuardError(f"{path}: a heuristic is 'model', 'whole-map', 'corridor', an .onnx model or an .npy volume")
+    try:
+        volume = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise PierGuardError(f"{path}: not a .npy probability volume ({str(exc).splitlines()[0]})") from None
+    if not isinstance(volume, np.ndarray) or volume.dtype.kind not in "biuf":
+        raise PierGuardError(f"{path}: not a numeric .npy probability volume")
+    if not np.all(np.isfinite(volume)) or volume.min() < 0 or not volume.max() > 0:
+        raise PierGuardError(f"{path}: a heuristic volume needs finite, non-negative weights, some positive")
+    return volume
+
+
+def _checked_shape(path, volume: np.ndarray, problem: Problem) -> np.ndarray:
+    if volume.shape != problem.grid.shape:
+        shapes = " x ".join(map(str, volume.shape)), " x ".join(map(str, problem.grid.shape))
+        raise PierGuardError(f"{path}: heuristic shape {shapes[0]} differs from the map's {shapes[1]}")
+    return volume
+
 
 def heuristic_volume(spec: str, problem: Problem) -> tuple[np.ndarray, float]:
     """The heuristic volume ``spec`` names for ``problem`` and the seconds it took.
 
     Returns
     -------
-    volume : ndarray, shape (nx, ny, nz)
+    volume : ndarray, shape (nx, ny, nz), or SparseVolume
         Non-negative sampling weights over the map.
     seconds : float
 
@@ -33,24 +82,5 @@ def heuristic_volume(spec: str, problem: Problem) -> tuple[np.ndarray, float]:
         For a missing, foreign or malformed file (:class:`~pierguard.heuristic.runtime.ModelError` for models).
     """
     began = time.perf_counter()
-    if spec == "model":
-        return shipped_model().heuristic(problem), time.perf_counter() - began
-    if spec == "corridor":
-        return corridor(problem), time.perf_counter() - began
-    path = require_file(spec, "heuristic file")
-    if path.suffix.lower() == ".onnx":
-        return HeuristicModel(path).heuristic(problem), time.perf_counter() - began
-    if path.suffix.lower() != ".npy":
-        raise PierGuardError(f"{path}: a heuristic is 'model', 'corridor', an .onnx model or an .npy volume")
-    try:
-        volume = np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as exc:
-        raise PierGuardError(f"{path}: not a .npy probability volume ({str(exc).splitlines()[0]})") from None
-    if not isinstance(volume, np.ndarray) or volume.dtype.kind not in "biuf":
-        raise PierGuardError(f"{path}: not a numeric .npy probability volume")
-    if volume.shape != problem.grid.shape:
-        shapes = " x ".join(map(str, volume.shape)), " x ".join(map(str, problem.grid.shape))
-        raise PierGuardError(f"{path}: heuristic shape {shapes[0]} differs from the map's {shapes[1]}")
-    if not np.all(np.isfinite(volume)) or volume.min() < 0 or not volume.max() > 0:
-        raise PierGuardError(f"{path}: a heuristic volume needs finite, non-negative weights, some positive")
-    return volume, time.perf_counter() - began
+    compute = heuristic_source(spec)
+    return compute(problem), time.perf_counter() - began

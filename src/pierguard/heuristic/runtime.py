@@ -19,8 +19,10 @@ import numpy as np
 from pierguard.errors import PierGuardError
 from pierguard.heuristic.encoding import encode
 from pierguard.heuristic.region import DEFAULT_THRESHOLD, network_volume
+from pierguard.heuristic.tiles import TILE, tiled_volume
 from pierguard.problems.problem import Problem
 from pierguard.world.arrays import resample_nearest
+from pierguard.world.sparse import SparseVolume
 
 MODEL_FORMAT = "pierguard-heuristic"
 MODEL_VERSION = 1
@@ -99,12 +101,26 @@ class HeuristicModel:
         """Predicted probability at each voxel of the inflated map ``blocked`` (nx, ny, nz), float32."""
         return resample_nearest(self.output(blocked, start_voxel, goal_voxel), blocked.shape)
 
-    def heuristic(self, problem: Problem) -> np.ndarray:
-        """The sampling volume (nx, ny, nz) of ``problem`` for the region planners."""
+    def whole_map(self, problem: Problem) -> np.ndarray:
+        """The paper's sampling volume (nx, ny, nz) float32 of ``problem``: the whole map pooled to the network's cube."""
         blocked = problem.checker.blocked
         inflated = problem.checker.inflated
         start, goal = inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal)
         return network_volume(self.output(blocked, start, goal), blocked, start, goal, self.threshold)
+
+    def heuristic(self, problem: Problem) -> np.ndarray | SparseVolume:
+        """The sampling volume of ``problem`` at the map's own resolution (:mod:`pierguard.heuristic.tiles`).
+
+        A map no larger than one tile is read whole (:meth:`whole_map`), as it would be by
+        the tiles; a larger one tile by tile along the coarse route, the result sparse.
+        """
+        blocked = problem.checker.blocked
+        if max(blocked.shape) <= TILE or TILE % self.grid:
+            return self.whole_map(problem)
+        inflated = problem.checker.inflated
+        start, goal = inflated.voxel_of(problem.start), inflated.voxel_of(problem.goal)
+        tiled = tiled_volume(self.run, self.grid, blocked, start, goal, self.threshold)
+        return self.whole_map(problem) if tiled is None else tiled
 
 
 def _shipped_bytes(name: str) -> bytes:

@@ -55,8 +55,10 @@ class PlannerSpec:
     waiting: Callable[[Problem], Sampler] = UniformSampler
     """What a region-based recipe samples while its heuristic is still being computed."""
     heuristic_source: str = "model"
-    """Where benchmarks take a region-based recipe's volume from: ``model`` (the shipped network) or
-    ``corridor`` (the problem's dilated A* path, computed at run time: the oracle the network imitates)."""
+    """Where a region-based recipe's volume comes from unless one is given: ``model`` (the shipped network at the
+    map's own resolution, tile by tile: :mod:`pierguard.heuristic.tiles`), ``whole-map`` (the shipped network on the
+    whole map pooled to its cube, as in the paper) or ``corridor`` (the problem's dilated A* path, computed at run
+    time: the oracle the network imitates)."""
 
 
 def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
@@ -142,7 +144,8 @@ PLANNERS: dict[str, PlannerSpec] = {
         PlannerSpec("rbi_rrt_star", "RBI-RRT*: two trees, informed sampling and path reconstruction",
                     "Chen et al., 2024", BiRRTStar, lambda p, h: InformedSampler(p), reconstruct=True),
         PlannerSpec("neural_rrt_star", "Neural RRT*: one tree sampling the heuristic region (mu uniform)",
-                    "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True),
+                    "Wang et al., IEEE T-ASE 2020; Wang et al., 2021", RRTStar, _region, prune=False, needs_heuristic=True,
+                    heuristic_source="whole-map"),
         PlannerSpec("pierguard", "PierGuard: two trees sampling the heuristic region and GuILD local subsets around "
                     "the solution (mu uniform), all inside the informed set, the region sampled by the cube of its "
                     "probability and its share handed to the subsets after 5,000 samples, branch and bound, path "
@@ -172,13 +175,13 @@ VARIANTS: dict[str, PlannerSpec] = {
     for spec in (
         PlannerSpec("pierguard_paper", "PierGuard exactly as the paper's Alg. 1-4: two trees sampling the heuristic "
                     "region (mu uniform over the map), branch and bound", "Wang et al., PierGuard",
-                    BiRRTStar, _region, needs_heuristic=True),
+                    BiRRTStar, _region, needs_heuristic=True, heuristic_source="whole-map"),
         PlannerSpec("pierguard_informed", "pierguard_paper with samples kept inside the informed set",
                     "Wang et al., PierGuard; Gammell et al. 2018", BiRRTStar, _informed_region, needs_heuristic=True,
-                    waiting=InformedSampler),
+                    waiting=InformedSampler, heuristic_source="whole-map"),
         PlannerSpec("pierguard_reconstruct", "pierguard_paper with path reconstruction",
                     "Wang et al., PierGuard; Chen et al. 2024", BiRRTStar, _region, reconstruct=True,
-                    needs_heuristic=True),
+                    needs_heuristic=True, heuristic_source="whole-map"),
         PlannerSpec("pierguard_global", "pierguard without GuILD local subsets (so its region keeps its share): "
                     "the region (by the cube of its probability) and the uniform share inside the informed set, path "
                     "reconstruction, later solutions pulled tight",

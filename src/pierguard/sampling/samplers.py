@@ -35,6 +35,7 @@ import numpy as np
 from pierguard.problems.problem import Problem
 from pierguard.sampling import kernels
 from pierguard.sampling.rng import seed_state
+from pierguard.world.sparse import SparseVolume
 
 
 class Sampler(ABC):
@@ -269,6 +270,10 @@ class RegionSampler(Sampler):
         power = float(power)
         if not 0.0 <= power < np.inf:
             raise ValueError(f"region power must be finite and non-negative, got {power}")
+        if isinstance(volume, SparseVolume):
+            self.cells, self.weights = self._sparse(problem, volume)
+            self._finish(power)
+            return
         volume = np.asarray(volume)
         if volume.shape != problem.grid.shape:
             raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
@@ -279,6 +284,19 @@ class RegionSampler(Sampler):
         self.cells, self.weights, bad = kernels.weighted_cells(np.ascontiguousarray(volume), problem.checker.blocked)
         if bad:
             raise ValueError("region volume must be finite and non-negative")
+        self._finish(power)
+
+    @staticmethod
+    def _sparse(problem: Problem, volume: SparseVolume) -> tuple[np.ndarray, np.ndarray]:
+        if tuple(volume.shape) != tuple(problem.grid.shape):
+            raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
+        weights = np.asarray(volume.weights, dtype=np.float64)
+        if not np.all(np.isfinite(weights)) or np.any(weights < 0):
+            raise ValueError("region volume must be finite and non-negative")
+        keep = (weights > 0) & ~problem.checker.blocked.reshape(-1)[volume.flat]
+        return volume.cells[keep], weights[keep]
+
+    def _finish(self, power: float) -> None:
         if len(self.cells) == 0:
             raise ValueError("region volume has no weight in free space")
         if power != 1.0:

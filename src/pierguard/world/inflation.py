@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 BYTES_PER_VOXEL = 4
 """Peak bytes a voxel costs while inflating: the map, its clipped squared distances and the result."""
@@ -58,12 +58,12 @@ def _h(d):
     return g * g if g > 0 else 0
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def _line_distance_x(occupancy, squared, cap):
     """``squared[i, j, k]``: ``h`` of the distance along x to the nearest blocked voxel of line (j, k), clipped."""
     nx, ny, nz = occupancy.shape
     far = np.int64(cap)
-    for j in prange(ny):
+    for j in range(ny):
         left = np.full(nz, -1, dtype=np.int64)
         for i in range(nx):
             for k in range(nz):
@@ -82,12 +82,12 @@ def _line_distance_x(occupancy, squared, cap):
                         squared[i, j, k] = value
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def _envelope_y(squared, reach, cap):
     """In place: ``min over |d| <= reach of h(d) + squared[i, j + d, k]``, clipped at ``cap``."""
     nx, ny, nz = squared.shape
     far = np.int64(cap)
-    for i in prange(nx):
+    for i in range(nx):
         plane = squared[i].copy()
         for j in range(ny):
             for k in range(nz):
@@ -101,11 +101,11 @@ def _envelope_y(squared, reach, cap):
                 squared[i, j, k] = best if best < far else far
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True)
 def _envelope_z_below(squared, reach, limit, result):
     """``result[i, j, k]``: whether ``min over |d| <= reach of h(d) + squared[i, j, k + d]`` is 0 or below ``limit``."""
     nx, ny, nz = squared.shape
-    for i in prange(nx):
+    for i in range(nx):
         for j in range(ny):
             for k in range(nz):
                 best = np.int64(squared[i, j, k])
