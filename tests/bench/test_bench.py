@@ -40,6 +40,11 @@ def test_scenario_and_map_problems(tmp_path):
     problems = suite.problems()
     assert [p.name for p in problems] == ["scen-0", "scen-1"]
     assert problems[1].start.tolist() == [1.5, 1.5, 1.5] and problems[0].metadata["scen_optimal"] == 12.12
+    rows = "".join(f"{i} 0 0 7 7 {i % 8} {length} 1.0\n" for i, length in enumerate([3.0, 9.0, 5.0, 9.5, 1.0, 7.0]))
+    (tmp_path / "many.3dscen").write_text("version 1\nroom.3dmap\n" + rows)
+    entry = {"name": "long", "scen": "many.3dscen", "clearance": 0.0, "longest": 3, "lines": [0, 5]}
+    longest = Suite.from_dict({**SUITE, "problems": [entry]}, tmp_path).problems()
+    assert [p.metadata["scen_optimal"] for p in longest] == [9.0, 5.0, 9.5]  # the three longest of rows 0-4, in order
 
 
 def test_runs_resume_and_table(tmp_path):

@@ -25,7 +25,7 @@
     [[problems]]                    # ... a scene with sampled problems ...
     name = "dense"
     scene = "map1"                  # a registered scene (pierguard generate --help)
-    scene_seed = 1
+    scene_seed = 1                  # and the scene's options: shape, size, density, resolution, length
     count = 2                       # problems sampled on it (seeded by problem_seed)
     problem_seed = 3
     hard = true                     # line blocked, planner-estimated optimum >= 2 % longer
@@ -42,6 +42,7 @@
     name = "A1"
     scen = "maps/A1.3dmap.3dscen"
     lines = [0, 10]                 # scenario rows first .. last (exclusive)
+    longest = 20                    # of those, the 20 with the longest optimal lengths
 
 Relative paths are read from the suite file's folder. Every problem gets a name
 ``<entry>-<index>`` that keys its runs and its cached reference. Planners are the
@@ -164,7 +165,8 @@ class Suite:
             if scene is None:
                 raise SuiteError(f"problem {entry['name']}: unknown scene {entry['scene']!r}; known: {', '.join(scenes.SCENES)}")
             shape = tuple(entry["shape"]) if "shape" in entry else None
-            grid = scene.make(int(entry.get("scene_seed", 0)), shape=shape, size=entry.get("size"), density=entry.get("density"))
+            grid = scene.make(int(entry.get("scene_seed", 0)), shape=shape, size=entry.get("size"), density=entry.get("density"),
+                              resolution=entry.get("resolution"), length=entry.get("length"))
             return sample_problems(grid, int(entry.get("count", 1)), int(entry.get("problem_seed", 0)),
                                    clearance=clearance, hard=bool(entry.get("hard", False)), optimum=estimate_optimum)
         if "scen" in entry:
@@ -172,9 +174,13 @@ class Suite:
             map_name, scenarios = read_3dscen(scen)
             grid = load_map(scen.parent / (entry.get("map") or map_name))
             first, last = entry.get("lines", [0, len(scenarios)])
+            chosen = scenarios[first:last]
+            if "longest" in entry:  # the rows with the longest optimal lengths, in file order
+                keep = set(np.argsort([-s.optimal_length for s in chosen], kind="stable")[: int(entry["longest"])].tolist())
+                chosen = [s for i, s in enumerate(chosen) if i in keep]
             centre = lambda v: grid.index_to_world(np.array(v, dtype=np.float64))
             return [Problem(grid, centre(s.start), centre(s.goal), clearance, metadata={"scen_optimal": s.optimal_length})
-                    for s in scenarios[first:last]]
+                    for s in chosen]
         grid = load_map(self.folder / entry["map"])
         if "start" not in entry and "count" in entry:
             return sample_problems(grid, int(entry["count"]), int(entry.get("problem_seed", 0)), clearance=clearance,
