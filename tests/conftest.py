@@ -26,3 +26,16 @@ def tiny_dataset(tmp_path_factory):
         return folder
 
     return build
+
+
+@pytest.fixture(scope="session")
+def ray_local():
+    """A local Ray instance with 2 CPUs for the session (as CI runs it); commands given ``--ray local`` use it."""
+    ray = pytest.importorskip("ray", reason="the Ray tests need Ray: pip install -e '.[dev]'")
+    passed = {k: v for k, v in os.environ.items() if k.startswith("PIERGUARD_") or k == "NUMBA_CACHE_DIR"}
+    here = os.path.dirname(__file__)  # the tests' own helpers, importable by Ray's workers too
+    passed["PYTHONPATH"] = os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH")) if p)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False,
+             runtime_env={"env_vars": passed})
+    yield "local"
+    ray.shutdown()

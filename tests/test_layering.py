@@ -1,8 +1,8 @@
 """The package's layering, enforced: no module imports against the architecture guide's table.
 
 The table below is the allowed-import table of ``ARCHITECTURE.md`` as data (with the
-bottom tier ``errors``, ``fileio``, ``progress``, ``limits`` and ``_numba_cache``
-open to every package). Every module of the package is parsed with ``ast``; an import
+bottom tier ``errors``, ``fileio``, ``progress``, ``limits``, ``workers`` and
+``_numba_cache`` open to every package). Every module of the package is parsed with ``ast``; an import
 of another top-level part that its own part may not use fails the test and names it.
 """
 
@@ -12,12 +12,13 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pierguard"
-BOTTOM = {"errors", "fileio", "progress", "limits", "_numba_cache"}
+BOTTOM = {"errors", "fileio", "progress", "limits", "workers", "_numba_cache"}
 BELOW_BENCH = {"world", "collision", "search", "problems", "sampling", "planners", "heuristic", "inspection",
                "mission", "sim"}
 ALLOWED = {
     **{part: set() for part in ("errors", "fileio", "progress", "_numba_cache")},
     "limits": {"errors"},
+    "workers": {"errors"},
     "world": set(),
     "collision": {"world"},
     "search": {"world", "collision"},

@@ -47,3 +47,13 @@ def test_four_variants_the_run_without_a_region_and_a_table(data, tmp_path):
     assert table.splitlines()[0].startswith("| Method | Connectivity") and "| L_total |" in table
     assert table.splitlines()[-1].startswith("| no region | - |")
     assert ablation_table(rows) == table
+
+
+def test_variants_trained_side_by_side_on_ray_give_the_rows_of_a_sequential_run(data, tmp_path, ray_local):
+    config = TrainConfig.from_dict(CONFIG)
+    alone = run_ablation(data, config, tmp_path / "alone", problems=1, seeds=1, max_iterations=2000, family="map1")
+    spread = run_ablation(data, config, tmp_path / "ray", problems=1, seeds=1, max_iterations=2000, family="map1",
+                          jobs=2, ray=ray_local)
+    assert [r["loss"] for r in spread] == ["bce", "path", "haus", "total", "none"] and spread == alone
+    for kind in ("bce", "total"):
+        assert (tmp_path / "ray" / kind / "model.onnx").read_bytes() == (tmp_path / "alone" / kind / "model.onnx").read_bytes()

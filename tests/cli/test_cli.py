@@ -231,3 +231,18 @@ def test_version(monkeypatch, capsys):
 
     code, stdout, _ = run(monkeypatch, capsys, "--version")
     assert code == 0 and stdout == f"pierguard {__version__}\n"
+
+
+@pytest.mark.parametrize("command", [
+    ["dataset", "build", "--samples", "8", "--size", "16"],
+    ["bench", "SUITE"],
+    ["ablation", "--data", "nowhere"],
+])
+def test_a_ray_address_that_does_not_answer_is_refused_before_any_work(monkeypatch, capsys, tmp_path, command):
+    suite = tmp_path / "mini.toml"
+    suite.write_text('planners = ["rrt_star"]\n[[problems]]\nname = "m"\nbuiltin = "map1"\n')
+    out = tmp_path / "out"
+    args = [str(suite) if a == "SUITE" else a for a in command]
+    code, _, err = run(monkeypatch, capsys, *args, "--out", out, "--ray", "127.0.0.1:1")
+    assert "--ray 127.0.0.1:1: no Ray cluster answers there" in one_line_error(code, err)
+    assert not out.exists()

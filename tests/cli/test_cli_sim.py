@@ -92,6 +92,26 @@ def test_runs_report_the_contact_probability_and_resume(monkeypatch, capsys, fil
     assert json.loads((out / "summary.json").read_text())["min_hull_clearance_m"] == summary["min_hull_clearance_m"]
 
 
+def test_runs_flown_on_ray_are_the_runs_flown_here(monkeypatch, capsys, files, plan, ray_local):
+    rows = {}
+    for where, extra in (("here", []), ("ray", ["--ray", ray_local])):
+        out = files["dir"] / f"runs-{where}"
+        code, stdout, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out, "--runs", 2,
+                                "--max-current", 0.2, "--seed", 4, *extra)
+        assert code == 0, err
+        rows[where] = sorted((json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()),
+                             key=lambda r: r["index"])
+    assert [r["index"] for r in rows["here"]] == [0, 1] and rows["here"] == rows["ray"]
+
+
+def test_a_ray_address_that_does_not_answer_is_one_line_and_writes_nothing(monkeypatch, capsys, files, plan):
+    out = files["dir"] / "runs-nowhere"
+    code, _, err = run(monkeypatch, capsys, "simulate", plan, "--map", files["map"], "-o", out, "--runs", 2,
+                       "--ray", "127.0.0.1:1")
+    assert "no Ray cluster answers" in one_line_error(code, err)
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("extra, message", [
     (["--fault", "gust@4"], "KIND@SECONDS"),
     (["--current", "nan", "0", "0"], "--current must be three finite numbers"),

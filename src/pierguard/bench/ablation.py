@@ -36,6 +36,7 @@ from pierguard.planners.api import plan
 from pierguard.planners.registry import MODEL_FREE
 from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
+from pierguard.workers import Workers
 from pierguard.world.grid import OccupancyGrid
 
 OPTIMAL_FACTOR = 1.01
@@ -86,27 +87,41 @@ def planning_metrics(model: HeuristicModel | None, problems: list[Problem], targ
 
 def run_ablation(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, problems: int = 10,
                  seeds: int = 5, max_iterations: int = 20000, family: str | None = "map1",
-                 progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
+                 progress: Callable[[str, int, int], None] | None = None, jobs: int = 1,
+                 ray: str | None = None) -> list[dict]:
     """Train the four variants (or resume them), measure them and the run with no region; write ``ablation.json``
-    and ``ablation.md``."""
+    and ``ablation.md``.
+
+    With ``jobs > 1`` or ``ray`` the variants train and plan side by side, on local processes or on Ray's workers
+    (:class:`pierguard.workers.Workers`); each variant's folder under ``out`` must then be on storage its worker
+    sees (it resumes from it). Training and planning are seeded, so the rows are those of a sequential run.
+    """
     out = Path(out)
-    rows = []
     chosen = held_out_problems(data, problems, family)
     targets = [OPTIMAL_FACTOR * reference_cost(p) for p in chosen]
-    for kind in LOSSES:
-        variant = dataclasses.replace(config, loss=dataclasses.replace(config.loss, kind=kind))
-        history = train(data, variant, out / kind, resume=True, progress=progress)
-        model = HeuristicModel(out / kind / "model.onnx")
-        rows.append({"loss": kind, "connectivity": history[-1]["connectivity"], "iou": history[-1]["iou"],
-                     "epochs": history[-1]["epoch"],
-                     **planning_metrics(model, chosen, targets, seeds, max_iterations)})
-    rows.append({"loss": "none", "connectivity": None, "iou": None, "epochs": 0,
-                 **planning_metrics(None, chosen, targets, seeds, max_iterations)})
+    common = (str(data), config, str(out), chosen, targets, seeds, max_iterations)
+    inline = jobs == 1 and ray is None
+    with Workers(jobs, ray) as workers:
+        rows = list(workers.imap(_variant, [(kind, *common, progress if inline else None) for kind in (*LOSSES, "none")]))
     report = {"problems": [p.name for p in chosen], "targets": targets, "seeds": seeds,
               "max_iterations": max_iterations, "config": config.to_dict(), "rows": rows}
     atomic_write_text(out / "ablation.json", json.dumps(report, indent=1))
     atomic_write_text(out / "ablation.md", ablation_table(rows))
     return rows
+
+
+def _variant(job: tuple) -> dict:
+    """One row of the ablation: train the variant ``kind`` (resumed from its folder) and measure it ("none": no
+    region)."""
+    kind, data, config, out, chosen, targets, seeds, max_iterations, progress = job
+    if kind == "none":
+        return {"loss": "none", "connectivity": None, "iou": None, "epochs": 0,
+                **planning_metrics(None, chosen, targets, seeds, max_iterations)}
+    variant = dataclasses.replace(config, loss=dataclasses.replace(config.loss, kind=kind))
+    history = train(data, variant, Path(out) / kind, resume=True, progress=progress)
+    model = HeuristicModel(Path(out) / kind / "model.onnx")
+    return {"loss": kind, "connectivity": history[-1]["connectivity"], "iou": history[-1]["iou"],
+            "epochs": history[-1]["epoch"], **planning_metrics(model, chosen, targets, seeds, max_iterations)}
 
 
 def ablation_table(rows: list[dict]) -> str:

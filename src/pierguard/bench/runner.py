@@ -39,7 +39,6 @@ import platform
 import subprocess
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +53,7 @@ from pierguard.planners.registry import PlannerSpec, resolve
 from pierguard.planners.result import RUN_COLUMNS, Budget
 from pierguard.problems.problem import Problem
 from pierguard.progress import stage_counter
+from pierguard.workers import Workers
 from pierguard.world.grid import OccupancyGrid
 
 COLUMNS = ("problem", "planner", "seed", "status", "cost", *RUN_COLUMNS, "heuristic_time_s", "heuristic_ready_s", "path_valid", "reference",
@@ -157,14 +157,21 @@ def run_one(problem: Problem, planner: str | PlannerSpec, seed: int, budget: Bud
     shared by every planner, OMPL's included; so are the planner's kernels
     (:func:`_warmed`).
     """
+    row, trace = run_traced(problem, planner, seed, budget, reference, eps, threads)
+    _write_trace(trace_path(traces, problem.name, row["planner"], seed), trace)
+    return row
+
+
+def run_traced(problem: Problem, planner: str | PlannerSpec, seed: int, budget: Budget, reference: float, eps: float,
+               threads: int = 1) -> tuple[dict, np.ndarray]:
+    """:func:`run_one`'s row and its trace (k, 4): iteration, nodes, time, cost; nothing written."""
     target = (1.0 + eps) * reference
     problem.checker.blocked
     if isinstance(planner, str) and is_ompl(planner):
         fields, trace = run_ompl(problem, planner, seed, budget, target)
         row = {"problem": problem.name, "planner": planner, "seed": seed, **fields,
                "reference": reference, "eps": eps, "target": target}
-        _write_trace(trace_path(traces, problem.name, planner, seed), trace)
-        return row
+        return row, trace
     spec = resolve(planner)
     _warmed(spec, threads)
     heuristic = _heuristic(problem, spec, threads)
@@ -176,8 +183,7 @@ def run_one(problem: Problem, planner: str | PlannerSpec, seed: int, budget: Bud
            "heuristic_time_s": m.sampler.get("deferred_build_s", 0.0), "heuristic_ready_s": m.sampler.get("deferred_ready_s"),
            "path_valid": problem.checker.path_free(result.path) if result.solved else None,
            "reference": reference, "eps": eps, "target": target}
-    _write_trace(trace_path(traces, problem.name, spec.name, seed), result.trace)
-    return row
+    return row, result.trace
 
 
 def trace_path(traces: Path, problem: str, planner: str, seed: int | str) -> Path:
@@ -193,7 +199,7 @@ def _write_trace(path: Path, trace: np.ndarray) -> None:
 
 
 def _job(args):
-    return run_one(*args)
+    return run_traced(*args)
 
 
 def _versions() -> dict:
@@ -224,25 +230,26 @@ def _record_session(out: Path, suite: Suite, jobs: int, threads: int) -> None:
 
 
 def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
-              progress: Callable[[str, int, int], None] | None = None) -> Path:
+              progress: Callable[[str, int, int], None] | None = None, ray: str | None = None) -> Path:
     """Run (or resume) ``suite`` into folder ``out`` on ``jobs`` worker processes (all cores
     by default; the heuristic model, computed while the planner runs, gets the cores left over
     beside each worker's planner, at least one thread); return the path of ``runs.csv``.
 
     The runs go problem by problem, seed by seed, every planner's run of a seed back to back, so
     a drift of the machine's speed over minutes falls on all the planners of a problem alike
-    instead of on one planner's block of seeds."""
+    instead of on one planner's block of seeds. With ``ray`` (:class:`pierguard.workers.Workers`) the runs go to
+    Ray's workers; rows and traces come back and are written here, in the same order."""
     out = Path(out)
     cores = os.cpu_count() or 1
-    jobs = max(1, jobs or cores)
-    threads = max(1, cores // jobs - 1)  # a region built while a planner runs leaves that planner its core
+    jobs = None if ray is not None and not jobs else max(1, jobs or cores)  # Ray without --jobs: the cluster's CPUs
+    threads = max(1, cores // (jobs or cores) - 1)  # a region built while a planner runs leaves that planner its core
     (out / "traces").mkdir(parents=True, exist_ok=True)
     problems = suite.problems()
     refs = references(suite, problems, out, stage_counter(progress, "references", len(problems)))
     runs = out / "runs.csv"
     done = _done(runs)
     _record_session(out, suite, jobs, threads)
-    todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, out / "traces", threads)
+    todo = [(p, name, seed, suite.budget, refs[p.name]["cost"], suite.eps, threads)
             for p in problems for seed in range(suite.seeds) for name in suite.planners
             if (p.name, name, seed) not in done]
     advance = stage_counter(progress, "runs", len(todo)) or (lambda n: None)
@@ -251,16 +258,13 @@ def run_suite(suite: Suite, out: str | os.PathLike, *, jobs: int | None = None,
         writer = csv.DictWriter(handle, fieldnames=COLUMNS)
         if new_file:
             writer.writeheader()
-        def record(row: dict) -> None:
+        def record(row: dict, trace: np.ndarray) -> None:
+            _write_trace(trace_path(out / "traces", row["problem"], row["planner"], row["seed"]), trace)
             writer.writerow(row)
             handle.flush()
             advance(1)
 
-        if jobs == 1:
-            for row in map(_job, todo):
-                record(row)
-        else:
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
-                for row in pool.map(_job, todo):
-                    record(row)
+        with Workers(jobs, ray) as workers:
+            for row, trace in workers.imap(_job, todo):
+                record(row, trace)
     return runs

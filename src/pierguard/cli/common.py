@@ -98,6 +98,19 @@ def note_inflation_cache(safe) -> None:
         err.print(f"inflation cache {found.path} not used: {found.problem}; inflated again", highlight=False)
 
 
+RayOpt = Annotated[Optional[str], typer.Option(
+    "--ray", metavar="ADDRESS",
+    help="Run the pieces on Ray: 'local' (start one here with --jobs CPUs), 'auto' (this machine's cluster), "
+         "HOST:PORT or ray://HOST:PORT. The files are written here, the same bytes as without Ray.")]
+
+
+def ray_option(address: str | None) -> str | None:
+    """``--ray``: checked (Ray installed, the address answers) before any work starts."""
+    from pierguard.workers import check_ray
+
+    return check_ray(address)
+
+
 def jobs_option(jobs: int) -> int | None:
     """``--jobs``: a positive count, or 0 for all local cores (None)."""
     if jobs < 0:

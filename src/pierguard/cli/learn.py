@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from pierguard.cli.common import bar_callback, jobs_option, out, progress_bar
+from pierguard.cli.common import RayOpt, bar_callback, jobs_option, out, progress_bar, ray_option
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.labels import LABEL_PATHS
 
@@ -26,15 +26,16 @@ def dataset_build(
     families: Annotated[str, typer.Option(help=f"Comma-separated map families, from {', '.join(ds.FAMILY_BUILDERS)}.")]
     = ",".join(ds.FAMILIES),
     label_path: Annotated[str, typer.Option(help=f"Path a label dilates, from {', '.join(LABEL_PATHS)}.")] = "astar",
+    ray: RayOpt = None,
 ) -> None:
     """Generate maps, problems, label paths and dilated masks as compressed shards (resumable)."""
     spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation, label_path=label_path,
                           families=tuple(f.strip() for f in families.split(",") if f.strip()))
-    workers = jobs_option(jobs)
+    workers, address = jobs_option(jobs), ray_option(ray)
     started = time.perf_counter()
     with progress_bar() as bar:
         task = bar.add_task("samples", total=spec.samples)
-        manifest = ds.build(spec, out_dir, jobs=workers, progress=lambda n: bar.advance(task, n))
+        manifest = ds.build(spec, out_dir, jobs=workers, progress=lambda n: bar.advance(task, n), ray=address)
     out.print(f"{out_dir}: {manifest['samples']} samples ({manifest['train']} train, {manifest['test']} test on "
               f"{manifest['maps'] // ds.TEST_EVERY} unseen maps) in {len(manifest['shards'])} shards, "
               f"{time.perf_counter() - started:.1f} s")

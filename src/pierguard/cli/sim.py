@@ -8,7 +8,16 @@ from typing import Annotated, Optional
 import numpy as np
 import typer
 
-from pierguard.cli.common import ClearanceOpt, bar_callback, clearance_of, compiling_notice, out, progress_bar
+from pierguard.cli.common import (
+    ClearanceOpt,
+    RayOpt,
+    bar_callback,
+    clearance_of,
+    compiling_notice,
+    out,
+    progress_bar,
+    ray_option,
+)
 from pierguard.errors import PierGuardError
 from pierguard.mission.formats import read_params
 from pierguard.mission.mission import DEFAULT_SPEED
@@ -54,6 +63,7 @@ def simulate(
     runs: Annotated[int, typer.Option("--runs", help="Fly N seeded runs (random currents to --max-current, gusts, noise) "
                                                      "in parallel and write DIR/summary.json with the contact probability.")] = 1,
     max_current: Annotated[float, typer.Option("--max-current", help="With --runs: the strongest mean current drawn, m/s.")] = 0.5,
+    ray: RayOpt = None,
 ) -> None:
     """Fly a plan or mission on a 6-DOF BlueROV2 Heavy with its navigation and ArduSub's failsafes; write logs.
 
@@ -74,6 +84,9 @@ def simulate(
         raise PierGuardError(f"{params}: no such .param file")
     extra = check_parameters(read_params(params), params) if params is not None else {}
     check_runs(runs, max_current)
+    if ray is not None and runs == 1:
+        raise PierGuardError("--ray spreads the runs of --runs N over a cluster; give --runs")
+    address = ray_option(ray)
     grid = load_map(map_path)
     flight = load_flight(plan_path, grid, origin_of(grid, lat, lon, surface_z), speed, clearance_of(grid, clearance)[0])
     parameters = {**flight.parameters, **extra}
@@ -86,7 +99,7 @@ def simulate(
         with progress_bar() as bar:
             report = fly_runs(map_path, grid, plan_path, flight, runs, seed=seed, max_current=max_current, faults=faults,
                               navigation=nav, response=response, parameters=parameters, folder=output,
-                              progress=bar_callback(bar))
+                              progress=bar_callback(bar), ray=address)
         _print_runs(report, output)
         return
     with progress_bar() as bar:

@@ -40,7 +40,6 @@ import hashlib
 import json
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -51,6 +50,7 @@ from pierguard.fileio import atomic_write_text, read_document, write_npz
 from pierguard.heuristic.labels import LABEL_PATHS, path_mask
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
+from pierguard.workers import Workers
 from pierguard.world import scenes
 from pierguard.world.grid import OccupancyGrid
 
@@ -203,10 +203,8 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def _write_shard(spec: DatasetSpec, shard: int, out: Path) -> int:
-    arrays = build_shard(spec, shard)
-    write_npz(out / spec.shard_name(shard), arrays)
-    return len(arrays["split"])
+def _shard_arrays(job: tuple[DatasetSpec, int]) -> dict[str, np.ndarray]:
+    return build_shard(*job)
 
 
 def _spec_json(spec: DatasetSpec) -> dict:
@@ -232,7 +230,7 @@ def _check_folder(out: Path, spec: DatasetSpec) -> None:
 
 
 def build(spec: DatasetSpec, out: str | os.PathLike, *, jobs: int | None = None,
-          progress: Callable[[int], None] | None = None) -> dict:
+          progress: Callable[[int], None] | None = None, ray: str | None = None) -> dict:
     """Build (or resume) the dataset ``spec`` in folder ``out``; return the manifest.
 
     Parameters
@@ -245,6 +243,9 @@ def build(spec: DatasetSpec, out: str | os.PathLike, *, jobs: int | None = None,
         Worker processes (default: the local cores).
     progress : callable, optional
         Called with the number of samples of each finished shard (resumed ones included).
+    ray : str, optional
+        Build the shards on Ray (:class:`pierguard.workers.Workers`); this process writes them, so the bytes are
+        those of a local build.
     """
     out = Path(out)
     _check_folder(out, spec)
@@ -256,17 +257,13 @@ def build(spec: DatasetSpec, out: str | os.PathLike, *, jobs: int | None = None,
     for s in range(spec.shards):
         if s not in todo and progress is not None:
             progress(_shard_samples(spec, s))
-    jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo) or 1))
-    if jobs == 1:
-        for s in todo:
-            count = _write_shard(spec, s, out)
+    if ray is None:
+        jobs = max(1, min(jobs or os.cpu_count() or 1, len(todo) or 1))
+    with Workers(jobs, ray) as workers:
+        for shard, arrays in zip(todo, workers.imap(_shard_arrays, [(spec, s) for s in todo])):
+            write_npz(out / spec.shard_name(shard), arrays)  # written here, whichever machine built it
             if progress is not None:
-                progress(count)
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for count in pool.map(_write_shard, [spec] * len(todo), todo, [out] * len(todo)):
-                if progress is not None:
-                    progress(count)
+                progress(len(arrays["split"]))
     return _finish(spec, out)
 
 

@@ -20,8 +20,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +29,7 @@ from pierguard.errors import PierGuardError
 from pierguard.fileio import atomic_write_text
 from pierguard.limits import check_memory, max_memory_mb
 from pierguard.sim.current import Current
+from pierguard.workers import Workers
 from pierguard.world.grid import OccupancyGrid
 
 MAX_RUNS = 100_000
@@ -134,9 +133,10 @@ def _finished(runs_file: Path, key: str) -> dict[int, dict]:
 
 def fly_runs(map_path, grid: OccupancyGrid, plan_path, flight, runs: int, *, seed: int, max_current: float,
              faults, navigation, response: str, parameters: dict, folder: Path, progress=None,
-             jobs: int | None = None) -> dict:
-    """Fly ``runs`` seeded runs of ``flight`` on ``grid`` in parallel processes; write ``folder/summary.json`` (and
-    ``runs.jsonl`` as they finish) and return the report."""
+             jobs: int | None = None, ray: str | None = None) -> dict:
+    """Fly ``runs`` seeded runs of ``flight`` on ``grid`` in parallel processes (or on Ray's workers,
+    :class:`pierguard.workers.Workers`); write ``folder/summary.json`` (and ``runs.jsonl`` as they finish) and
+    return the report."""
     from pierguard.sim.run import check_holdable
 
     check_holdable(Current((max_current, 0.0, 0.0)))
@@ -157,10 +157,9 @@ def fly_runs(map_path, grid: OccupancyGrid, plan_path, flight, runs: int, *, see
         if runs_file.is_file() and runs_file.stat().st_size and not runs_file.read_bytes().endswith(b"\n"):
             with runs_file.open("a") as log:
                 log.write("\n")  # end a line an interruption cut short, so the next row starts on its own
-        with ProcessPoolExecutor(jobs, mp_context=get_context("spawn"), initializer=_start,
-                                 initargs=(grid, flight, options)) as pool, runs_file.open("a") as log:
-            for future in as_completed([pool.submit(fly_one, i) for i in todo]):
-                row = future.result()
+        with Workers(jobs, ray, spawn=True, initializer=_start, initargs=(grid, flight, options)) as workers, \
+                runs_file.open("a") as log:
+            for row in workers.imap_unordered(fly_one, todo):
                 done[row["index"]] = row
                 log.write(json.dumps({"key": key, **row}) + "\n")  # kept as each ends, in whatever order
                 log.flush()
