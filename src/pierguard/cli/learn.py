@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 from typing import Annotated
@@ -53,14 +54,21 @@ def train(
     out_dir: Annotated[Path, typer.Option("--out", help="Run folder: checkpoint, metrics.jsonl, model.onnx.")],
     config: Annotated[Path | None, typer.Option("--config", help="TOML config ([model], [loss], [train]).")] = None,
     resume: Annotated[bool, typer.Option(help="Continue the run in --out from its last finished epoch.")] = False,
+    distributed: Annotated[bool, typer.Option("--distributed", help="Data-parallel over the processes torchrun starts "
+                                              "(torchrun --nproc-per-node N -m pierguard train --distributed ...); "
+                                              "gloo on CPUs, NCCL on GPUs; rank 0 writes the run.")] = False,
 ) -> None:
     """Train the heuristic network, evaluating and exporting ONNX after every epoch."""
     from pierguard.heuristic.train import TrainConfig
     from pierguard.heuristic.train import train as run_training
 
     settings = TrainConfig.load(config) if config is not None else TrainConfig()
+    if distributed and os.environ.get("RANK", "0") != "0":  # the other ranks train quietly beside rank 0
+        run_training(data, settings, out_dir, resume=resume, distributed=True)
+        return
     with progress_bar() as bar:
-        history = run_training(data, settings, out_dir, resume=resume, progress=bar_callback(bar))
+        history = run_training(data, settings, out_dir, resume=resume, progress=bar_callback(bar),
+                               distributed=distributed)
     if history:
         last = history[-1]
         out.print(f"{out_dir}: epoch {last['epoch']}, test loss {last['test_loss']:.4f}, IoU {last['iou']:.3f}, "

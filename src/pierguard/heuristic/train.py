@@ -166,7 +166,7 @@ def _save_checkpoint(path: Path, net, optimiser, epoch: int, history: list[dict]
 
 
 def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, resume: bool = False,
-          progress: Callable[[str, int, int], None] | None = None) -> list[dict]:
+          progress: Callable[[str, int, int], None] | None = None, distributed: bool = False) -> list[dict]:
     """Train, evaluate and export after every epoch; return the per-epoch metrics.
 
     Parameters
@@ -180,8 +180,21 @@ def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, 
         Continue the run found in ``out``; without it an existing run is an error.
     progress : callable, optional
         ``progress(stage, done, total)`` for the preparation and batch loops.
+    distributed : bool
+        Train data-parallel with the other processes ``torchrun`` started
+        (:mod:`pierguard.heuristic.distributed`); rank 0 evaluates and writes the run's files.
     """
-    out = Path(out)
+    from pierguard.heuristic.distributed import Distributed
+
+    group = Distributed.start() if distributed else None
+    try:
+        return _train(data, config, Path(out), resume, progress, group)
+    finally:
+        if group is not None:
+            group.stop()
+
+
+def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) -> list[dict]:
     checkpoint = out / "checkpoint.pt"
     if checkpoint.exists() and not resume:
         raise TrainError(f"{out} holds a run; pass --resume to continue it or choose another --out")
@@ -201,18 +214,31 @@ def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, 
     test_n = min(manifest["test"], opt.max_test)
     train_set = prepare(data, "train", grid, train_n, progress=stage_counter(progress, "prepare train", train_n))
     test_set = prepare(data, "test", grid, test_n, keep_full=True, progress=stage_counter(progress, "prepare test", test_n))
-    net = build_network(grid=grid, base_channels=config.model.base_channels, attention_strides=config.model.attention_strides)
-    optimiser = torch.optim.Adam(net.parameters(), lr=opt.learning_rate)
+    make = lambda: build_network(grid=grid, base_channels=config.model.base_channels,  # noqa: E731
+                                 attention_strides=config.model.attention_strides)
+    net = make()
     history: list[dict] = []
     first_epoch = 0
-    if resume and checkpoint.exists():
-        state = torch.load(checkpoint, weights_only=True)
+    state = torch.load(checkpoint, weights_only=True) if resume and checkpoint.exists() else None
+    if state is not None:
         net.load_state_dict(state["model"])
-        optimiser.load_state_dict(state["optimiser"])
         first_epoch = int(state["epoch"])
         history = json.loads(state["history"])
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "config.json", json.dumps(config.to_dict(), indent=1, sort_keys=True))
+    leader = group is None or group.leader
+    if group is not None:
+        if len(train_set) % opt.batch_size and len(train_set) % opt.batch_size < group.world:
+            raise TrainError(f"--distributed: the last batch holds {len(train_set) % opt.batch_size} samples, fewer "
+                             f"than the {group.world} processes; change batch_size or max_train")
+        if opt.batch_size < group.world:
+            raise TrainError(f"--distributed: batch_size {opt.batch_size} is smaller than the {group.world} processes")
+        net = group.wrap(net)
+    module = net.module if group is not None else net
+    optimiser = torch.optim.Adam(net.parameters(), lr=opt.learning_rate)
+    if state is not None:
+        optimiser.load_state_dict(state["optimiser"])
+    if leader:
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "config.json", json.dumps(config.to_dict(), indent=1, sort_keys=True))
     batches = -(-len(train_set) // opt.batch_size)
     for epoch in range(first_epoch, opt.epochs):
         started = time.perf_counter()
@@ -220,22 +246,37 @@ def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, 
         net.train()
         total = 0.0
         for b in range(batches):
-            e1, e2, y, d = train_set.batch(order[b * opt.batch_size:(b + 1) * opt.batch_size])
+            rows = order[b * opt.batch_size:(b + 1) * opt.batch_size]
+            mine = rows if group is None else group.rows(rows)
+            e1, e2, y, d = train_set.batch(mine)
+            if group is not None:
+                e1, e2, y, d = (t.to(group.device) for t in (e1, e2, y, d))
             value = loss(net(e1, e2), y, d, config.loss)
+            share = 1.0 if group is None else group.world * len(mine) / len(rows)  # DDP averages: the batch's mean
             optimiser.zero_grad()
-            value.backward()
+            (value * share).backward()
             optimiser.step()
-            total += value.item() * len(y)
+            total += value.item() * len(mine)
             if progress is not None:
                 progress(f"epoch {epoch + 1}/{opt.epochs}", b + 1, batches)
+        if group is not None:
+            total = group.total(total)
         seconds = time.perf_counter() - started
-        metrics = {"epoch": epoch + 1, "train_loss": total / len(train_set), "train_samples": len(train_set),
-                   "train_seconds": round(seconds, 1), **evaluate(net, test_set, config)}
-        history.append(metrics)
-        export_onnx(net, out / "model.onnx", {"threshold": DEFAULT_THRESHOLD, "dilation": manifest["spec"]["dilation"],
-                                              "loss": config.loss.kind, "epochs": epoch + 1,
-                                              "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"],
-                                              "families": ",".join(manifest["spec"].get("families", ds.FAMILIES))})
-        _save_checkpoint(checkpoint, net, optimiser, epoch + 1, history)
-        atomic_write_text(out / "metrics.jsonl", "".join(json.dumps(m, sort_keys=True) + "\n" for m in history))
+        if leader:
+            plain = make()
+            plain.load_state_dict({k: v.cpu() for k, v in module.state_dict().items()})
+            metrics = {"epoch": epoch + 1, "train_loss": total / len(train_set), "train_samples": len(train_set),
+                       "train_seconds": round(seconds, 1), **evaluate(plain, test_set, config)}
+            if group is not None:
+                metrics["processes"] = group.world
+            history.append(metrics)
+            export_onnx(plain, out / "model.onnx", {"threshold": DEFAULT_THRESHOLD,
+                                                    "dilation": manifest["spec"]["dilation"],
+                                                    "loss": config.loss.kind, "epochs": epoch + 1,
+                                                    "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"],
+                                                    "families": ",".join(manifest["spec"].get("families", ds.FAMILIES))})
+            _save_checkpoint(checkpoint, plain, optimiser, epoch + 1, history)
+            atomic_write_text(out / "metrics.jsonl", "".join(json.dumps(m, sort_keys=True) + "\n" for m in history))
+        if group is not None:
+            group.barrier()
     return history
