@@ -75,12 +75,13 @@ def heuristic_volume(spec: str, problem: Problem) -> tuple[np.ndarray, float]:
     volume : ndarray, shape (nx, ny, nz), or SparseVolume
         Non-negative sampling weights over the map.
     seconds : float
+        The time to compute the volume, inference included; loading a model file is not counted.
 
     Raises
     ------
     PierGuardError
         For a missing, foreign or malformed file (:class:`~pierguard.heuristic.runtime.ModelError` for models).
     """
+    compute = heuristic_source(spec)  # loading a model is not the heuristic's time
     began = time.perf_counter()
-    compute = heuristic_source(spec)
     return compute(problem), time.perf_counter() - began
