@@ -52,7 +52,7 @@ model = shipped_model()
 stage("load the model")
 problem = Problem.on(safe, problems[0].start, problems[0].goal)
 volume = model.heuristic(problem)
-stage("heuristic (first, compiles or loads kernels)")
+stage("heuristic (first: compiles or loads its kernels)")
 volume = model.heuristic(problem)
 stage("heuristic", tiles=int(getattr(volume, "tiles", 1)), region_voxels=int(len(getattr(volume, "flat", []))))
 print(json.dumps({"stages": report, "start": problems[0].start.tolist(), "goal": problems[0].goal.tolist()}))
@@ -103,6 +103,8 @@ def main() -> None:
     results = []
     for label, path, clearance in maps:
         stages = _run_stages(path, clearance, environment)
+        for planner in ("pierguard", "pierguard_unguided"):  # kernels compiled (or read from numba's cache) first
+            _plan(path, clearance, stages["start"], stages["goal"], planner, 0.2, environment)
         plans = [_plan(path, clearance, stages["start"], stages["goal"], planner, args.time, environment)
                  for planner in ("pierguard", "pierguard_unguided")]
         results.append({"map": label, "clearance": clearance, **stages, "plans": plans})

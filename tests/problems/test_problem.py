@@ -131,3 +131,17 @@ def test_problems_on_water_thin_in_its_box_come_from_its_largest_body_and_its_ow
         assert problem.grid_path().cost >= problem.straight_line_distance
     again = sample_problems(grid, 3, rng=4, clearance=0.5, max_tries=50)
     assert all(np.array_equal(a.start, b.start) and np.array_equal(a.goal, b.goal) for a, b in zip(problems, again))
+
+
+def test_mask_cells_index_like_the_list_of_the_masks_voxels():
+    from pierguard.problems.cells import MaskCells
+
+    rng = np.random.default_rng(8)
+    for shape, density in (((7, 5, 9), 0.3), ((1, 1, 4), 1.0), ((6, 6, 6), 0.02)):
+        mask = rng.random(shape) < density
+        listed, cells = np.flatnonzero(mask), MaskCells(mask)
+        assert len(cells) == len(listed)
+        index = rng.integers(len(listed), size=50) if len(listed) else np.zeros(0, int)
+        assert np.array_equal(cells[index], listed[index]) and np.array_equal(cells[np.arange(len(listed))], listed)
+    with pytest.raises(IndexError):
+        MaskCells(np.zeros((2, 2, 2), bool))[[0]]

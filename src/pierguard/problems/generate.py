@@ -18,29 +18,39 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.errors import PierGuardError
+from pierguard.problems.cells import MaskCells
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
 from pierguard.world.grid import OccupancyGrid, check_grid_size
 
 COMPONENT_BYTES_PER_VOXEL = 6
-"""Peak bytes a voxel costs while the largest body of free water is found (int32 labels, a mask, a count)."""
+"""Peak bytes a voxel costs while the largest body of free water is found (int32 labels, two masks); one byte a
+voxel stays (:class:`~pierguard.problems.cells.MaskCells`)."""
 SPREAD_CANDIDATES = 65536
 """Goals a spread draw considers for one start (a random subset of the free water)."""
 
 
 def _largest_free_component(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The largest 6-connected body of free voxels: its flat indices (C order, int64) and its bounding box's
-    edge lengths in voxels, shape (3,)."""
+    """The largest 6-connected body of free voxels as a mask (nx, ny, nz) and its bounding box's edge lengths in
+    voxels, shape (3,)."""
     check_grid_size(blocked.shape, "labelling the map's free water", COMPONENT_BYTES_PER_VOXEL)
     labels, count = ndimage.label(~blocked)
     if count == 0:
-        return np.empty(0, np.int64), np.zeros(3)
+        return np.zeros(blocked.shape, bool), np.zeros(3)
     sizes = np.bincount(labels.reshape(-1))[1:]
     best = int(np.argmax(sizes))
     box = ndimage.find_objects(labels, max_label=best + 1)[best]
-    return np.flatnonzero(labels == best + 1), np.array([b.stop - b.start for b in box], dtype=np.float64)
+    return labels == best + 1, np.array([b.stop - b.start for b in box], dtype=np.float64)
 
 
-def _spread_pair(cells: np.ndarray, shape, rng: np.random.Generator, need: float) -> np.ndarray | None:
+def _inside(grid: OccupancyGrid, margin: float) -> tuple[slice, slice, slice]:
+    """The voxels whose centres lie at least ``margin`` metres inside every face of ``grid``, as slices."""
+    lo, hi = grid.bounds
+    centres = [grid.origin[a] + grid.resolution * (np.arange(n) + 0.5) for a, n in enumerate(grid.shape)]
+    keep = [np.flatnonzero((c >= lo[a] + margin) & (c <= hi[a] - margin)) for a, c in enumerate(centres)]
+    return tuple(slice(int(k[0]), int(k[-1]) + 1) if len(k) else slice(0, 0) for k in keep)
+
+
+def _spread_pair(cells: MaskCells, shape, rng: np.random.Generator, need: float) -> np.ndarray | None:
     """Two voxel indices (2, 3) of ``cells`` at least ``need`` voxel edges apart: a start, then a goal among a random
     subset of the water far enough from it (None when that subset holds none)."""
     start = np.array(np.unravel_index(cells[rng.integers(len(cells))], shape))
@@ -104,11 +114,13 @@ def sample_problems(
     rng = np.random.default_rng(rng)
     probe = Problem(grid, grid.index_to_world(np.zeros(3)), grid.index_to_world(np.zeros(3)), clearance)
     inflated = probe.checker.inflated
-    cells, extent = _largest_free_component(inflated.occupancy)
+    water, extent = _largest_free_component(inflated.occupancy)
     lo, hi = grid.bounds
     if edge_margin > 0:
-        centres = grid.index_to_world(np.stack(np.unravel_index(cells, grid.shape), axis=1))
-        cells = cells[np.all((centres >= lo + edge_margin) & (centres <= hi - edge_margin), axis=1)]
+        inside = np.zeros_like(water)
+        inside[_inside(grid, edge_margin)] = True
+        water &= inside
+    cells = MaskCells(water)
     need = min_separation * float(np.linalg.norm(hi - lo))
     label = grid.metadata.get("name") or grid.metadata.get("generator") or "map"
     problems: list[Problem] = []
