@@ -48,6 +48,8 @@ import numpy as np
 from pierguard.errors import PierGuardError
 from pierguard.fileio import atomic_write_text, read_document, write_npz
 from pierguard.heuristic.labels import LABEL_PATHS, path_mask
+from pierguard.heuristic.tile_data import TILE_SOURCES, is_tile_family, source_of, tile_problem
+from pierguard.heuristic.tiles import TILE
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
 from pierguard.workers import Workers
@@ -77,6 +79,7 @@ class DatasetSpec:
     size: int = 64
     seed: int = 0
     problems_per_map: int = 4
+    """Problems on each map (1 for tile families: a tile's problem is the route's way through it)."""
     maps_per_shard: int = 32
     dilation: int = DEFAULT_DILATION
     resolution: float = 0.5
@@ -87,10 +90,16 @@ class DatasetSpec:
     def __post_init__(self) -> None:
         if self.label_path not in LABEL_PATHS:
             raise DatasetError(f"--label-path must be one of {', '.join(LABEL_PATHS)}, got {self.label_path!r}")
-        unknown = [f for f in self.families if f not in FAMILY_BUILDERS]
+        known = (*FAMILY_BUILDERS, *TILE_SOURCES)
+        unknown = [f for f in self.families if f not in known]
         if not self.families or unknown or len(set(self.families)) != len(self.families):
-            raise DatasetError(f"--families must name distinct families of {', '.join(FAMILY_BUILDERS)}; "
+            raise DatasetError(f"--families must name distinct families of {', '.join(known)}; "
                                f"got {', '.join(self.families) or 'none'}")
+        tiles = [is_tile_family(f) for f in self.families]
+        if any(tiles) and not (all(tiles) and self.size == TILE):
+            raise DatasetError(f"tile families ({', '.join(TILE_SOURCES)}) go alone, with --size {TILE}")
+        if any(tiles):  # a tile's one problem is the route's way through it
+            object.__setattr__(self, "problems_per_map", 1)
         if self.samples < 1:
             raise DatasetError(f"--samples must be at least 1, got {self.samples}")
         if not 8 <= self.size <= 256:
@@ -151,7 +160,17 @@ MAX_REDRAWS = 20
 
 
 def labelled_map(spec: DatasetSpec, k: int, count: int) -> tuple[int, list[Problem]]:
-    """Family and ``count`` problems of map ``k``, redrawing the map while it has no room for them."""
+    """Family and ``count`` problems of map ``k``, redrawing the map while it has no room for them (a tile family's
+    map: its tile, :func:`pierguard.heuristic.tile_data.tile_problem`)."""
+    if is_tile_family(spec.families[0]):
+        source = source_of(k)
+        family = int(np.random.default_rng(np.random.SeedSequence([spec.seed, source])).integers(len(spec.families)))
+        for attempt in range(MAX_REDRAWS):
+            try:
+                return family, [tile_problem(spec.families[family], spec.seed, k, spec.clearance, attempt=attempt)]
+            except PierGuardError:
+                continue
+        raise DatasetError(f"tile map {k}: no labelled tile in {MAX_REDRAWS} draws")
     for attempt in range(MAX_REDRAWS):
         family, grid = make_map(spec, k, attempt)
         try:
@@ -159,6 +178,11 @@ def labelled_map(spec: DatasetSpec, k: int, count: int) -> tuple[int, list[Probl
         except PierGuardError:
             continue
     raise DatasetError(f"map {k}: no room for {count} problems in {MAX_REDRAWS} draws; use a larger --size")
+
+
+def split_key(spec: DatasetSpec, k: int) -> int:
+    """The index that puts map ``k`` in a split: the map's own, or a tile's source map's (so no source is in both)."""
+    return source_of(k) if is_tile_family(spec.families[0]) else k
 
 
 def build_shard(spec: DatasetSpec, shard: int) -> dict[str, np.ndarray]:
@@ -175,7 +199,7 @@ def build_shard(spec: DatasetSpec, shard: int) -> dict[str, np.ndarray]:
         for problem in problems:
             voxels = LABEL_PATHS[spec.label_path](problem)
             rows.append(row)
-            splits.append(int(k % TEST_EVERY == TEST_EVERY - 1))
+            splits.append(int(split_key(spec, k) % TEST_EVERY == TEST_EVERY - 1))
             starts.append(voxels[0])
             goals.append(voxels[-1])
             paths.append(voxels.astype(np.int16))

@@ -17,7 +17,7 @@ def region_of(grid: OccupancyGrid, plan: dict, clearance: float) -> np.ndarray:
     from pierguard.heuristic.runtime import shipped_model
 
     problem = Problem(grid, plan["start"], plan["goal"], plan.get("clearance", clearance)).validate()
-    return shipped_model().heuristic(problem) > 0
+    return np.asarray(shipped_model().heuristic(problem)) > 0
 
 
 def write_views(grid: OccupancyGrid, plan: dict | None, output: Path, *, heuristic: bool, png: Path | None,
