@@ -289,7 +289,7 @@ def test_runner_hands_the_region_to_the_run_to_compute_and_records_it(planner, m
     monkeypatch.setattr(runner, "plan", recording)
     row = runner.run_one(problem, planner, 0, Budget(max_iterations=3000), 1.0, 0.01, tmp_path)
     volume = seen["heuristic"]()
-    expected = corridor(problem) if planner == "pierguard_corridor" else runner._model(1).heuristic(problem)
+    expected = corridor(problem) if planner == "pierguard_corridor" else runner._model(1)(problem)
     assert callable(seen["heuristic"]) and np.array_equal(volume, expected)
     assert {"deferred_started_s", "deferred_build_s"} <= set(seen["report"])  # 3,000 samples: the build started
     assert row["heuristic_time_s"] == seen["report"]["deferred_build_s"]

@@ -79,6 +79,6 @@ def test_shipped_model_matches_its_card(monkeypatch):
     model = shipped_model()
     assert model.grid == card["network"]["grid"] == 32
     assert model.metadata["loss"] == "total"
-    monkeypatch.setattr(runtime, "shipped_card", lambda: {**card, "sha256": "0" * 64})
+    monkeypatch.setattr(runtime, "shipped_card", lambda kind="whole-map": {**card, "sha256": "0" * 64})
     with pytest.raises(ModelError, match="does not match its card"):
         shipped_model()

@@ -98,10 +98,10 @@ def references(suite: Suite, problems: list[Problem], out: Path, progress: Calla
 
 @functools.cache
 def _model(threads: int = 1):
-    """The shipped heuristic model, loaded once per worker process (warmed up by :func:`_warmed`)."""
-    from pierguard.heuristic.runtime import shipped_model
+    """The shipped heuristic models, loaded once per worker process (warmed up by :func:`_warmed`)."""
+    from pierguard.heuristic.runtime import ShippedHeuristic
 
-    return shipped_model(threads=threads)
+    return ShippedHeuristic(threads=threads)
 
 
 def _heuristic(problem: Problem, spec, threads: int):
@@ -111,8 +111,8 @@ def _heuristic(problem: Problem, spec, threads: int):
     if spec.heuristic_source == "corridor":
         return functools.partial(corridor, problem)
     if spec.heuristic_source == "whole-map":
-        return functools.partial(_model(threads).whole_map, problem)
-    return functools.partial(_model(threads).heuristic, problem)
+        return functools.partial(_model(threads).whole.whole_map, problem)
+    return functools.partial(_model(threads), problem)
 
 
 @functools.cache
@@ -130,7 +130,11 @@ def _warmed(planner: str | PlannerSpec, threads: int = 1) -> None:
     blocked = np.zeros((8, 8, 8), bool)
     blocked[3:5, 3:5, :] = True
     room = Problem(OccupancyGrid(blocked, 1.0), (0.5, 0.5, 0.5), (7.5, 7.5, 7.5), clearance=0.0)
-    heuristic = _heuristic(room, resolve(planner), threads)
+    spec = resolve(planner)
+    if spec.needs_heuristic and spec.heuristic_source == "model":  # the tiled region's kernels too
+        hall = Problem(OccupancyGrid(np.zeros((80, 8, 8), bool), 1.0), (0.5, 4.5, 4.5), (79.5, 4.5, 4.5), clearance=0.0)
+        _heuristic(hall, spec, threads)()
+    heuristic = _heuristic(room, spec, threads)
     plan(room, planner, budget=Budget(max_iterations=500), rng=0, heuristic=heuristic,
          switch_after=0 if heuristic is not None else None)
 

@@ -17,7 +17,7 @@ import numpy as np
 from pierguard.errors import PierGuardError
 from pierguard.fileio import require_file
 from pierguard.heuristic.labels import corridor
-from pierguard.heuristic.runtime import HeuristicModel, shipped_model
+from pierguard.heuristic.runtime import HeuristicModel, ShippedHeuristic, shipped_model
 from pierguard.problems.problem import Problem
 
 HEURISTIC_SOURCES = ("model", "whole-map", "corridor")
@@ -34,7 +34,7 @@ def heuristic_source(spec: str):
         For a missing, foreign or malformed file.
     """
     if spec == "model":
-        return shipped_model().heuristic
+        return ShippedHeuristic()
     if spec == "whole-map":
         return shipped_model().whole_map
     if spec == "corridor":

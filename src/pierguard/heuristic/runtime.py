@@ -28,6 +28,18 @@ MODEL_FORMAT = "pierguard-heuristic"
 MODEL_VERSION = 1
 SHIPPED_MODEL = "pierguard-g32.onnx"
 SHIPPED_CARD = "pierguard-g32.json"
+TILE_MODEL = "pierguard-tiles-g32.onnx"
+TILE_CARD = "pierguard-tiles-g32.json"
+KINDS = ("whole-map", "tiles")
+"""The shipped models' kinds: the paper's network trained on whole maps, and the one trained on tiles of large
+maps (:mod:`pierguard.heuristic.tile_data`)."""
+
+
+def _names(kind: str) -> tuple[str, str]:
+    """The model and card files of the shipped model of ``kind``."""
+    if kind not in KINDS:
+        raise ModelError(f"no shipped model of kind {kind!r}; kinds: {', '.join(KINDS)}")
+    return (SHIPPED_MODEL, SHIPPED_CARD) if kind == "whole-map" else (TILE_MODEL, TILE_CARD)
 
 
 class ModelError(PierGuardError):
@@ -130,17 +142,40 @@ def _shipped_bytes(name: str) -> bytes:
         raise ModelError(f"the shipped heuristic model is missing ({name}); reinstall PierGuard") from None
 
 
-def shipped_card() -> dict:
-    """The model card of the shipped model."""
+def shipped_card(kind: str = "whole-map") -> dict:
+    """The model card of the shipped model of ``kind`` (:data:`KINDS`)."""
+    name = _names(kind)[1]
     try:
-        return json.loads(_shipped_bytes(SHIPPED_CARD))
+        return json.loads(_shipped_bytes(name))
     except ValueError:
-        raise ModelError(f"the shipped model card {SHIPPED_CARD} is unreadable; reinstall PierGuard") from None
+        raise ModelError(f"the shipped model card {name} is unreadable; reinstall PierGuard") from None
 
 
-def shipped_model(threads: int = 2) -> HeuristicModel:
-    """The model inside the package, checked against the checksum in its card."""
-    data = _shipped_bytes(SHIPPED_MODEL)
-    if hashlib.sha256(data).hexdigest() != shipped_card().get("sha256"):
-        raise ModelError(f"the shipped model {SHIPPED_MODEL} does not match its card's checksum; reinstall PierGuard")
-    return HeuristicModel.from_bytes(data, SHIPPED_MODEL, threads)
+def shipped_model(threads: int = 2, kind: str = "whole-map") -> HeuristicModel:
+    """The model of ``kind`` inside the package, checked against the checksum in its card."""
+    name = _names(kind)[0]
+    data = _shipped_bytes(name)
+    if hashlib.sha256(data).hexdigest() != shipped_card(kind).get("sha256"):
+        raise ModelError(f"the shipped model {name} does not match its card's checksum; reinstall PierGuard")
+    return HeuristicModel.from_bytes(data, name, threads)
+
+
+class ShippedHeuristic:
+    """The shipped heuristic as ``model`` names it: a map within one tile read whole by the whole-map network, a
+    larger one tile by tile by the tile model (the whole-map network when no tile model is shipped).
+
+    Parameters
+    ----------
+    threads : int
+        onnxruntime intra-op threads of each model.
+    """
+
+    def __init__(self, threads: int = 2) -> None:
+        self.whole = shipped_model(threads)
+        has_tiles = resources.files("pierguard.heuristic.models").joinpath(TILE_MODEL).is_file()
+        self.tiles = shipped_model(threads, "tiles") if has_tiles else self.whole
+
+    def __call__(self, problem: Problem) -> np.ndarray | SparseVolume:
+        if max(problem.grid.shape) <= TILE:
+            return self.whole.whole_map(problem)
+        return self.tiles.heuristic(problem)
