@@ -1,10 +1,12 @@
 """A maintainer's release tool: install a training run as the shipped model, with its model card.
 
-Run from a clone: ``python scripts/install_model.py RUN_DIR DATA_DIR [--wall-time SECONDS]``.
+Run from a clone: ``python scripts/install_model.py RUN_DIR DATA_DIR [--kind tiles] [--wall-time SECONDS]``.
 
 Copies ``RUN_DIR/model.onnx`` to ``src/pierguard/heuristic/models/`` (or ``--models``)
-and writes the card twice: ``pierguard-g32.json`` (read by :func:`pierguard.heuristic.runtime.shipped_model`,
-with the checksum it checks) and ``MODEL_CARD.md`` for people.
+as the shipped model of its kind (``whole-map``: ``pierguard-g32.onnx``; ``tiles``:
+``pierguard-tiles-g32.onnx``) and writes the card twice: the ``.json`` beside it (read by
+:func:`pierguard.heuristic.runtime.shipped_model`, with the checksum it checks) and
+``MODEL_CARD.md`` (``MODEL_CARD-tiles.md``) for people.
 """
 
 from __future__ import annotations
@@ -16,12 +18,19 @@ from pathlib import Path
 
 from pierguard.fileio import atomic_write, atomic_write_text
 from pierguard.heuristic import dataset as ds
-from pierguard.heuristic.runtime import SHIPPED_CARD, SHIPPED_MODEL, HeuristicModel
+from pierguard.heuristic.runtime import KINDS, HeuristicModel, _names
 
 MODELS = Path(__file__).resolve().parents[1] / "src" / "pierguard" / "heuristic" / "models"
 
 
-def card(run: Path, data: Path, wall_time_s: float | None, config_file: str = "configs/pierguard-g32.toml") -> dict:
+USES = {"whole-map": "used by `pierguard plan\n--planner pierguard` and `--planner neural_rrt_star` unless `--heuristic` says "
+                      "otherwise (on a map larger than one tile,\nby the tiles when no tile model is shipped)",
+        "tiles": "used by the region planners on maps larger than one\n64^3 tile, tile by tile along a coarse route "
+                 "(`pierguard.heuristic.tiles`)"}
+
+
+def card(run: Path, data: Path, wall_time_s: float | None, config_file: str = "configs/pierguard-g32.toml",
+         kind: str = "whole-map") -> dict:
     """The model card of training run ``run`` on dataset ``data``."""
     config = json.loads((run / "config.json").read_text(encoding="utf-8"))
     history = [json.loads(line) for line in (run / "metrics.jsonl").read_text(encoding="utf-8").splitlines()]
@@ -30,7 +39,8 @@ def card(run: Path, data: Path, wall_time_s: float | None, config_file: str = "c
     calibration_file = run / "calibration.json"
     calibration = json.loads(calibration_file.read_text(encoding="utf-8")) if calibration_file.exists() else None
     return {
-        "model": SHIPPED_MODEL,
+        "model": _names(kind)[0],
+        "kind": kind,
         "sha256": hashlib.sha256((run / "model.onnx").read_bytes()).hexdigest(),
         "network": config["model"],
         "loss": config["loss"],
@@ -65,8 +75,7 @@ def markdown(info: dict) -> str:
     wall = f"{info['wall_time_s'] / 60:.1f} min wall time in all" if info["wall_time_s"] else "the wall time was not recorded"
     return f"""# Model card: {info['model']}
 
-The heuristic-region network shipped with PierGuard and used by `pierguard plan
---planner pierguard` and `--planner neural_rrt_star` unless `--heuristic` says otherwise.
+The heuristic-region network shipped with PierGuard and {USES[info.get('kind', 'whole-map')]}.
 
 * **Network**: PierGuard Sec. IV.A (two encoders, ASPP, deconvolution decoder with
   self-attention at strides {net['attention_strides']}), grid {net['grid']}^3,
@@ -141,13 +150,15 @@ At {found['threshold']} on {test['samples']} test problems (unseen maps): connec
 
 
 def install(run: Path, data: Path, wall_time_s: float | None = None, models: Path = MODELS,
-            config_file: str = "configs/pierguard-g32.toml") -> dict:
-    """Copy the run's model into ``models`` (the package's by default) and write both cards; return the card."""
-    info = card(run, data, wall_time_s, config_file)
+            config_file: str = "configs/pierguard-g32.toml", kind: str = "whole-map") -> dict:
+    """Copy the run's model into ``models`` (the package's by default) as the model of ``kind`` and write both
+    cards; return the card."""
+    info = card(run, data, wall_time_s, config_file, kind)
     model = (run / "model.onnx").read_bytes()
-    atomic_write(models / SHIPPED_MODEL, lambda handle: handle.write(model))
-    atomic_write_text(models / SHIPPED_CARD, json.dumps(info, indent=1, sort_keys=True))
-    atomic_write_text(models / "MODEL_CARD.md", markdown(info))
+    name, card_name = _names(kind)
+    atomic_write(models / name, lambda handle: handle.write(model))
+    atomic_write_text(models / card_name, json.dumps(info, indent=1, sort_keys=True))
+    atomic_write_text(models / ("MODEL_CARD.md" if kind == "whole-map" else f"MODEL_CARD-{kind}.md"), markdown(info))
     return info
 
 
@@ -158,10 +169,11 @@ def main() -> None:
     parser.add_argument("--wall-time", type=float, default=None, help="Wall time of the training command, seconds.")
     parser.add_argument("--models", type=Path, default=MODELS, help="Folder to install into (default: the package's).")
     parser.add_argument("--config", default="configs/pierguard-g32.toml", help="The training config, as the card cites it.")
+    parser.add_argument("--kind", choices=KINDS, default="whole-map", help="Which shipped model the run becomes.")
     args = parser.parse_args()
-    info = install(args.run, args.data, args.wall_time, args.models, args.config)
+    info = install(args.run, args.data, args.wall_time, args.models, args.config, args.kind)
     measured = info["calibration"]["test"] if info["calibration"] else info["metrics"][-1]
-    print(f"installed {SHIPPED_MODEL} ({info['epochs']} epochs, threshold {info['threshold']}, "
+    print(f"installed {info['model']} ({info['epochs']} epochs, threshold {info['threshold']}, "
           f"test connectivity {100 * measured['connectivity']:.1f} %)")
 
 

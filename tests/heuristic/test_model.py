@@ -82,3 +82,24 @@ def test_shipped_model_matches_its_card(monkeypatch):
     monkeypatch.setattr(runtime, "shipped_card", lambda kind="whole-map": {**card, "sha256": "0" * 64})
     with pytest.raises(ModelError, match="does not match its card"):
         shipped_model()
+
+
+def test_the_shipped_tile_model_matches_its_card_and_reads_maps_larger_than_a_tile():
+    from pierguard.heuristic.runtime import ShippedHeuristic, shipped_model
+    from pierguard.heuristic.tiles import TILE
+    from pierguard.problems.problem import Problem
+    from pierguard.world.grid import OccupancyGrid
+
+    card = shipped_card("tiles")
+    data = resources.files("pierguard.heuristic.models").joinpath(runtime.TILE_MODEL).read_bytes()
+    assert hashlib.sha256(data).hexdigest() == card["sha256"] and card["kind"] == "tiles"
+    assert all(f.endswith("_tiles") for f in card["data"]["spec"]["families"])
+    tiles, whole, both = shipped_model(kind="tiles"), shipped_model(), ShippedHeuristic()
+    hall = np.zeros((3 * TILE, 20, 12), bool)
+    hall[TILE:TILE + 2, :, :6] = True  # a wall to pass over
+    problem = Problem(OccupancyGrid(hall, 0.5), (2.0, 5.0, 3.0), (93.0, 5.0, 3.0), 0.5).validate()
+    assert np.array_equal(np.asarray(both(problem)), np.asarray(tiles.heuristic(problem)))
+    small = Problem(OccupancyGrid(hall[:TILE], 0.5), (2.0, 5.0, 3.0), (30.0, 5.0, 3.0), 0.5).validate()
+    assert np.array_equal(both(small), whole.whole_map(small))  # within one tile: the paper's network, whole
+    with pytest.raises(ModelError, match="no shipped model of kind"):
+        shipped_model(kind="nonsense")

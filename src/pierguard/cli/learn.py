@@ -24,7 +24,9 @@ def dataset_build(
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     dilation: Annotated[int, typer.Option(help="Label dilation in voxels.")] = ds.DEFAULT_DILATION,
     jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
-    families: Annotated[str, typer.Option(help=f"Comma-separated map families, from {', '.join(ds.FAMILY_BUILDERS)}.")]
+    families: Annotated[str, typer.Option(help=f"Comma-separated map families, from {', '.join(ds.FAMILY_BUILDERS)}; "
+                                               f"or tile families of large maps, from {', '.join(ds.TILE_SOURCES)} "
+                                               "(with --size 64).")]
     = ",".join(ds.FAMILIES),
     label_path: Annotated[str, typer.Option(help=f"Path a label dilates, from {', '.join(LABEL_PATHS)}.")] = "astar",
     ray: RayOpt = None,
