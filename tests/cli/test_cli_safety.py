@@ -42,7 +42,7 @@ def test_found_tracebacks_are_one_line_errors(monkeypatch, capsys, pier, plan_fi
     np.savez(tmp_path / "h.npz", a=np.zeros(3))
     line = one_line_error(*run(monkeypatch, capsys, "plan", pier, *points, "--planner", "pierguard",
                                "--heuristic", tmp_path / "h.npz")[::2])
-    assert "a heuristic is 'model', 'corridor', an .onnx model or an .npy volume" in line
+    assert "a heuristic is 'model', 'whole-map', 'corridor', an .onnx model or an .npy volume" in line
     line = one_line_error(*run(monkeypatch, capsys, "plan", pier, *points, "--target-cost", -5)[::2])
     assert line == "error: --target-cost must be a positive number of metres, got -5"
     line = one_line_error(*run(monkeypatch, capsys, "plan", pier, *points, "--planner", "rrt_star", "--heuristic", "corridor")[::2])

@@ -141,7 +141,7 @@ def plan(
     time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds; alone, the run lasts this long.")] = None,
     target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
     seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
-    heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region for neural_rrt_star and pierguard: 'model' (the shipped network, default), 'corridor' (dilated A* path), an .onnx model or an .npy volume.")] = None,
+    heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region for neural_rrt_star and pierguard: 'model' (the shipped network at the map's own resolution, default), 'whole-map' (the paper's network on the whole map), 'corridor' (dilated A* path), an .onnx model or an .npy volume.")] = None,
     postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
     voxel: VoxelOpt = False,
     clearance: ClearanceOpt = None,
