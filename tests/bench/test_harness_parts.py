@@ -327,3 +327,21 @@ print(before, (len(astar._search.signatures), len(kernels.fill_region.signatures
 """
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert done.stdout.split("\n")[-2] == "(0, 0) (1, 1)"
+
+
+def test_a_crash_inside_ompl_ends_that_run_not_the_suite(monkeypatch, tmp_path):
+    import os
+    import signal
+
+    from pierguard.bench import ompl, runner
+
+    problem = sample_problems(scenes.map1(1, shape=(16, 16, 8)), 1, 0)[0]
+    monkeypatch.setattr(ompl, "run_ompl", lambda *args: os.kill(os.getpid(), signal.SIGSEGV))
+    row = runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)
+    assert row["status"] == "crashed" and row["cost"] is None and row["initial_time_s"] is None
+    monkeypatch.setattr(ompl, "run_ompl", lambda *args: 1 / 0)
+    with pytest.raises(PierGuardError, match="ZeroDivisionError"):
+        runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)
+    monkeypatch.undo()
+    row = runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)
+    assert row["status"] == "solved" and row["path_valid"] is True  # a run that does not crash, through the child

@@ -173,3 +173,47 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
         "path_valid": bool(problem.checker.path_free(path)) if solved else None,
     }
     return row, np.array(trace, dtype=np.float64).reshape(-1, 4)
+
+
+def _child(pipe, args) -> None:
+    import faulthandler
+
+    faulthandler.disable()  # a crash is the parent's to record, not a dump on the terminal
+    try:
+        pipe.send(("done", run_ompl(*args)))
+    except BaseException as exc:  # noqa: BLE001  (sent to the parent, which raises it)
+        pipe.send(("raised", f"{type(exc).__name__}: {exc}"))
+    finally:
+        pipe.close()
+
+
+def run_ompl_isolated(problem: Problem, name: str, seed: int, budget: Budget, target: float) -> tuple[dict, np.ndarray]:
+    """:func:`run_ompl` in a forked child process, so that a crash inside OMPL's library (a segmentation fault seen
+    with AORRTC on a 10^8-voxel map) ends that run, recorded with status ``crashed``, not the whole suite.
+
+    Raises
+    ------
+    PierGuardError
+        When the run raised an error (as :func:`run_ompl` does).
+    """
+    import multiprocessing
+
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return run_ompl(problem, name, seed, budget, target)
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(target=_child, args=(send, (problem, name, seed, budget, target)), daemon=True)
+    child.start()
+    send.close()
+    try:
+        kind, value = receive.recv()
+    except EOFError:  # the child died without a word: a crash in the library
+        kind, value = "crashed", None
+    child.join()
+    if kind == "raised":
+        raise PierGuardError(value)
+    if kind == "done":
+        return value
+    fields = {"status": "crashed", "cost": None, **{column: None for column in RUN_COLUMNS}, "iterations": None,
+              "time_s": None, "heuristic_time_s": 0.0, "heuristic_ready_s": None, "path_valid": None}
+    return fields, np.zeros((0, 4))

@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pierguard.bench.ompl import is_ompl, run_ompl
+from pierguard.bench.ompl import is_ompl, run_ompl_isolated
 from pierguard.bench.reference import reference_method, reference_optimum
 from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
@@ -172,7 +172,7 @@ def run_traced(problem: Problem, planner: str | PlannerSpec, seed: int, budget: 
     target = (1.0 + eps) * reference
     problem.checker.blocked
     if isinstance(planner, str) and is_ompl(planner):
-        fields, trace = run_ompl(problem, planner, seed, budget, target)
+        fields, trace = run_ompl_isolated(problem, planner, seed, budget, target)
         row = {"problem": problem.name, "planner": planner, "seed": seed, **fields,
                "reference": reference, "eps": eps, "target": target}
         return row, trace
