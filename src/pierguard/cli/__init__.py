@@ -18,6 +18,7 @@ import sys
 import typer
 from typer.core import TyperGroup
 
+from pierguard.cli import help_cache
 from pierguard.errors import PierGuardError
 
 AREAS = ("maps", "plan", "learn", "bench", "inspect", "mission", "sim", "view")
@@ -118,11 +119,34 @@ CRASH = 3
 """Exit status of an internal error (0 success, 1 no path, 2 bad input, 130 interrupted)."""
 
 
+def _help(argv: list[str]) -> None:
+    """Print a command's help, from the help cache when it holds it (:mod:`pierguard.cli.help_cache`), and exit."""
+    import contextlib
+    import io
+
+    text = help_cache.read(argv)
+    if text is None:
+        buffer = io.StringIO()
+        code = 0
+        with contextlib.redirect_stdout(buffer):
+            try:
+                app(prog_name="pierguard")
+            except SystemExit as exc:
+                code = exc.code or 0
+        text = buffer.getvalue()
+        if code == 0:
+            help_cache.keep(argv, text)
+    sys.stdout.write(text)
+    sys.exit(0)
+
+
 def main() -> None:
     """Entry point: run the app and turn library errors into one-line messages."""
     from pierguard.cli.common import err, error, note_cache_state  # here, so that --help imports no planning code
 
     note_cache_state()
+    if help_cache.is_help(sys.argv[1:], INDEX):
+        _help(sys.argv[1:])
     try:
         app(prog_name="pierguard")
     except ModuleNotFoundError as exc:

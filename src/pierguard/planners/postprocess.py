@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import BSpline
 
 from pierguard.collision.safemap import SafeMap
 from pierguard.search.shortcut import path_length, shortcut
@@ -35,6 +34,8 @@ def _bspline(control: np.ndarray, samples: int) -> np.ndarray:
     k = min(3, n - 1)
     inner = np.linspace(0.0, 1.0, n - k + 1)[1:-1]
     knots = np.concatenate([np.zeros(k + 1), inner, np.ones(k + 1)])
+    from scipy.interpolate import BSpline  # here, not at the top: slow to import, and only this uses it
+
     return BSpline(knots, control, k)(np.linspace(0.0, 1.0, samples))
 
 

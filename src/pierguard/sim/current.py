@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from pierguard.sim.frames import enu_to_ned
 
@@ -53,6 +52,8 @@ class Current:
         kick = np.sqrt(1.0 - a * a)
         drive = kick * noise
         drive[0] = noise[0]
+        from scipy import signal  # here, not at the top: slow to import, and only this uses it
+
         gust = signal.lfilter([1.0], [1.0, -a], drive, axis=0)
         velocity = enu_to_ned(np.asarray(self.mean) + gust)
         rate = np.zeros_like(velocity)

@@ -23,7 +23,6 @@ import os
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from pierguard.errors import PierGuardError
 from pierguard.fileio import atomic_write_text
@@ -77,6 +76,8 @@ def report(results: list[dict], clearance: float) -> dict:
     """JSON-ready figures of a set of runs (see the module notes)."""
     n = len(results)
     contacts = sum(r["hull_contact"] is not None for r in results)
+    from scipy import stats  # here, not at the top: slow to import, and only this uses it
+
     low = 0.0 if contacts == 0 else float(stats.beta.ppf(0.025, contacts, n - contacts + 1))
     high = 1.0 if contacts == n else float(stats.beta.ppf(0.975, contacts + 1, n - contacts))
     clear = np.array([r["min_hull_clearance_m"] for r in results], dtype=float)
