@@ -339,8 +339,17 @@ def test_a_crash_inside_ompl_ends_that_run_not_the_suite(monkeypatch, tmp_path):
     monkeypatch.setattr(ompl, "run_ompl", lambda *args: os.kill(os.getpid(), signal.SIGSEGV))
     row = runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)
     assert row["status"] == "crashed" and row["cost"] is None and row["initial_time_s"] is None
-    monkeypatch.setattr(ompl, "run_ompl", lambda *args: 1 / 0)
-    with pytest.raises(PierGuardError, match="ZeroDivisionError"):
+    def out_of_memory(*args):
+        raise MemoryError("std::bad_alloc")
+
+    monkeypatch.setattr(ompl, "run_ompl", out_of_memory)
+    assert runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)["status"] == "crashed"
+
+    def refused(*args):
+        raise PierGuardError("unknown OMPL planner 'X'")
+
+    monkeypatch.setattr(ompl, "run_ompl", refused)
+    with pytest.raises(PierGuardError, match="unknown OMPL planner"):
         runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)
     monkeypatch.undo()
     row = runner.run_one(problem, "ompl:AORRTC", 0, Budget(max_time_s=0.5), 1.0, 0.01, tmp_path)

@@ -181,15 +181,18 @@ def _child(pipe, args) -> None:
     faulthandler.disable()  # a crash is the parent's to record, not a dump on the terminal
     try:
         pipe.send(("done", run_ompl(*args)))
-    except BaseException as exc:  # noqa: BLE001  (sent to the parent, which raises it)
-        pipe.send(("raised", f"{type(exc).__name__}: {exc}"))
+    except PierGuardError as exc:  # bad input: the parent raises it
+        pipe.send(("raised", str(exc)))
+    except BaseException as exc:  # noqa: BLE001  (OMPL failed inside: std::bad_alloc, a C++ exception)
+        pipe.send(("crashed", f"{type(exc).__name__}: {exc}"))
     finally:
         pipe.close()
 
 
 def run_ompl_isolated(problem: Problem, name: str, seed: int, budget: Budget, target: float) -> tuple[dict, np.ndarray]:
-    """:func:`run_ompl` in a forked child process, so that a crash inside OMPL's library (a segmentation fault seen
-    with AORRTC on a 10^8-voxel map) ends that run, recorded with status ``crashed``, not the whole suite.
+    """:func:`run_ompl` in a forked child process, so that a failure inside OMPL's library (a segmentation fault or a
+    ``std::bad_alloc``, both seen with AORRTC on a 10^8-voxel map) ends that run, recorded with status ``crashed``,
+    not the whole suite.
 
     Raises
     ------
