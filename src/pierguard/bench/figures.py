@@ -80,7 +80,7 @@ def write_figures(folder: str | os.PathLike) -> list[Path]:
 
         fig, ax = plt.subplots(figsize=(10, 5.5))
         colours = plt.get_cmap("tab20")
-        end = max(float(r["time_s"]) for r in runs)
+        end = max(float(r["time_s"]) for r in runs if r["time_s"] not in ("", "None"))  # crashed runs have none
         times = np.geomspace(1e-4, max(end, 2e-4), 200)
         for index, planner in enumerate(planners):
             curves = []
