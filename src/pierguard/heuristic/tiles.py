@@ -168,7 +168,6 @@ def tiled_volume(run, grid: int, blocked: np.ndarray, start: np.ndarray, goal: n
         None when the coarse map joins the end points by no route.
     """
     from pierguard.heuristic.encoding import encode
-    from pierguard.world.arrays import resample_nearest
 
     if tile % grid:
         raise ValueError(f"a tile of {tile} voxels is not a multiple of the network's {grid}")
@@ -183,15 +182,50 @@ def tiled_volume(run, grid: int, blocked: np.ndarray, start: np.ndarray, goal: n
     probability = np.concatenate([run(e1[b:b + BATCH], e2[b:b + BATCH])[:, 0] for b in range(0, len(e1), BATCH)])
     flats, weights = [], []
     for (lo, _, _), t, p in zip(windows, tiles, probability):
-        up = resample_nearest(p, (tile, tile, tile))
-        local = np.nonzero((up >= threshold) & ~t)  # outside the map is blocked in the tile: never kept
-        flats.append(np.ravel_multi_index(tuple(lo[a] + local[a] for a in range(3)), blocked.shape))
-        weights.append(up[local].astype(np.float32))
+        found_flat, found_weight = _tile_region(np.ascontiguousarray(p, np.float32), t, np.asarray(lo, np.int64),
+                                                np.array(blocked.shape, np.int64), np.float32(threshold))
+        flats.append(found_flat)
+        weights.append(found_weight)
     for end in (start, goal):
         flats.append(np.array([np.ravel_multi_index(tuple(end), blocked.shape)]))
         weights.append(np.array([threshold], np.float32))
     flat, weight = np.concatenate(flats), np.concatenate(weights)
-    order = np.lexsort((-weight, flat))  # by voxel, the largest weight first
+    order = np.argsort(flat, kind="stable")
     flat, weight = flat[order], weight[order]
-    first = np.concatenate([[True], flat[1:] != flat[:-1]])
-    return SparseVolume(tuple(blocked.shape), flat[first], weight[first], len(windows))
+    first = np.flatnonzero(np.concatenate([[True], flat[1:] != flat[:-1]]))
+    flat, weight = flat[first], np.maximum.reduceat(weight, first)  # a voxel in two tiles keeps the larger weight
+    return SparseVolume(tuple(blocked.shape), flat, weight, len(windows))
+
+
+@njit(cache=True, nogil=True)
+def _tile_region(probability, tile, lo, shape, threshold):
+    """Flat map indices (int64) and weights (float32) of the tile's free voxels whose network voxel (the block of
+    ``tile / g`` voxels holding it) has ``probability >= threshold``; voxels outside the map are blocked in ``tile``.
+
+    A network voxel below the threshold skips its whole block unread."""
+    g = probability.shape[0]
+    scale = tile.shape[0] // g
+    above = 0
+    for a in range(g):
+        for b in range(g):
+            for c in range(g):
+                if probability[a, b, c] >= threshold:
+                    above += 1
+    flat = np.empty(above * scale ** 3, np.int64)
+    weight = np.empty(above * scale ** 3, np.float32)
+    m = 0
+    for a in range(g):
+        for b in range(g):
+            for c in range(g):
+                p = probability[a, b, c]
+                if p < threshold:
+                    continue
+                for i in range(a * scale, a * scale + scale):
+                    for j in range(b * scale, b * scale + scale):
+                        row = ((lo[0] + i) * shape[1] + (lo[1] + j)) * shape[2] + lo[2]
+                        for k in range(c * scale, c * scale + scale):
+                            if not tile[i, j, k]:
+                                flat[m] = row + k
+                                weight[m] = p
+                                m += 1
+    return flat[:m], weight[:m]
