@@ -128,3 +128,12 @@ def test_a_mission_from_a_plan_result_is_checked_against_its_map():
     assert mission.name == "rrt_star_connect"
     with pytest.raises(PierGuardError, match="lies 0.500 m above the water surface"):
         Mission.from_result(result, grid.with_surface(6.0))
+
+
+def test_ros_yaml_quotes_a_frame_id_yaml_would_misread(tmp_path):
+    import dataclasses
+
+    for frame in ("yes", "123", "map: odom", "#frame"):
+        odd = dataclasses.replace(MISSION, frame_id=frame)
+        data = YAML(typ="safe").load(export(odd, "ros-yaml", tmp_path / "odd.yaml").read_text())
+        assert data["header"]["frame_id"] == frame and data["poses"][0]["header"]["frame_id"] == frame

@@ -112,7 +112,7 @@ def _top(version: bool = typer.Option(False, "--version", callback=_version, is_
 
 
 EXTRAS = {"torch": "train", "onnx": "train", "pymap3d": "io", "pymavlink": "io", "rosbags": "io", "trimesh": "io", "pyoctomap": "io",
-          "matplotlib": "viz", "ompl": "bench", "ray": "ray"}
+          "ruamel": "io", "matplotlib": "viz", "ompl": "bench", "ray": "ray"}
 """Optional dependencies and the extra that installs each."""
 
 CRASH = 3

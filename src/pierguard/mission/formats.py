@@ -293,15 +293,25 @@ def _stamp(seconds: float) -> tuple[int, int]:
 
 
 def to_ros_yaml(mission: Mission) -> str:
-    """The mission as a ``nav_msgs/Path`` message in YAML."""
-    frame = json.dumps(mission.frame_id)
-    lines = ["header:", "  stamp:", "    sec: 0", "    nanosec: 0", f"  frame_id: {frame}", "poses:"]
+    """The mission as a ``nav_msgs/Path`` message in YAML, written by ruamel.yaml (``io`` extra) in the layout
+    ``ros2 topic echo`` prints; floats keep their shortest exact form, and a frame id is quoted where YAML needs it."""
+    import io
+
+    from ruamel.yaml import YAML
+
+    poses = []
     for (x, y, z), (qx, qy, qz, qw), t in zip(mission.waypoints.tolist(), _quaternions(mission).tolist(), mission.times()):
         sec, nanosec = _stamp(t)
-        lines += ["- header:", "    stamp:", f"      sec: {sec}", f"      nanosec: {nanosec}", f"    frame_id: {frame}",
-                  "  pose:", "    position:", f"      x: {x!r}", f"      y: {y!r}", f"      z: {z!r}",
-                  "    orientation:", f"      x: {qx!r}", f"      y: {qy!r}", f"      z: {qz!r}", f"      w: {qw!r}"]
-    return "\n".join(lines) + "\n"
+        poses.append({"header": {"stamp": {"sec": sec, "nanosec": nanosec}, "frame_id": mission.frame_id},
+                      "pose": {"position": {"x": x, "y": y, "z": z},
+                               "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}})
+    message = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": mission.frame_id}, "poses": poses}
+    writer = YAML(typ="rt")
+    writer.default_flow_style = False
+    writer.indent(mapping=2, sequence=2, offset=0)
+    text = io.StringIO()
+    writer.dump(message, text)
+    return text.getvalue()
 
 
 def ros_path_message(mission: Mission, typestore):
