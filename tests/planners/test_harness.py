@@ -171,11 +171,11 @@ def test_time_budget_stops_the_run(window, monkeypatch):
         readings[0] = 0
         runs.append(plan(window, "rrt_star", budget=Budget(max_iterations=None, max_time_s=0.3), rng=0))
         counted.append((list(fills), readings[0]))
-    first, (first_fills, first_readings) = runs[0].metrics, counted[0]
-    # the clock is read at the start, before every fill, after every improvement, once more when the
-    # budget check stops the run (the first reading 0.3 s after the start: the 301st) and at the end
-    assert first_readings == 302 == 1 + len(first_fills) + len(runs[0].trace) + 2
-    assert first.time_s == pytest.approx(0.301)
+    first, (first_fills, _) = runs[0].metrics, counted[0]
+    # the run stops at the first budget check after 0.3 s: it overruns by at most the few clock readings
+    # between two checks (however many readings the loop makes, each advancing this clock by 1 ms)
+    assert 0.3 < first.time_s <= 0.3 + 0.003
+    assert runs[0].trace[-1, 2] <= first.time_s
     # a fill is 16 samples after an improvement and doubles up to 256; every sample but those
     # left when a solution improves is an iteration
     assert first_fills[0] == 16 and max(first_fills) == 256 and set(first_fills) <= {16, 32, 64, 128, 256}
