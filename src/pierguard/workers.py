@@ -60,10 +60,10 @@ def check_ray(address: str | None) -> str | None:
         import ray
     except ModuleNotFoundError:
         raise RayError("--ray needs Ray: pip install 'pierguard[ray]'") from None
-    if address not in ("local", "auto"):
-        _probe(address)
     if address != "local" and not ray.is_initialized():
-        _connect(ray, address)
+        _connect(ray, address)  # probes first
+    elif address not in ("local", "auto"):
+        _probe(address)
     return address
 
 
@@ -145,20 +145,20 @@ class Workers:
 
     def imap(self, function: Callable, items: Iterable) -> Iterator:
         """``function(item)`` for each item, in the items' order, each yielded as soon as it and those before it end."""
-        items = list(items)
-        if self._pool is None:
-            return map(function, items)
-        if self.ray is not None:
-            return _raised(self._pool.imap(function, items, chunksize=1))
-        return self._pool.map(function, items)
+        return self._results(function, list(items), ordered=True)
 
     def imap_unordered(self, function: Callable, items: Iterable) -> Iterator:
         """``function(item)`` for each item, yielded in the order they end."""
-        items = list(items)
+        return self._results(function, list(items), ordered=False)
+
+    def _results(self, function: Callable, items: list, ordered: bool) -> Iterator:
         if self._pool is None:
             return map(function, items)
         if self.ray is not None:
-            return _raised(self._pool.imap_unordered(function, items, chunksize=1))
+            run = self._pool.imap if ordered else self._pool.imap_unordered
+            return _raised(run(function, items, chunksize=1))
+        if ordered:
+            return self._pool.map(function, items)
         return (future.result() for future in as_completed([self._pool.submit(function, item) for item in items]))
 
 

@@ -17,7 +17,7 @@ from scipy import ndimage
 
 from pierguard.limits import check_memory
 from pierguard.world.inflation import BYTES_PER_VOXEL as INFLATION_KERNEL_BYTES
-from pierguard.world.inflation import inflate_exact
+from pierguard.world.inflation import inflate_cubes
 
 GRID_BYTES_PER_VOXEL = 2
 """Peak bytes a voxel costs while a map is built or read (the grid and one temporary)."""
@@ -315,21 +315,3 @@ def block_border(occupancy: np.ndarray, radius: float) -> None:
         occupancy[tuple(index)] = True
         index[axis] = slice(n - band, n)
         occupancy[tuple(index)] = True
-
-
-def inflate_cubes(occupancy: np.ndarray, radius: float) -> np.ndarray:
-    """Voxels whose cube lies within ``radius`` voxel edges of a blocked cube (see :meth:`OccupancyGrid.inflate`).
-
-    Computed by :func:`pierguard.world.inflation.inflate_exact` (separable, exact, 4 bytes a voxel).
-
-    Parameters
-    ----------
-    occupancy : ndarray of bool, shape (nx, ny, nz)
-    radius : float
-        Clearance in voxel edges, ``> 0``.
-
-    Returns
-    -------
-    ndarray of bool, shape (nx, ny, nz)
-    """
-    return inflate_exact(occupancy, radius)

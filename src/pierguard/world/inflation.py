@@ -26,8 +26,9 @@ BYTES_PER_VOXEL = 4
 """Peak bytes a voxel costs while inflating: the map, its clipped squared distances and the result."""
 
 
-def inflate_exact(occupancy: np.ndarray, radius: float) -> np.ndarray:
-    """Voxels whose closed cube lies less than ``radius`` voxel edges from a blocked voxel's cube.
+def inflate_cubes(occupancy: np.ndarray, radius: float) -> np.ndarray:
+    """Voxels whose closed cube lies less than ``radius`` voxel edges from a blocked voxel's cube
+    (the rule of :meth:`pierguard.world.grid.OccupancyGrid.inflate`).
 
     Parameters
     ----------

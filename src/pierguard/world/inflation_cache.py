@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.fileio import atomic_write
+from pierguard.world.grid import OccupancyGrid
 
 RULE_VERSION = 1
 """Version of the inflation rule (:meth:`pierguard.world.grid.OccupancyGrid.inflate`); entries of another are rebuilt."""
@@ -129,7 +130,7 @@ def _trim(folder: Path, keep: Path) -> None:
             entry.unlink(missing_ok=True)
 
 
-def inflate_cached(grid, radius: float):
+def inflate_cached(grid: OccupancyGrid, radius: float) -> tuple[OccupancyGrid, CacheLookup]:
     """``grid.inflate(radius)`` (:class:`~pierguard.world.grid.OccupancyGrid`), read from the cache when a valid entry exists.
 
     Returns
@@ -138,8 +139,6 @@ def inflate_cached(grid, radius: float):
     lookup : CacheLookup
         Where the entry lies and, when one was there but not used, why.
     """
-    from pierguard.world.grid import OccupancyGrid
-
     radius = float(radius)
     if radius == 0 or not np.isfinite(radius) or np.prod(grid.shape, dtype=np.float64) < MIN_VOXELS:
         return grid.inflate(radius), CacheLookup(None, None)
