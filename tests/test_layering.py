@@ -1,9 +1,9 @@
 """The package's layering, enforced: no module imports against the architecture guide's table.
 
 The table below is the allowed-import table of ``ARCHITECTURE.md`` as data (with the
-bottom tier ``errors``, ``fileio``, ``progress``, ``limits``, ``workers`` and
-``_numba_cache`` open to every package). Every module of the package is parsed with ``ast``; an import
-of another top-level part that its own part may not use fails the test and names it.
+bottom tier ``errors``, ``fileio``, ``progress``, ``limits``, ``workers``, ``registry`` and
+``_numba_cache`` open to every package; ``catalogue``, the listing of every registry, sits
+beside ``cli``). Every module of the package is parsed with ``ast``; an import of another top-level part that its own part may not use fails the test and names it.
 """
 
 import ast
@@ -12,13 +12,14 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pierguard"
-BOTTOM = {"errors", "fileio", "progress", "limits", "workers", "_numba_cache"}
+BOTTOM = {"errors", "fileio", "progress", "limits", "workers", "_numba_cache", "registry"}
 BELOW_BENCH = {"world", "collision", "search", "problems", "sampling", "planners", "heuristic", "inspection",
                "mission", "sim"}
 ALLOWED = {
     **{part: set() for part in ("errors", "fileio", "progress", "_numba_cache")},
     "limits": {"errors"},
     "workers": {"errors"},
+    "registry": {"errors"},
     "world": set(),
     "collision": {"world"},
     "search": {"world", "collision"},
@@ -31,7 +32,8 @@ ALLOWED = {
     "sim": {"mission", "inspection", "collision", "problems", "planners", "world"},
     "bench": BELOW_BENCH,
     "viz": BELOW_BENCH,
-    "cli": BELOW_BENCH | {"bench", "viz"},
+    "catalogue": BELOW_BENCH,
+    "cli": BELOW_BENCH | {"bench", "viz", "catalogue"},
     "__init__": {"world", "problems", "planners", "collision", "search", "sampling", "heuristic", "mission"},
     "__main__": {"cli"},
 }
