@@ -7,13 +7,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from pierguard.planners.postprocess import shortcut_path, smooth_path
+from pierguard.planners.postprocess import POSTPROCESS
 from pierguard.planners.registry import MODEL_FREE, PlannerSpec, build, resolve
 from pierguard.planners.result import Budget, PlanResult, Status
 from pierguard.planners.strategies import CostModel
 from pierguard.problems.problem import Problem
 
-POSTPROCESS = ("none", "shortcut", "smooth")
+__all__ = ["POSTPROCESS", "plan"]
 
 
 def plan(
@@ -50,9 +50,9 @@ def plan(
         With a heuristic function: sample the region from the first fill after this
         many samples, waiting for it if need be (the run is then fixed by ``rng``);
         by default as soon as it is ready.
-    postprocess : {"none", "shortcut", "smooth"}
-        Applied to the solution after the method's own refinement; ``smooth``
-        shortcuts first. The paper's metrics always describe the tree's solution.
+    postprocess : str
+        A name of :data:`~pierguard.planners.postprocess.POSTPROCESS`, applied to the solution after the method's
+        own refinement; ``smooth`` shortcuts first. The paper's metrics always describe the tree's solution.
     step, k_nearest, cost
         Passed to the tree strategy.
     progress : callable, optional
@@ -63,8 +63,7 @@ def plan(
     PlanResult
         ``path`` is re-checked exactly; a path that fails the check is never returned.
     """
-    if postprocess not in POSTPROCESS:
-        raise ValueError(f"postprocess must be one of {', '.join(POSTPROCESS)}, got {postprocess!r}")
+    finishing = POSTPROCESS.get(postprocess)
     result = build(planner, problem, heuristic, step=step, k_nearest=k_nearest, cost=cost,
                    switch_after=switch_after).solve(problem, budget, rng, progress)
     if not result.solved:
@@ -77,10 +76,7 @@ def plan(
         refined = refine(checker, path)
         notes.append("refined by the dynamic window" if refined is not path else "dynamic window failed; tree path kept")
         path = refined
-    if postprocess in ("shortcut", "smooth"):
-        path = shortcut_path(checker, path)
-    if postprocess == "smooth":
-        path = smooth_path(checker, path)
+    path = finishing.apply(checker, path)
     if not checker.path_free(path):
         return dataclasses.replace(result, status=Status.NO_SOLUTION, path=np.empty((0, 3)), cost=np.inf,
                                    message="the solution failed the exact re-check and was withheld")

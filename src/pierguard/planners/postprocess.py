@@ -8,15 +8,19 @@
   BRRT*-DWA (Ayalew et al. 2024).
 
 Each returns the input path unchanged when it cannot produce a collision-free one.
+:data:`POSTPROCESS` names the steps :func:`pierguard.planners.api.plan` applies after a
+method's own refinement.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from pierguard.collision.safemap import SafeMap
+from pierguard.registry import Registry
 from pierguard.search.shortcut import path_length, shortcut
 
 
@@ -139,3 +143,28 @@ def dwa_refine(checker: SafeMap, path: np.ndarray, vehicle: Vehicle = Vehicle(),
         speed = v[best]
         track.append(position.copy())
     return path
+
+
+@dataclass(frozen=True)
+class PostprocessSpec:
+    """A named post-processing step: ``apply(checker, path) -> path`` (k, 3) metres, free or the path itself."""
+
+    name: str
+    description: str
+    apply: Callable[[SafeMap, np.ndarray], np.ndarray]
+
+
+def _unchanged(checker: SafeMap, path: np.ndarray) -> np.ndarray:
+    return path
+
+
+def _shortcut_then_smooth(checker: SafeMap, path: np.ndarray) -> np.ndarray:
+    return smooth_path(checker, shortcut_path(checker, path))
+
+
+POSTPROCESS: Registry[PostprocessSpec] = Registry("post-processing", (
+    PostprocessSpec("none", "the solution as the planner returns it", _unchanged),
+    PostprocessSpec("shortcut", "greedy string pulling: never longer", shortcut_path),
+    PostprocessSpec("smooth", "shortcut, then a clamped cubic B-spline densified until free", _shortcut_then_smooth),
+))
+"""The post-processing steps by name (``pierguard plan --postprocess``)."""

@@ -16,6 +16,7 @@ import numpy as np
 from pierguard.planners.postprocess import dwa_refine
 from pierguard.planners.strategies import BiRRTStar, CostModel, RRTStar, TreePlanner
 from pierguard.problems.problem import Problem
+from pierguard.registry import ChainedRegistry, Registry
 from pierguard.sampling import (
     CylinderSampler,
     DeferredSampler,
@@ -126,9 +127,7 @@ def _local(problem: Problem) -> Sampler:
     return _informed(problem, GuildSampler(problem))
 
 
-PLANNERS: dict[str, PlannerSpec] = {
-    spec.name: spec
-    for spec in (
+PLANNERS: Registry[PlannerSpec] = Registry("planner", (
         PlannerSpec("rrt_star", "RRT*: uniform sampling, one tree, no pruning",
                     "Karaman & Frazzoli, IJRR 2011", RRTStar, lambda p, h: UniformSampler(p), prune=False),
         PlannerSpec("informed_rrt_star", "Informed RRT*: prolate-hyperspheroid sampling and pruning after the first solution",
@@ -153,8 +152,7 @@ PLANNERS: dict[str, PlannerSpec] = {
                     "Wang et al., PierGuard; Gammell et al. 2018; Scalise et al. 2023; Chen et al. 2024; "
                     "Geraerts & Overmars 2007", BiRRTStar,
                     _local_region, reconstruct=True, tighten=TIGHTEN, needs_heuristic=True, waiting=_local),
-    )
-}
+))
 """The nine planners, in the column order of the paper's Table I.
 
 ``pierguard`` is the paper's Alg. 1-4 with four published devices added: once a
@@ -170,9 +168,7 @@ subsets take the region's share. ``benchmarks/RESULTS.md`` measures the :data:`V
 each with devices switched off, on the benchmark problems.
 """
 
-VARIANTS: dict[str, PlannerSpec] = {
-    spec.name: spec
-    for spec in (
+VARIANTS: Registry[PlannerSpec] = Registry("planner", (
         PlannerSpec("pierguard_paper", "PierGuard exactly as the paper's Alg. 1-4: two trees sampling the heuristic "
                     "region (mu uniform over the map), branch and bound", "Wang et al., PierGuard",
                     BiRRTStar, _region, needs_heuristic=True, heuristic_source="whole-map"),
@@ -207,13 +203,12 @@ VARIANTS: dict[str, PlannerSpec] = {
                     "throughout (what pierguard samples while its region is computed and after its handover)", "Gammell et al. 2018; "
                     "Scalise et al. 2023; Chen et al. 2024; Geraerts & Overmars 2007", BiRRTStar,
                     lambda p, h: _local(p), reconstruct=True, tighten=TIGHTEN),
-    )
-}
+))
 """Named recipes outside Table I: PierGuard with each of its devices switched off, guided by the A* corridor
 instead of the network, or with no region at all."""
 
-ALL_PLANNERS: dict[str, PlannerSpec] = {**PLANNERS, **VARIANTS}
-"""Every named recipe: the nine of Table I, then the variants."""
+ALL_PLANNERS: Registry[PlannerSpec] = ChainedRegistry("planner", PLANNERS, VARIANTS)
+"""Every named recipe: the nine of Table I, then the variants (a new recipe registered here joins the variants)."""
 
 MODEL_FREE = "pierguard_unguided"
 """The recipe to plan with when no heuristic model is wanted or usable (the default of
@@ -229,9 +224,7 @@ def resolve(planner: str | PlannerSpec) -> PlannerSpec:
     """The spec of a registered name, or ``planner`` itself when it already is one."""
     if isinstance(planner, PlannerSpec):
         return planner
-    if planner not in ALL_PLANNERS:
-        raise KeyError(f"unknown planner {planner!r}; known: {', '.join(ALL_PLANNERS)}")
-    return ALL_PLANNERS[planner]
+    return ALL_PLANNERS.get(planner)
 
 
 def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | Callable[[], np.ndarray] | None = None,
@@ -246,8 +239,8 @@ def build(planner: str | PlannerSpec, problem: Problem, heuristic: np.ndarray | 
 
     Raises
     ------
-    KeyError
-        For an unknown name.
+    pierguard.registry.UnknownNameError
+        For an unknown name (a ``PierGuardError`` and a ``KeyError``).
     ValueError
         When a region-based planner gets no heuristic, or a bad one.
     """
