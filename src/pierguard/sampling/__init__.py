@@ -1,19 +1,14 @@
 """Samplers behind one contract (uniform, informed, cylinder, GuILD beacons, heuristic region), their
-combinators (mixture, handover, informed intersection) and a deferred sampler for regions computed during a run."""
+combinators (mixture, handover, informed intersection), a deferred sampler for regions computed during a run,
+and their registry (:data:`SAMPLERS`)."""
 
-from pierguard.sampling.samplers import (
-    CylinderSampler,
-    DeferredSampler,
-    GuildSampler,
-    HandoverSampler,
-    InformedSampler,
-    MixtureSampler,
-    RegionSampler,
-    Sampler,
-    UniformSampler,
-)
+from pierguard.sampling.base import Sampler
+from pierguard.sampling.combinators import DeferredSampler, HandoverSampler, MixtureSampler
+from pierguard.sampling.leaves import CylinderSampler, GuildSampler, InformedSampler, RegionSampler, UniformSampler
+from pierguard.sampling.registry import SAMPLERS, SamplerSpec
 
 __all__ = [
+    "SAMPLERS",
     "CylinderSampler",
     "DeferredSampler",
     "GuildSampler",
@@ -22,5 +17,6 @@ __all__ = [
     "MixtureSampler",
     "RegionSampler",
     "Sampler",
+    "SamplerSpec",
     "UniformSampler",
 ]
