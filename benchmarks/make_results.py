@@ -1,28 +1,35 @@
-"""Assemble ``benchmarks/RESULTS.md`` from finished benchmark folders.
+"""Write the generated suite sections of ``benchmarks/RESULTS.md`` from finished benchmark folders.
 
     python benchmarks/make_results.py --paper results/paper --scalability results/scalability \\
-        --generalisation results/generalisation --movingai results/movingai --ablation runs/ablation \\
-        --notes benchmarks/results-notes.md
+        --generalisation results/generalisation --movingai results/movingai --ablation runs/ablation
 
-``--movingai`` is optional: that suite needs a map that is downloaded, not shipped.
-Copies the figures into ``benchmarks/figures/`` and writes the tables, the target
-checks, the commands, the machine and the date. The notes file holds the reading of
-the figures, kept by hand.
+Every option is optional: a suite named is rewritten from its folder, a suite not named keeps
+the section the page already holds. The hand-kept sections above the marker line (the reading
+guide, the targets, the maps of real size, inspection and simulation) are left as they are;
+everything below the marker is written here, one section per suite, each opened by a comment
+naming the suite. A section holds the command that reproduces it and the session it ran in
+(date, source version, library versions); then, for Table I, the paper's table with one row per
+planner and both maps side by side, and for the others the median time to 1 % of the reference
+optimum (for Table III also the mean optimal iteration), one row per map and one column per
+planner. Cells are copied as the folders print them. The folders keep the full tables
+(``table1.md``, ``times.md``, ``ratios.md``, ``references.json``); the paper suite's figures
+are copied into ``benchmarks/figures/``.
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import os
-import platform
 import shutil
 from pathlib import Path
 
 from pierguard.fileio import atomic_write_text
 
 HERE = Path(__file__).parent
+RESULTS = HERE / "RESULTS.md"
+MARKER = "<!-- Everything below is written by benchmarks/make_results.py; edit the suites' folders, not these lines. -->"
+SUITE_TAG = "<!-- make_results: {} -->"
+ORDER = ("paper", "scalability", "generalisation", "movingai", "ablation")
 COMMANDS = {
     "paper": "pierguard bench benchmarks/suites/paper.toml --out results/paper --jobs 1",
     "scalability": "pierguard bench benchmarks/suites/scalability.toml --out results/scalability --jobs 1",
@@ -30,13 +37,13 @@ COMMANDS = {
     "movingai": "pierguard bench benchmarks/suites/movingai.toml --out results/movingai --jobs 1",
     "ablation": "pierguard ablation --data data/ds30k --config configs/ablation.toml --out runs/ablation --problems 10 --seeds 5",
 }
-
-
-def _machine() -> str:
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
-    memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
-    return f"{cpu}, {os.cpu_count()} cores, {memory:.0f} GiB, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+TITLES = {
+    "paper": "Table I: the two representative maps",
+    "scalability": "Table III: scalability",
+    "generalisation": "Generalisation: pier structure families, seen in training and held out",
+    "movingai": "Generalisation: crops of a public Moving AI map, held out",
+    "ablation": "Table II: loss ablation",
+}
 
 
 def _sessions(folder: Path) -> str:
@@ -47,35 +54,62 @@ def _sessions(folder: Path) -> str:
                      f"ompl {s['versions'].get('ompl', 'not installed')}" for s in held)
 
 
-def _references(folder: Path) -> list[str]:
-    held = json.loads((folder / "references.json").read_text(encoding="utf-8"))
-    lines = ["| Problem | Straight line (m) | Reference optimum (m) | Detour | How | Computed |", "|---|---|---|---|---|---|"]
-    for name, ref in sorted(held.items()):
-        lines.append(f"| {name} | {ref['straight_line']:.3f} | {ref['cost']:.3f} | {100 * (ref['cost'] / ref['straight_line'] - 1):.2f} % "
-                     f"| {ref['method']} ({ref['seconds']:.0f} s) | {ref['computed_at']} |")
+def _read(path: Path) -> str:
+    return path.read_text(encoding="utf-8").strip()
+
+
+def _rows(markdown: str) -> tuple[list[str], list[list[str]]]:
+    """The header and body rows of the first Markdown table in ``markdown``."""
+    lines = [line for line in markdown.splitlines() if line.startswith("|")]
+    cells = [[c.strip() for c in line.strip().strip("|").split("|")] for line in lines]
+    if len(cells) < 2:
+        return [], []
+    return cells[0], [row for row in cells[2:] if len(row) == len(cells[0])]
+
+
+def pivot(markdown: str, value: str) -> list[str]:
+    """One row per map, one column per method, each cell the column ``value`` of the long table.
+
+    The cells are copied as the long table prints them, so the figures are the measured ones;
+    a method without a row for a map gets a dash.
+    """
+    header, body = _rows(markdown)
+    if not body or value not in header:
+        return []
+    at_map, at_method, at_value = header.index("Map"), header.index("Method"), header.index(value)
+    maps = list(dict.fromkeys(row[at_map] for row in body))
+    methods = list(dict.fromkeys(row[at_method] for row in body))
+    cell = {(row[at_map], row[at_method]): row[at_value] for row in body}
+    lines = ["| Map | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
+    lines += [f"| {m} | " + " | ".join(cell.get((m, meth), "–") for meth in methods) + " |" for m in maps]
     return lines
 
 
-def _shipped_families() -> list[str]:
-    """The map families the shipped model was trained on, from its card (old cards: the default families)."""
-    from pierguard.heuristic.dataset import FAMILIES
-    from pierguard.heuristic.runtime import shipped_card
+def by_method(markdown: str) -> list[str]:
+    """The paper's long table (one row per map and method) as one row per method, each map's columns side by side."""
+    header, body = _rows(markdown)
+    if not body:
+        return []
+    at_map, at_method = header.index("Map"), header.index("Method")
+    metrics = [h for i, h in enumerate(header) if i not in (at_map, at_method)]
+    maps = list(dict.fromkeys(row[at_map] for row in body))
+    methods = list(dict.fromkeys(row[at_method] for row in body))
+    cell = {(row[at_map], row[at_method]): [c for i, c in enumerate(row) if i not in (at_map, at_method)] for row in body}
+    blank = ["–"] * len(metrics)
+    lines = ["| Method | " + " | ".join(f"{m}: {h}" for m in maps for h in metrics) + " |",
+             "|---" * (1 + len(maps) * len(metrics)) + "|"]
+    lines += [f"| {meth} | " + " | ".join(c for m in maps for c in cell.get((m, meth), blank)) + " |" for meth in methods]
+    return lines
 
-    return list(shipped_card().get("data", {}).get("spec", {}).get("families", FAMILIES))
 
-
-def _trained_families() -> str:
-    return ", ".join(f"`{f}`" for f in _shipped_families()) + " maps (64^3 at 0.5 m)"
-
-
-def _suite_families() -> str:
-    """Which of the generalisation suite's families the shipped model saw in training."""
-    trained = set(_shipped_families())
-    structures = ("sheet_wall", "pile_bents", "fender_rows")
-    seen = [f"`{f}`" for f in structures if f in trained]
-    held = [f"`{f}`" for f in structures if f not in trained] + ["`demo_scan` (the demo pier imported from its scan)"]
-    return (f"of the families below it saw {' and '.join(seen) or 'none'} and never saw {' and '.join(held)}; "
-            "`random_boxes` (random boxes at 20 %, on 1 m voxels) lies between two of its families.")
+def colliding(markdown: str) -> str:
+    """The methods whose returned paths failed the exact check, as one sentence."""
+    header, body = _rows(markdown)
+    if "colliding" not in header:
+        return ""
+    at = header.index("colliding")
+    hits = [f"{row[0]} {row[1]} {row[at]}" for row in body if not row[at].startswith("0/")]
+    return "Returned paths that fail PierGuard's exact check: " + ("; ".join(hits) if hits else "none") + "."
 
 
 def _figures(folder: Path, prefix: str) -> list[str]:
@@ -89,67 +123,57 @@ def _figures(folder: Path, prefix: str) -> list[str]:
     return lines
 
 
-def _read(path: Path) -> str:
-    return path.read_text(encoding="utf-8").strip()
+def _suite(name: str, folder: Path) -> list[str]:
+    """A bench suite's section: command, session, its tables in compact form."""
+    table = folder / ("scalability.md" if name == "scalability" else "table1.md")
+    times = _read(folder / "times.md")
+    lines = [f"`{COMMANDS[name]}` ({_sessions(folder)})", ""]
+    if name == "movingai":
+        lines[0] = "`python benchmarks/movingai_crops.py A1.3dmap --out benchmarks/suites/maps/movingai`, then " + lines[0]
+    if name == "paper":
+        lines += ["Optimal: within 1 % of the reference optimum; means over the runs that reached each metric.", "",
+                  *by_method(_read(table)), ""]
+    elif name == "scalability":
+        lines += ["Mean optimal iteration (over the runs that reached 1 % of the reference):", "",
+                  *pivot(_read(table), "Optimal Iteration"), ""]
+    lines += ["Median time to 1 % of the reference, seconds (all runs; inference included):", "",
+              *pivot(times, "Time to optimal (s)"), "", colliding(times), ""]
+    if name == "paper":
+        lines += [" ".join(_figures(folder, "paper")), ""]
+    return lines
 
 
-def _tables(folder: Path, table: str) -> list[str]:
-    """A suite's paper table, reference optima, times and ratios, as the lines of its section."""
-    return [
-        _read(folder / table), "",
-        "### Reference optima", "", *_references(folder), "",
-        "### Time to first solution and to the optimum, OMPL side by side", "", _read(folder / "times.md"), "",
-        "### Ratios to PierGuard and the targets", "", _read(folder / "ratios.md"), "",
-    ]
+def section(name: str, folder: Path) -> str:
+    """The text of one generated section, its tag line first."""
+    body = [f"`{COMMANDS[name]}`", "", _read(folder / "ablation.md"), ""] if name == "ablation" else _suite(name, folder)
+    return "\n".join([SUITE_TAG.format(name), f"## {TITLES[name]}", "", *body]).strip() + "\n"
 
 
-def _movingai(folder: Path | None) -> list[str]:
-    """The Moving AI suite's section, or a line saying it was not run."""
-    head = ["## Generalisation: crops of a public Moving AI map, held out", ""]
-    if folder is None:
-        return [*head, "Not run for this page (its map is downloaded, not shipped; see `benchmarks/suites/movingai.toml`).", ""]
-    return [
-        *head, "`python benchmarks/movingai_crops.py A1.3dmap --out benchmarks/suites/maps/movingai`, then "
-        f"`{COMMANDS['movingai']}` ({_sessions(folder)})", "",
-        "Two 64³ crops of the Warframe map `A1.3dmap` (Moving AI 3-D benchmarks), 1 m voxels, a point robot; "
-        "the shipped model never saw such a map. One table per crop.", "",
-        *_tables(folder, "table1.md"),
-    ]
+def split(page: str) -> tuple[str, dict[str, str]]:
+    """The hand-kept head of the page (through the marker) and its generated sections by suite."""
+    if MARKER not in page:
+        raise SystemExit(f"{RESULTS} has no marker line; add it where the generated sections start: {MARKER}")
+    head, tail = page.split(MARKER, 1)
+    sections: dict[str, str] = {}
+    for chunk in tail.split("<!-- make_results: ")[1:]:
+        name, _, text = chunk.partition(" -->")
+        sections[name] = SUITE_TAG.format(name) + text.rstrip() + "\n"
+    return head + MARKER + "\n", sections
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--paper", type=Path, required=True)
-    parser.add_argument("--scalability", type=Path, required=True)
-    parser.add_argument("--generalisation", type=Path, required=True)
-    parser.add_argument("--movingai", type=Path, help="the Moving AI suite's folder (optional)")
-    parser.add_argument("--ablation", type=Path, required=True)
-    parser.add_argument("--notes", type=Path, required=True)
+    for name in ORDER:
+        parser.add_argument(f"--{name}", type=Path, help=f"the {name} suite's folder (its section kept if not given)")
     args = parser.parse_args()
-    today = datetime.date.today().isoformat()
-    parts = [
-        "# Benchmark results", "",
-        f"One full run on {_machine()}, {today}. Regenerate this page with "
-        "`python benchmarks/make_results.py --paper results/paper --scalability results/scalability "
-        "--generalisation results/generalisation --movingai results/movingai --ablation runs/ablation "
-        "--notes benchmarks/results-notes.md` after the commands below.", "",
-        _read(args.notes), "",
-        "## Table I: the two representative maps", "", f"`{COMMANDS['paper']}` ({_sessions(args.paper)})", "",
-        *_tables(args.paper, "table1.md"),
-        "### Figures", "", *_figures(args.paper, "paper"), "",
-        "## Table III: scalability", "", f"`{COMMANDS['scalability']}` ({_sessions(args.scalability)})", "",
-        *_tables(args.scalability, "scalability.md"),
-        "## Generalisation: pier structure families, seen in training and held out", "",
-        f"`{COMMANDS['generalisation']}` ({_sessions(args.generalisation)})", "",
-        f"The shipped model was trained on {_trained_families()}; {_suite_families()} One table per family "
-        "(the suite entry), then the times with OMPL side by side.", "",
-        *_tables(args.generalisation, "table1.md"),
-        *_movingai(args.movingai),
-        "## Table II: loss ablation", "", f"`{COMMANDS['ablation']}`", "",
-        _read(args.ablation / "ablation.md"), "",
-    ]
-    atomic_write_text(HERE / "RESULTS.md", "\n".join(parts) + "\n")
-    print(f"wrote {HERE / 'RESULTS.md'}")
+    head, sections = split(RESULTS.read_text(encoding="utf-8"))
+    for name in ORDER:
+        folder = getattr(args, name)
+        if folder is not None:
+            sections[name] = section(name, folder)
+    body = "\n".join(sections[name] for name in ORDER if name in sections)
+    atomic_write_text(RESULTS, head + "\n" + body)
+    print(f"wrote {RESULTS}")
 
 
 if __name__ == "__main__":
