@@ -152,7 +152,7 @@ def test_every_live_node_costs_its_parent_plus_the_edge(name, iterations, hard_p
 
 def test_k_nearest_keeps_the_nearest_in_stable_order():
     """The near set's k-nearest cut equals a stable sort by distance, ties kept in near-set order."""
-    from pierguard.planners.core import _keep_nearest
+    from pierguard.planners.extend import _keep_nearest
 
     rng = np.random.default_rng(4)
     for _ in range(300):
