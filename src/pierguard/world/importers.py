@@ -51,9 +51,8 @@ import numpy as np
 from scipy import ndimage
 
 from pierguard.errors import MapFormatError
-from pierguard.world.formats import map_format
+from pierguard.world.formats import MapSource, find_format
 from pierguard.world.grid import OccupancyGrid, check_grid_size
-from pierguard.world.io import load_map
 from pierguard.world.pointclouds import load_trimesh, read_points
 from pierguard.world.rasterise import rasterise_triangles
 
@@ -190,15 +189,17 @@ def _mesh_defects(mesh) -> str:
     return ""
 
 
-def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *, water: WaterModel = WaterModel(),
-              max_memory_mb: float | None = None, warn: Callable[[str], None] | None = None) -> OccupancyGrid:
+def mesh_grid(path: str | os.PathLike | MapSource, resolution: float, clearance: float, *,
+              water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
+              warn: Callable[[str], None] | None = None) -> OccupancyGrid:
     """Voxelise a mesh file: filled when watertight, its surface otherwise (see the module notes)."""
     import trimesh
 
-    path = Path(path)
+    source = MapSource.of(path)
+    path = source.path
     _check_resolution(resolution)
     _check_clearance(clearance)
-    mesh = load_trimesh(path)
+    mesh = load_trimesh(source)
     if isinstance(mesh, trimesh.Scene):
         mesh = mesh.to_geometry() if hasattr(mesh, "to_geometry") else mesh.dump(concatenate=True)
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
@@ -216,6 +217,10 @@ def mesh_grid(path: str | os.PathLike, resolution: float, clearance: float, *, w
     if not defects:
         occupancy = ndimage.binary_fill_holes(occupancy)
     return _finish(occupancy, origin, resolution, clearance, water, box, {"source": path.name, "filled": not defects}, warn)
+
+
+_OCTOMAP_READ = {".bt": "readBinary", ".ot": "read"}
+"""The OcTree method that reads each OctoMap file."""
 
 
 @contextlib.contextmanager
@@ -244,8 +249,8 @@ def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *
     _check_resolution(resolution)
     _check_clearance(clearance)
     tree = pyoctomap.OcTree(0.1)
-    with _quiet_stderr():
-        loaded = tree.readBinary(str(path)) if path.suffix.lower() == ".bt" else tree.read(str(path))
+    with _quiet_stderr():  # pyoctomap reads the file itself: the one read
+        loaded = getattr(tree, _OCTOMAP_READ.get(path.suffix.lower(), "read"))(str(path))
     if loaded is False or loaded is None:
         raise MapFormatError(f"{path}: not a readable OctoMap {path.suffix} file")
     if not isinstance(loaded, bool):
@@ -272,10 +277,33 @@ def octomap_grid(path: str | os.PathLike, resolution: float, clearance: float, *
     return _finish(grid, origin, resolution, clearance, water, box, {"source": path.name, "unknown": unknown}, warn)
 
 
+def read_mesh(source: MapSource, resolution: float, clearance: float, *, water: WaterModel = WaterModel(),
+              max_memory_mb: float | None = None, warn: Callable[[str], None] | None = None, **_) -> OccupancyGrid:
+    """The mesh importers' reader (:func:`mesh_grid`)."""
+    return mesh_grid(source, resolution, clearance, water=water, max_memory_mb=max_memory_mb, warn=warn)
+
+
+def read_cloud(source: MapSource, resolution: float, clearance: float, *, min_points: int = 1,
+               water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
+               warn: Callable[[str], None] | None = None, **_) -> OccupancyGrid:
+    """The point-cloud importers' reader: the importer's points (:func:`read_points`) binned (:func:`bin_points`)."""
+    return bin_points(read_points(source), resolution, clearance, min_points=min_points, water=water,
+                      max_memory_mb=max_memory_mb, metadata={"source": source.path.name, "min_points": min_points},
+                      warn=warn)
+
+
+def read_octomap(source: MapSource, resolution: float, clearance: float, *, unknown: str = "occupied",
+                 water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
+                 warn: Callable[[str], None] | None = None, **_) -> OccupancyGrid:
+    """The OctoMap importer's reader (:func:`octomap_grid`)."""
+    return octomap_grid(source.path, resolution, clearance, unknown=unknown, water=water, max_memory_mb=max_memory_mb,
+                        warn=warn)
+
+
 def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, min_points: int = 1,
                unknown: str = "occupied", water: WaterModel = WaterModel(), max_memory_mb: float | None = None,
                warn: Callable[[str], None] | None = None) -> OccupancyGrid:
-    """Any registered format (:data:`pierguard.world.formats.MAP_FORMATS`) as an occupancy grid.
+    """Any registered format (:data:`pierguard.world.formats.MAP_FORMATS`) as an occupancy grid, the file read once.
 
     A voxel map loads as it is; scans are voxelised at ``resolution`` with the water model.
 
@@ -297,19 +325,6 @@ def import_map(path: str | os.PathLike, resolution: float, clearance: float, *, 
     warn : callable, optional
         Receives one-line warnings (a mesh kept as a surface, a seabed fill reaching high).
     """
-    path = Path(path)
-    if path.is_dir():
-        raise MapFormatError(f"{path}: is a folder, not a map file")
-    if not path.is_file():
-        raise MapFormatError(f"file not found: {path}")
-    kind = map_format(path).kind
-    if kind == "map":
-        return load_map(path)
-    if kind == "octomap":
-        return octomap_grid(path, resolution, clearance, unknown=unknown, water=water, max_memory_mb=max_memory_mb,
-                            warn=warn)
-    if kind == "mesh" or (kind == "mesh or cloud" and len(getattr(load_trimesh(path), "faces", ())) > 0):
-        return mesh_grid(path, resolution, clearance, water=water, max_memory_mb=max_memory_mb, warn=warn)
-    points = read_points(path)
-    return bin_points(points, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,
-                      metadata={"source": path.name, "min_points": min_points}, warn=warn)
+    source = MapSource(path)
+    return find_format(source).read(source, resolution=resolution, clearance=clearance, min_points=min_points,
+                                    unknown=unknown, water=water, max_memory_mb=max_memory_mb, warn=warn)

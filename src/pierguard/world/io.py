@@ -15,6 +15,7 @@ It is always read with ``allow_pickle=False``.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import zipfile
@@ -24,9 +25,8 @@ import numpy as np
 
 from pierguard.errors import MapFormatError
 from pierguard.fileio import atomic_write
-from pierguard.world.formats import map_format
+from pierguard.world.formats import MapSource, find_format, map_format
 from pierguard.world.grid import OccupancyGrid, check_grid_size
-from pierguard.world.movingai import read_3dmap
 
 FORMAT_NAME = "pierguard-grid"
 FORMAT_VERSION = 1
@@ -71,15 +71,16 @@ def load_grid(path: str | os.PathLike) -> OccupancyGrid:
         When the file is missing, truncated, holds objects (pickle), or its arrays
         have the wrong dtype or shape.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise MapFormatError(f"{path}: is a folder, not a map file")
-    if not path.is_file():
-        raise MapFormatError(f"map file not found: {path}")
-    if not zipfile.is_zipfile(path):
+    return read_npz(MapSource(path, "map file not found"))
+
+
+def read_npz(source: MapSource, **_) -> OccupancyGrid:
+    """The map in ``source``'s bytes (the ``npz`` importer; see :func:`load_grid`)."""
+    path = source.path
+    if not zipfile.is_zipfile(io.BytesIO(source.data)):
         raise MapFormatError(f"{path}: truncated or not an .npz archive")
     try:
-        with np.load(path, allow_pickle=False) as archive:
+        with np.load(io.BytesIO(source.data), allow_pickle=False) as archive:
             missing = {"occupancy_bits", "shape", "meta_json"} - set(archive.files)
             if missing:
                 raise MapFormatError(f"{path}: not a PierGuard map (missing {', '.join(sorted(missing))})")
@@ -123,13 +124,13 @@ def _decode(path: Path, bits: np.ndarray, shape: np.ndarray, meta_bytes: np.ndar
 
 
 def load_map(path: str | os.PathLike) -> OccupancyGrid:
-    """Load a voxel map by its extension (a ``map`` kind of :data:`pierguard.world.formats.MAP_FORMATS`).
+    """Load a voxel map by its importer (a ``map`` kind of :data:`pierguard.world.formats.MAP_FORMATS`).
 
     Raises
     ------
     MapFormatError
         For a missing file, an extension that is not a voxel map or malformed content.
     """
-    path = Path(path)
-    suffix = map_format(path, ("map",)).suffix
-    return load_grid(path) if suffix == ".npz" else read_3dmap(path)
+    map_format(path, ("map",))  # a scan's suffix is refused before the file is read
+    source = MapSource(path, "map file not found")
+    return find_format(source, ("map",)).read(source)

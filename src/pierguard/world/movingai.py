@@ -20,16 +20,17 @@ import numpy as np
 
 from pierguard.errors import MapFormatError
 from pierguard.fileio import atomic_write
+from pierguard.world.formats import MapSource
 from pierguard.world.grid import OccupancyGrid, check_grid_size
 
 
-def read_3dmap(path: str | os.PathLike) -> OccupancyGrid:
+def read_3dmap(path: str | os.PathLike | MapSource, **_) -> OccupancyGrid:
     """Read a Moving AI ``.3dmap`` file.
 
     Parameters
     ----------
-    path : path-like
-        The map file.
+    path : path-like or MapSource
+        The map file (the ``3dmap`` importer reads a :class:`~pierguard.world.formats.MapSource`).
 
     Returns
     -------
@@ -41,13 +42,9 @@ def read_3dmap(path: str | os.PathLike) -> OccupancyGrid:
     MapFormatError
         On a missing file, a bad header, a malformed line or a voxel out of range.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise MapFormatError(f"{path}: is a folder, not a map file")
-    if not path.is_file():
-        raise MapFormatError(f"map file not found: {path}")
-    data = path.read_bytes()
-    header, _, body = data.partition(b"\n")
+    source = path if isinstance(path, MapSource) else MapSource(path, "map file not found")
+    path = source.path
+    header, _, body = source.data.partition(b"\n")
     fields = header.split()
     if len(fields) != 4 or fields[0] != b"voxel":
         raise MapFormatError(f"{path}: first line must be 'voxel W H D', got {header[:60]!r}")

@@ -2,22 +2,25 @@
 
 PCD files are read here (fields ``x y z`` of any layout); XYZ and CSV as numbers, the
 first three columns (a CSV header row is skipped); PLY through trimesh. A cloud with
-NaN or infinite coordinates, or none at all, is refused.
+NaN or infinite coordinates, or none at all, is refused. Each parser is the ``points``
+of a cloud importer (:data:`pierguard.world.formats.MAP_FORMATS`) and reads the bytes
+its :class:`~pierguard.world.formats.MapSource` holds.
 """
 
 from __future__ import annotations
 
+import io
 import os
-from pathlib import Path
 
 import numpy as np
 
 from pierguard.errors import MapFormatError
-from pierguard.world.formats import described
+from pierguard.world.formats import MapSource, find_format
 
 
-def _read_pcd(path: Path) -> np.ndarray:
-    data = path.read_bytes()
+def pcd_points(source: MapSource) -> np.ndarray:
+    """The points of a PCD file (ASCII or uncompressed binary)."""
+    path, data = source.path, source.data
     header: dict[str, list[str]] = {}
     offset = 0
     while True:
@@ -55,8 +58,9 @@ def _read_pcd(path: Path) -> np.ndarray:
     return np.column_stack([table[a][:, 0].astype(np.float64) for a in "xyz"])
 
 
-def _read_table(path: Path, delimiter: str | None) -> np.ndarray:
-    lines = path.read_text(encoding="utf-8").splitlines()
+def _table(source: MapSource, delimiter: str | None) -> np.ndarray:
+    path = source.path
+    lines = source.data.decode("utf-8").splitlines()
     if lines and delimiter == ",":
         try:
             [float(v) for v in lines[0].split(",")[:3]]
@@ -73,34 +77,44 @@ def _read_table(path: Path, delimiter: str | None) -> np.ndarray:
     return table[:, :3]
 
 
-def read_points(path: str | os.PathLike) -> np.ndarray:
-    """Points (n, 3) of a point-cloud file; see the module notes."""
-    path = Path(path)
-    suffix = path.suffix.lower()
+def xyz_points(source: MapSource) -> np.ndarray:
+    """The first three columns of a whitespace-separated table."""
+    return _table(source, None)
+
+
+def csv_points(source: MapSource) -> np.ndarray:
+    """The first three columns of a comma-separated table, its header row skipped."""
+    return _table(source, ",")
+
+
+def ply_points(source: MapSource) -> np.ndarray:
+    """The vertices of a PLY file."""
+    return np.asarray(load_trimesh(source).vertices, dtype=np.float64)
+
+
+def read_points(path: str | os.PathLike | MapSource) -> np.ndarray:
+    """Points (n, 3) of a point-cloud file, by its cloud importer; see the module notes."""
+    source = MapSource.of(path)
     try:
-        if suffix == ".pcd":
-            points = _read_pcd(path)
-        elif suffix in (".xyz", ".csv"):
-            points = _read_table(path, "," if suffix == ".csv" else None)
-        elif suffix == ".ply":
-            points = np.asarray(load_trimesh(path).vertices, dtype=np.float64)
-        else:
-            raise MapFormatError(f"{path}: not a point cloud ({described(('cloud', 'mesh or cloud'))})")
+        points = find_format(source, ("cloud",)).read_points(source)
     except (UnicodeDecodeError, OSError) as exc:
-        raise MapFormatError(f"{path}: unreadable point cloud ({exc})") from None
+        raise MapFormatError(f"{source.path}: unreadable point cloud ({exc})") from None
     if len(points) == 0:
-        raise MapFormatError(f"{path}: the point cloud is empty")
+        raise MapFormatError(f"{source.path}: the point cloud is empty")
     bad = int(np.count_nonzero(~np.isfinite(points).all(axis=1)))
     if bad:
-        raise MapFormatError(f"{path}: {bad} points have NaN or infinite coordinates")
+        raise MapFormatError(f"{source.path}: {bad} points have NaN or infinite coordinates")
     return points
 
 
-def load_trimesh(path: Path):
-    """The trimesh object of a mesh or PLY file; a one-line error for an unreadable one."""
+def load_trimesh(path: str | os.PathLike | MapSource):
+    """The trimesh object of a mesh or PLY file, from the bytes its source holds; a one-line error for an unreadable
+    one."""
     import trimesh
 
+    source = MapSource.of(path)
+    path = source.path
     try:
-        return trimesh.load(path)
+        return trimesh.load(io.BytesIO(source.data), file_type=source.suffix.lstrip("."))
     except Exception as exc:  # trimesh raises many kinds for a bad file
         raise MapFormatError(f"{path}: not a readable {path.suffix.lstrip('.').upper()} file ({str(exc)[:100]})") from None
