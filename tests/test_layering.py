@@ -3,7 +3,8 @@
 The table below is the allowed-import table of ``ARCHITECTURE.md`` as data (with the
 bottom tier ``errors``, ``fileio``, ``progress``, ``limits``, ``workers``, ``registry`` and
 ``_numba_cache`` open to every package; ``catalogue``, the listing of every registry, sits
-beside ``cli``). Every module of the package is parsed with ``ast``; an import of another top-level part that its own part may not use fails the test and names it.
+beside ``cli``). Every module of the package is parsed with ``ast``; an import of another
+top-level part that its own part may not use fails the test and names it.
 """
 
 import ast

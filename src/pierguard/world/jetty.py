@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pierguard.world.canvas import _Canvas
 from pierguard.world.grid import OccupancyGrid
-from pierguard.world.scenes import _Canvas
 
 MARGIN = 4.0
 """m of water beyond the deck on every side."""
