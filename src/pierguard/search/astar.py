@@ -18,37 +18,17 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-SQRT2 = np.sqrt(2.0)
-SQRT3 = np.sqrt(3.0)
+from pierguard.search.moves import MOVE_COSTS, MOVE_MASKS, MOVES, SQRT2, SQRT3, flat_offsets, free_box, grid_ends
+from pierguard.search.open_list import pop, push, uindex
 
+__all__ = ["COUNTERS", "MOVES", "MOVE_COSTS", "MOVE_MASKS", "AStarResult", "SearchArrays", "astar", "flat_offsets",
+           "free_box", "grid_ends"]
 
-def _moves() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The 26 moves, their costs and the bit masks of their bounding boxes.
-
-    Bit ``(di + 1) * 9 + (dj + 1) * 3 + (dk + 1)`` stands for neighbour ``(di, dj, dk)``.
-    """
-    deltas, costs, masks = [], [], []
-    for di in (-1, 0, 1):
-        for dj in (-1, 0, 1):
-            for dk in (-1, 0, 1):
-                if di == dj == dk == 0:
-                    continue
-                mask = 0
-                for a in sorted({0, di}):
-                    for b in sorted({0, dj}):
-                        for c in sorted({0, dk}):
-                            mask |= 1 << ((a + 1) * 9 + (b + 1) * 3 + (c + 1))
-                deltas.append((di, dj, dk))
-                costs.append(np.sqrt(abs(di) + abs(dj) + abs(dk)))
-                masks.append(mask)
-    return np.array(deltas, np.int64), np.array(costs, np.float64), np.array(masks, np.int64)
-
-
-MOVES, MOVE_COSTS, MOVE_MASKS = _moves()
 KEEP_VOXELS = 1 << 23
 OPEN_ROWS = 1 << 16
 """Rows of a thread's open list when it is first made."""
@@ -65,18 +45,7 @@ def _octile(i, j, k, gi, gj, gk):
     return SQRT3 * lo + SQRT2 * (mid - lo) + (hi - mid)
 
 
-@njit(cache=True, inline="always")
-def _before(f1, h1, n1, f2, h2, n2):
-    if f1 != f2:
-        return f1 < f2
-    if h1 != h2:
-        return h1 < h2
-    return n1 < n2
-
-
-_u = np.uint64
-"""Index cast: numba drops its negative-index wraparound on unsigned indices. Used only
-where the index is known to be non-negative."""
+_u = uindex
 
 _CLOSED = np.uint8(1)
 _SEEN = np.uint8(2)
@@ -85,100 +54,137 @@ _NO_MOVE = 31
 _WIDTH = 0.0625
 _PER_WIDTH = 1.0 / _WIDTH
 _RING = 1 << int(np.ceil(np.log2(2 * SQRT3 * _PER_WIDTH + 2)))
-_FOUND, _EXHAUSTED, _FULL = 0, 1, 2
+_FOUND, _EXHAUSTED, _FULL, _RUNNING = 0, 1, 2, 3
+
+COUNTERS = np.dtype([
+    ("open", np.int64),  # entries on the heap (the current bucket)
+    ("expansions", np.int64),  # voxels closed
+    ("pool_used", np.int64),  # rows of the pool handed out
+    ("bucket", np.int64),  # the current bucket, counted from ``base``
+    ("touched", np.int64),  # voxels listed in ``touched``
+], align=True)
+"""The running counts of a resumable search (one record, kept between calls)."""
+
+
+class SearchArrays(NamedTuple):
+    """The arrays one search reads and writes (see :func:`_search`).
+
+    Attributes
+    ----------
+    state : ndarray of uint8, shape (nx * ny * nz,)
+        ``_CLOSED`` and ``_SEEN`` bits and the move that reached each voxel.
+    g : ndarray of float64, shape (nx * ny * nz,)
+        Cost from the start (meaningful where ``_SEEN`` is set).
+    heap, pool : ndarray of float64, shape (rows, 3)
+        The current bucket's binary heap and the later buckets' rows, ``(f, h, node)``.
+    links : ndarray of int64, shape (rows,)
+        Next pool row of the same bucket, -1 at the end.
+    heads, sizes : ndarray of int64, shape (_RING,)
+        First pool row (-1 when empty) and row count of each ring slot.
+    touched : ndarray of int64, shape (rows,)
+        Flat voxels the search marked.
+    """
+
+    state: np.ndarray
+    g: np.ndarray
+    heap: np.ndarray
+    pool: np.ndarray
+    links: np.ndarray
+    heads: np.ndarray
+    sizes: np.ndarray
+    touched: np.ndarray
 
 
 @njit(cache=True, inline="always")
-def _shift(heap, dst, src):
-    """Copy heap slot ``src`` into slot ``dst``."""
-    d, s = _u(dst), _u(src)
-    heap[d, 0], heap[d, 1], heap[d, 2] = heap[s, 0], heap[s, 1], heap[s, 2]
+def _next_bucket(arrays, bucket):
+    """Move the live entries of the next non-empty ring bucket onto the empty heap.
+
+    Returns ``(status, count, bucket)``: ``_RUNNING`` with the heap's new count and
+    bucket, or ``_EXHAUSTED`` (no bucket left) or ``_FULL`` (the heap too small).
+    """
+    state, g, heap, pool, links, heads, sizes, touched = arrays
+    ring = _RING - 1
+    step = 1
+    while step < _RING and heads[_u((bucket + step) & ring)] < 0:
+        step += 1
+    if step == _RING:
+        return _EXHAUSTED, 0, bucket
+    su = _u((bucket + step) & ring)
+    if sizes[su] + 26 > heap.shape[0]:
+        return _FULL, 0, bucket
+    bucket += step
+    count = 0
+    e = heads[su]
+    while e >= 0:
+        row = _u(e)
+        f, h, nb = pool[row, 0], pool[row, 1], np.int64(pool[row, 2])
+        v = _u(nb)
+        if not state[v] & _CLOSED and g[v] + h == f:
+            push(heap, count, f, h, nb)
+            count += 1
+        e = links[row]
+    heads[su] = -1
+    sizes[su] = 0
+    return _RUNNING, count, bucket
 
 
 @njit(cache=True, inline="always")
-def _push(heap, count, f, h, node):
-    """Insert entry ``(f, h, node)`` into the binary heap of ``count`` entries."""
-    i = count
-    while i > 0:
-        up = (i - 1) >> 1
-        row = _u(up)
-        if not _before(f, h, node, heap[row, 0], heap[row, 1], heap[row, 2]):
-            break
-        _shift(heap, i, up)
-        i = up
-    row = _u(i)
-    heap[row, 0], heap[row, 1], heap[row, 2] = f, h, node
+def _expand(blocked, arrays, shape, steps, node, goal, base, bucket, count, used, marked):
+    """Relax the 26 moves out of ``node``; return the new ``(count, used, marked)``.
 
-
-@njit(cache=True, inline="always")
-def _sift_down(heap, count, f, h, node):
-    """Place entry ``(f, h, node)`` from the root down a binary heap of ``count`` entries."""
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= count:
-            break
-        left, right = _u(child), _u(child + 1)
-        if child + 1 < count and _before(
-            heap[right, 0], heap[right, 1], heap[right, 2], heap[left, 0], heap[left, 1], heap[left, 2]
-        ):
-            child += 1
-        row = _u(child)
-        if not _before(heap[row, 0], heap[row, 1], heap[row, 2], f, h, node):
-            break
-        _shift(heap, i, child)
-        i = child
-    row = _u(i)
-    heap[row, 0], heap[row, 1], heap[row, 2] = f, h, node
-
-
-@njit(cache=True)
-def flat_offsets(sx, sy):
-    """Flat index steps of a C-ordered grid with strides ``sx``, ``sy``, 1: ``(offsets, box)``, the 26 moves
-    (int64 (26,), in :data:`MOVES` order) and the 27 voxels of the 3x3x3 box (int64 (27,), bit order of
-    :data:`MOVE_MASKS`)."""
-    offsets = np.empty(26, np.int64)
-    for m in range(26):
-        offsets[m] = MOVES[m, 0] * sx + MOVES[m, 1] * sy + MOVES[m, 2]
-    box = np.empty(27, np.int64)
-    for a in range(3):
-        for b in range(3):
-            for c in range(3):
-                box[a * 9 + b * 3 + c] = (a - 1) * sx + (b - 1) * sy + (c - 1)
-    return offsets, box
-
-
-@njit(cache=True, inline="always")
-def free_box(blocked, node, i, j, k, shape, box):
-    """Bit ``(a + 1) * 9 + (b + 1) * 3 + (c + 1)`` set where voxel ``(i + a, j + b, k + c)``
-    is inside the grid and free."""
+    Flat arguments: inlined into the search loop, whose running counts stay scalars.
+    """
+    state, g, heap, pool, links, heads, sizes, touched = arrays
+    offsets, box = steps
     nx, ny, nz = shape
-    free = 0
-    if 0 < i < nx - 1 and 0 < j < ny - 1 and 0 < k < nz - 1:
-        for b in range(27):
-            free |= np.int64(blocked[_u(node + box[b])] ^ 1) << b
-        return free
-    for a in range(3):
-        if 0 <= i + a - 1 < nx:
-            for b in range(3):
-                if 0 <= j + b - 1 < ny:
-                    for c in range(3):
-                        if 0 <= k + c - 1 < nz:
-                            bit = a * 9 + b * 3 + c
-                            free |= np.int64(blocked[_u(node + box[bit])] ^ 1) << bit
-    return free
+    sx, sy = ny * nz, nz
+    ni, nj, nk = node // sx, (node // sy) % ny, node % nz
+    free = free_box(blocked, node, ni, nj, nk, shape, box)
+    gn = g[_u(node)]
+    for m in range(26):
+        mu = _u(m)
+        if free & MOVE_MASKS[mu] != MOVE_MASKS[mu]:
+            continue
+        nb = node + offsets[mu]
+        v = _u(nb)
+        seen = state[v]
+        if seen & _CLOSED:
+            continue
+        cand = gn + MOVE_COSTS[mu]
+        if seen & _SEEN:
+            if cand >= g[v]:
+                continue
+        else:
+            touched[_u(marked)] = nb
+            marked += 1
+        state[v] = _SEEN | (m << _MOVE_SHIFT)
+        g[v] = cand
+        h = _octile(ni + MOVES[mu, 0], nj + MOVES[mu, 1], nk + MOVES[mu, 2], goal[0], goal[1], goal[2])
+        f = cand + h
+        later = np.int64((f - base) * _PER_WIDTH) - bucket
+        if later <= 0:
+            push(heap, count, f, h, nb)
+            count += 1
+        else:
+            row, su = _u(used), _u((bucket + later) & (_RING - 1))
+            pool[row, 0], pool[row, 1], pool[row, 2] = f, h, nb
+            links[row] = heads[su]
+            heads[su] = used
+            sizes[su] += 1
+            used += 1
+    return count, used, marked
 
 
 @njit(cache=True, nogil=True)
-def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, touched, counters):
+def _search(blocked, shape, t, base, arrays, counters):
     """Resumable A* from the voxel on the heap to voxel ``t``, over a grid flattened in C order.
 
-    ``blocked`` (uint8, 0 or 1) is the map. ``state`` holds per voxel the ``_CLOSED``
-    and ``_SEEN`` bits and, above ``_MOVE_SHIFT``, the index of the move that reached
-    it (``_NO_MOVE`` for the start); it is zero where the search has not been, and
-    every voxel the search marks is listed in ``touched``, so the caller can clear
-    exactly those. ``g`` is meaningful only where ``_SEEN`` is set, so it needs no
-    initialisation.
+    ``blocked`` (uint8, 0 or 1) is the map; ``arrays`` a :class:`SearchArrays`.
+    ``state`` holds per voxel the ``_CLOSED`` and ``_SEEN`` bits and, above
+    ``_MOVE_SHIFT``, the index of the move that reached it (``_NO_MOVE`` for the
+    start); it is zero where the search has not been, and every voxel the search
+    marks is listed in ``touched``, so the caller can clear exactly those. ``g`` is
+    meaningful only where ``_SEEN`` is set, so it needs no initialisation.
 
     The open list is a ring of ``_RING`` buckets of ``f`` (bucket ``b`` holds
     ``base + b * _WIDTH <= f < base + (b + 1) * _WIDTH``). The current bucket is the
@@ -189,55 +195,25 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
     (lazy deletion): a voxel's live entry (``f == g + h``) orders before its stale
     ones, so a stale one surfaces after the voxel is closed and is dropped, or is
     dropped as its bucket becomes current; the expansion order is that of one
-    heap over all live entries. ``counters = [heap_count, expansions,
-    pool_used, bucket, touched_count]``. Returns ``_FOUND``, ``_EXHAUSTED`` or
-    ``_FULL``; after the last, grow ``heap``, ``pool`` and ``touched`` and call again.
+    heap over all live entries. ``counters`` is an array of one :data:`COUNTERS`
+    record. Returns ``_FOUND``, ``_EXHAUSTED`` or ``_FULL``; after the last, grow
+    ``heap``, ``pool`` and ``touched`` and call again.
     """
-    moves, costs, masks = MOVES, MOVE_COSTS, MOVE_MASKS
+    state, g, heap, pool, links, heads, sizes, touched = arrays
     nx, ny, nz = shape
-    sx = ny * nz
-    sy = nz
-    offsets, box = flat_offsets(sx, sy)
-    cap = heap.shape[0]
-    pool_cap = pool.shape[0]
-    touched_cap = touched.shape[0]
-    ring = _RING - 1
-    gi, gj, gk = t // sx, (t // sy) % ny, t % nz
-    count, expansions, used, bucket, marked = counters[0], counters[1], counters[2], counters[3], counters[4]
-    status = _EXHAUSTED
-    while True:
+    steps = flat_offsets(ny * nz, nz)
+    goal = (t // (ny * nz), (t // nz) % ny, t % nz)
+    c = counters[0]
+    count, expansions, used, bucket, marked = c.open, c.expansions, c.pool_used, c.bucket, c.touched
+    status = _RUNNING
+    while status == _RUNNING:
         if count == 0:
-            step = 1
-            while step < _RING and heads[_u((bucket + step) & ring)] < 0:
-                step += 1
-            if step == _RING:
-                status = _EXHAUSTED
-                break
-            su = _u((bucket + step) & ring)
-            if sizes[su] + 26 > cap:
-                status = _FULL
-                break
-            bucket += step
-            e = heads[su]
-            while e >= 0:
-                row = _u(e)
-                f, h, nb = pool[row, 0], pool[row, 1], np.int64(pool[row, 2])
-                v = _u(nb)
-                if not state[v] & _CLOSED and g[v] + h == f:
-                    _push(heap, count, f, h, nb)
-                    count += 1
-                e = links[row]
-            heads[su] = -1
-            sizes[su] = 0
+            status, count, bucket = _next_bucket(arrays, bucket)
             continue
-        if count + 26 > cap or used + 26 > pool_cap or marked + 26 > touched_cap:
+        if count + 26 > heap.shape[0] or used + 26 > pool.shape[0] or marked + 26 > touched.shape[0]:
             status = _FULL
             break
-        node = np.int64(heap[0, 2])
-        count -= 1
-        if count > 0:
-            last = _u(count)
-            _sift_down(heap, count, heap[last, 0], heap[last, 1], heap[last, 2])
+        node, count = pop(heap, count)
         here = _u(node)
         if state[here] & _CLOSED:
             continue
@@ -246,43 +222,8 @@ def _search(blocked, state, shape, t, g, base, heap, pool, links, heads, sizes, 
         if node == t:
             status = _FOUND
             break
-        ni = node // sx
-        nj = (node // sy) % ny
-        nk = node % nz
-        free = free_box(blocked, node, ni, nj, nk, shape, box)
-        gn = g[here]
-        for m in range(26):
-            mu = _u(m)
-            if free & masks[mu] != masks[mu]:
-                continue
-            nb = node + offsets[mu]
-            v = _u(nb)
-            seen = state[v]
-            if seen & _CLOSED:
-                continue
-            cand = gn + costs[mu]
-            if seen & _SEEN:
-                if cand >= g[v]:
-                    continue
-            else:
-                touched[_u(marked)] = nb
-                marked += 1
-            state[v] = _SEEN | (m << _MOVE_SHIFT)
-            g[v] = cand
-            h = _octile(ni + moves[mu, 0], nj + moves[mu, 1], nk + moves[mu, 2], gi, gj, gk)
-            f = cand + h
-            later = np.int64((f - base) * _PER_WIDTH) - bucket
-            if later <= 0:
-                _push(heap, count, f, h, nb)
-                count += 1
-            else:
-                row, su = _u(used), _u((bucket + later) & ring)
-                pool[row, 0], pool[row, 1], pool[row, 2] = f, h, nb
-                links[row] = heads[su]
-                heads[su] = used
-                sizes[su] += 1
-                used += 1
-    counters[0], counters[1], counters[2], counters[3], counters[4] = count, expansions, used, bucket, marked
+        count, used, marked = _expand(blocked, arrays, shape, steps, node, goal, base, bucket, count, used, marked)
+    c.open, c.expansions, c.pool_used, c.bucket, c.touched = count, expansions, used, bucket, marked
     return status
 
 
@@ -384,24 +325,6 @@ def _open_list(capacity: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     return np.empty((capacity, 3)), np.empty((capacity, 3)), np.empty(capacity, np.int64), np.empty(capacity, np.int64)
 
 
-def grid_ends(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
-    """``blocked`` as a C-ordered bool array and ``[start, goal]`` as voxel index tuples.
-
-    Raises
-    ------
-    ValueError
-        If ``start`` or ``goal`` is outside the grid or blocked.
-    """
-    blocked = np.ascontiguousarray(blocked, dtype=bool)
-    ends = []
-    for label, point in (("start", start), ("goal", goal)):
-        p = tuple(int(v) for v in np.asarray(point, dtype=np.int64).reshape(3))
-        if not all(0 <= v < n for v, n in zip(p, blocked.shape)) or blocked[p]:
-            raise ValueError(f"{label} voxel {p} is outside the grid or blocked")
-        ends.append(p)
-    return blocked, ends
-
-
 def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capacity: int | None = None) -> AStarResult:
     """Shortest 26-connected voxel path without corner cutting.
 
@@ -437,7 +360,8 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
         _WORKSPACE.open_list = _open_list(OPEN_ROWS)
     heap, pool, links, touched = _WORKSPACE.open_list if keep else _open_list(max(32, int(heap_capacity)))
     state, g, kept = _grid_arrays(shape)
-    counters = np.array([1, 0, 0, 0, 1], np.int64)
+    counters = np.zeros(1, COUNTERS)
+    counters[0]["open"], counters[0]["touched"] = 1, 1
     try:
         sx, sy = shape[1] * shape[2], shape[2]
         s_flat, t_flat = (i * sx + j * sy + k for i, j, k in ends)
@@ -449,19 +373,18 @@ def astar(blocked: np.ndarray, start: np.ndarray, goal: np.ndarray, *, heap_capa
         touched[0] = s_flat
         cells = blocked.reshape(-1).view(np.uint8)
         while True:
-            status = _search(cells, state, shape, t_flat, g, h0, heap, pool, links, heads, sizes, touched, counters)
+            arrays = SearchArrays(state, g, heap, pool, links, heads, sizes, touched)
+            status = _search(cells, shape, t_flat, h0, arrays, counters)
             if status != _FULL:
                 break
-            heap = np.concatenate([heap, np.empty_like(heap)])
-            pool, links = np.concatenate([pool, np.empty_like(pool)]), np.concatenate([links, np.empty_like(links)])
-            touched = np.concatenate([touched, np.empty_like(touched)])
+            heap, pool, links, touched = (np.concatenate([a, np.empty_like(a)]) for a in (heap, pool, links, touched))
             if keep:
                 _WORKSPACE.open_list = (heap, pool, links, touched)
-        expansions = int(counters[1])
+        expansions = int(counters[0]["expansions"])
         if status == _EXHAUSTED:
             return AStarResult(False, float("inf"), np.empty((0, 3), np.int64), expansions)
         return AStarResult(True, float(g[t_flat]), _trace(state, shape, t_flat), expansions)
     finally:
         if kept:
-            _clear(state, touched, counters[4])
+            _clear(state, touched, counters[0]["touched"])
             _WORKSPACE.shape, _WORKSPACE.grid = shape, (state, g)

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from pierguard.collision.traversal import record_capacity, segment_free, walk
-from pierguard.search.astar import MOVE_MASKS, flat_offsets, free_box, grid_ends
+from pierguard.search.moves import MOVE_MASKS, flat_offsets, free_box, grid_ends
 
 _SEEN = np.uint8(1)
 _CLOSED = np.uint8(2)
