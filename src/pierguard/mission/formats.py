@@ -70,6 +70,7 @@ from pierguard.mission.ardusub import (
 )
 from pierguard.mission.mission import Mission, MissionError
 from pierguard.mission.plan_io import path_csv
+from pierguard.registry import Registry
 
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_FRAME_GLOBAL = 0
@@ -380,7 +381,7 @@ def _text(render: Callable[[Mission], str]) -> Callable[[Mission, Path], Path]:
     return lambda mission, destination: atomic_write_text(destination, render(mission))
 
 
-EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
+EXPORTERS: Registry[Exporter] = Registry("exporter", (
     Exporter("csv", "x,y,z waypoints in map metres (with heading, tilt and captures for inspections)", (".csv",),
              _text(to_csv)),
     Exporter("json", "waypoints, times and geodetic points", (".json",), _text(to_json)),
@@ -391,16 +392,16 @@ EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
              ardusub=True),
     Exporter("ros-yaml", "nav_msgs/Path as YAML", (".yaml", ".yml"), _text(to_ros_yaml)),
     Exporter("rosbag", "ROS 2 bag folder", ("",), write_rosbag),
-)}
-"""The exporter registry: name -> :class:`Exporter`, listed by ``pierguard export --help``."""
+))
+"""The exporter registry: name -> :class:`Exporter`, listed by ``pierguard export --help`` and ``pierguard list``."""
 FORMATS = tuple(EXPORTERS)
 
 
 def export(mission: Mission, fmt: str, destination: str | os.PathLike) -> Path:
     """Write ``mission`` as ``fmt`` (a name of :data:`EXPORTERS`) to ``destination`` atomically."""
-    exporter = EXPORTERS.get(fmt)
+    exporter = EXPORTERS.get(fmt, None)
     if exporter is None:
-        raise MissionError(f"unknown format {fmt!r}; choose one of {', '.join(FORMATS)}")
+        raise MissionError(f"unknown format {fmt!r}; choose one of {', '.join(EXPORTERS)}")
     suffix = Path(destination).suffix.lower()
     if suffix not in exporter.suffixes:
         wanted = " or ".join(s or "a folder name without one" for s in exporter.suffixes)
