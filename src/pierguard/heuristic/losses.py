@@ -32,8 +32,7 @@ import torch
 import torch.nn.functional as F
 from scipy import ndimage
 
-LOSS_KINDS = ("bce", "path", "haus", "total")
-"""The names of :data:`LOSSES`, in the ablation's order."""
+from pierguard.registry import Registry
 
 
 @dataclass(frozen=True)
@@ -46,8 +45,8 @@ class LossConfig:
     alpha2: float = 0.1
 
     def __post_init__(self) -> None:
-        if self.kind not in LOSS_KINDS:
-            raise ValueError(f"loss kind must be one of {', '.join(LOSS_KINDS)}, got {self.kind!r}")
+        if self.kind not in LOSSES:
+            raise ValueError(f"loss kind must be one of {', '.join(LOSSES)}, got {self.kind!r}")
 
 
 def path_weights(distance: torch.Tensor, lam: float) -> torch.Tensor:
@@ -88,15 +87,31 @@ def total_loss(z: torch.Tensor, y: torch.Tensor, distance: torch.Tensor, config:
     return config.alpha1 * path_loss(z, y, distance, config.lam) + config.alpha2 * hausdorff_loss(z, y, distance)
 
 
-LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor, torch.Tensor, LossConfig], torch.Tensor]] = {
-    "bce": lambda z, y, distance, config: bce_loss(z, y),
-    "path": lambda z, y, distance, config: path_loss(z, y, distance, config.lam),
-    "haus": lambda z, y, distance, config: hausdorff_loss(z, y, distance),
-    "total": total_loss,
-}
-"""The loss registry: name -> ``loss(z, y, distance, config)``; the ablation trains every entry."""
+@dataclass(frozen=True)
+class LossSpec:
+    """A named loss: ``compute(z, y, distance, config) -> scalar tensor`` and what to cite."""
+
+    name: str
+    description: str
+    citation: str
+    compute: Callable[[torch.Tensor, torch.Tensor, torch.Tensor, LossConfig], torch.Tensor]
+
+
+LOSSES: Registry[LossSpec] = Registry("loss", (
+    LossSpec("bce", "binary cross-entropy against the dilated path mask", "",
+             lambda z, y, distance, config: bce_loss(z, y)),
+    LossSpec("path", "BCE weighted by 1 + lambda / d to the A* path (Eq. 3)", "Wang et al., PierGuard",
+             lambda z, y, distance, config: path_loss(z, y, distance, config.lam)),
+    LossSpec("haus", "distance-transform Hausdorff loss, exponent 1 (Eq. 4)", "Karimi & Salcudean, IEEE TMI 2020",
+             lambda z, y, distance, config: hausdorff_loss(z, y, distance)),
+    LossSpec("total", "alpha1 * path + alpha2 * haus (Eq. 5)", "Wang et al., PierGuard", total_loss),
+))
+"""The loss registry: name -> :class:`LossSpec`, in the ablation's order; the ablation trains every entry."""
+
+LOSS_KINDS = tuple(LOSSES)
+"""The names of :data:`LOSSES`."""
 
 
 def loss(z: torch.Tensor, y: torch.Tensor, distance: torch.Tensor, config: LossConfig = LossConfig()) -> torch.Tensor:
     """The loss ``config.kind`` of logits ``z``, mask ``y`` and path distances ``distance``."""
-    return LOSSES[config.kind](z, y, distance, config)
+    return LOSSES[config.kind].compute(z, y, distance, config)
