@@ -9,8 +9,8 @@ from pierguard.problems.problem import Problem
 
 REFERENCE_PLANNERS = ("rbi_rrt_star", "informed_rrt_star", "guild_rrt_star", "pierguard_unguided")
 """The planners whose long runs set a reference optimum: both informed strategies and both GuILD-subset ones
-(one and two trees), none needing a heuristic model. Why the last two were added: ``benchmarks/RESULTS.md``,
-"Tighter reference optima"."""
+(one and two trees), none needing a heuristic model. The best of all their runs is the reference, so
+each planner added can only tighten it."""
 ESTIMATE_ITERATIONS = 5000
 
 

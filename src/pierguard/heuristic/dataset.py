@@ -63,8 +63,8 @@ FAMILIES = ("map1", "map2", "random10", "random30")
 MANIFEST = "manifest.json"
 TEST_EVERY = 5
 DEFAULT_DILATION = 4
-"""Label dilation in map voxels: 2 m at 0.5 m. A dilation-2 corridor held RRT* 2-3 %
-above the optimum, dilation 4 within 1 % (the planner benchmark of this package)."""
+"""Label dilation in map voxels: 2 m at 0.5 m, wide enough that a planner confined to the corridor can
+still reach the optimum's neighbourhood (a narrower corridor holds it above the optimum)."""
 
 
 class DatasetError(PierGuardError):

@@ -8,7 +8,8 @@ convolutions bring them to a ``g/8`` latent. The decoder is a chain of
 deconvolutions (transposed 3D convolutions), each followed by batch norm and ReLU,
 with self-attention (Zhang et al., ICML 2019, SAGAN) at the stages listed in
 ``attention_strides`` (default: the ``g/8`` latent entering the decoder and the
-``g/4`` stage; attention at ``g/2`` costs 6x the training time on a CPU); it ends at
+``g/4`` stage; attention at ``g/2`` is left out because its cost grows with the square of the
+stage's voxels and dominates training on a CPU); it ends at
 ``g`` with one logit per voxel.
 
 Beyond the paper, which leaves the decoder's inputs open, each decoding stage also

@@ -23,9 +23,8 @@ Choices where the papers leave details open (used by every planner alike):
 * the near set is the RRT* ball of radius ``min(step, gamma (log n / n)^(1/3))``
   (Karaman & Frazzoli 2011, Thm. 38; PierGuard Lemma 2), or ``k = k_rrt log n``
   nearest neighbours, always including the nearest node. ``gamma`` comes from the
-  free space's measure for every planner; shrinking it to the informed set's or a
-  heuristic region's measure (as Informed RRT* allows) slowed convergence to 1 % of
-  the optimum on the benchmark maps (see ``benchmarks/RESULTS.md``), so it is not done;
+  free space's measure for every planner, not from the informed set's or a heuristic
+  region's (as Informed RRT* allows), because the smaller ball slows convergence;
 * the spatial hash's cells shrink with the near radius (down to ``MIN_CELL``), so a
   query meets a bounded number of nodes however dense the tree;
 * choose-parent walks the near set in order of cost-to-come (selecting the next
@@ -51,9 +50,9 @@ Choices where the papers leave details open (used by every planner alike):
   inside its segments (Geraerts & Overmars 2007) and re-checks every segment; the run
   returns the cheapest such path (``STATE.shown``, ``Work.shown``), while the trees,
   the bound ``c_best`` and the samplers keep the solution the search found, so the search
-  itself is the untightened recipe's. Making the trees hold the tightened path instead
-  (a chain of nodes) held some runs in the class of their first tightened path, whose
-  cost the trees then had to beat from other classes untightened. The first solution is
+  itself is the untightened recipe's. The trees do not hold the tightened path (as a
+  chain of nodes): that would keep a run in the class of its first tightened path, whose
+  cost the trees would then have to beat from other classes untightened. The first solution is
   returned as found, so the initial time is the strategy's own.
 """
 

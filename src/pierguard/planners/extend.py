@@ -60,9 +60,9 @@ def next_smallest(keys, items, a, m):
     position it came from.
 
     Walking a near set in cost order this way costs O(m) per candidate tried, and
-    usually one or two are tried; a dense near set (a focused sampler late in a run
-    puts hundreds of nodes in the ball) made a full insertion sort, O(m^2), the
-    dominant cost of an iteration.
+    usually one or two are tried; a full sort, O(m^2) as an insertion sort, would
+    dominate an iteration in a dense near set (a focused sampler late in a run puts
+    hundreds of nodes in the ball).
     """
     best = a
     for b in range(a + 1, m):

@@ -69,14 +69,13 @@ def _region(problem: Problem, heuristic: np.ndarray | None) -> Sampler:
 LOCAL = 0.3
 """Share of GuILD local-subset samples among PierGuard's non-uniform samples (27 % of all).
 
-Measured on the generalisation and paper problems (``benchmarks/RESULTS.md``,
-``pierguard_global`` is the recipe without them)."""
+``pierguard_global`` is the recipe without them; its ratio to ``pierguard`` in ``benchmarks/RESULTS.md`` is
+what they are worth."""
 
 
 TIGHTEN = 300
 """Two-point shortcut trials on a copy of each of PierGuard's solutions after the first
-(:mod:`pierguard.planners.core`); the screens that chose it are in ``benchmarks/RESULTS.md``,
-and ``pierguard_untightened`` is the recipe without it."""
+(:mod:`pierguard.planners.core`); ``pierguard_untightened`` is the recipe without it."""
 
 
 HANDOVER = 5000
@@ -84,8 +83,8 @@ HANDOVER = 5000
 GuILD's local subsets for the rest of the run (:class:`~pierguard.sampling.samplers.HandoverSampler`).
 
 A region that leads the trees into the wrong class of paths then holds them there only
-so long; ``pierguard_no_handover`` is the recipe without it, and the screens that chose
-the count are in ``benchmarks/RESULTS.md``."""
+so long; ``pierguard_no_handover`` is the recipe without it, and ``benchmarks/screens/handover.py``
+holds the recipes of the screens that chose the count."""
 
 
 SHARPEN = 3.0
@@ -93,7 +92,7 @@ SHARPEN = 3.0
 (:class:`~pierguard.sampling.samplers.RegionSampler`; the paper samples in proportion to the probability, power 1).
 
 Its samples then crowd where the network is most confident; ``pierguard_unsharpened`` is
-the recipe with power 1, and the screens that chose 3 are in ``benchmarks/RESULTS.md``."""
+the recipe with power 1, and ``benchmarks/screens/sharpen.py`` holds the recipes of the screens that chose 3."""
 
 
 def _informed(problem: Problem, inner: Sampler) -> Sampler:

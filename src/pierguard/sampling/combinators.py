@@ -120,7 +120,7 @@ class HandoverSampler(Sampler):
 
 @functools.cache
 def _worker() -> ThreadPoolExecutor:
-    """The one worker thread deferred samplers build on (started once; a thread costs ~0.2 ms to start)."""
+    """The one worker thread deferred samplers build on (started once, so no run pays for starting a thread)."""
     return ThreadPoolExecutor(max_workers=1, thread_name_prefix="pierguard-deferred")
 
 

@@ -58,7 +58,8 @@ from pierguard.world.rasterise import rasterise_triangles
 
 SEABED_MODES = ("lowest", "none")
 IMPORT_BYTES_PER_VOXEL = 8
-"""Peak bytes a voxel costs during an import (the grid, hole filling, the seabed pass), measured."""
+"""Peak bytes a voxel costs during an import (the grid, hole filling, the seabed pass): an upper bound the memory
+check counts."""
 
 
 @dataclass(frozen=True)
