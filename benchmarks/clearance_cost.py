@@ -1,11 +1,12 @@
-"""What the guaranteed-clearance rule costs against the centre-distance rule it replaced.
+"""What the guaranteed-clearance rule costs against a centre-distance rule.
 
-The old rule blocked a voxel when its centre lay within the clearance of a blocked
-voxel's centre, and did nothing for clearances below one voxel; it let paths pass
-closer than the clearance to obstacles. The new rule (``OccupancyGrid.inflate``) keeps
-the clearance from every blocked cube. On each map family, start/goal pairs are drawn
-in the old rule's largest free component (seeded); the script reports how many stay
-valid and connected under the new rule, and how the grid A* length changes on those.
+A centre-distance rule blocks a voxel when its centre lies within the clearance of a
+blocked voxel's centre, and does nothing for clearances below one voxel; it lets paths
+pass closer than the clearance to obstacles. The guaranteed rule
+(``OccupancyGrid.inflate``) keeps the clearance from every blocked cube. On each map
+family, start/goal pairs are drawn in the centre rule's largest free component
+(seeded); the script reports how many stay valid and connected under the guaranteed
+rule, and how the grid A* length changes on those.
 
     python benchmarks/clearance_cost.py
 """
@@ -29,7 +30,7 @@ SEEDS = range(1, 5)
 
 
 def old_rule(grid, clearance: float) -> np.ndarray:
-    """The replaced inflation: centre-to-centre distance, nothing below one voxel."""
+    """The centre-distance inflation: centre-to-centre distance, nothing below one voxel."""
     if clearance < grid.resolution:
         return grid.occupancy.copy()
     return ndimage.distance_transform_edt(~grid.occupancy, sampling=grid.resolution) <= clearance + 1e-9 * grid.resolution

@@ -9,8 +9,8 @@ the unlowered original to compare in alternating processes).
    built for the same problem in the same process; then the same split into its
    stages on maps of other shapes (the network always sees its own cube, so only
    pooling, the volume and the sampler's build scale with the map), with one and two
-   onnxruntime threads, beside the numpy passes the one-pass volume and sampler
-   kernels replaced, and the first call of a fresh session.
+   onnxruntime threads, beside plain numpy passes that compute the same volume and
+   sampler (the baseline of the one-pass kernels), and the first call of a fresh session.
 2. Gain: iterations and time (inference included) to 1 % of a reference optimum
    (:func:`pierguard.bench.reference.reference_optimum`) for ``pierguard`` with the
    shipped model and ``rrt_star_connect`` (the same B-RRT* with uniform sampling), with
@@ -48,7 +48,7 @@ def median_time(fn, repeats: int) -> float:
 
 
 def _numpy_sampler_build(problem, volume) -> None:
-    """The region sampler's build as numpy passes over the whole map (how it was built before its kernel)."""
+    """The region sampler's build as numpy passes over the whole map (the baseline its kernel is timed against)."""
     volume = np.asarray(volume, dtype=np.float64)
     assert np.all(np.isfinite(volume)) and not np.any(volume < 0)
     flat = np.flatnonzero((volume > 0) & ~problem.checker.blocked)
@@ -61,7 +61,7 @@ STAGES = ("encode", "network", "volume", "sampler", "numpy volume", "numpy sampl
 
 def stages(model, problem, repeats: int = 15) -> dict[str, float]:
     """Median milliseconds of each stage of ``model.heuristic(problem)`` and of building its sampler, and of
-    the numpy passes the one-pass kernels replaced (resample then mask; the sampler's build), in the same loop."""
+    the numpy passes that compute the same (resample then mask; the sampler's build), in the same loop."""
     blocked = problem.checker.blocked
     start, goal = problem.checker.inflated.voxel_of(problem.start), problem.checker.inflated.voxel_of(problem.goal)
     found: dict[str, list[float]] = {}

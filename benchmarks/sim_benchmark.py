@@ -1,4 +1,4 @@
-"""The simulator's targets: speed against the previous loop, how safe the clearance is, and every fault's outcome.
+"""The simulator's targets: speed against a baseline revision's loop, how safe the clearance is, and every fault's outcome.
 
 The plan is the one ``pierguard demo`` writes (the demo pier, the shipped model, the
 default 0.5 m clearance), flown at 0.5 m/s; the inspection mission is part 1 of the
@@ -17,7 +17,7 @@ navigates on its estimate (IMU, Bar30, compass and a DVL unless said otherwise).
    ArduSub's defaults, under PierGuard's parameters and with PierGuard's companion escape:
    detection latency against the monitor's bound, the outcome, hull contacts.
 
-    python benchmarks/sim_benchmark.py [--runs 100] [--baseline 209be1d]
+    python benchmarks/sim_benchmark.py [--runs 100] [--baseline REVISION]
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@
 ``handK`` is ``pierguard`` whose region hands its share to GuILD's local subsets after
 ``K`` samples; ``localS`` is ``pierguard_no_handover`` with ``S`` % of GuILD's subsets
 beside the region instead of 30 %; ``partS`` is ``pierguard`` whose handover after 5,000
-samples gives GuILD's subsets ``S`` % of the non-uniform samples instead of all of them. ``benchmarks/RESULTS.md`` ("Other measurements")
-gives the commands run and what they measured.
+samples gives GuILD's subsets ``S`` % of the non-uniform samples instead of all of them. A screen
+chooses what a suite run then measures (``benchmarks/RESULTS.md``); its own figures are not kept.
 """
 
 from __future__ import annotations

@@ -5,10 +5,9 @@
 ``sharpK`` is ``pierguard`` whose region sampler weighs a voxel by the network's
 probability to the power ``K`` (``pierguard`` itself is power 3,
 ``pierguard_unsharpened`` power 1, the paper's weights); ``flat`` weighs every voxel of
-the region alike (power 0). The screens ran before the region sampler had a power, with
-the power applied to the volume in float32: the same weights up to rounding.
-``benchmarks/RESULTS.md`` ("Other measurements") gives the commands run and what they
-measured.
+the region alike (power 0). Applying the power to the volume in float32 instead gives
+the same weights up to rounding. A screen chooses what a suite run then measures
+(``benchmarks/RESULTS.md``); its own figures are not kept.
 """
 
 from __future__ import annotations
