@@ -4,8 +4,8 @@ Start and goal are voxel centres drawn from the largest 6-connected component of
 the inflated free space (so A* always joins them) and at least ``min_separation``
 of the map's diagonal apart. A ``hard`` problem also has its straight line blocked
 and an estimate of the continuous optimum at least ``min_detour`` longer than the
-straight line. The default estimate is the shortcut A* path (grid A* alone runs
-4-8 % long, which would overstate the detour); shortcut A* still runs up to several
+straight line. The default estimate is the shortcut A* path (a 26-connected grid path
+runs long of the straight line it follows, which would overstate the detour); shortcut A* still runs up to several
 per cent long, so benchmarks pass a planner-based estimate
 (:func:`pierguard.bench.reference.estimate_optimum`).
 """
