@@ -6,8 +6,8 @@ OMPL columns need ``pip install -e ".[bench]"``).
 Per planner, over several seeds: iterations per second, median time to the first
 solution and median time to 1 % of a reference optimum (the best cost of long
 informed runs, never worse than shortcut A*). The region-based planners sample the
-problem's A* corridor dilated by 4 voxels here, an oracle stand-in until a trained heuristic is
-shipped, so their figures are an upper bound on what a network gives.
+problem's A* corridor dilated by 4 voxels here, an oracle stand-in that keeps the figures
+independent of the shipped model, so they are an upper bound on what a network gives.
 
 OMPL runs the same problem through :mod:`pierguard.bench.ompl` (validity on the same
 inflated grid, motion checks every 0.1 voxel, paths re-checked with PierGuard's exact
