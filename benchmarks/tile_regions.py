@@ -29,7 +29,7 @@ def main() -> None:
     models = {"whole-map (shipped)": shipped_model()}
     try:
         models["tiles (shipped)"] = shipped_model(kind="tiles")
-    except Exception:  # noqa: BLE001  (no tile model shipped yet)
+    except Exception:  # noqa: BLE001  (an install without the tile model)
         pass
     for spec in args.model:
         name, path = spec.split("=", 1)
