@@ -1,6 +1,9 @@
 """Inspection patterns: the paper's figure-eight around two piles (Sec. V, Kwun Tong pier) and a lawnmower along a
 row of piles at several depths, flown as continuous video, checked collision-free and scored like any mission.
 
+:data:`PATTERNS` registers them beside ``coverage`` (:func:`~pierguard.inspection.survey.plan_inspection`), each
+with one calling convention, so ``pierguard inspect --pattern`` asks the registry and nothing else.
+
 Piles are those :func:`~pierguard.inspection.structure.find_structure` finds, numbered
 by x then y (``pierguard inspect --list-piles`` lists them with the room around each).
 Each loop keeps ``standoff`` metres from the pile's footprint (its :attr:`~pierguard.inspection.structure.Pile.reach`
@@ -10,6 +13,8 @@ plus the standoff from its centre). Depths are metres below the water surface.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -18,8 +23,9 @@ from pierguard.errors import PierGuardError
 from pierguard.inspection.camera import Camera
 from pierguard.inspection.report import coverage_report
 from pierguard.inspection.structure import Pile, Structure
-from pierguard.inspection.survey import DECIMALS, Inspection, Joiner, join_segments, rescore
+from pierguard.inspection.survey import DECIMALS, Inspection, Joiner, join_segments, plan_inspection, rescore
 from pierguard.inspection.targets import Surface
+from pierguard.registry import Registry
 
 ARC_STEP = np.radians(15.0)
 """Angle between waypoints on a loop around a pile."""
@@ -160,5 +166,44 @@ def lawnmower(safe: SafeMap, surface: Surface, structure: Structure, piles: tupl
                    np.full(len(loop), facing), jobs, "lawnmower", began)
 
 
-PATTERNS = {"figure-eight": figure_eight, "lawnmower": lawnmower}
-"""The pattern registry: name -> builder, listed by ``pierguard inspect --help``."""
+@dataclass(frozen=True)
+class PatternSpec:
+    """A named inspection pattern.
+
+    ``build(safe, surface, structure, *, camera, launch, join, piles, standoff, depths, jobs, **options) ->
+    Inspection``: every pattern takes the same keywords (``options`` holds the coverage planner's ``mode``,
+    ``coverage``, ``overlap``, ``speed``, ``rng`` and ``progress``) and ignores those it does not use;
+    ``needs_piles`` says whether it needs ``piles`` (two pile numbers).
+    """
+
+    name: str
+    description: str
+    build: Callable[..., Inspection]
+    needs_piles: bool = False
+
+
+def _coverage(safe: SafeMap, surface: Surface, structure: Structure, *, piles=None, depths=None,
+              **options) -> Inspection:
+    return plan_inspection(safe, surface, structure=structure, **options)
+
+
+def _between_piles(pattern: Callable[..., Inspection]) -> Callable[..., Inspection]:
+    """``pattern`` (:func:`figure_eight`, :func:`lawnmower`) under the registry's calling convention."""
+
+    def build(safe: SafeMap, surface: Surface, structure: Structure, *, piles: tuple[int, int], camera: Camera,
+              launch: np.ndarray, join: Joiner, standoff: float, depths=None, jobs=None, **_) -> Inspection:
+        return pattern(safe, surface, structure, piles, camera=camera, launch=launch, join=join, standoff=standoff,
+                       depths=depths, jobs=jobs)
+
+    return build
+
+
+PATTERNS: Registry[PatternSpec] = Registry("inspection pattern", (
+    PatternSpec("coverage", "video passes around every pile and under the deck, stills where passes cannot see",
+                _coverage),
+    PatternSpec("figure-eight", "one continuous eight around two piles at each depth, the camera on the pile it "
+                "circles", _between_piles(figure_eight), needs_piles=True),
+    PatternSpec("lawnmower", "back and forth along a pile row, one pass per depth", _between_piles(lawnmower),
+                needs_piles=True),
+))
+"""The pattern registry: name -> :class:`PatternSpec`, listed by ``pierguard inspect --help`` and ``pierguard list``."""
