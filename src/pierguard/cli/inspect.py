@@ -35,7 +35,6 @@ from pierguard.inspection.survey import (
     DEFAULT_STANDOFF,
     MODES,
     default_launch,
-    plan_inspection,
 )
 from pierguard.inspection.targets import box_targets, default_targets, mask_targets, pile_targets
 from pierguard.mission.plan_io import plan_record
@@ -50,7 +49,7 @@ from pierguard.world.io import load_map
 SEGMENT_BUDGET = Budget(max_iterations=4000, max_time_s=1.0)
 """Per planned segment: consecutive viewpoints are close; the straight ones need no planner at all."""
 
-Pattern = Enum("Pattern", {name.replace("-", "_"): name for name in ("coverage", *PATTERNS)}, type=str)
+Pattern = Enum("Pattern", {name.replace("-", "_"): name for name in PATTERNS}, type=str)
 
 
 @dataclass(frozen=True)
@@ -85,9 +84,8 @@ def _joiner() -> PlannedJoin:
 def inspect(
     map_path: Annotated[Path, typer.Argument(help="Map file (.npz or .3dmap).")],
     output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Mission JSON to write (required unless --list-piles).")] = None,
-    pattern: Annotated[Pattern, typer.Option("--pattern", help="coverage: video passes around every pile and under the deck, "
-                                                               "stills where passes cannot see (default); figure-eight "
-                                                               "around two piles; lawnmower along a pile row.")] = Pattern.coverage,
+    pattern: Annotated[Pattern, typer.Option("--pattern", help="; ".join(f"{s.name}: {s.description}" for s in PATTERNS.values())
+                                                               + " (default coverage).")] = Pattern.coverage,
     mode: Annotated[str, typer.Option("--mode", help=f"Coverage missions: {' or '.join(MODES)} (stop-and-shoot only).")] = "video",
     coverage: Annotated[float, typer.Option(help="Share of the reachable target surface to see.")] = DEFAULT_COVERAGE,
     standoff: Annotated[float, typer.Option("--standoff", help="Distance of video passes (and patterns) from the pile's surface, m.")] = DEFAULT_STANDOFF,
@@ -144,15 +142,12 @@ def inspect(
     compiling_notice()
     join = _joiner()
     with progress_bar() as bar:
-        if pattern.value == "coverage":
-            result = plan_inspection(safe, surface, camera=camera, launch=start, join=join, structure=structure,
-                                     mode=mode, coverage=coverage, standoff=standoff, overlap=overlap, speed=speed,
-                                     rng=seed, jobs=jobs_option(jobs), progress=bar_callback(bar))
-        else:
-            if piles is None:
-                raise PierGuardError(f"--pattern {pattern.value} needs --piles P Q (numbers from --list-piles)")
-            result = PATTERNS[pattern.value](safe, surface, structure, piles, camera=camera, launch=start, join=join,
-                                             standoff=standoff, depths=depths, jobs=jobs_option(jobs))
+        if PATTERNS[pattern.value].needs_piles and piles is None:
+            raise PierGuardError(f"--pattern {pattern.value} needs --piles P Q (numbers from --list-piles)")
+        result = PATTERNS[pattern.value].build(safe, surface, structure, piles=piles, camera=camera, launch=start,
+                                               join=join, mode=mode, coverage=coverage, standoff=standoff,
+                                               overlap=overlap, speed=speed, depths=depths, rng=seed,
+                                               jobs=jobs_option(jobs), progress=bar_callback(bar))
     document = {**result.to_document(), "pattern": pattern.value, "speed": speed,
                 **plan_record(grid, start, start, clearance_m, source, str(map_path))}
     if fly:
