@@ -9,6 +9,8 @@ combinators (mixture, informed intersection) are built from :func:`choose` and
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -68,8 +70,34 @@ def spheroid_volume(f1, f2, c):
     return 4.0 / 3.0 * np.pi * (c / 2.0) * (c * c - d * d) / 4.0
 
 
-FRAME = 15
-"""Scalars of a spheroid's frame (:func:`_frame`): the rotation row by row, the three radii, the centre."""
+class Frame(NamedTuple):
+    """A spheroid's frame (:func:`_frame`): ``x = C L x_ball + centre``, as scalars numba keeps in registers."""
+
+    c00: float  # C, row by row
+    c01: float
+    c02: float
+    c10: float
+    c11: float
+    c12: float
+    c20: float
+    c21: float
+    c22: float
+    l0: float  # the diagonal of L: the semi-axes, major first
+    l1: float
+    l2: float
+    x0: float  # the centre
+    y0: float
+    z0: float
+
+
+FRAME = len(Frame._fields)
+"""Scalars of a :class:`Frame`."""
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _frame_row(f):
+    """The :class:`Frame` stored in ``f``, shape (:data:`FRAME`,)."""
+    return Frame(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13], f[14])
 
 
 @njit(cache=True, nogil=True)
@@ -79,19 +107,18 @@ def _frame(f1, f2, c, lo, hi):
     Returns ``(direct, frame)``: whichever of the spheroid and the box is smaller is
     sampled and the other is used to reject; the spheroid (``direct``) as
     ``x = C L x_ball + centre`` (Gammell, Barfoot & Srinivasa 2018, Informed sampling
-    for asymptotically optimal path planning, Alg. 1-2), ``frame`` holding ``C`` row
-    by row, the diagonal of ``L`` and the centre (:data:`FRAME` scalars, zeros when
-    not ``direct``). Scalars, not arrays: the draw's loop then keeps them in registers
-    instead of reloading them after every call that advances the generator.
+    for asymptotically optimal path planning, Alg. 1-2), ``frame`` a :class:`Frame`
+    (zeros when not ``direct``). Scalars, not arrays: the draw's loop then keeps them
+    in registers instead of reloading them after every call that advances the generator.
     """
     d = _dist(f2, f1)
     box_volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
     if c <= d or spheroid_volume(f1, f2, c) >= box_volume or d == 0.0:
-        return False, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return False, Frame(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     r = _basis(f2[0] - f1[0], f2[1] - f1[1], f2[2] - f1[2])
     minor = np.sqrt(c * c - d * d) / 2.0
-    return True, (r[0, 0], r[0, 1], r[0, 2], r[1, 0], r[1, 1], r[1, 2], r[2, 0], r[2, 1], r[2, 2],
-                  c / 2.0, minor, minor, (f1[0] + f2[0]) / 2.0, (f1[1] + f2[1]) / 2.0, (f1[2] + f2[2]) / 2.0)
+    return True, Frame(r[0, 0], r[0, 1], r[0, 2], r[1, 0], r[1, 1], r[1, 2], r[2, 0], r[2, 1], r[2, 2],
+                       c / 2.0, minor, minor, (f1[0] + f2[0]) / 2.0, (f1[1] + f2[1]) / 2.0, (f1[2] + f2[2]) / 2.0)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -114,7 +141,7 @@ def _draw(out, s, state, direct, frame, foci, c, box):
     box if rejection fails); ``foci`` and ``box`` as :func:`_foci` and :func:`_box` give them.
 
     Inlined and on scalars: called once per sample, a compiled call with a dozen array
-    arguments and a row view cost several times the draw itself.
+    arguments and a row view cost several times the draw itself (so the arguments stay flat).
     """
     x, y, z = 0.0, 0.0, 0.0
     found = False
@@ -129,10 +156,10 @@ def _draw(out, s, state, direct, frame, foci, c, box):
     else:
         for _ in range(TRIES):
             u, v, w = unit_ball(state)
-            u, v, w = frame[9] * u, frame[10] * v, frame[11] * w
-            x = frame[0] * u + frame[1] * v + frame[2] * w + frame[12]
-            y = frame[3] * u + frame[4] * v + frame[5] * w + frame[13]
-            z = frame[6] * u + frame[7] * v + frame[8] * w + frame[14]
+            u, v, w = frame.l0 * u, frame.l1 * v, frame.l2 * w
+            x = frame.c00 * u + frame.c01 * v + frame.c02 * w + frame.x0
+            y = frame.c10 * u + frame.c11 * v + frame.c12 * w + frame.y0
+            z = frame.c20 * u + frame.c21 * v + frame.c22 * w + frame.z0
             if _in_box_point(x, y, z, box):
                 found = True
                 break
@@ -147,7 +174,7 @@ def _tube(out, s, state, path, lengths, total, bases, radius, box):
 
     The segment is drawn in proportion to its length (``lengths``, summing to
     ``total``), the point uniformly along it and the offset uniformly in the
-    perpendicular disc (``bases[k]``, segment ``k``'s :func:`_basis`).
+    perpendicular disc (``bases[k]``, segment ``k``'s :func:`_basis`). Flat arguments, inlined: as :func:`_draw`.
     """
     n = lengths.shape[0]
     for _ in range(TRIES):
@@ -215,7 +242,8 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
     (of length ``c``); the subsets are the spheroids start-beacon and beacon-goal
     whose diameters are the solution's lengths to and from the beacon, chosen in
     proportion to their volumes. Lengths and volumes are computed once per call and
-    each spheroid's frame when its beacon is first drawn.
+    each spheroid's frame when its beacon is first drawn. Flat arguments: the samplers' one contract for kernels
+    (arrays and scalars, no records to build per call).
     """
     whole_direct, whole = _frame(start, goal, c, lo, hi)
     ends, box = _foci(start, goal), _box(lo, hi)
@@ -251,9 +279,7 @@ def fill_beacons(out, state, start, goal, c, path, n_path, lo, hi):
             for e in range(FRAME):
                 frames[b, side, e] = frame[e]
             framed[b, side] = True
-        f = frames[b, side]
-        frame = (f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13], f[14])
-        _draw(out, s, state, direct[b, side], frame, _foci(f1, f2), length, box)
+        _draw(out, s, state, direct[b, side], _frame_row(frames[b, side]), _foci(f1, f2), length, box)
 
 
 @njit(cache=True, nogil=True)
