@@ -13,6 +13,7 @@ per cent long, so benchmarks pass a planner-based estimate
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
@@ -58,6 +59,79 @@ def _spread_pair(cells: MaskCells, shape, rng: np.random.Generator, need: float)
     points = np.stack(np.unravel_index(subset, shape), axis=1)
     far = points[np.sum((points - start) ** 2, axis=1) >= need * need]
     return None if len(far) == 0 else np.stack([start, far[rng.integers(len(far))]])
+
+
+@dataclass
+class _Draw:
+    """What one :func:`sample_problems` call draws from, and the separation it needs so far."""
+
+    grid: OccupancyGrid
+    probe: Problem
+    cells: MaskCells
+    extent: np.ndarray
+    rng: np.random.Generator
+    need: float
+    label: str
+    hard: bool
+    min_separation: float
+    min_detour: float
+    optimum: Callable[[Problem], float] | None
+    spread: bool = False
+    """Set once the map's diagonal proved too long a separation for its water."""
+
+
+def _endpoints(d: _Draw) -> tuple[np.ndarray, np.ndarray] | None:
+    """A candidate start and goal (metres), or None when a spread draw found no goal far enough."""
+    grid = d.grid
+    if d.spread:
+        pair = _spread_pair(d.cells, grid.shape, d.rng, d.need / grid.resolution)
+        if pair is None:
+            return None
+        start, goal = grid.index_to_world(pair)
+        return start, goal
+    flat = d.cells[d.rng.choice(len(d.cells), size=2, replace=False)]
+    start, goal = grid.index_to_world(np.stack(np.unravel_index(flat, grid.shape), axis=1))
+    return start, goal
+
+
+def _candidate(d: _Draw, index: int) -> Problem | None:
+    """Problem ``index`` from one candidate pair, or None when the pair fails the separation or the hard test."""
+    ends = _endpoints(d)
+    if ends is None:
+        return None
+    start, goal = ends
+    straight = float(np.linalg.norm(goal - start))
+    if straight < d.need:
+        return None
+    candidate = d.probe.with_endpoints(start, goal, f"{d.label}-{index}")
+    blocked_line = not d.probe.checker.segment_free(start, goal)
+    if d.hard and not blocked_line:
+        return None
+    found = candidate.grid_path()
+    if d.hard and found.cost < (1.0 + d.min_detour) * straight:
+        return None
+    estimate = found.cost if d.optimum is None or not d.hard else min(found.cost, d.optimum(candidate))
+    if d.hard and estimate < (1.0 + d.min_detour) * straight:
+        return None
+    candidate.metadata.update(
+        separation_m=d.need, straight_line=straight, astar_cost=found.grid_cost, shortcut_cost=found.cost,
+        line_blocked=blocked_line, optimum_estimate=estimate,
+    )
+    return candidate
+
+
+def _draw_one(d: _Draw, index: int, max_tries: int, clearance: float) -> Problem:
+    """Problem ``index``: candidates until one passes, measuring the water instead of the map after ``max_tries``."""
+    for attempt in range(max_tries if d.spread else 2 * max_tries):
+        if len(d.cells) < 2:
+            raise PierGuardError(f"{d.label}: too little free space for a problem with {clearance:g} m clearance")
+        if attempt == max_tries and not d.spread:  # no pair that far apart in max_tries: measure the water instead
+            d.spread = True
+            d.need = min(d.need, d.min_separation * d.grid.resolution * float(np.linalg.norm(d.extent)))
+        candidate = _candidate(d, index)
+        if candidate is not None:
+            return candidate
+    raise PierGuardError(f"no {'hard ' if d.hard else ''}problem found on {d.label} in {max_tries} tries")
 
 
 def sample_problems(
@@ -113,54 +187,13 @@ def sample_problems(
     """
     rng = np.random.default_rng(rng)
     probe = Problem(grid, grid.index_to_world(np.zeros(3)), grid.index_to_world(np.zeros(3)), clearance)
-    inflated = probe.checker.inflated
-    water, extent = _largest_free_component(inflated.occupancy)
+    water, extent = _largest_free_component(probe.checker.inflated.occupancy)
     lo, hi = grid.bounds
     if edge_margin > 0:
         inside = np.zeros_like(water)
         inside[_inside(grid, edge_margin)] = True
         water &= inside
-    cells = MaskCells(water)
-    need = min_separation * float(np.linalg.norm(hi - lo))
     label = grid.metadata.get("name") or grid.metadata.get("generator") or "map"
-    problems: list[Problem] = []
-    spread = False  # set once the map's diagonal proved too long a separation for its water
-    for index in range(count):
-        for attempt in range(max_tries if spread else 2 * max_tries):
-            if len(cells) < 2:
-                break
-            if attempt == max_tries and not spread:  # no pair that far apart in max_tries: measure the water instead
-                spread = True
-                need = min(need, min_separation * grid.resolution * float(np.linalg.norm(extent)))
-            if spread:
-                pair = _spread_pair(cells, grid.shape, rng, need / grid.resolution)
-                if pair is None:
-                    continue
-                start, goal = grid.index_to_world(pair)
-            else:
-                flat = cells[rng.choice(len(cells), size=2, replace=False)]
-                start, goal = grid.index_to_world(np.stack(np.unravel_index(flat, grid.shape), axis=1))
-            straight = float(np.linalg.norm(goal - start))
-            if straight < need:
-                continue
-            candidate = probe.with_endpoints(start, goal, f"{label}-{index}")
-            blocked_line = not probe.checker.segment_free(start, goal)
-            if hard and not blocked_line:
-                continue
-            found = candidate.grid_path()
-            if hard and found.cost < (1.0 + min_detour) * straight:
-                continue
-            estimate = found.cost if optimum is None or not hard else min(found.cost, optimum(candidate))
-            if hard and estimate < (1.0 + min_detour) * straight:
-                continue
-            candidate.metadata.update(
-                separation_m=need, straight_line=straight, astar_cost=found.grid_cost, shortcut_cost=found.cost, line_blocked=blocked_line,
-                optimum_estimate=estimate,
-            )
-            problems.append(candidate)
-            break
-        else:
-            raise PierGuardError(f"no {'hard ' if hard else ''}problem found on {label} in {max_tries} tries")
-        if len(problems) <= index:
-            raise PierGuardError(f"{label}: too little free space for a problem with {clearance:g} m clearance")
-    return problems
+    draw = _Draw(grid, probe, MaskCells(water), extent, rng, min_separation * float(np.linalg.norm(hi - lo)), label,
+                 hard, min_separation, min_detour, optimum)
+    return [_draw_one(draw, index, max_tries, clearance) for index in range(count)]
