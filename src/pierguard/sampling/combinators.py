@@ -20,6 +20,11 @@ from pierguard.sampling.leaves import UniformSampler
 class MixtureSampler(Sampler):
     """``other`` with probability ``mu``, otherwise ``inner`` (PierGuard Alg. 2).
 
+    Its informed intersection is the mixture of its parts' intersections with the
+    same shares, so the ``mu`` share keeps covering the whole informed set. While both
+    parts are uniform (before a first solution, see :attr:`Sampler.uniform_until_solved`)
+    it draws no shares: its stream is then the uniform sampler's.
+
     Parameters
     ----------
     inner : Sampler
@@ -28,11 +33,6 @@ class MixtureSampler(Sampler):
         Probability of a sample from ``other``, in [0, 1].
     other : Sampler, optional
         Uniform over the map by default (the paper's mixture).
-
-    Its informed intersection is the mixture of its parts' intersections with the
-    same shares, so the ``mu`` share keeps covering the whole informed set. While both
-    parts are uniform (before a first solution, see :attr:`Sampler.uniform_until_solved`)
-    it draws no shares: its stream is then the uniform sampler's.
     """
 
     name = "mixture"
