@@ -66,3 +66,24 @@ def test_a_chained_registry_sees_its_parts_live_and_registers_into_the_last():
         both.register(Toy("a", ""))
     with pytest.raises(UnknownNameError, match="unknown toy 'z': one of a, c, b"):
         both["z"]
+
+
+def test_the_catalogue_gives_a_markdown_table_of_every_registry():
+    from pierguard.catalogue import FAMILIES, markdown
+
+    text = markdown()
+    for family in FAMILIES.values():
+        registry = family.load()
+        assert isinstance(registry, Registry) and len(registry) > 0
+        assert f"## {family.name.capitalize()}\n" in text
+        for name, spec in registry.items():
+            assert f"| `{name}` | {spec.description.replace('|', chr(92) + '|')} |" in text
+    assert markdown(("faults",), level=3).startswith("### Faults\n")
+
+
+def test_a_family_whose_extra_is_missing_is_named_not_fatal():
+    from pierguard.catalogue import FAMILIES, Family, markdown
+
+    with FAMILIES.temporarily(Family("ghosts", "nothing installed", "pierguard_missing_module:GHOSTS", extra="ghosts")):
+        text = markdown(("ghosts",))
+    assert "pip install 'pierguard[ghosts]'" in text and "ghosts" not in FAMILIES
