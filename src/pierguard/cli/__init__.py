@@ -21,7 +21,7 @@ from typer.core import TyperGroup
 from pierguard.cli import help_cache
 from pierguard.errors import PierGuardError
 
-AREAS = ("maps", "plan", "learn", "bench", "inspect", "mission", "sim", "view")
+AREAS = ("maps", "plan", "learn", "bench", "inspect", "mission", "sim", "view", "catalogue")
 """The command modules (``pierguard.cli.<area>``), in the order ``--help`` lists them."""
 INDEX = {
     "generate": ("maps", "Generate a seeded scene and save it."),
@@ -50,6 +50,8 @@ INDEX = {
     "plot-imu": ("sim", "Plot accelerometer and gyroscope time series (three axes each) of a run or a vehicle log."),
     "view": ("view", "Write an interactive 3D view of a map, its heuristic region, the trees, the path and a "
                      "simulated run."),
+    "list": ("catalogue", "List every registry's entries (planners, samplers, scenes, importers, ...) with their "
+                          "descriptions."),
 }
 """Command -> (its area module, the first line of its help): ``--help`` lists commands from here, and a command's
 module is imported only when that command runs (a test keeps this table equal to the modules' own)."""
