@@ -11,7 +11,7 @@ from pierguard.errors import PierGuardError
 from pierguard.mission.geo import GeoOrigin
 from pierguard.sim import Fault, Route, simulate
 from pierguard.sim.imu_logs import read_imu
-from pierguard.sim.logs import EPOCH, FILES, RATES, read_run, write_run
+from pierguard.sim.logs import EPOCH, FILES, IMU_COLUMNS, RATES, STATE_COLUMNS, read_run, write_run
 from pierguard.sim.vehicle import GRAVITY
 
 
@@ -107,6 +107,21 @@ def test_dataflash_imu_messages_are_read_in_si_units(tmp_path):
     np.testing.assert_allclose(series.time, 0.0025 * np.arange(40))
     np.testing.assert_allclose(series.gyro[:, 0], 0.01 * np.arange(40), rtol=1e-6)
     np.testing.assert_allclose(series.accel[-1], [0.1, 0.2, -9.8], rtol=1e-6)
+
+
+def test_the_csv_columns_are_the_records_fields_in_the_documented_layout(run, folder):
+    assert STATE_COLUMNS == ["t", "x", "y", "z", "roll", "pitch", "yaw", "u", "v", "w", "p", "q", "r",
+                             *(f"thrust{i}" for i in range(1, 9)), "cross_track", "mode"]
+    assert IMU_COLUMNS == ["t", "xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro", "pressure_mbar", "depth_m",
+                           "heading_rad"]
+    state = np.loadtxt(folder / "state.csv", delimiter=",", skiprows=1)
+    imu = np.loadtxt(folder / "imu.csv", delimiter=",", skiprows=1)
+    column = {name: i for i, name in enumerate(STATE_COLUMNS)}
+    np.testing.assert_allclose(state[:, column["roll"]:column["yaw"] + 1], run.states["attitude"], rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(state[:, column["thrust1"]:column["thrust8"] + 1], run.state[:, 12:20], rtol=1e-8,
+                               atol=1e-9)
+    np.testing.assert_allclose(imu[:, 7], run.imu["pressure"], rtol=1e-8)
+    np.testing.assert_allclose(imu[:, 4:7], run.imu["gyro"], rtol=1e-8, atol=1e-12, equal_nan=True)
 
 
 def test_run_folder_reads_back_the_trajectory(run, folder):

@@ -128,7 +128,7 @@ def test_servo_pwm_follows_the_thrust_sign_within_the_esc_range(tmp_path, clean)
     for m in of(messages, "SERVO_OUTPUT_RAW"):
         i = int(np.argmin(np.abs(clean.time - m.time_usec / 1e6)))
         raw = np.array([getattr(m, f"servo{k}_raw") for k in range(1, 9)])
-        thrust = clean.state[i, 12:20]
+        thrust = clean.states["thrust"][i]
         assert np.all((raw >= 1100) & (raw <= 1900))
         assert np.all(np.sign(raw - 1500) == np.sign(np.round(thrust, 12)))
         assert np.all((np.abs(raw - 1500) >= 25) | (thrust == 0))
@@ -161,8 +161,8 @@ def test_imu_samples_are_the_simulated_readings_in_milli_units(tmp_path, clean):
     messages, _ = replay(tmp_path, clean, "clean")
     for m in of(messages, "SCALED_IMU2"):
         reading = clean.imu[at(clean, m)]
-        np.testing.assert_allclose([m.xacc, m.yacc, m.zacc], reading[:3] / GRAVITY * 1000.0, atol=0.5 + 1e-9)
-        np.testing.assert_allclose([m.xgyro, m.ygyro, m.zgyro], reading[3:6] * 1000.0, atol=0.5 + 1e-9)
+        np.testing.assert_allclose([m.xacc, m.yacc, m.zacc], reading["accel"] / GRAVITY * 1000.0, atol=0.5 + 1e-9)
+        np.testing.assert_allclose([m.xgyro, m.ygyro, m.zgyro], reading["gyro"] * 1000.0, atol=0.5 + 1e-9)
 
 
 def test_modes_as_flown_and_no_imu_sample_while_it_reads_nan(tmp_path, clean, escaped):

@@ -13,7 +13,19 @@ from pierguard.sim.thrusters import (
     allocation_matrix,
     thrust_limits,
 )
-from pierguard.sim.vehicle import BLUEROV2_HEAVY, SEAWATER_DENSITY, STATE_SIZE, VehicleParams, holdable_current, rk4
+from pierguard.sim.vehicle import (
+    ATTITUDE,
+    BLUEROV2_HEAVY,
+    SEAWATER_DENSITY,
+    STATE_DTYPE,
+    STATE_SIZE,
+    THRUST,
+    VehicleParams,
+    holdable_current,
+    rk4,
+    state_array,
+    state_records,
+)
 
 ZERO3, ZERO6, ZERO8 = np.zeros(3), np.zeros(6), np.zeros(8)
 
@@ -21,6 +33,19 @@ ZERO3, ZERO6, ZERO8 = np.zeros(3), np.zeros(6), np.zeros(8)
 def neutral(**changes) -> VehicleParams:
     """The BlueROV2 Heavy made neutrally buoyant with the CB at the CG (no restoring forces)."""
     return VehicleParams(volume=13.5 / SEAWATER_DENSITY, centre_of_buoyancy=(0.0, 0.0, 0.0), **changes)
+
+
+def test_a_state_reads_and_writes_by_name_through_its_record_view():
+    x = np.arange(20.0)
+    record = state_records(x)
+    assert record["attitude"].tolist() == [3.0, 4.0, 5.0] and record["thrust"].tolist() == list(range(12, 20))
+    record["attitude"][2] = -1.0  # a view: the state itself changes
+    assert x[5] == -1.0 and STATE_SIZE == 20 and x[ATTITUDE][2] == -1.0 and x[THRUST][0] == 12.0
+    many = np.zeros(4, STATE_DTYPE)
+    many["velocity"][2] = (1.0, 2.0, 3.0)
+    flat = state_array(many)
+    assert flat.shape == (4, 20) and flat[2, 6:9].tolist() == [1.0, 2.0, 3.0] and np.shares_memory(flat, many)
+    assert np.shares_memory(state_records(flat), many)
 
 
 def test_kinetic_energy_is_conserved_without_thrust_and_damping():

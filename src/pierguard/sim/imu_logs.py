@@ -19,12 +19,15 @@ from pathlib import Path
 import numpy as np
 
 from pierguard.errors import PierGuardError
+from pierguard.sim.sensors import IMU_FIELDS
 from pierguard.sim.vehicle import GRAVITY
 
 DATAFLASH_HEADER = b"\xa3\x95"
 """The two bytes that start every dataflash message."""
 MAVLINK_IMU = ("SCALED_IMU2", "SCALED_IMU", "RAW_IMU", "SCALED_IMU3")
 """MAVLink messages read, in order of preference (the first present in the log is used)."""
+IMU_PARTS = dict(IMU_FIELDS)
+"""A reading's part -> its columns in a CSV (the run folder's ``imu.csv`` layout)."""
 
 
 @dataclass(frozen=True)
@@ -54,7 +57,7 @@ def _read_csv(path: Path) -> ImuSeries:
         raise PierGuardError(f"{path}: not a numeric CSV with a header row") from None
     names = {name.strip().lower(): i for i, name in enumerate(header)}
     time_key = next((k for k in ("t", "time", "time_s") if k in names), None)
-    wanted = ["xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro"]
+    wanted = [*IMU_PARTS["accel"], *IMU_PARTS["gyro"]]
     missing = [k for k in wanted if k not in names]
     if time_key is None or missing:
         raise PierGuardError(f"{path}: needs columns t (or time), xacc..zacc (m/s^2) and xgyro..zgyro (rad/s); "

@@ -21,16 +21,19 @@ from pierguard.mission.formats import export, written_files
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import Mission
 from pierguard.sim.run import ESCAPE_SPEED
+from pierguard.sim.sensors import IMU_FIELDS
 from pierguard.sim.simrun import SimRun
 from pierguard.sim.tlog import EPOCH, RATES, tlog_bytes
+from pierguard.sim.vehicle import STATE_FIELDS
 
 __all__ = ["EPOCH", "FILES", "RATES", "check_run_dir", "read_run", "tlog_bytes", "write_run"]
 
 FILES = ("state.csv", "imu.csv", "events.json", "summary.json", "run.tlog", "runs.jsonl", "escape.waypoints",
          "escape.param")
-STATE_COLUMNS = ("t,x,y,z,roll,pitch,yaw,u,v,w,p,q,r," + ",".join(f"thrust{i + 1}" for i in range(8))
-                 + ",cross_track,mode").split(",")
-IMU_COLUMNS = ["t", "xacc", "yacc", "zacc", "xgyro", "ygyro", "zgyro", "pressure_mbar", "depth_m", "heading_rad"]
+STATE_COLUMNS = ["t", *(column for _, parts in STATE_FIELDS for column in parts), "cross_track", "mode"]
+"""``state.csv``: time, the state's fields (the position in map metres), the cross-track error and the mode."""
+IMU_COLUMNS = ["t", *(column for _, parts in IMU_FIELDS for column in parts)]
+"""``imu.csv``: time and the readings' fields."""
 
 
 def _csv(columns: list[str], rows: np.ndarray) -> bytes:
@@ -38,6 +41,18 @@ def _csv(columns: list[str], rows: np.ndarray) -> bytes:
     buffer.write(",".join(columns) + "\n")
     np.savetxt(buffer, rows, fmt="%.9g", delimiter=",")
     return buffer.getvalue().encode()
+
+
+def state_rows(run: SimRun) -> np.ndarray:
+    """The rows (n, 23) of ``state.csv``: the state's fields in order, the position in map metres."""
+    states = run.states
+    fields = [run.position if name == "position" else states[name] for name, _ in STATE_FIELDS]
+    return np.column_stack([run.time, *fields, run.cross_track, run.mode])
+
+
+def imu_rows(run: SimRun) -> np.ndarray:
+    """The rows (n, 10) of ``imu.csv``: time and the readings' fields in order."""
+    return np.column_stack([run.time, *(run.imu[name] for name, _ in IMU_FIELDS)])
 
 
 def check_run_dir(destination: Path) -> None:
@@ -59,11 +74,8 @@ def write_run(run: SimRun, destination: str | os.PathLike) -> Path:
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
     try:
-        positions = run.position
-        angles = run.state[:, 3:20]
-        rows = np.column_stack([run.time, positions, angles, run.cross_track, run.mode])
-        (staging / "state.csv").write_bytes(_csv(STATE_COLUMNS, rows))
-        (staging / "imu.csv").write_bytes(_csv(IMU_COLUMNS, np.column_stack([run.time, run.imu])))
+        (staging / "state.csv").write_bytes(_csv(STATE_COLUMNS, state_rows(run)))
+        (staging / "imu.csv").write_bytes(_csv(IMU_COLUMNS, imu_rows(run)))
         (staging / "events.json").write_text(json.dumps([e.to_dict() for e in run.events], indent=2) + "\n")
         summary = run.summary()
         if run.escape is not None:

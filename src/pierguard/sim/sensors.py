@@ -19,6 +19,7 @@ White noise of density ``N`` sampled at ``fs`` has standard deviation ``N sqrt(f
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -47,6 +48,14 @@ NAN = "nan"
 OUT_OF_RANGE = "range"
 
 
+IMU_FIELDS = (("accel", ("xacc", "yacc", "zacc")), ("gyro", ("xgyro", "ygyro", "zgyro")), ("pressure", ("pressure_mbar",)),
+              ("depth", ("depth_m",)), ("heading", ("heading_rad",)))
+"""A reading's parts in order, each with its components' names (the columns of a run's ``imu.csv``)."""
+IMU_DTYPE = np.dtype([(name, np.float64, (len(parts),)) if len(parts) > 1 else (name, np.float64)
+                      for name, parts in IMU_FIELDS])
+"""One reading as a record: specific force m/s^2, angular rate rad/s, pressure mbar, depth m, heading rad."""
+
+
 @dataclass
 class Reading:
     """One sample: specific force (3,) m/s^2 and angular rate (3,) rad/s in the body frame, pressure, depth, heading."""
@@ -56,6 +65,10 @@ class Reading:
     pressure: float
     depth: float
     heading: float
+
+    def record(self) -> tuple:
+        """The reading as a row of an :data:`IMU_DTYPE` array."""
+        return self.accel, self.gyro, self.pressure, self.depth, self.heading
 
 
 class Sensors:
@@ -79,8 +92,8 @@ class Sensors:
         self.last: Reading | None = None
         self.noise = np.empty((0, NOISE_WIDTH))
         self.row = 0
-        self.scales = np.array([self.bias_step[0], self.bias_step[1], self.accel_std, self.gyro_std, PRESSURE_NOISE,
-                                HEADING_NOISE, self.density])
+        self.scales = NoiseScales(float(self.bias_step[0]), float(self.bias_step[1]), float(self.accel_std),
+                                  float(self.gyro_std), PRESSURE_NOISE, HEADING_NOISE, float(self.density))
 
     def sample(self, t: float, specific_force: np.ndarray, angular_rate: np.ndarray, depth: float,
                heading: float) -> Reading:
@@ -119,6 +132,25 @@ class Sensors:
         return reading
 
 
+class NoiseScales(NamedTuple):
+    """What one standard normal of each kind is worth (see :class:`Sensors`), and the water's density."""
+
+    accel_walk: float
+    """m/s^2: the accelerometer bias's step per sample."""
+    gyro_walk: float
+    """rad/s: the gyroscope bias's step per sample."""
+    accel_std: float
+    """m/s^2: the accelerometer's white noise per sample."""
+    gyro_std: float
+    """rad/s: the gyroscope's white noise per sample."""
+    pressure_std: float
+    """mbar."""
+    heading_std: float
+    """rad."""
+    density: float
+    """kg/m^3: the water's, for the pressure at depth."""
+
+
 NOISE_BLOCK = 4096
 NOISE_WIDTH = 14
 """Standard normals per sample: accelerometer and gyroscope bias steps (3 + 3), their white noise (3 + 3),
@@ -127,19 +159,20 @@ pressure (1) and heading (1)."""
 
 @njit(cache=True)
 def read_sensors(force, rate, depth, heading, accel_bias, gyro_bias, noise, scales):
-    """A clean reading (9,): specific force (3), rates (3), pressure mbar, depth m, heading rad; the biases (3,)
-    walk in place. ``noise`` (14,) standard normals, ``scales`` (7,) the sensors' figures (see :class:`Sensors`)."""
+    """A clean reading (9,) in the order of :data:`IMU_FIELDS`: specific force (3), rates (3), pressure mbar, depth m,
+    heading rad; the biases (3,) walk in place. ``noise`` (14,) standard normals (see :data:`NOISE_WIDTH`),
+    ``scales`` a :class:`NoiseScales`."""
     out = np.empty(9)
     for i in range(3):
-        accel_bias[i] += scales[0] * noise[i]
-        gyro_bias[i] += scales[1] * noise[3 + i]
-        out[i] = min(max(force[i] + accel_bias[i] + scales[2] * noise[6 + i], -ACCEL_RANGE), ACCEL_RANGE)
-        out[3 + i] = min(max(rate[i] + gyro_bias[i] + scales[3] * noise[9 + i], -GYRO_RANGE), GYRO_RANGE)
-    pressure = ATMOSPHERE + scales[6] * GRAVITY * depth / 100.0 + scales[4] * noise[12]
+        accel_bias[i] += scales.accel_walk * noise[i]
+        gyro_bias[i] += scales.gyro_walk * noise[3 + i]
+        out[i] = min(max(force[i] + accel_bias[i] + scales.accel_std * noise[6 + i], -ACCEL_RANGE), ACCEL_RANGE)
+        out[3 + i] = min(max(rate[i] + gyro_bias[i] + scales.gyro_std * noise[9 + i], -GYRO_RANGE), GYRO_RANGE)
+    pressure = ATMOSPHERE + scales.density * GRAVITY * depth / 100.0 + scales.pressure_std * noise[12]
     pressure = min(max(pressure, PRESSURE_RANGE[0]), PRESSURE_RANGE[1])
     out[6] = pressure
-    out[7] = (pressure - ATMOSPHERE) * 100.0 / (scales[6] * GRAVITY)
-    out[8] = (heading + scales[5] * noise[13] + np.pi) % (2 * np.pi) - np.pi
+    out[7] = (pressure - ATMOSPHERE) * 100.0 / (scales.density * GRAVITY)
+    out[8] = (heading + scales.heading_std * noise[13] + np.pi) % (2 * np.pi) - np.pi
     return out
 
 

@@ -11,6 +11,7 @@ from pierguard.sim.battery import HOTEL_LOAD_W, drain, pack_figures
 from pierguard.sim.hull import Contact
 from pierguard.sim.route import Route
 from pierguard.sim.thrusters import electrical_power
+from pierguard.sim.vehicle import state_records
 
 MODES = ("mission", "escape", "done", "disarmed", "surface", "depth-hold", "manual")
 """What the vehicle flies at a sample: the mission, the planned escape, nothing (finished), or an ArduSub failsafe:
@@ -25,15 +26,16 @@ class SimRun:
     ----------
     time : ndarray (n,)
     state : ndarray (n, 20)
-        NED position, Euler angles, body velocities, thrusts (see :mod:`pierguard.sim.vehicle`).
+        NED position, Euler angles, body velocities, thrusts (:data:`~pierguard.sim.vehicle.STATE_FIELDS`; by name
+        through :attr:`states`).
     position : ndarray (n, 3)
         Map metres (east, north, up).
     cross_track : ndarray (n,)
         Distance, m, to the planned route.
     mode : ndarray (n,) of int
         Index into :data:`MODES`.
-    imu : ndarray (n, 9)
-        Specific force (3) m/s^2, angular rate (3) rad/s, pressure mbar, depth m, heading rad as read.
+    imu : ndarray (n,) of :data:`~pierguard.sim.sensors.IMU_DTYPE`
+        The readings: ``accel`` (3) m/s^2, ``gyro`` (3) rad/s, ``pressure`` mbar, ``depth`` m, ``heading`` rad.
     events : list of Event
     outcome : str
         ``arrived``, ``surfaced``, ``held`` (a depth hold followed to its end), ``adrift`` (floating when the watch
@@ -80,10 +82,16 @@ class SimRun:
     failsafes: list = field(default_factory=list)
     clearance: np.ndarray | None = None
 
+    @property
+    def states(self) -> np.ndarray:
+        """:attr:`state` as records (n,) of :data:`~pierguard.sim.vehicle.STATE_DTYPE` (a view: ``position``,
+        ``attitude``, ``velocity``, ``rates``, ``thrust``)."""
+        return state_records(self.state)
+
     @cached_property
     def pack(self) -> dict:
         """The battery over the run (:func:`~pierguard.sim.battery.drain`): the thrusters' power and the hotel load."""
-        return drain(self.time, electrical_power(self.state[:, 12:20]) + HOTEL_LOAD_W)
+        return drain(self.time, electrical_power(self.states["thrust"]) + HOTEL_LOAD_W)
 
     @property
     def duration(self) -> float:

@@ -31,6 +31,7 @@ that the same seed gives the same file.
 from __future__ import annotations
 
 import struct
+from typing import NamedTuple
 
 import numpy as np
 
@@ -76,15 +77,16 @@ def flown_modes(run: SimRun) -> list[str]:
 
 
 def health(reading: np.ndarray) -> int:
-    """SYS_STATUS health bits of one IMU row (9,): a sensor reading NaN or beyond its range is unhealthy."""
+    """SYS_STATUS health bits of one IMU record (:data:`~pierguard.sim.sensors.IMU_DTYPE`): a sensor reading NaN or
+    beyond its range is unhealthy."""
     bits = SENSORS
-    if not np.all(np.isfinite(reading[3:6])):
+    if not np.all(np.isfinite(reading["gyro"])):
         bits &= ~0x1
-    if not np.all(np.isfinite(reading[:3])):
+    if not np.all(np.isfinite(reading["accel"])):
         bits &= ~0x2
-    if not np.isfinite(reading[8]):
+    if not np.isfinite(reading["heading"]):
         bits &= ~0x4
-    if not (np.isfinite(reading[6]) and PRESSURE_RANGE[0] <= reading[6] <= PRESSURE_RANGE[1]):
+    if not (np.isfinite(reading["pressure"]) and PRESSURE_RANGE[0] <= reading["pressure"] <= PRESSURE_RANGE[1]):
         bits &= ~0x8
     return bits
 
@@ -112,90 +114,161 @@ def _int16(values) -> list[int]:
     return [int(np.clip(round(float(v)), -INT16, INT16)) for v in values]
 
 
+class Series(NamedTuple):
+    """A run's samples as the log reports them (n rows each)."""
+
+    time: np.ndarray
+    """s (n,)."""
+    states: np.ndarray
+    """The true states (n,) of :data:`~pierguard.sim.vehicle.STATE_DTYPE`."""
+    imu: np.ndarray
+    """The readings (n,) of :data:`~pierguard.sim.sensors.IMU_DTYPE`."""
+    believed: np.ndarray
+    """NED position (n, 3) m the vehicle believes."""
+    attitude: np.ndarray
+    """Euler angles (n, 3) rad the vehicle believes."""
+    depth: np.ndarray
+    """m (n,) below the simulated surface (which the Bar30 reads from), as believed."""
+    velocity: np.ndarray
+    """NED velocity (n, 3) m/s as flown."""
+    modes: list
+    """ArduSub's mode name at each sample (:func:`flown_modes`)."""
+    pack: dict
+    """The battery over the run (:attr:`SimRun.pack`)."""
+
+    @classmethod
+    def of(cls, run: SimRun) -> Series:
+        states = run.states
+        origin = run.route.origin
+        surface_z = float(run.settings.get("surface_z", origin.surface_z if origin is not None else 0.0))
+        believed = enu_to_ned(run.estimate[:, :3]) if run.estimate is not None else states["position"]
+        attitude = run.estimate[:, 3:6] if run.estimate is not None else states["attitude"]
+        rotations = np.array([rotation(*angles) for angles in states["attitude"]])
+        velocity = np.einsum("nij,nj->ni", rotations, states["velocity"])
+        return cls(run.time, states, run.imu, believed, attitude, believed[:, 2] + surface_z, velocity,
+                   flown_modes(run), run.pack)
+
+    def boot(self, i: int) -> int:
+        """ms since boot of sample ``i``."""
+        return int(round(1000 * self.time[i]))
+
+
+class Records:
+    """The log's messages with their times, in the order they are added (the tie-break of equal times)."""
+
+    def __init__(self) -> None:
+        self.records: list[tuple[float, int, object]] = []
+
+    def add(self, when: float, message) -> None:
+        self.records.append((float(when), len(self.records), message))
+
+    def packed(self, mav) -> bytes:
+        """The messages in time order, each after its receive time, numbered 0, 1, 2, ... mod 256."""
+        out = bytearray()
+        for when, _, message in sorted(self.records, key=lambda r: (r[0], r[1])):
+            out += struct.pack(">Q", int(round((EPOCH + when) * 1e6))) + message.pack(mav)
+            mav.seq = (mav.seq + 1) % 256
+        return bytes(out)
+
+
 def tlog_bytes(run: SimRun) -> bytes:
     """The run as a MAVLink 2 telemetry log (see the module notes)."""
     from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
     mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
-    records: list[tuple[float, int, object]] = []
-    t, state, imu = run.time, run.state, run.imu
-    origin = run.route.origin
-    surface_z = float(run.settings.get("surface_z", origin.surface_z if origin is not None else 0.0))
-    believed = enu_to_ned(run.estimate[:, :3]) if run.estimate is not None else state[:, :3]  # what the vehicle reports
-    attitude = run.estimate[:, 3:6] if run.estimate is not None else state[:, 3:6]
-    depth = believed[:, 2] + surface_z  # from the simulated surface, which the Bar30 reads from
-    rotations = np.array([rotation(*s[3:6]) for s in state])
-    velocity = np.einsum("nij,nj->ni", rotations, state[:, 6:9])
-    modes = flown_modes(run)
-    pack = run.pack
+    series = Series.of(run)
+    log = Records()
+    _add_status(log, mav, mavlink, run, series)
+    _add_motion(log, mav, series)
+    _add_sensors(log, mav, series)
+    _add_position(log, mav, run, series)
+    _add_texts(log, mav, mavlink, run)
+    return log.packed(mav)
 
-    def add(when: float, message) -> None:
-        records.append((float(when), len(records), message))
 
-    def boot(i: int) -> int:
-        return int(round(1000 * t[i]))
-
+def _add_status(log: Records, mav, mavlink, run: SimRun, series: Series) -> None:
+    """HEARTBEAT (at its rate and at each change of mode, so the last one shows), SYS_STATUS and BATTERY_STATUS."""
+    t, pack = series.time, series.pack
     changes = np.flatnonzero(np.diff(run.mode)) + 1
     tripped = min((e.time for e in run.events if e.kind.startswith(("trigger", "contact"))), default=np.inf)
     flags = (mavlink.MAV_MODE_FLAG_SAFETY_ARMED | mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
              | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED | mavlink.MAV_MODE_FLAG_GUIDED_ENABLED)
-    for i in np.union1d(_every(t, RATES["HEARTBEAT"]), changes):  # and at each mode change, so the last one shows
+    for i in np.union1d(_every(t, RATES["HEARTBEAT"]), changes):
         status = mavlink.MAV_STATE_CRITICAL if t[i] >= tripped else mavlink.MAV_STATE_ACTIVE
         armed = flags if MODES[run.mode[i]] != "disarmed" else flags & ~mavlink.MAV_MODE_FLAG_SAFETY_ARMED
-        add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, armed,
-                                       ARDUSUB_MODE[modes[i]], status))
+        log.add(t[i], mav.heartbeat_encode(mavlink.MAV_TYPE_SUBMARINE, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, armed,
+                                           ARDUSUB_MODE[series.modes[i]], status))
     for i in _every(t, RATES["SYS_STATUS"]):
-        add(t[i], mav.sys_status_encode(SENSORS, SENSORS, health(imu[i]), 0, int(round(pack["voltage"][i] * 1000)),
-                                        int(round(pack["current"][i] * 100)), int(round(100 * pack["charge"][i])),
-                                        0, 0, 0, 0, 0, 0))
+        log.add(t[i], mav.sys_status_encode(SENSORS, SENSORS, health(series.imu[i]), 0,
+                                            int(round(pack["voltage"][i] * 1000)), int(round(pack["current"][i] * 100)),
+                                            int(round(100 * pack["charge"][i])), 0, 0, 0, 0, 0, 0))
     for i in _every(t, RATES["BATTERY_STATUS"]):
         cells = [int(round(pack["voltage"][i] * 1000))] + [65535] * 9
-        add(t[i], mav.battery_status_encode(0, mavlink.MAV_BATTERY_FUNCTION_ALL, mavlink.MAV_BATTERY_TYPE_LION,
-                                            INT16, cells, int(round(pack["current"][i] * 100)),
-                                            int(round(pack["used_ah"][i] * 1000)),
-                                            int(round(pack["energy_wh"][i] * 36)),
-                                            int(round(100 * pack["charge"][i]))))
+        log.add(t[i], mav.battery_status_encode(0, mavlink.MAV_BATTERY_FUNCTION_ALL, mavlink.MAV_BATTERY_TYPE_LION,
+                                                INT16, cells, int(round(pack["current"][i] * 100)),
+                                                int(round(pack["used_ah"][i] * 1000)),
+                                                int(round(pack["energy_wh"][i] * 36)),
+                                                int(round(100 * pack["charge"][i]))))
+
+
+def _add_motion(log: Records, mav, series: Series) -> None:
+    """ATTITUDE (believed angles, true rates) and VFR_HUD."""
+    t, states, velocity = series.time, series.states, series.velocity
     for i in _every(t, RATES["ATTITUDE"]):
-        add(t[i], mav.attitude_encode(boot(i), *map(float, wrap(attitude[i])), *map(float, state[i, 9:12])))
+        log.add(t[i], mav.attitude_encode(series.boot(i), *map(float, wrap(series.attitude[i])),
+                                          *map(float, states["rates"][i])))
     for i in _every(t, RATES["VFR_HUD"]):
-        share = thrust_share(state[i, 12:20])
-        heading = int(np.degrees(attitude[i, 2]) % 360) % 360
+        share = thrust_share(states["thrust"][i])
+        heading = int(np.degrees(series.attitude[i, 2]) % 360) % 360
         speed = float(np.hypot(velocity[i, 0], velocity[i, 1]))
-        add(t[i], mav.vfr_hud_encode(speed, speed, heading, int(round(100 * min(share.max(), 1.0))),
-                                     float(-depth[i]), float(-velocity[i, 2])))
+        log.add(t[i], mav.vfr_hud_encode(speed, speed, heading, int(round(100 * min(share.max(), 1.0))),
+                                         float(-series.depth[i]), float(-velocity[i, 2])))
+
+
+def _add_sensors(log: Records, mav, series: Series) -> None:
+    """SCALED_IMU2 (IMU and magnetometer; none while a reading is NaN), SCALED_PRESSURE and SCALED_PRESSURE2."""
+    t, imu, states = series.time, series.imu, series.states
     for i in _every(t, RATES["SCALED_IMU2"]):
-        if not np.all(np.isfinite(imu[i, :6])) or not np.isfinite(imu[i, 8]):
+        reading = imu[i]
+        if not (np.all(np.isfinite(reading["accel"])) and np.all(np.isfinite(reading["gyro"]))
+                and np.isfinite(reading["heading"])):
             continue  # the driver sends no integer sample for a reading it does not have
-        acc = imu[i, :3] / GRAVITY * 1000.0
-        gyro = imu[i, 3:6] * 1000.0
-        measured = rotation(float(state[i, 3]), float(state[i, 4]), float(imu[i, 8]))
+        acc = reading["accel"] / GRAVITY * 1000.0
+        gyro = reading["gyro"] * 1000.0
+        roll, pitch, _ = states["attitude"][i]
+        measured = rotation(float(roll), float(pitch), float(reading["heading"]))
         mag = measured.T @ FIELD_NED
-        add(t[i], mav.scaled_imu2_encode(boot(i), *_int16(acc), *_int16(gyro), *_int16(mag)))
+        log.add(t[i], mav.scaled_imu2_encode(series.boot(i), *_int16(acc), *_int16(gyro), *_int16(mag)))
     for i in _every(t, RATES["SCALED_PRESSURE"]):
-        add(t[i], mav.scaled_pressure_encode(boot(i), ATMOSPHERE, 0.0, 2500))
+        log.add(t[i], mav.scaled_pressure_encode(series.boot(i), ATMOSPHERE, 0.0, 2500))
     for i in _every(t, RATES["SCALED_PRESSURE2"]):
-        add(t[i], mav.scaled_pressure2_encode(boot(i), float(imu[i, 6]), 0.0, 1500))
+        log.add(t[i], mav.scaled_pressure2_encode(series.boot(i), float(imu["pressure"][i]), 0.0, 1500))
+
+
+def _add_position(log: Records, mav, run: SimRun, series: Series) -> None:
+    """LOCAL_POSITION_NED, SERVO_OUTPUT_RAW and, where the run has a geo origin, GLOBAL_POSITION_INT."""
+    t, believed, depth, velocity = series.time, series.believed, series.depth, series.velocity
     for i in _every(t, RATES["LOCAL_POSITION_NED"]):
-        add(t[i], mav.local_position_ned_encode(boot(i), float(believed[i, 0]), float(believed[i, 1]), float(depth[i]),
-                                                *map(float, velocity[i])))
+        log.add(t[i], mav.local_position_ned_encode(series.boot(i), float(believed[i, 0]), float(believed[i, 1]),
+                                                    float(depth[i]), *map(float, velocity[i])))
     for i in _every(t, RATES["SERVO_OUTPUT_RAW"]):
-        add(t[i], mav.servo_output_raw_encode(int(round(1e6 * t[i])) % 2**32, 0, *map(int, pwm(state[i, 12:20]))))
-    if origin is not None:
-        geodetic = to_geodetic(ned_to_enu(believed), origin)
-        for i in _every(t, RATES["GLOBAL_POSITION_INT"]):
-            lat, lon, alt = geodetic[i]
-            heading = int(round(np.degrees(attitude[i, 2]) % 360 * 100)) % 36000
-            add(t[i], mav.global_position_int_encode(boot(i), int(round(lat * 1e7)), int(round(lon * 1e7)),
+        log.add(t[i], mav.servo_output_raw_encode(int(round(1e6 * t[i])) % 2**32, 0,
+                                                  *map(int, pwm(series.states["thrust"][i]))))
+    if run.route.origin is None:
+        return
+    geodetic = to_geodetic(ned_to_enu(believed), run.route.origin)
+    for i in _every(t, RATES["GLOBAL_POSITION_INT"]):
+        lat, lon, alt = geodetic[i]
+        heading = int(round(np.degrees(series.attitude[i, 2]) % 360 * 100)) % 36000
+        log.add(t[i], mav.global_position_int_encode(series.boot(i), int(round(lat * 1e7)), int(round(lon * 1e7)),
                                                      int(round(alt * 1000)), int(round(-depth[i] * 1000)),  # home: surface
                                                      *_int16(velocity[i] * 100), heading))
+
+
+def _add_texts(log: Records, mav, mavlink, run: SimRun) -> None:
+    """Every event as STATUSTEXT: triggers and contacts critical, camera actions information, the rest warnings."""
     for ident, event in enumerate(run.events, start=1):
         severity = (mavlink.MAV_SEVERITY_CRITICAL if event.kind.startswith(("trigger", "contact"))
                     else mavlink.MAV_SEVERITY_INFO if event.kind.startswith("camera") else mavlink.MAV_SEVERITY_WARNING)
         for text, chunk_id, seq in text_chunks(f"{event.kind}: {event.message}", ident % 65536 or 1):
-            add(event.time, mav.statustext_encode(severity, text, chunk_id, seq))
-    records.sort(key=lambda r: (r[0], r[1]))
-    out = bytearray()
-    for when, _, message in records:
-        out += struct.pack(">Q", int(round((EPOCH + when) * 1e6))) + message.pack(mav)
-        mav.seq = (mav.seq + 1) % 256
-    return bytes(out)
+            log.add(event.time, mav.statustext_encode(severity, text, chunk_id, seq))

@@ -9,7 +9,9 @@ Control of a BlueROV2 Underwater Robot", J. Mar. Sci. Eng. 10:1898 (2022), Table
 thrusters are in :mod:`pierguard.sim.thrusters`.
 
 State ``x`` (20,): NED position (3), Euler angles roll/pitch/yaw (3), body linear and
-angular velocity ``u v w p q r`` (6), the eight thrusters' delivered thrust in N (8).
+angular velocity ``u v w p q r`` (6), the eight thrusters' delivered thrust in N (8); the
+compiled kernels take it flat, the Python layer reads it by name through its record view
+(:data:`STATE_FIELDS`, :func:`state_records`).
 """
 
 from __future__ import annotations
@@ -35,8 +37,25 @@ GRAVITY = 9.81
 SEAWATER_DENSITY = 1025.0
 """kg/m^3: coastal sea water (von Benzon et al. use 1000 for their tank)."""
 
-STATE_SIZE = 20
-POSITION, ATTITUDE, VELOCITY, RATES, THRUST = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12), slice(12, 20)
+STATE_FIELDS = (("position", ("x", "y", "z")), ("attitude", ("roll", "pitch", "yaw")), ("velocity", ("u", "v", "w")),
+                ("rates", ("p", "q", "r")), ("thrust", tuple(f"thrust{i + 1}" for i in range(8))))
+"""The state's parts in order, each with its components' names (the columns of a run's ``state.csv``)."""
+STATE_DTYPE = np.dtype([(name, np.float64, (len(parts),)) for name, parts in STATE_FIELDS])
+"""One state as a record: NED position m, Euler angles rad, body velocity m/s, body rates rad/s, thrusts N."""
+STATE_SIZE = STATE_DTYPE.itemsize // 8
+POSITION, ATTITUDE, VELOCITY, RATES, THRUST = (
+    slice(STATE_DTYPE.fields[name][1] // 8, STATE_DTYPE.fields[name][1] // 8 + len(parts)) for name, parts in STATE_FIELDS)
+
+
+def state_records(x: np.ndarray) -> np.ndarray:
+    """States (..., 20) as records of :data:`STATE_DTYPE` (...,): a view where ``x`` is a contiguous float array."""
+    return np.ascontiguousarray(x, dtype=np.float64).view(STATE_DTYPE)[..., 0]
+
+
+def state_array(records: np.ndarray) -> np.ndarray:
+    """Records of :data:`STATE_DTYPE` (...,) as states (..., 20): a view where ``records`` is contiguous."""
+    records = np.ascontiguousarray(records)
+    return records.view(np.float64).reshape(records.shape + (STATE_SIZE,))
 
 
 @dataclass(frozen=True)
