@@ -69,12 +69,10 @@ from pierguard.planners.records import (
     GOAL,
     IMPROVED,
     NO_ROWS,
-    ONE_TREE,
     PARAMS,
     REHASH,
     START,
     STATE,
-    TWO_TREES,
     Work,
 )
 from pierguard.planners.solutions import accept, pair_best, pair_cost, reverse_rows, root_path
@@ -99,9 +97,10 @@ def _service(T, prm, s):
 
 
 @njit(cache=True, inline="always")
-def _reach_goal(blocked, T, new, goal, prm, s, w):
+def _reach_goal(blocked, T, new, prm, s, w):
     """RRT*: add the goal under ``new`` when it is within a step and in sight, or reparent it when cheaper."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    goal = w.ends[1]
     h0, h1, h2 = goal[0] - pos[0, new, 0], goal[1] - pos[0, new, 1], goal[2] - pos[0, new, 2]
     if np.sqrt(h0 * h0 + h1 * h1 + h2 * h2) > prm.step:
         return
@@ -123,7 +122,7 @@ def _reach_goal(blocked, T, new, goal, prm, s, w):
 
 
 @njit(cache=True, nogil=True)
-def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
+def grow_rrt(blocked, T, params, state, w, samples, n):
     """RRT* (Karaman & Frazzoli 2011) over ``samples[cursor:n]``; returns a code of this module.
 
     Parameters
@@ -131,11 +130,10 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
     blocked : ndarray of bool, shape (nx, ny, nz)
         Inflated occupancy.
     T : Trees
-        Tree 0 is grown from ``start``.
+        Tree 0 is grown from the start, ``w.ends[0]``.
     params, state : ndarray of :data:`PARAMS` and :data:`STATE`, shape (1,)
     w : Work
-    start, goal : ndarray, shape (3,)
-        End points, voxel coordinates.
+        Its ``ends`` hold the start and the goal.
     samples : ndarray, shape (>= n, 3)
         The sampler's buffer, voxel coordinates; one row per iteration.
     n : int
@@ -150,16 +148,16 @@ def grow_rrt(blocked, T, params, state, w, start, goal, samples, n):
         x_rand = samples[s.cursor]
         s.cursor += 1
         s.iteration += 1
-        new = extend(blocked, T, START, x_rand, goal, prm, s, w)
+        new = extend(blocked, T, START, x_rand, prm, s, w)
         if new < 0:
             continue
-        _reach_goal(blocked, T, new, goal, prm, s, w)
+        _reach_goal(blocked, T, new, prm, s, w)
         g = s.goal_node
         best = cst[0, g] if g >= 0 and alive[0, g] else np.inf
         if best < s.best * (1.0 - 1e-12):
             m = root_path(T, START, g, w, NO_ROWS)
             reverse_rows(w, m)
-            accept(blocked, T, prm, s, w, m, m, best, start, goal, ONE_TREE)
+            accept(blocked, T, prm, s, w, m, m, best)
             return IMPROVED
     return CHUNK_DONE
 
@@ -200,10 +198,10 @@ def _connect(blocked, T, ta, new, prm, s, w):
 
 
 @njit(cache=True, nogil=True)
-def grow_birrt(blocked, T, params, state, w, start, goal, samples, n):
-    """B-RRT* (Jordan & Perez 2013; PierGuard Alg. 4): the trees from ``start`` and ``goal`` extend in turn.
+def grow_birrt(blocked, T, params, state, w, samples, n):
+    """B-RRT* (Jordan & Perez 2013; PierGuard Alg. 4): the trees from the start and the goal extend in turn.
 
-    Arguments as :func:`grow_rrt`; tree 1 is grown from ``goal``.
+    Arguments as :func:`grow_rrt`; tree 1 is grown from the goal, ``w.ends[1]``.
     """
     prm, s = params[0], state[0]
     while s.cursor < n:
@@ -214,7 +212,7 @@ def grow_birrt(blocked, T, params, state, w, start, goal, samples, n):
         x_rand = samples[s.cursor]
         s.cursor += 1
         s.iteration += 1
-        new = extend(blocked, T, ta, x_rand, start if ta == 1 else goal, prm, s, w)
+        new = extend(blocked, T, ta, x_rand, prm, s, w)
         if new < 0:
             continue
         _connect(blocked, T, ta, new, prm, s, w)
@@ -223,6 +221,6 @@ def grow_birrt(blocked, T, params, state, w, start, goal, samples, n):
             split = root_path(T, START, s.pair[0], w, NO_ROWS)
             reverse_rows(w, split)
             m = root_path(T, GOAL, s.pair[1], w, split)
-            accept(blocked, T, prm, s, w, m, split, best, start, goal, TWO_TREES)
+            accept(blocked, T, prm, s, w, m, split, best)
             return IMPROVED
     return CHUNK_DONE

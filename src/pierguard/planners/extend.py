@@ -116,9 +116,10 @@ def gamma_for(measure):
 
 
 @njit(cache=True, inline="always")
-def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
-    """Near set of ``p`` in tree ``t`` (ball or k-nearest) with ``nn`` included; returns its size."""
+def _near_set(T, t, p, nn, prm, s, w):
+    """Near set of ``p`` in tree ``t`` (ball or k-nearest) with ``nn`` included, in ``w.near``; returns its size."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
+    live, cell, idx, scratch = s.live[t], s.cell, w.near, w.keys
     n = max(live, 2)
     if prm.k_rrt > 0.0:
         k = int(np.ceil(prm.k_rrt * np.log(n)))
@@ -145,14 +146,14 @@ def _near_set(T, t, p, nn, live, prm, cell, idx, scratch):
 
 
 @njit(cache=True, inline="always")
-def extend(blocked, T, t, x_rand, target, prm, s, w):
+def extend(blocked, T, t, x_rand, prm, s, w):
     """Steer tree ``t`` towards ``x_rand``, add the new node under its best parent and rewire around it.
 
     A steered point in a blocked voxel ends the extension at once (every segment to
     it would be blocked, so the trees are those of checking each candidate). The
     near set is walked in order of cost-to-come through each candidate; the
     first collision-free parent whose cost plus ``beta1`` times the distance to
-    ``target`` beats ``c_best`` is taken (Alg. 3, l. 1-17), then near nodes are
+    the other tree's root ``w.ends[1 - t]`` beats ``c_best`` is taken (Alg. 3, l. 1-17), then near nodes are
     reparented through the new node where cheaper (l. 18-26). Returns the new
     node, or -1 when none was added.
     """
@@ -168,13 +169,14 @@ def extend(blocked, T, t, x_rand, target, prm, s, w):
     if not point_free(blocked, x_new):
         return -1
     idx, keys, flags, lengths = w.near, w.keys, w.flags, w.lengths
-    m = _near_set(T, t, x_new, nn, s.live[t], prm, s.cell, idx, keys)
+    m = _near_set(T, t, x_new, nn, prm, s, w)
     for a in range(m):
         n = idx[a]
         e0, e1, e2 = x_new[0] - pos[t, n, 0], x_new[1] - pos[t, n, 1], x_new[2] - pos[t, n, 2]
         lengths[a] = prm.beta1 * prm.res * np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
         keys[a] = cst[t, n] + (lengths[a] if prm.beta2 == 0.0 else edge_cost(T, t, n, x_new, prm))
         flags[a] = 0
+    target = w.ends[1 - t]
     h0, h1, h2 = target[0] - x_new[0], target[1] - x_new[1], target[2] - x_new[2]
     to_go = prm.beta1 * prm.res * np.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
     chosen = -1

@@ -78,6 +78,8 @@ class Work(NamedTuple):
         The solution returned (``STATE.n_shown`` rows): ``path``, or a tightened copy of it.
     spare : ndarray of float64, shape (2 * cap + 2, 3)
         Where a solution is tightened.
+    ends : ndarray of float64, shape (2, 3)
+        The roots of trees 0 and 1: start and goal, voxel coordinates (tree ``t`` extends towards ``ends[1 - t]``).
     """
 
     path: np.ndarray
@@ -90,10 +92,13 @@ class Work(NamedTuple):
     nodes: np.ndarray
     shown: np.ndarray
     spare: np.ndarray
+    ends: np.ndarray
 
     @classmethod
-    def empty(cls, capacity: int) -> Work:
+    def empty(cls, capacity: int, ends: np.ndarray | None = None) -> Work:
+        """Buffers for trees of ``capacity`` nodes between ``ends`` (2, 3), start then goal (zeros by default)."""
         rows = 2 * capacity + 2
         return cls(np.zeros((rows, 3)), np.zeros(capacity, np.int64), np.zeros(capacity),
                    np.zeros(capacity, np.int8), np.zeros(capacity), np.zeros(capacity, np.int64), np.zeros(3),
-                   np.zeros(rows, np.int64), np.zeros((rows, 3)), np.zeros((rows, 3)))
+                   np.zeros(rows, np.int64), np.zeros((rows, 3)), np.zeros((rows, 3)),
+                   np.zeros((2, 3)) if ends is None else np.array(ends, np.float64).reshape(2, 3))

@@ -8,7 +8,7 @@ from numba import njit
 
 from pierguard.collision.traversal import segment_free
 from pierguard.planners.extend import angle, edge_cost, propagate
-from pierguard.planners.records import GOAL, NO_ROWS, START
+from pierguard.planners.records import GOAL, NO_ROWS, ONE_TREE, START, TWO_TREES
 from pierguard.planners.tree import attach, detach, rebuild_hash
 from pierguard.search.shortcut import point_shortcuts, polyline_length, sight_indices
 
@@ -108,9 +108,11 @@ def _reparent(T, t, n, parent, prm, s, w):
 
 
 @njit(cache=True)
-def accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
-    """Record the solution in ``w.path[:m]`` (rows below ``split`` from tree 0) of cost ``best``: shortcut it
-    (RBI-RRT*) and prune when enabled."""
+def accept(blocked, T, prm, s, w, m, split, best):
+    """Record the solution in ``w.path[:m]`` (rows below ``split`` from tree 0, all of them from a single tree) of cost
+    ``best``: shortcut it (RBI-RRT*) and prune when enabled. The solution's three figures stay flat arguments: they
+    are not the run's state until accepted."""
+    n_trees = ONE_TREE if split == m else TWO_TREES
     if prm.reconstruct:
         keep, checks = sight_indices(blocked, w.path, m)
         s.checks += checks
@@ -129,7 +131,7 @@ def accept(blocked, T, prm, s, w, m, split, best, start, goal, n_trees):
     s.n_path = m
     s.best = best
     if prm.prune and s.best < s.pruned_at * (1.0 - 0.005):
-        _prune(T, s, n_trees, start, goal, prm)
+        _prune(T, s, n_trees, w.ends, prm)
 
 
 @njit(cache=True)
@@ -162,12 +164,12 @@ def _show(blocked, prm, s, w, m, best, tighten):
 
 
 @njit(cache=True)
-def _prune(T, s, n_trees, start, goal, prm):
+def _prune(T, s, n_trees, ends, prm):
     """Branch and bound: kill nodes that cannot lead to a solution cheaper than ``c_best``."""
     pos, par, first, sib, nxt, cst, alive, count, head, cells, _ = T
     bound = s.best * (1.0 + 1e-9)
     for t in range(n_trees):
-        target = goal if t == 0 else start
+        target = ends[1 - t]
         for n in range(1, count[t]):
             if not alive[t, n]:
                 continue

@@ -191,16 +191,18 @@ class _Run:
         if planner.bidirectional:
             add_node(self.trees, 1, self.goal, -1, 0.0, step)
             st["live"][1] = 1
-        self.work = core.Work.empty(self.trees.capacity)
+        self.work = core.Work.empty(self.trees.capacity, (self.start, self.goal))
         self.samples = np.zeros((_CHUNK, 3))
         self.n_samples = 0
         self.chunk = _FIRST_CHUNK
+        self.optimal: tuple[int, int, float] | None = None
+        """Iteration, nodes and seconds when the target cost was reached."""
 
     def _grown(self) -> None:
         """Double the trees and their work buffers, keeping the best path and the path returned."""
         self.trees = self.trees.grown()
         old = self.work
-        self.work = core.Work.empty(self.trees.capacity)
+        self.work = core.Work.empty(self.trees.capacity, old.ends)
         self.work.path[: len(old.path)] = old.path
         self.work.shown[: len(old.shown)] = old.shown
 
@@ -219,58 +221,80 @@ class _Run:
         self._loop(0)
 
     def _loop(self, n: int) -> int:
-        return self.planner.loop(self.blocked, self.trees, self.params, self.state, self.work,
-                                 self.start, self.goal, self.samples, n)
+        return self.planner.loop(self.blocked, self.trees, self.params, self.state, self.work, self.samples, n)
+
+    def _next_chunk(self, began: float, progress: Callable[[int, float, float], None] | None) -> bool:
+        """Refill the spent sample buffer for the next chunk; False once the budget is spent."""
+        budget, st = self.budget, self.state[0]
+        if st["cursor"] < self.n_samples:
+            return True
+        iterations = int(st["iteration"])
+        if budget.max_iterations is not None and iterations >= budget.max_iterations:
+            return False
+        now = time.perf_counter() - began
+        if budget.max_time_s is not None and now >= budget.max_time_s:
+            return False
+        if progress is not None:
+            progress(iterations, now, float(st["shown"]))
+        chunk = self.chunk if budget.max_iterations is None else min(self.chunk, budget.max_iterations - iterations)
+        self._refill(chunk)
+        self.chunk = min(2 * self.chunk, _CHUNK)
+        return True
+
+    def _make_room(self, iterations: int, notes: list[str]) -> bool:
+        """Double the full trees; False (with a note) when that would pass the memory limit."""
+        try:
+            need = 3 * self.trees.capacity * BYTES_PER_NODE  # old and doubled arrays at once
+            check_memory(need, f"growing the trees past {self.trees.capacity:,} nodes")
+        except ResourceLimitError as exc:
+            notes.append(f"stopped at {iterations:,} iterations: {exc}")
+            return False
+        self._grown()
+        return True
+
+    def _improved(self, began: float, trace: list[tuple[int, int, float, float]]) -> bool:
+        """Record an improvement in ``trace``; True when it reaches the budget's target cost."""
+        st, budget = self.state[0], self.budget
+        if not self.sampler.ignores_solution:
+            self.n_samples, self.chunk = 0, _FIRST_CHUNK  # the sampler draws again for the new solution
+        now = time.perf_counter() - began
+        best = float(st["shown"])
+        if trace and best >= trace[-1][3]:
+            return False  # the search improved, the path returned (already tightened) did not
+        trace.append((int(st["iteration"]), int(st["nodes"]), now, best))
+        if budget.target_cost is not None and best <= budget.target_cost and self.optimal is None:
+            self.optimal = (int(st["iteration"]), int(st["nodes"]), now)
+            return True
+        return False
+
+    def _grow(self, began: float, progress: Callable[[int, float, float], None] | None,
+              trace: list[tuple[int, int, float, float]], notes: list[str]) -> None:
+        """Run the compiled loop chunk by chunk until the budget is spent or the target cost is reached."""
+        st = self.state[0]
+        while True:
+            iterations = int(st["iteration"])
+            if not self._next_chunk(began, progress):
+                return
+            code = self._loop(self.n_samples)
+            if code == core.FULL and not self._make_room(iterations, notes):
+                return
+            if code == core.REHASH:
+                st["cell"] = st["next_cell"]
+                self.trees = self.trees.rehashed(float(st["cell"]), self.problem.grid.shape)
+            if code == core.IMPROVED and self._improved(began, trace):
+                return
 
     def execute(self, seed: int | None, progress: Callable[[int, float, float], None] | None = None) -> PlanResult:
-        budget = self.budget
+        """Grow the trees within the budget and return the result (the best path found when interrupted)."""
         st = self.state[0]
         trace: list[tuple[int, int, float, float]] = []
-        optimal: tuple[int, int, float] | None = None
         notes: list[str] = []
         interrupted = False
         self._warm_up()
         began = time.perf_counter()
         self.sampler.begin()
         try:
-            while True:
-                iterations = int(st["iteration"])
-                if st["cursor"] >= self.n_samples:
-                    if budget.max_iterations is not None and iterations >= budget.max_iterations:
-                        break
-                    now = time.perf_counter() - began
-                    if budget.max_time_s is not None and now >= budget.max_time_s:
-                        break
-                    if progress is not None:
-                        progress(iterations, now, float(st["shown"]))
-                    chunk = self.chunk if budget.max_iterations is None else min(self.chunk, budget.max_iterations - iterations)
-                    self._refill(chunk)
-                    self.chunk = min(2 * self.chunk, _CHUNK)
-                code = self._loop(self.n_samples)
-                if code == core.FULL:
-                    try:
-                        need = 3 * self.trees.capacity * BYTES_PER_NODE  # old and doubled arrays at once
-                        check_memory(need, f"growing the trees past {self.trees.capacity:,} nodes")
-                    except ResourceLimitError as exc:
-                        notes.append(f"stopped at {iterations:,} iterations: {exc}")
-                        break
-                    self._grown()
-                    continue
-                if code == core.REHASH:
-                    st["cell"] = st["next_cell"]
-                    self.trees = self.trees.rehashed(float(st["cell"]), self.problem.grid.shape)
-                    continue
-                if code == core.IMPROVED:
-                    if not self.sampler.ignores_solution:
-                        self.n_samples, self.chunk = 0, _FIRST_CHUNK  # the sampler draws again for the new solution
-                    now = time.perf_counter() - began
-                    best = float(st["shown"])
-                    if trace and best >= trace[-1][3]:
-                        continue  # the search improved, the path returned (already tightened) did not
-                    trace.append((int(st["iteration"]), int(st["nodes"]), now, best))
-                    if budget.target_cost is not None and best <= budget.target_cost and optimal is None:
-                        optimal = (int(st["iteration"]), int(st["nodes"]), now)
-                        break
+            self._grow(began, progress, trace, notes)
         except KeyboardInterrupt:
             interrupted = True
             notes.append(f"interrupted after {int(st['iteration']):,} iterations")
@@ -279,6 +303,12 @@ class _Run:
         if "deferred_samples" in report:
             notes.append(f"region sampled from sample {report['deferred_samples']:,} on, ready after "
                          f"{report['deferred_ready_s'] * 1e3:.1f} ms" + (" (waited for)" if report["deferred_waited"] else ""))
+        return self._result(seed, trace, report, elapsed, notes, interrupted)
+
+    def _result(self, seed: int | None, trace: list[tuple[int, int, float, float]], report: dict, elapsed: float,
+                notes: list[str], interrupted: bool) -> PlanResult:
+        """The run's :class:`PlanResult`: its metrics, trace and trees, and the path returned if any."""
+        st, optimal = self.state[0], self.optimal
         metrics = Metrics(
             initial_iteration=trace[0][0] if trace else None,
             initial_nodes=trace[0][1] if trace else None,
