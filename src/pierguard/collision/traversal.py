@@ -54,7 +54,8 @@ def _axis_setup(a, b):
 
 @njit(cache=True)
 def _event_cells(moving, cell, step, t_max, t_event, tol, lo, hi):
-    """Cells of one axis at the event time ``t_event``, and whether it crosses there."""
+    """Cells of one axis at the event time ``t_event``, and whether it crosses there (flat scalars: one axis of the
+    walk's per-axis state, called three times per event)."""
     if not moving:
         return lo, hi, False
     if t_max <= t_event + tol:
@@ -68,7 +69,7 @@ def _box(occ, i0, i1, j0, j1, k0, k1, out, n):
 
     Records visited indices into ``out[n:]``; with ``out`` None it stops at the first
     blocked voxel instead. Returns the new record count and whether a blocked voxel
-    (or one outside the grid) was met.
+    (or one outside the grid) was met. The box's six bounds stay scalars: the walk computes them per event.
     """
     nx, ny, nz = occ.shape
     blocked = False

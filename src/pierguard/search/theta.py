@@ -41,7 +41,8 @@ def _centre_distance(a, b, sx, sy, nz, ny):
 
 @njit(cache=True, inline="always")
 def _sees(occ, a, b, sx, sy, nz, ny, p, q):
-    """Whether flat voxels ``a`` and ``b`` see each other (``p``, ``q``: scratch (3,))."""
+    """Whether flat voxels ``a`` and ``b`` see each other (``p``, ``q``: scratch (3,)); flat strides and sizes, as
+    the search loop it is inlined into holds them."""
     p[0], p[1], p[2] = a // sx + 0.5, (a // sy) % ny + 0.5, a % nz + 0.5
     q[0], q[1], q[2] = b // sx + 0.5, (b // sy) % ny + 0.5, b % nz + 0.5
     return segment_free(occ, p, q)
