@@ -78,6 +78,29 @@ def control(model, x, v_desired, yaw_desired, integral, dt, gains):
     return wrench, integral
 
 
+class Legs(NamedTuple):
+    """A polyline route's legs as the compiled guidance takes them."""
+
+    waypoints: np.ndarray
+    """NED points (k, 3)."""
+    tangents: np.ndarray
+    """Unit directions (k - 1, 3) of the legs."""
+    lengths: np.ndarray
+    """m (k - 1,)."""
+    corner_speed: np.ndarray
+    """m/s (k - 1,): the speed kept through the corner at each leg's end (0 at the last)."""
+
+
+class Profile(NamedTuple):
+    """The speed profile of :class:`LineOfSight`: its cruise speed and limits (see its parameters)."""
+
+    speed: float
+    acceptance: float
+    lookahead: float
+    acceleration: float
+    lag: float
+
+
 @dataclass
 class LineOfSight:
     """Line-of-sight guidance along a polyline route (NED metres) with a speed profile.
@@ -136,9 +159,9 @@ class LineOfSight:
 
     def step(self, position: np.ndarray, dt: float) -> tuple[np.ndarray, float, bool]:
         """Desired NED velocity (3,), heading and whether the route is finished, for the vehicle at ``position``."""
-        self.leg, done = los_command(self.waypoints, self.tangents, self.lengths, self.corner_speed, self.leg,
-                                     np.asarray(position, dtype=np.float64), self.command, self.speed, self.acceptance,
-                                     self.lookahead, self.acceleration, self.lag, dt)
+        legs = Legs(self.waypoints, self.tangents, self.lengths, self.corner_speed)
+        profile = Profile(self.speed, self.acceptance, self.lookahead, self.acceleration, self.lag)
+        self.leg, done = los_command(legs, profile, self.leg, np.asarray(position, dtype=np.float64), self.command, dt)
         if done:
             return self.command.copy(), self.yaw, True
         self.yaw = self._leg_heading(self.leg, self.yaw)
@@ -158,9 +181,11 @@ def cross_track(waypoints, tangents, lengths, position):
 
 
 @njit(cache=True)
-def los_command(waypoints, tangents, lengths, corner_speed, leg, position, command, speed, acceptance, lookahead,
-                acceleration, lag, dt):
-    """One step of :class:`LineOfSight`: updates ``command`` (3,) in place; returns the leg and whether it finished."""
+def los_command(legs, profile, leg, position, command, dt):
+    """One step of :class:`LineOfSight` along ``legs`` (:class:`Legs`) under ``profile`` (:class:`Profile`) from
+    leg ``leg``: updates ``command`` (3,) in place; returns the leg and whether it finished."""
+    waypoints, tangents, lengths, corner_speed = legs
+    speed, acceptance, lookahead, acceleration, lag = profile
     last_leg = lengths.shape[0] - 1
     while True:
         a, t, length = waypoints[leg], tangents[leg], lengths[leg]

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -86,9 +87,35 @@ class Navigation:
 IDEAL = Navigation("ideal")
 
 
+class AttitudeFilter(NamedTuple):
+    """What the attitude filter holds between samples (each updated in place by :func:`propagate`)."""
+
+    attitude: np.ndarray
+    """Euler angles (3,) rad."""
+    rates: np.ndarray
+    """Body rates (3,) rad/s, as the gyroscope last read them."""
+    acceleration: np.ndarray
+    """The vehicle's NED acceleration (3,) m/s^2, estimated from the filter's velocity."""
+    last_velocity: np.ndarray
+    """The filter's NED velocity (3,) a sample ago, with its corrections."""
+
+
+class ProcessNoise(NamedTuple):
+    """The prediction's step and process noise."""
+
+    dt: float
+    """s between IMU samples."""
+    q_velocity: float
+    """(m/s^2)^2 s: velocity random walk."""
+    q_bias: float
+    """(m/s^2)^2 / s: accelerometer bias walk."""
+
+
 @njit(cache=True)
-def ekf_predict(s, P, accel_ned, R, dt, q_velocity, q_bias):
-    """Propagate ``s`` (9,) and ``P`` (9, 9) by ``dt`` with the bias-corrected NED acceleration ``accel_ned`` (3,)."""
+def ekf_predict(s, P, accel_ned, R, noise):
+    """Propagate ``s`` (9,) and ``P`` (9, 9) by ``noise.dt`` (:class:`ProcessNoise`) with the bias-corrected NED
+    acceleration ``accel_ned`` (3,)."""
+    dt, q_velocity, q_bias = noise
     F = np.eye(9)
     for i in range(3):
         F[i, 3 + i] = dt
@@ -120,10 +147,11 @@ def ekf_update(s, P, innovation, H, noise, gate=np.inf):
 
 
 @njit(cache=True)
-def propagate(attitude, rates, s, P, acceleration, last_velocity, accel, gyro, heading, dt, q_velocity, q_bias):
-    """One IMU sample through the attitude filter and :func:`ekf_predict`: ``attitude``, ``rates``, the vehicle's
-    ``acceleration`` (3,) estimate and ``last_velocity`` (the filter's velocity a sample ago, with its corrections)
-    update in place; returns the new state (9,) and covariance (9, 9)."""
+def propagate(filt, s, P, accel, gyro, heading, noise):
+    """One IMU sample (specific force, rates (3,), heading) through the attitude filter ``filt``
+    (:class:`AttitudeFilter`, updated in place) and :func:`ekf_predict`; the new state (9,) and covariance (9, 9)."""
+    attitude, rates, acceleration, last_velocity = filt
+    dt = noise.dt
     acceleration += ((s[3:6] - last_velocity) / dt - acceleration) * (dt / ACCELERATION_WINDOW)
     last_velocity[:] = s[3:6]
     ok = np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))
@@ -147,7 +175,7 @@ def propagate(attitude, rates, s, P, acceleration, last_velocity, accel, gyro, h
     if ok:
         a = R @ (accel - s[6:9])
         a[2] += GRAVITY
-    return ekf_predict(s, P, a, R, dt, q_velocity, q_bias)
+    return ekf_predict(s, P, a, R, noise)
 
 
 class Estimator:
@@ -185,9 +213,9 @@ class Estimator:
         self.healthy = bool(np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))) and self.repeats < FROZEN_REPEATS
         if not self.healthy:  # a failed IMU is not integrated: the estimate coasts on its aiding
             accel, gyro = np.full(3, np.nan), np.full(3, np.nan)
-        self.s, self.P = propagate(self.attitude, self.rates, self.s, self.P, self.acceleration, self.last_velocity,
-                                   accel, gyro,
-                                   float(reading.heading), self.dt, self.q_velocity, self.q_bias)
+        filt = AttitudeFilter(self.attitude, self.rates, self.acceleration, self.last_velocity)
+        noise = ProcessNoise(self.dt, self.q_velocity, self.q_bias)
+        self.s, self.P = propagate(filt, self.s, self.P, accel, gyro, float(reading.heading), noise)
         self.history.append((t + self.dt, self.s[0:3].copy()))  # the state propagated to the next sample
         in_range = PRESSURE_RANGE[0] < reading.pressure < PRESSURE_RANGE[1]  # a reading at its limit is no depth
         if np.isfinite(reading.depth) and in_range and t + 1e-9 >= self.next_depth:
