@@ -32,9 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from pierguard.cli.inspect import PlannedJoin
 from pierguard.collision.safemap import SafeMap
+from pierguard.heuristic.resolve import heuristic_source
 from pierguard.inspection import Camera, default_launch, default_targets, find_structure, plan_inspection
+from pierguard.inspection.join import PlannedJoin
 from pierguard.inspection.passes import SAMPLE_STEP
 from pierguard.mission.ardusub import MAX_ITEMS, acceptance_radius, interpret, mission_items, split
 from pierguard.mission.geo import GeoOrigin
@@ -155,7 +156,7 @@ def measure(name: str, make, join, fly: bool = True, check: bool = True) -> dict
 
 def _measure_apart(name: str, fly: bool, check: bool) -> dict:
     """One map in a fresh process, so the peak resident memory is that map's alone."""
-    return measure(name, MAPS[name], PlannedJoin(), fly, check)
+    return measure(name, MAPS[name], PlannedJoin("pierguard", heuristic_source("model")), fly, check)
 
 
 def _dashes(row: str) -> str:

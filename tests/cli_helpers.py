@@ -5,6 +5,7 @@ import sys
 import pytest
 
 from pierguard.cli import main
+from pierguard.cli.common import COMPILING_NOTICE
 
 
 def run(monkeypatch, capsys, *args):
@@ -14,7 +15,7 @@ def run(monkeypatch, capsys, *args):
         main()
     captured = capsys.readouterr()
     # the first-run compile notice (tested on its own in tests/cli/test_cli_progress.py) depends on test order
-    notice = "compiling kernels (first run, about 30 s; cached afterwards)\n"
+    notice = COMPILING_NOTICE + "\n"
     return stop.value.code or 0, captured.out, captured.err.replace(notice, "")
 
 

@@ -78,6 +78,57 @@ def require_file(path: str | os.PathLike, what: str = "file") -> Path:
     return path
 
 
+def check_output(path: str | os.PathLike, inputs=(), *, error: type[Exception]) -> Path:
+    """``path`` as a :class:`Path` once it is a file a command may write: not a folder, in a folder that exists,
+    and not the same file as any of ``inputs`` (which it would replace while reading it).
+
+    Parameters
+    ----------
+    path : path-like
+        The output file.
+    inputs : iterable of path-like or None
+        The files the command reads (None entries are skipped).
+    error : exception class
+        Raised with a one-line message naming the problem.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise error(f"{path}: is a folder; give a file name to write")
+    folder = path.parent
+    if not folder.is_dir():
+        raise error(f"{path}: the folder {folder} does not exist; create it first")
+    for source in inputs:
+        if source is not None and _same_file(Path(source), path):
+            raise error(f"{path}: is the input this command reads; write the output to another file")
+    return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    if a.exists() and b.exists():
+        return os.path.samefile(a, b)
+    return a.resolve() == b.resolve()
+
+
+def make_folder(path: str | os.PathLike, *, error: type[Exception]) -> bool:
+    """Create the output folder ``path`` (and its parents) when missing; whether it was created.
+
+    Raises
+    ------
+    error
+        When ``path`` is a file or cannot be created (one line).
+    """
+    path = Path(path)
+    if path.is_dir():
+        return False
+    if path.exists():
+        raise error(f"{path}: is a file; give a folder to write into")
+    try:
+        path.mkdir(parents=True)
+    except OSError as exc:
+        raise error(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
+    return True
+
+
 def read_document(path: str | os.PathLike, fmt: str, error: type[Exception], missing: str, bad: str) -> dict:
     """Parse a ``"toml"`` or ``"json"`` file, every failure raised as a one-line ``error``.
 

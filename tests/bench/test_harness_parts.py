@@ -271,26 +271,30 @@ MINIMAL = {"problems": [{"name": "m", "builtin": "map1"}]}
 
 @pytest.mark.parametrize("planner", ["pierguard", "pierguard_corridor"])
 def test_runner_hands_the_region_to_the_run_to_compute_and_records_it(planner, monkeypatch, tmp_path):
-    """The runner passes a function (computed on the worker thread inside the planner's clock), the model's
-    region or the A* corridor by the recipe's source, and its row carries the sampler's own report."""
+    """The runner plans through the pipeline of ``pierguard plan`` (the heuristic a function computed on the worker
+    thread inside the planner's clock, the model's region or the A* corridor by the recipe's source, switched to at
+    the pipeline's fixed count), and its row carries the sampler's own report."""
     from pierguard.bench import runner
     from pierguard.heuristic.labels import corridor
+    from pierguard.heuristic.resolve import heuristic_source
+    from pierguard.planners import route
 
     problem = sample_problems(scenes.map1(1, shape=(24, 24, 12)), 1, 0, hard=True)[0]
     seen = {}
-    real_plan = runner.plan
+    real_plan = route.plan
 
     def recording(problem, name, **kwargs):
-        seen["heuristic"] = kwargs["heuristic"]
+        seen["heuristic"], seen["switch_after"] = kwargs["heuristic"], kwargs["switch_after"]
         result = real_plan(problem, name, **{**kwargs, "budget": Budget(max_iterations=3000)})
         seen["report"] = result.metrics.sampler
         return result
 
-    monkeypatch.setattr(runner, "plan", recording)
+    monkeypatch.setattr(route, "plan", recording)
     row = runner.run_one(problem, planner, 0, Budget(max_iterations=3000), 1.0, 0.01, tmp_path)
     volume = seen["heuristic"]()
-    expected = corridor(problem) if planner == "pierguard_corridor" else runner._model(1)(problem)
+    expected = corridor(problem) if planner == "pierguard_corridor" else heuristic_source("model", 1)(problem)
     assert callable(seen["heuristic"]) and np.array_equal(volume, expected)
+    assert seen["switch_after"] == route.SWITCH_AFTER
     assert {"deferred_started_s", "deferred_build_s"} <= set(seen["report"])  # 3,000 samples: the build started
     assert row["heuristic_time_s"] == seen["report"]["deferred_build_s"]
     assert row["heuristic_ready_s"] == seen["report"].get("deferred_ready_s")

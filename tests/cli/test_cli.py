@@ -169,7 +169,9 @@ def test_demo_writes_map_plan_and_path(monkeypatch, capsys, tmp_path):
     assert report["metrics"]["heuristic_time_s"] > 0
     assert load_map(tmp_path / "demo" / "demo_pier.npz").metadata["name"] == "demo_pier"
     assert "rrt_star_connect" not in out and "Planned with pierguard" in out
-    assert "collision_checks" in out and "sampler" not in out and report["metrics"]["sampler"] == {}
+    assert "collision_checks" in out and "sampler" not in out
+    assert {"deferred_build_s", "deferred_samples"} <= set(report["metrics"]["sampler"])  # the region came beside the search
+    assert report["clearance_source"] == "default" and "0.5 m (the default)" in out
     assert len(report["trees"]) == 2 and '"name":"heuristic region"' in (tmp_path / "demo" / "view.html").read_text()
 
 

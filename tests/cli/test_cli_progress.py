@@ -51,7 +51,9 @@ def test_a_first_run_says_it_compiles_and_a_second_does_not(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     first, second = (subprocess.run(command, env=env, capture_output=True, text=True) for _ in range(2))
     assert first.returncode == second.returncode == 0
-    assert "compiling kernels (first run, about 30 s; cached afterwards)" in first.stderr
+    from pierguard.cli.common import COMPILING_NOTICE
+
+    assert COMPILING_NOTICE in first.stderr and "30 s" not in COMPILING_NOTICE
     assert "compiling" not in second.stderr
 
 

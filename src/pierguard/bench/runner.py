@@ -18,12 +18,14 @@ An output folder holds
 
 Rows are appended and flushed one by one; a run killed at any moment and started
 again skips the runs already recorded (a torn last line is dropped) and computes the
-rest. The region planners use the shipped heuristic model, computed on a worker thread
-while the trees grow (:class:`pierguard.sampling.samplers.DeferredSampler`; recipes whose
-``heuristic_source`` is ``corridor`` compute the A* corridor there instead): the
-planner's clock runs from before the inference starts, so every time column includes
-it; ``heuristic_time_s`` is the inference's own duration and ``heuristic_ready_s`` when
-the region took over (empty when the run ended first).
+rest. Every run goes through the planning pipeline of ``pierguard plan``
+(:func:`pierguard.planners.route.plan_leg`): a region planner's heuristic (its recipe's
+``heuristic_source``: the shipped model, or the A* corridor) is computed on a worker thread
+while the trees grow and sampled from :data:`~pierguard.planners.route.SWITCH_AFTER`
+samples on, the search waiting there for it if need be, so a row is fixed by its seed. The
+planner's clock runs from before the inference starts, so every time column includes it;
+``heuristic_time_s`` is the inference's own duration and ``heuristic_ready_s`` when the
+region took over (empty when the run ended first).
 """
 
 from __future__ import annotations
@@ -47,10 +49,10 @@ from pierguard.bench.ompl import is_ompl, run_ompl_isolated
 from pierguard.bench.reference import reference_method, reference_optimum
 from pierguard.bench.suite import Suite
 from pierguard.fileio import atomic_write_text
-from pierguard.heuristic.labels import corridor
-from pierguard.planners.api import plan
+from pierguard.heuristic.resolve import heuristic_source
 from pierguard.planners.registry import PlannerSpec, resolve
 from pierguard.planners.result import RUN_COLUMNS, Budget
+from pierguard.planners.route import SWITCH_AFTER, RouteOptions, plan_leg
 from pierguard.problems.problem import Problem
 from pierguard.progress import stage_counter
 from pierguard.workers import Workers
@@ -96,23 +98,17 @@ def references(suite: Suite, problems: list[Problem], out: Path, progress: Calla
     return held
 
 
+def _options(spec: PlannerSpec, budget: Budget, seed: int, threads: int, switch_after: int = SWITCH_AFTER) -> RouteOptions:
+    """The planning pipeline's options for a recipe: its own heuristic source (the shipped model on ``threads``
+    inference threads, or the A* corridor) when it samples a region, switched to at ``switch_after`` samples."""
+    source = _source(spec.heuristic_source, threads) if spec.needs_heuristic else None
+    return RouteOptions(spec, budget, seed, source, switch_after=switch_after)
+
+
 @functools.cache
-def _model(threads: int = 1):
-    """The shipped heuristic models, loaded once per worker process (warmed up by :func:`_warmed`)."""
-    from pierguard.heuristic.runtime import ShippedHeuristic
-
-    return ShippedHeuristic(threads=threads)
-
-
-def _heuristic(problem: Problem, spec, threads: int):
-    """The region function of ``spec`` on ``problem`` (the A* corridor or the shipped model), or None."""
-    if not spec.needs_heuristic:
-        return None
-    if spec.heuristic_source == "corridor":
-        return functools.partial(corridor, problem)
-    if spec.heuristic_source == "whole-map":
-        return functools.partial(_model(threads).whole.whole_map, problem)
-    return functools.partial(_model(threads), problem)
+def _source(name: str, threads: int):
+    """:func:`~pierguard.heuristic.resolve.heuristic_source`, loaded once per worker process."""
+    return heuristic_source(name, threads)
 
 
 @functools.cache
@@ -131,12 +127,11 @@ def _warmed(planner: str | PlannerSpec, threads: int = 1) -> None:
     blocked[3:5, 3:5, :] = True
     room = Problem(OccupancyGrid(blocked, 1.0), (0.5, 0.5, 0.5), (7.5, 7.5, 7.5), clearance=0.0)
     spec = resolve(planner)
+    options = _options(spec, Budget(max_iterations=500), 0, threads, switch_after=0)
     if spec.needs_heuristic and spec.heuristic_source == "model":  # the tiled region's kernels too
         hall = Problem(OccupancyGrid(np.zeros((80, 8, 8), bool), 1.0), (0.5, 4.5, 4.5), (79.5, 4.5, 4.5), clearance=0.0)
-        _heuristic(hall, spec, threads)()
-    heuristic = _heuristic(room, spec, threads)
-    plan(room, planner, budget=Budget(max_iterations=500), rng=0, heuristic=heuristic,
-         switch_after=0 if heuristic is not None else None)
+        options.heuristic(hall)
+    plan_leg(room, options)
 
 
 def _done(path: Path) -> set[tuple[str, str, int]]:
@@ -178,9 +173,8 @@ def run_traced(problem: Problem, planner: str | PlannerSpec, seed: int, budget: 
         return row, trace
     spec = resolve(planner)
     _warmed(spec, threads)
-    heuristic = _heuristic(problem, spec, threads)
     budget = Budget(max_iterations=budget.max_iterations, max_time_s=budget.max_time_s, target_cost=target)
-    result = plan(problem, spec, budget=budget, rng=seed, heuristic=heuristic)
+    result = plan_leg(problem, _options(spec, budget, seed, threads))
     m = result.metrics
     row = {"problem": problem.name, "planner": spec.name, "seed": seed, "status": result.status.value,
            "cost": result.cost if result.solved else None, **{k: getattr(m, k) for k in RUN_COLUMNS},

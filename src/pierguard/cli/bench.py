@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from pierguard.cli.common import RayOpt, bar_callback, jobs_option, out, progress_bar, ray_option
+from pierguard.cli.common import RayOpt, bar_callback, jobs_option, out, output_folder, progress_bar, ray_option
 
 
 def bench(
@@ -23,6 +23,7 @@ def bench(
 
     suite = Suite.load(suite_path)
     workers, address = jobs_option(jobs), ray_option(ray)
+    output_folder(out_dir)
     with progress_bar() as bar:
         runs = run_suite(suite, out_dir, jobs=workers, progress=bar_callback(bar), ray=address)
     tables = write_tables(runs, out_dir, suite.report, suite.targets)
@@ -49,6 +50,7 @@ def ablation(
 
     settings = TrainConfig.load(config) if config is not None else TrainConfig()
     workers, address = jobs_option(jobs), ray_option(ray)
+    output_folder(out_dir)
     with progress_bar() as bar:
         rows = run_ablation(data, settings, out_dir, problems=problems, seeds=seeds, max_iterations=max_iter,
                             progress=bar_callback(bar), jobs=workers, ray=address)

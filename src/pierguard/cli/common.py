@@ -14,6 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from pierguard._numba_cache import kernels_cached
 from pierguard.errors import PierGuardError
+from pierguard.fileio import check_output, make_folder
 
 if TYPE_CHECKING:
     from pierguard.problems.problem import Problem
@@ -68,10 +69,14 @@ def clearance_of(grid: OccupancyGrid, option: float | None) -> tuple[float, str]
     return DEFAULT_CLEARANCE, "default"
 
 
+COMPILING_NOTICE = "compiling kernels (first run only; it can take a minute or two; cached afterwards)"
+"""What a command says on standard error when it starts before this source version's kernels are compiled."""
+
+
 def compiling_notice() -> None:
     """Say so on standard error when this source version's kernels were not compiled when the command started."""
     if _cache["cold"]:
-        err.print("compiling kernels (first run, about 30 s; cached afterwards)", highlight=False)
+        err.print(COMPILING_NOTICE, highlight=False)
 
 
 def problem_from(grid: OccupancyGrid, start: Point, goal: Point, clearance: float | None, voxel: bool) -> Problem:
@@ -79,16 +84,22 @@ def problem_from(grid: OccupancyGrid, start: Point, goal: Point, clearance: floa
     from pierguard.problems.problem import Problem
 
     clearance, source = clearance_of(grid, clearance)
-    points = np.array([start, goal], dtype=np.float64)
-    if voxel:
-        if not np.all(np.isfinite(points)) or np.any(points != np.round(points)):
-            raise PierGuardError("--voxel coordinates must be whole voxel indices")
-        if not np.all(grid.index_in_bounds(points.astype(np.int64))):
-            raise PierGuardError(f"a --voxel coordinate lies outside the {grid.shape} grid")
-        points = grid.index_to_world(points)
+    points = [world_point(grid, start, voxel), world_point(grid, goal, voxel)]
     problem = Problem(grid, points[0], points[1], clearance, metadata={"clearance_source": source}).validate()
     note_inflation_cache(problem.checker)
     return problem
+
+
+def world_point(grid: OccupancyGrid, point: Point, voxel: bool, option: str = "--voxel") -> np.ndarray:
+    """``point`` in metres: as given, or read as a voxel index with ``--voxel`` (``option`` names it in errors)."""
+    point = np.array(point, dtype=np.float64)
+    if not voxel:
+        return point
+    if not np.all(np.isfinite(point)) or np.any(point != np.round(point)):
+        raise PierGuardError(f"{option} coordinates must be whole voxel indices")
+    if not np.all(grid.index_in_bounds(point.astype(np.int64)[None])):
+        raise PierGuardError(f"a {option} coordinate lies outside the {grid.shape} grid")
+    return grid.index_to_world(point[None])[0]
 
 
 def note_inflation_cache(safe) -> None:
@@ -178,10 +189,16 @@ def bar_callback(bar: Progress | LineProgress):
     return update
 
 
-def refuse_own_input(outputs, *inputs) -> None:
-    """Refuse to write an output over one of the files it is made from (it would replace its own input)."""
-    sources = [Path(p).resolve() for p in inputs if p is not None]
-    for output in outputs:
-        target = Path(output).resolve()
-        if target in sources:
-            raise PierGuardError(f"{output}: is the input this command reads; write the output to another file")
+def output_file(path: Path | None, *inputs) -> Path | None:
+    """A command's output file, refused (one line, exit 2) when its folder does not exist or it is one of the
+    files ``inputs`` the command reads (:func:`pierguard.fileio.check_output`); None passes through."""
+    if path is None:
+        return None
+    return check_output(path, inputs, error=PierGuardError)
+
+
+def output_folder(path: Path) -> Path:
+    """A command's output folder, created (and said so on standard error) when missing."""
+    if make_folder(path, error=PierGuardError):
+        err.print(f"created the folder {path}", highlight=False)
+    return path

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -18,14 +17,16 @@ from pierguard.cli.common import (
     compiling_notice,
     jobs_option,
     out,
+    output_file,
     progress_bar,
 )
 from pierguard.collision.safemap import SafeMap
-from pierguard.errors import NoPathError, PierGuardError
+from pierguard.errors import PierGuardError
 from pierguard.fileio import atomic_write_text, require_file
-from pierguard.heuristic.resolve import heuristic_volume
+from pierguard.heuristic.resolve import heuristic_source
 from pierguard.heuristic.runtime import ModelError
 from pierguard.inspection.camera import Camera
+from pierguard.inspection.join import PlannedJoin
 from pierguard.inspection.patterns import PATTERNS
 from pierguard.inspection.structure import find_structure
 from pierguard.inspection.survey import (
@@ -36,49 +37,24 @@ from pierguard.inspection.survey import (
     MODES,
     default_launch,
 )
-from pierguard.inspection.targets import box_targets, default_targets, mask_targets, pile_targets
+from pierguard.inspection.targets import Surface, box_targets, default_targets, mask_targets, pile_targets
 from pierguard.mission.plan_io import plan_record
-from pierguard.planners.api import plan as run_planner
 from pierguard.planners.registry import MODEL_FREE
-from pierguard.planners.result import Budget
 from pierguard.problems.problem import Problem
 from pierguard.sim.flight import fly_mission
 from pierguard.sim.guidance import MAX_SPEED
 from pierguard.world.io import load_map
 
-SEGMENT_BUDGET = Budget(max_iterations=4000, max_time_s=1.0)
-"""Per planned segment: consecutive viewpoints are close; the straight ones need no planner at all."""
-
 Pattern = Enum("Pattern", {name.replace("-", "_"): name for name in PATTERNS}, type=str)
 
 
-@dataclass(frozen=True)
-class PlannedJoin:
-    """Joins two tour stops with a registered planner (picklable, for worker processes); grid A* where it fails."""
-
-    planner: str = "pierguard"
-    heuristic: str | None = "model"
-
-    def __call__(self, problem: Problem) -> np.ndarray:
-        volume = heuristic_volume(self.heuristic, problem)[0] if self.heuristic else None
-        result = run_planner(problem, self.planner, budget=SEGMENT_BUDGET, rng=0, heuristic=volume, postprocess="shortcut")
-        if result.solved:
-            return result.path
-        try:
-            return problem.grid_path().path
-        except NoPathError:
-            raise PierGuardError(f"no path between tour stops {problem.start.round(2)} and {problem.goal.round(2)}") from None
-
-
 def _joiner() -> PlannedJoin:
+    """Segments joined by pierguard with the shipped model's region, or by the model-free recipe without it."""
     try:
-        from pierguard.heuristic.runtime import shipped_model
-
-        shipped_model()
-        return PlannedJoin()
+        return PlannedJoin("pierguard", heuristic_source("model"))
     except ModelError as exc:
         out.print(f"The heuristic model cannot be used ({exc}): segments are planned with {MODEL_FREE}.")
-        return PlannedJoin(MODEL_FREE, None)
+        return PlannedJoin(MODEL_FREE)
 
 
 def inspect(
@@ -116,34 +92,22 @@ def inspect(
         raise PierGuardError("give -o MISSION.json for the mission")
     if output.suffix.lower() != ".json":
         raise PierGuardError(f"{output}: the mission is a .json file")
+    output_file(output, map_path, camera_file, targets)
     if mode not in MODES:
         raise PierGuardError(f"--mode {mode!r}: choose one of {', '.join(MODES)}")
     if not (np.isfinite(speed) and 0 < speed <= MAX_SPEED):
         raise PierGuardError(f"--speed must lie in (0, {MAX_SPEED:g}] m/s, got {speed:g}")
+    if PATTERNS[pattern.value].needs_piles and piles is None:
+        raise PierGuardError(f"--pattern {pattern.value} needs --piles P Q (numbers from --list-piles)")
     clearance_m, source = clearance_of(grid, clearance)
-    camera = Camera.from_toml(camera_file) if camera_file is not None else Camera()
-    if camera.max_range <= clearance_m:
-        raise PierGuardError(f"the camera's range ({camera.max_range:g} m) does not reach past the {clearance_m:g} m "
-                             "clearance: it could never see a surface")
-    chosen = [o for o, given in (("--targets", targets), ("--pile", pile), ("--box", box)) if given]
-    if len(chosen) > 1:
-        raise PierGuardError(f"give one of --targets, --pile and --box, not {' and '.join(chosen)}")
-    if targets is not None:
-        surface = mask_targets(grid, _mask(targets))
-    elif pile:
-        surface = pile_targets(grid, np.array([_pile(text) for text in pile]))
-    elif box is not None:
-        surface = box_targets(grid, np.array(box))
-    else:
-        surface = default_targets(grid, structure)
+    camera = _camera(camera_file, clearance_m)
+    surface = _surface(grid, structure, targets, pile, box)
     safe = SafeMap(grid, clearance_m)
     start = np.array(launch, dtype=np.float64) if launch is not None else default_launch(safe)
     Problem.on(safe, start, start).validate()
     compiling_notice()
     join = _joiner()
     with progress_bar() as bar:
-        if PATTERNS[pattern.value].needs_piles and piles is None:
-            raise PierGuardError(f"--pattern {pattern.value} needs --piles P Q (numbers from --list-piles)")
         result = PATTERNS[pattern.value].build(safe, surface, structure, piles=piles, camera=camera, launch=start,
                                                join=join, mode=mode, coverage=coverage, standoff=standoff,
                                                overlap=overlap, speed=speed, depths=depths, rng=seed,
@@ -158,6 +122,29 @@ def inspect(
     if fly:
         _flight_summary(document["flight"])
     out.print(f"wrote {output}")
+
+
+def _camera(path: Path | None, clearance: float) -> Camera:
+    """The camera of ``--camera`` (or the default), refused when it cannot see past the clearance."""
+    camera = Camera.from_toml(path) if path is not None else Camera()
+    if camera.max_range <= clearance:
+        raise PierGuardError(f"the camera's range ({camera.max_range:g} m) does not reach past the {clearance:g} m "
+                             "clearance: it could never see a surface")
+    return camera
+
+
+def _surface(grid, structure, targets: Path | None, pile: list[str] | None, box) -> Surface:
+    """The target surface that at most one of ``--targets``, ``--pile`` and ``--box`` names (default: the structure)."""
+    chosen = [o for o, given in (("--targets", targets), ("--pile", pile), ("--box", box)) if given]
+    if len(chosen) > 1:
+        raise PierGuardError(f"give one of --targets, --pile and --box, not {' and '.join(chosen)}")
+    if targets is not None:
+        return mask_targets(grid, _mask(targets))
+    if pile:
+        return pile_targets(grid, np.array([_pile(text) for text in pile]))
+    if box is not None:
+        return box_targets(grid, np.array(box))
+    return default_targets(grid, structure)
 
 
 def _list_piles(grid, structure) -> None:

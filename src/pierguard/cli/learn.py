@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from pierguard.cli.common import RayOpt, bar_callback, jobs_option, out, progress_bar, ray_option
+from pierguard.cli.common import RayOpt, bar_callback, jobs_option, out, output_folder, progress_bar, ray_option
 from pierguard.heuristic import dataset as ds
 from pierguard.heuristic.labels import LABEL_PATHS
 
@@ -35,6 +35,7 @@ def dataset_build(
     spec = ds.DatasetSpec(samples=samples, size=size, seed=seed, dilation=dilation, label_path=label_path,
                           families=tuple(f.strip() for f in families.split(",") if f.strip()))
     workers, address = jobs_option(jobs), ray_option(ray)
+    output_folder(out_dir)
     started = time.perf_counter()
     with progress_bar() as bar:
         task = bar.add_task("samples", total=spec.samples)

@@ -11,7 +11,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from pierguard.cli.common import JsonOpt, MapArg, clearance_of, err, out, refuse_own_input
+from pierguard.cli.common import JsonOpt, MapArg, clearance_of, err, out, output_file
 from pierguard.errors import PierGuardError
 from pierguard.mission.geo import GeoOrigin
 from pierguard.problems.problem import DEFAULT_CLEARANCE
@@ -64,6 +64,7 @@ def generate(
     check_grid_size(scenes.scene_shape(kind.value, shape, size, length=length, resolution=resolution), "the scene",
                     INFLATION_BYTES_PER_VOXEL)
     _check_output(output)
+    output_file(output)
     grid = scenes.SCENES[kind.value].make(seed, shape=shape, resolution=resolution, size=size, density=density,
                                           hollow_base=hollow_base, seagrass=seagrass, length=length)
     _write(output, grid)
@@ -120,7 +121,7 @@ def import_source(
 
     if output.suffix.lower() != ".npz":
         raise PierGuardError(f"{output}: imported maps are written as .npz")
-    refuse_own_input([output], source)
+    output_file(output, source)
     water = WaterModel(seabed, surface_z, None if bounds is None else np.reshape(bounds, (2, 3)))
     grid = import_map(source, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,
                       unknown=unknown, warn=lambda line: err.print(f"warning: {line}", highlight=False))
@@ -139,7 +140,7 @@ def crop(
 ) -> None:
     """Cut a box of voxels out of a map (a region of a survey, a crop of a Moving AI map) and save it."""
     _check_output(output)
-    refuse_own_input([output], map_path)
+    output_file(output, map_path)
     grid = load_map(map_path)
     box = grid.crop(lo, shape, clearance=clearance_of(grid, clearance)[0])
     _write(output, box)
@@ -158,7 +159,7 @@ def georef(
     """Attach a WGS84 origin and a surface datum to a map; plans on it carry them into missions."""
     if output.suffix.lower() != ".npz":
         raise PierGuardError(f"{output}: a geo-referenced map is written as .npz")
-    refuse_own_input([output], map_path)
+    output_file(output, map_path)
     grid = load_map(map_path)
     if surface_z is not None:
         grid = grid.with_surface(surface_z)

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pierguard.cli.common import out, refuse_own_input
+from pierguard.cli.common import out, output_file
 from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.mission.ardusub import MAX_ITEMS
@@ -56,7 +56,9 @@ def export(
     safe = SafeMap(grid, float(plan.get("clearance", DEFAULT_CLEARANCE)))
     checked = mission.checked(safe)
     files = written_files(checked, fmt.value, output)
-    refuse_own_input(files, plan_path, _map_of(plan, map_path))
+    if fmt.value != "rosbag":  # a bag is a new folder, made by its writer
+        for file in files:
+            output_file(file, plan_path, _map_of(plan, map_path))
     write_mission(checked, fmt.value, output)
     merged = len(mission.waypoints) - len(checked.waypoints)
     detail = (f"{fmt.value}, {len(checked.waypoints)} waypoints"

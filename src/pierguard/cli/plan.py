@@ -25,17 +25,20 @@ from pierguard.cli.common import (
     err,
     fail,
     out,
+    output_file,
+    output_folder,
     problem_from,
+    world_point,
 )
 from pierguard.cli.progress import PlanProgress
 from pierguard.errors import InvalidProblemError, NoPathError, PierGuardError
-from pierguard.heuristic.resolve import heuristic_volume
+from pierguard.heuristic.resolve import heuristic_source
 from pierguard.heuristic.runtime import ModelError
 from pierguard.mission.plan_io import plan_record, rounded, write_plan
 from pierguard.planners.api import POSTPROCESS
-from pierguard.planners.api import plan as run_planner
 from pierguard.planners.registry import ALL_PLANNERS, MODEL_FREE
-from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget, PlanResult
+from pierguard.planners.result import DEFAULT_MAX_ITERATIONS, Budget
+from pierguard.planners.route import RouteOptions, RouteResult, plan_route
 from pierguard.problems.generate import sample_problems
 from pierguard.problems.problem import DEFAULT_CLEARANCE, Problem
 from pierguard.search.grid_planner import GridPath
@@ -64,12 +67,6 @@ def _grid_report(problem: Problem, found: GridPath, planner: str, elapsed: float
     }
 
 
-def _plan_report(problem: Problem, result: PlanResult, source: str, trees: bool = False) -> dict:
-    report = result.to_dict(trees=trees)
-    report.update(_record(problem, source))
-    return report
-
-
 def _print_plan(report: dict, as_json: bool) -> None:
     if as_json:
         print(json.dumps(report))
@@ -87,9 +84,11 @@ def _print_plan(report: dict, as_json: bool) -> None:
     out.print(table)
 
 
-def _check_output(output: Path | None) -> None:
+def _check_output(output: Path | None, map_path: Path) -> None:
     if output is not None and output.suffix.lower() not in (".json", ".csv"):
         raise PierGuardError(f"{output}: unknown output type {output.suffix or '(none)'}; use .json or .csv")
+    if output is not None:
+        output_file(output, map_path)
 
 
 def _emit(report: dict, as_json: bool, output: Path | None) -> None:
@@ -100,14 +99,8 @@ def _emit(report: dict, as_json: bool, output: Path | None) -> None:
     if output is not None:
         write_plan(report, output)
     _print_plan(report, as_json)
-    if output is not None and not as_json:  # a --json report on standard output stays one JSON document
-        out.print(f"wrote {output}")
-
-
-def _with_heuristic_time(report: dict, seconds: float) -> dict:
-    if seconds:
-        report["metrics"]["heuristic_time_s"] = round(seconds, 6)
-    return report
+    if output is not None:  # a --json report on standard output stays one JSON document
+        (err if as_json else out).print(f"wrote {output}", highlight=False)
 
 
 def astar(
@@ -120,7 +113,7 @@ def astar(
     output: OutputOpt = None,
 ) -> None:
     """Grid A* (26-connected, no corner cutting): the voxel path, exact to the grid."""
-    _check_output(output)
+    _check_output(output, map_path)
     problem = problem_from(load_map(map_path), start, goal, clearance, voxel)
     compiling_notice()
     began = time.perf_counter()
@@ -148,42 +141,47 @@ def plan(
     as_json: JsonOpt = False,
     output: OutputOpt = None,
     trees: Annotated[bool, typer.Option("--trees", help="Keep the final trees' edges in the plan (for 'pierguard view').")] = False,
-    via: Annotated[Optional[list[str]], typer.Option("--via", help="Pass through X,Y,Z on the way (repeatable, visited in order; each leg planned with the same budget).")] = None,
+    via: Annotated[Optional[list[str]], typer.Option("--via", help="Pass through X,Y,Z on the way (repeatable, visited in order; each leg planned with the same budget and seed).")] = None,
 ) -> None:
     """Plan a collision-free path with a sampling planner.
 
     Budget: --max-iter, --time and --target-cost stop the run, whichever comes first;
     with none of --max-iter and --time the run stops after 20,000 iterations.
+    A region planner's heuristic is computed while the trees grow and sampled from a fixed
+    sample count on, so an iteration budget and a seed fix the path.
     Ctrl-C stops it and writes the best path found so far to -o.
     """
-    _check_output(output)
+    _check_output(output, map_path)
     if time_s is not None and not (np.isfinite(time_s) and time_s > 0):
         raise PierGuardError(f"--time must be a positive number of seconds, got {time_s:g}")
     if target_cost is not None and not (np.isfinite(target_cost) and target_cost > 0):
         raise PierGuardError(f"--target-cost must be a positive number of metres, got {target_cost:g}")
-    name = planner.value
-    needs = ALL_PLANNERS[name].needs_heuristic
-    if heuristic is not None and not needs:
+    spec = ALL_PLANNERS[planner.value]
+    if heuristic is not None and not spec.needs_heuristic:
         raise PierGuardError(f"--heuristic applies to the region planners "
-                             f"({', '.join(n for n, p in ALL_PLANNERS.items() if p.needs_heuristic)}), not {name}")
+                             f"({', '.join(n for n, p in ALL_PLANNERS.items() if p.needs_heuristic)}), not {spec.name}")
+    if via and trees:
+        raise PierGuardError("--trees keeps one run's trees; it does not go with --via")
     grid = load_map(map_path)
     problem = problem_from(grid, start, goal, clearance, voxel)
-    budget = Budget.of(max_iter, time_s, target_cost)
-    if via:
-        if trees:
-            raise PierGuardError("--trees keeps one run's trees; it does not go with --via")
-        _plan_legs(grid, problem, [start, *map(_point, via), goal], clearance, voxel, name, budget, seed, heuristic, needs,
-                   postprocess.value, str(map_path), as_json, output)
-        return
-    volume, seconds = heuristic_volume(heuristic or ALL_PLANNERS[name].heuristic_source, problem) if needs else (None, 0.0)
+    points = [problem.start, *(world_point(grid, _point(text), voxel, "--via") for text in via or ()), problem.goal]
+    source = heuristic_source(heuristic or spec.heuristic_source) if spec.needs_heuristic else None
+    options = RouteOptions(spec.name, Budget.of(max_iter, time_s, target_cost), seed, source, postprocess.value)
     compiling_notice()
     with PlanProgress(err) as progress:
-        result = run_planner(problem, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess.value,
-                             progress=progress)
-    _emit(_with_heuristic_time(_plan_report(problem, result, str(map_path), trees), seconds), as_json, output)
-    if result.interrupted:
-        err.print(f"interrupted: {'wrote the best path so far to ' + str(output) if output and result.solved else 'nothing written'}")
+        route = _route(problem, points, options, progress)
+    _emit({**route.to_dict(trees), **_record(problem, str(map_path))}, as_json, output)
+    if route.interrupted:
+        err.print(f"interrupted: {'wrote the best path so far to ' + str(output) if output and route.solved else 'nothing written'}")
         raise typer.Exit(130)
+
+
+def _route(problem: Problem, points: list, options: RouteOptions, progress=None) -> RouteResult:
+    """:func:`~pierguard.planners.route.plan_route`, a bad via point named by its option."""
+    try:
+        return plan_route(problem.checker, points, options, progress)
+    except InvalidProblemError as exc:
+        raise PierGuardError(f"--{exc}" if exc.endpoint == "via" else str(exc)) from None
 
 
 def _point(text: str) -> tuple[float, float, float]:
@@ -192,40 +190,6 @@ def _point(text: str) -> tuple[float, float, float]:
     except ValueError:
         raise PierGuardError(f"--via {text!r}: write X,Y,Z") from None
     return x, y, z
-
-
-ADDITIVE = ("iterations", "nodes", "time_s", "collision_checks", "rewires", "heuristic_time_s")
-"""Metrics that add up over the legs of a plan with --via; the others are per leg only."""
-
-
-def _plan_legs(grid, problem: Problem, points: list, clearance, voxel: bool, name: str, budget: Budget, seed: int,
-               heuristic: str | None, needs: bool, postprocess: str, source: str, as_json: bool, output: Path | None) -> None:
-    """Plan start -> via points -> goal leg by leg; one plan whose path joins the legs (``legs`` holds each one)."""
-    legs, paths = [], []
-    for number, point in enumerate(points[1:-1], start=1):
-        try:
-            problem_from(grid, point, point, clearance, voxel)
-        except InvalidProblemError as exc:
-            raise PierGuardError(str(exc).replace("start", f"--via {number}", 1)) from None
-    compiling_notice()
-    for a, b in zip(points[:-1], points[1:]):
-        leg = problem_from(grid, a, b, clearance, voxel)
-        volume, seconds = heuristic_volume(heuristic or ALL_PLANNERS[name].heuristic_source, leg) if needs else (None, 0.0)
-        result = run_planner(leg, name, budget=budget, rng=seed, heuristic=volume, postprocess=postprocess)
-        report = _with_heuristic_time(_plan_report(leg, result, source), seconds)
-        if report["status"] != "solved":
-            where = ", ".join(f"{v:g}" for v in a) + " -> " + ", ".join(f"{v:g}" for v in b)
-            _emit({**report, "message": f"no path on the leg {where}: {report.get('message') or report['status']}"},
-                  as_json, output)
-            return
-        legs.append({"start": report["start"], "goal": report["goal"], "cost": report["cost"], "metrics": report["metrics"]})
-        paths.append(np.asarray(report["path"]))
-    path = np.vstack([paths[0]] + [p[1:] for p in paths[1:]])
-    metrics = {k: (round(sum(leg["metrics"].get(k) or 0 for leg in legs), 6) if k in ADDITIVE else None)
-               for k in legs[0]["metrics"]}
-    report = {**_record(problem, source), "status": "solved", "planner": name, "cost": float(sum(l["cost"] for l in legs)),
-              "path": rounded(path), "metrics": metrics, "legs": legs, "seed": seed}
-    _emit(report, as_json, output)
 
 
 def planners() -> None:
@@ -243,7 +207,9 @@ def problems(
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     hard: Annotated[bool, typer.Option(help="Blocked straight line, >= 2 % detour.")] = False,
     clearance: ClearanceOpt = None,
-    as_json: JsonOpt = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON list instead of the table: an object per "
+                                          "problem with name, start, goal (m), separation_m, straight_line, astar_cost, "
+                                          "shortcut_cost, line_blocked and optimum_estimate.")] = False,
 ) -> None:
     """Sample start/goal pairs in free space with clearance."""
     grid = load_map(map_path)
@@ -260,33 +226,38 @@ def problems(
 
 
 def demo(
-    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the demo's files.")] = Path("pierguard-demo"),
-    clearance: Annotated[float, typer.Option(help="Robot radius plus safety margin in metres.")] = DEFAULT_CLEARANCE,
+    out_dir: Annotated[Path, typer.Option("--out", help="Folder for the demo's files (created when missing).")] = Path("pierguard-demo"),
+    clearance: Annotated[Optional[float], typer.Option(help=f"Robot radius plus safety margin in metres (default {DEFAULT_CLEARANCE:g}).")] = None,
     seed: Annotated[int, typer.Option(help="Random seed of the planner.")] = 0,
 ) -> None:
     """The main job: build the demo pier, plan across it, write the path, a summary and a 3D view."""
     grid = scenes.demo_pier()
-    map_path = save_grid(grid, out_dir / "demo_pier.npz")
-    problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance_of(grid, clearance)[0], hard=True,
-                              min_separation=0.6, edge_margin=clearance)[0]
+    clearance_m, clearance_source = clearance_of(grid, clearance)
+    files = [out_dir / name for name in ("demo_pier.npz", "plan.json", "path.csv", "view.html")]
+    output_folder(out_dir)
+    map_path = save_grid(grid, files[0])
+    problem = sample_problems(grid, 1, scenes.DEMO_SEED, clearance=clearance_m, hard=True, min_separation=0.6,
+                              edge_margin=clearance_m)[0]
     problem = problem.with_endpoints(problem.start, problem.goal, problem.name,
-                                     {**problem.metadata, "clearance_source": "option"})
+                                     {**problem.metadata, "clearance_source": clearance_source})
     compiling_notice()
     try:
-        volume, seconds = heuristic_volume("model", problem)
-        name = "pierguard"
-        out.print(f"Planned with pierguard (B-RRT* sampling the region of the shipped heuristic model, "
-                  f"loaded and run in {1e3 * seconds:.0f} ms).")
+        options = RouteOptions("pierguard", Budget(), seed, heuristic_source("model"), "shortcut")
     except ModelError as exc:
-        volume, seconds, name = None, 0.0, MODEL_FREE
-        out.print(f"The heuristic model cannot be used ({exc}): planned with {name} (PierGuard's B-RRT* recipe without the region).")
-    result = run_planner(problem, name, budget=Budget(), rng=seed, heuristic=volume, postprocess="shortcut")
-    report = _with_heuristic_time(_plan_report(problem, result, str(map_path), trees=True), seconds)
-    _emit(report, False, out_dir / "plan.json")
-    write_plan(report, out_dir / "path.csv")
-    write_views(grid, report, out_dir / "view.html", heuristic=volume is not None, png=None, clearance=clearance,
+        options = RouteOptions(MODEL_FREE, Budget(), seed, None, "shortcut")
+        out.print(f"The heuristic model cannot be used ({exc}): planned with {MODEL_FREE} (PierGuard's B-RRT* recipe "
+                  "without the region).")
+    report = {**plan_route(problem.checker, [problem.start, problem.goal], options).to_dict(trees=True),
+              **_record(problem, str(map_path))}
+    if options.heuristic is not None:
+        out.print(f"Planned with pierguard (B-RRT* sampling the region of the shipped heuristic model, computed in "
+                  f"{1e3 * report['metrics'].get('heuristic_time_s', 0.0):.0f} ms while the trees grew).")
+    _emit(report, False, None)
+    write_plan(report, files[1])
+    write_plan(report, files[2])
+    write_views(grid, report, files[3], heuristic=options.heuristic is not None, png=None, clearance=clearance_m,
                 title="PierGuard demo pier")
-    out.print(f"wrote {map_path}, {out_dir / 'plan.json'}, {out_dir / 'path.csv'} and {out_dir / 'view.html'}")
+    out.print(f"wrote {', '.join(map(str, files[:-1]))} and {files[-1]}")
 
 
 COMMANDS = {"astar": astar, "plan": plan, "planners": planners, "problems": problems, "demo": demo}

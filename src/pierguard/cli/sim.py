@@ -15,6 +15,7 @@ from pierguard.cli.common import (
     clearance_of,
     compiling_notice,
     out,
+    output_file,
     progress_bar,
     ray_option,
 )
@@ -76,24 +77,18 @@ def simulate(
     import pymavlink  # noqa: F401  (the .tlog needs it: say so before simulating, not after)
 
     faults = tuple(Fault.parse(text) for text in fault or ())
-    if navigation == "ideal" and (dvl not in (None, "none") or usbl not in (None, "none")):
-        raise PierGuardError("--dvl and --usbl fit sensors to the estimator: they need --navigation ekf")
-    nav = Navigation.of(navigation, "a50" if dvl is None else dvl, usbl)
-    check_policy(response)
-    if params is not None and not params.is_file():
-        raise PierGuardError(f"{params}: no such .param file")
-    extra = check_parameters(read_params(params), params) if params is not None else {}
+    nav, extra = _vehicle(navigation, dvl, usbl, response, params)
     check_runs(runs, max_current)
     if ray is not None and runs == 1:
         raise PierGuardError("--ray spreads the runs of --runs N over a cluster; give --runs")
     address = ray_option(ray)
+    _check_inputs(output, plan_path, map_path, params)
     grid = load_map(map_path)
     flight = load_flight(plan_path, grid, origin_of(grid, lat, lon, surface_z), speed, clearance_of(grid, clearance)[0])
     parameters = {**flight.parameters, **extra}
     check_holdable(Current(current) if runs == 1 else Current((max_current, 0.0, 0.0)))
     check_energy(flight, max_current if runs > 1 else float(np.linalg.norm(current)))
     check_run_dir(output)
-    water = Current(current)
     compiling_notice()
     if runs > 1:
         with progress_bar() as bar:
@@ -103,19 +98,47 @@ def simulate(
         _print_runs(report, output)
         return
     with progress_bar() as bar:
-        run = fly(grid, flight.route, current=water, faults=faults, rng=seed, progress=bar_callback(bar),
+        run = fly(grid, flight.route, current=Current(current), faults=faults, rng=seed, progress=bar_callback(bar),
                   plan=flight.plan, radius=flight.radius, navigation=nav, response=response, parameters=parameters)
     summary = run.summary()
     if flight.plan is not None:
         summary["flown_coverage"] = flown_coverage(grid, run, flight.camera, flight.route.clearance)
         run.settings["flown_coverage"] = summary["flown_coverage"]
+    existed = output.is_dir()
     write_run(run, output)
-    trigger = summary["trigger"]
-    contact = summary["hull_contact"]
+    _print_run(summary, response)
+    for late in (f for f in faults if f.time > run.duration):
+        out.print(f"note: --fault {late} came after the run ended at {run.duration:.1f} s; it was never injected")
+    out.print(f"wrote {output}" + ("" if existed else " (a new folder)"))
+    if summary["hull_contact"] is not None:
+        raise typer.Exit(1)
+
+
+def _vehicle(navigation: str, dvl: str | None, usbl: str | None, response: str, params: Path | None):
+    """The navigation the options fit and the ArduSub parameters of ``--params`` (checked)."""
+    if navigation == "ideal" and (dvl not in (None, "none") or usbl not in (None, "none")):
+        raise PierGuardError("--dvl and --usbl fit sensors to the estimator: they need --navigation ekf")
+    nav = Navigation.of(navigation, "a50" if dvl is None else dvl, usbl)
+    check_policy(response)
+    if params is not None and not params.is_file():
+        raise PierGuardError(f"{params}: no such .param file")
+    return nav, (check_parameters(read_params(params), params) if params is not None else {})
+
+
+def _check_inputs(output: Path, *inputs: Path | None) -> None:
+    """The run folder is none of the files read (a missing run folder is made, and said so)."""
+    for source in inputs:
+        if source is not None and source.exists() and output.resolve() == source.resolve():
+            raise PierGuardError(f"{output}: is an input this command reads; give a new run folder")
+
+
+def _print_run(summary: dict, response: str) -> None:
+    """A single run's outcome, camera, battery, navigation, safety and hull lines."""
+    trigger, contact = summary["trigger"], summary["hull_contact"]
     out.print(f"{summary['outcome']} after {summary['duration_s']:.1f} s; cross-track RMS {summary['cross_track_rms_m']:.3f} m, "
               f"max {summary['cross_track_max_m']:.3f} m; energy {summary['energy_wh']:.2f} Wh; "
               f"{summary['real_time_factor']:.0f}x real time")
-    if flight.plan is not None:
+    if "flown_coverage" in summary:
         flown = summary["flown_coverage"]
         out.print(f"camera: {summary['stills']} stills, {summary['video_s'] / 60:.1f} min of video; seen from the flown poses: "
                   f"{100 * flown['all']['seen']:.1f} % of all target surface, piles {100 * flown['pile_surface']['seen']:.1f} %, "
@@ -135,11 +158,6 @@ def simulate(
         out.print(f"response ({response}): {fs['action']}{how}, outcome {fs['outcome']}")
     out.print("hull: no contact" if contact is None else
               f"hull: CONTACT at {contact['time']:.2f} s, ({', '.join(f'{v:.2f}' for v in contact['position'])}) m")
-    for late in (f for f in faults if f.time > run.duration):
-        out.print(f"note: --fault {late} came after the run ended at {run.duration:.1f} s; it was never injected")
-    out.print(f"wrote {output}")
-    if contact is not None:
-        raise typer.Exit(1)
 
 
 def check_energy(flight, current_speed: float) -> None:
@@ -183,6 +201,8 @@ def plot_imu(
         raise PierGuardError(f"{output}: the figure is a .png file")
     if html is not None and html.suffix.lower() not in (".html", ".htm"):
         raise PierGuardError(f"{html}: --html writes an .html file")
+    output_file(output, source)
+    output_file(html, source)
     series = read_imu(source)
     imu_png(series, output, title=f"IMU: {source.name}")
     if html is not None:

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pierguard.cli.common import out
+from pierguard.cli.common import out, output_file
 from pierguard.mission.plan_io import read_plan
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.sim.logs import read_run
@@ -26,6 +26,8 @@ def view(
                                                               "the executed trajectory by cross-track error, and safety events.")] = None,
 ) -> None:
     """Write an interactive 3D view of a map, its heuristic region, the trees, the path and a simulated run."""
+    output_file(output, map_path, plan)
+    output_file(png, map_path, plan)
     grid = load_map(map_path)
     flown = read_run(run) if run is not None else None
     write_views(grid, read_plan(plan) if plan is not None else None, output, heuristic=heuristic, png=png,

@@ -10,6 +10,8 @@ the map's shape.
 
 from __future__ import annotations
 
+import functools
+import os
 import time
 
 import numpy as np
@@ -24,26 +26,78 @@ HEURISTIC_SOURCES = ("model", "whole-map", "corridor")
 """The heuristic names that are not files."""
 
 
-def heuristic_source(spec: str):
-    """The function ``problem -> volume`` that ``spec`` names (loading a model once), for a planner to run beside
-    its search.
+class NamedHeuristic:
+    """The function ``problem -> volume`` that ``spec`` names, held by its name.
+
+    It pickles as its name: a copy in another process loads the model (or file) on first
+    use, once per process (:func:`_loaded`).
+
+    Parameters
+    ----------
+    spec : str
+        ``model``, ``whole-map``, ``corridor``, an ``.onnx`` model or an ``.npy`` volume.
+    threads : int
+        onnxruntime intra-op threads of a model.
+    compute : callable, optional
+        The loaded function, when the caller has it.
+    """
+
+    def __init__(self, spec: str, threads: int = 2, compute=None) -> None:
+        self.spec, self.threads, self._compute = spec, threads, compute
+
+    def __call__(self, problem: Problem):
+        if self._compute is None:
+            self._compute = _loaded(self.spec, self.threads, _stamp(self.spec))
+        return self._compute(problem)
+
+    def __reduce__(self):
+        return NamedHeuristic, (self.spec, self.threads)
+
+    def __repr__(self) -> str:
+        return f"NamedHeuristic({self.spec!r}, threads={self.threads})"
+
+
+def heuristic_source(spec: str, threads: int = 2) -> NamedHeuristic:
+    """The function ``problem -> volume`` that ``spec`` names, its model or file loaded and checked here, for a
+    planner to run beside its search (:mod:`pierguard.planners.route`).
 
     Raises
     ------
     PierGuardError
-        For a missing, foreign or malformed file.
+        For a missing, foreign or malformed file (:class:`~pierguard.heuristic.runtime.ModelError` for models).
     """
+    return NamedHeuristic(spec, threads, _load(spec, threads))
+
+
+def _stamp(spec: str) -> tuple | None:
+    """A file's modification time and size (a file changed on disk is read again); None for the named sources."""
+    if spec in HEURISTIC_SOURCES:
+        return None
+    try:
+        found = os.stat(spec)
+    except OSError:
+        return None
+    return found.st_mtime_ns, found.st_size
+
+
+@functools.cache
+def _loaded(spec: str, threads: int, stamp: tuple | None):
+    """:func:`_load`, once per process and file version (for copies that came from another process)."""
+    return _load(spec, threads)
+
+
+def _load(spec: str, threads: int):
     if spec == "model":
-        return ShippedHeuristic()
+        return ShippedHeuristic(threads)
     if spec == "whole-map":
-        return shipped_model().whole_map
+        return shipped_model(threads).whole_map
     if spec == "corridor":
         return corridor
     path = require_file(spec, "heuristic file")
     if path.suffix.lower() == ".onnx":
-        return HeuristicModel(path).heuristic
+        return HeuristicModel(path, threads=threads).heuristic
     volume = _volume_file(path)
-    return lambda problem: _checked_shape(path, volume, problem)
+    return functools.partial(_checked_shape, path, volume)
 
 
 def _volume_file(path) -> np.ndarray:
