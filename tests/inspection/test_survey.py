@@ -103,6 +103,19 @@ def test_stills_mode_takes_pictures_only(pier, safe, structure):
     assert stills.report["coverage"]["all"]["seen"] >= 0.95
 
 
+def test_a_spec_plans_what_its_fields_given_one_by_one_plan(pier, safe, structure):
+    from pierguard.inspection.spec import InspectionSpec
+
+    common = dict(camera=Camera(), launch=default_launch(safe), join=grid_join, structure=structure, rng=3, jobs=1)
+    by_spec = plan_inspection(safe, default_targets(pier, structure), spec=InspectionSpec(mode="stills"), **common)
+    by_field = plan_inspection(safe, default_targets(pier, structure), mode="stills", **common)
+    np.testing.assert_array_equal(by_spec.waypoints, by_field.waypoints)
+    with pytest.raises(TypeError):
+        plan_inspection(safe, default_targets(pier, structure), zoom=2.0, **common)
+    with pytest.raises(PierGuardError, match="unknown inspection mode"):
+        plan_inspection(safe, default_targets(pier, structure), mode="photos", **common)
+
+
 def test_patterns_circle_and_sweep_the_piles_collision_free(pier, safe, structure):
     surface = default_targets(pier, structure)
     launch = default_launch(safe)

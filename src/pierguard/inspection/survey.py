@@ -18,6 +18,7 @@ mission that fails is never returned.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -31,6 +32,14 @@ from pierguard.inspection.camera import Camera
 from pierguard.inspection.cover import weighted_cover
 from pierguard.inspection.passes import Pass, Scorer, offer, still_passes
 from pierguard.inspection.report import coverage_report
+from pierguard.inspection.spec import (  # noqa: F401  (the defaults are read from here too)
+    DEFAULT_COVERAGE,
+    DEFAULT_OVERLAP,
+    DEFAULT_SPEED,
+    DEFAULT_STANDOFF,
+    MODES,
+    InspectionSpec,
+)
 from pierguard.inspection.structure import Structure
 from pierguard.inspection.targets import Surface
 from pierguard.inspection.tour import order_passes, pass_bound, transfer_costs
@@ -43,16 +52,6 @@ Joiner = Callable[[Problem], np.ndarray]
 """Plans one segment: a solved path (k, 3) from ``problem.start`` to ``problem.goal``, or raises NoPathError."""
 MISSION_KEYS = ("kind", "waypoints", "yaw", "tilt", "capture", "video", "surface", "surface_columns")
 """The mission JSON's own keys, which a report never overwrites."""
-MODES = ("video", "stills")
-"""Inspection modes: pile-centred video passes (default) or stop-and-shoot stills."""
-DEFAULT_STANDOFF = 1.0
-"""m from a pile's surface to its column passes."""
-DEFAULT_OVERLAP = 0.1
-"""Share of a pass's footprint shared with its neighbour's."""
-DEFAULT_COVERAGE = 0.995
-"""Share of the reachable target surface the cover stops at."""
-DEFAULT_SPEED = 0.5
-"""m/s along passes and transfers (ArduSub's WPNAV_SPEED is set to it on export)."""
 PASS_OVERHEAD_S = 6.0
 """s a pass costs besides its length: stopping at its ends, turning to the structure, the transfer's share."""
 STILL_STANDOFFS = (0.75, 1.25, 2.0)
@@ -282,43 +281,35 @@ def _cover(candidates: list[Pass], universe: int, coverage: float, speed: float)
     return [candidates[i] for i in sorted(kept)]
 
 
-def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: np.ndarray, join: Joiner,
-                    structure: Structure | None = None, mode: str = "video", coverage: float = DEFAULT_COVERAGE,
-                    standoff: float = DEFAULT_STANDOFF, overlap: float = DEFAULT_OVERLAP, speed: float = DEFAULT_SPEED,
-                    rng=0, jobs: int | None = None, progress: Progress | None = None) -> Inspection:
-    """Plan an inspection of ``surface`` from and back to ``launch`` (see the module notes).
+@dataclass(frozen=True)
+class _Scene:
+    """What every stage of one inspection looks at: the map, the targets, the camera, the piles and the water
+    reachable from the launch point."""
 
-    ``structure`` (:func:`~pierguard.inspection.structure.find_structure`) is needed for video passes and the
-    per-pile report.
+    safe: SafeMap
+    surface: Surface
+    camera: Camera
+    structure: Structure | None
+    reach: np.ndarray
+
+
+def _offered(scene: _Scene, spec: InspectionSpec, rng: np.random.Generator,
+             progress: Progress | None) -> tuple[list[Pass], np.ndarray]:
+    """The passes and stills the cover chooses from (video passes first), and the elements (n,) bool any candidate
+    had in its frustum.
+
+    After the first round of stills, more rounds are anchored on what nothing sees yet: closer, more oblique,
+    several tries each.
     """
-    began = time.perf_counter()
-    if mode not in MODES:
-        raise PierGuardError(f"unknown inspection mode {mode!r}; choose one of {', '.join(MODES)}")
-    if not (np.isfinite(coverage) and 0 < coverage <= 1):
-        raise PierGuardError(f"--coverage must lie in (0, 1], got {coverage:g}")
-    if not camera.min_range <= standoff <= camera.max_range:
-        raise PierGuardError(f"--standoff {standoff:g} m lies outside the camera's range "
-                             f"{camera.min_range:g}..{camera.max_range:g} m")
-    if not 0 <= overlap < 1:
-        raise PierGuardError(f"--overlap must lie in [0, 1), got {overlap:g}")
-    if camera.max_range <= safe.clearance:
-        raise PierGuardError(f"the camera's range {camera.max_range:g} m does not reach past the {safe.clearance:g} m "
-                             "clearance: nothing can be seen")
-    rng = np.random.default_rng(rng)
-    launch = np.round(np.asarray(launch, dtype=np.float64), DECIMALS)
-    Problem.on(safe, launch, launch).validate()
-    if progress is not None:
-        progress("free water", 0, 1)
-    reach = safe.component(launch)
-    offered: list[Pass] = []  # video passes, then the stills
+    safe, surface, camera, reach = scene.safe, scene.surface, scene.camera, scene.reach
+    offered: list[Pass] = []
     framed = np.zeros(len(surface), dtype=bool)
-    if mode == "video" and structure is not None:
-        offered, frames = offer(safe, structure, surface, camera, reach, standoff, overlap, progress)
+    if spec.mode == "video" and scene.structure is not None:
+        offered, frames = offer(safe, scene.structure, surface, camera, reach, spec.standoff, spec.overlap, progress)
         framed[frames] = True
     views = candidates(safe, surface, camera, reach, rng, STILL_STANDOFFS, progress)
     framed |= views.in_frustum
     stills = still_passes(views.positions, views.yaw, views.tilt, views.sees)
-    # More rounds anchored on what nothing sees yet: closer, more oblique, several tries each.
     seen_so_far = np.zeros(len(surface), dtype=bool)
     for p in offered + stills:
         seen_so_far[p.sees] = True
@@ -335,13 +326,13 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
     if not offered + stills:
         raise PierGuardError("no pass or viewpoint keeps the clearance near the targets; lower --clearance or move "
                              "the targets")
-    offered += stills
-    if progress is not None:
-        progress("cover", 0, 1)
-    chosen = _cover(offered, len(surface), coverage, speed)
-    reachable = np.zeros(len(surface), dtype=bool)
-    for p in offered:
-        reachable[p.sees] = True
+    return offered + stills, framed
+
+
+def _tour(safe: SafeMap, launch: np.ndarray, chosen: list[Pass], join: Joiner, jobs: int | None,
+          progress: Progress | None):
+    """The chosen passes ordered from and back to ``launch`` and joined: ``(waypoints, yaw, tilt, capture, video)``
+    as :func:`_assemble` gives them, and each stop's pass and end (:func:`_route`)."""
     if progress is not None:
         progress("tour costs", 0, 1)
     points, owner, pairs = [launch], [(-1, 0)], []
@@ -359,19 +350,23 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
         progress("tour costs", 1, 1)
     stops, which = _route(chosen, order, owner, points)
     paths = join_segments(safe, stops, join, jobs, progress)
-    waypoints, yaw, tilt, capture, video = _assemble(paths, which, chosen)
-    if progress is not None:
-        progress("re-check and score", 0, 1)
-    if not safe.path_free(waypoints):
-        raise PierGuardError("the inspection tour failed the exact collision re-check; it is not returned")
-    seen = rescore(safe, surface, camera, waypoints, yaw, tilt, capture, video)
+    return _assemble(paths, which, chosen), which
+
+
+def _report(scene: _Scene, spec: InspectionSpec, launch: np.ndarray, offered: list[Pass], chosen: list[Pass],
+            mission: tuple, coverage: tuple[np.ndarray, np.ndarray, np.ndarray]) -> dict:
+    """The inspection's figures: coverage (``(seen, reachable, framed)``, each (n,) bool), counts, lengths against the
+    tour's lower bound, the flight time."""
+    surface, speed = scene.surface, spec.speed
+    waypoints, yaw, tilt, capture, video = mission
+    seen, reachable, framed = coverage
     legs = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
     length = float(legs.sum())
     bound = pass_bound([launch[None]] + [p.ends for p in chosen], np.array([0.0] + [p.length for p in chosen]))
-    flown_order = [chosen[w[0]] for k, w in enumerate(which) if w[0] >= 0 and (k == 0 or which[k - 1][0] != w[0])]
-    report = {
-        "mode": mode,
-        "coverage": coverage_report(surface, structure, seen, reachable),
+    passes = sum(p.kind != "still" for p in chosen)
+    return {
+        "mode": spec.mode,
+        "coverage": coverage_report(surface, scene.structure, seen, reachable),
         "targets": len(surface),
         "target_area_m2": round(len(surface) * surface.area, 3),
         "seen": int(seen.sum()),
@@ -379,7 +374,7 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
         "unseen_occluded": int(np.count_nonzero(~reachable & framed)),
         "unseen_out_of_reach": int(np.count_nonzero(~reachable & ~framed)),
         "candidates": len(offered),
-        "passes": sum(p.kind != "still" for p in chosen),
+        "passes": passes,
         "stills": int(capture.sum()),
         "waypoint_count": len(waypoints),
         "video_m": round(float(legs[video].sum()), 3),
@@ -387,15 +382,51 @@ def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: 
         "length_m": round(length, 3),
         "lower_bound_m": round(bound, 3),
         "length_over_bound": round(length / max(bound, 1e-9), 4),
-        "flight_time_estimate_min": round((length / speed + PASS_OVERHEAD_S * sum(p.kind != "still" for p in chosen)
+        "flight_time_estimate_min": round((length / speed + PASS_OVERHEAD_S * passes
                                            + STILL_HOLD_S * int(capture.sum())) / 60.0, 2),
         "speed": speed,
-        "standoff_m": standoff,
-        "overlap": overlap,
-        "clearance": safe.clearance,
-        "camera": camera.__dict__,
-        "planning_s": round(time.perf_counter() - began, 2),
+        "standoff_m": spec.standoff,
+        "overlap": spec.overlap,
+        "clearance": scene.safe.clearance,
+        "camera": scene.camera.__dict__,
     }
+
+
+def plan_inspection(safe: SafeMap, surface: Surface, *, camera: Camera, launch: np.ndarray, join: Joiner,
+                    structure: Structure | None = None, spec: InspectionSpec = InspectionSpec(), rng=0,
+                    jobs: int | None = None, progress: Progress | None = None, **options) -> Inspection:
+    """Plan an inspection of ``surface`` from and back to ``launch`` (see the module notes).
+
+    ``structure`` (:func:`~pierguard.inspection.structure.find_structure`) is needed for video passes and the
+    per-pile report. ``options`` are fields of ``spec`` given one by one (``mode="stills"``, ``coverage=0.9``);
+    they replace the spec's.
+    """
+    began = time.perf_counter()
+    spec = dataclasses.replace(spec, **options)
+    spec.check(camera, safe.clearance)
+    rng = np.random.default_rng(rng)
+    launch = np.round(np.asarray(launch, dtype=np.float64), DECIMALS)
+    Problem.on(safe, launch, launch).validate()
+    if progress is not None:
+        progress("free water", 0, 1)
+    scene = _Scene(safe, surface, camera, structure, safe.component(launch))
+    offered, framed = _offered(scene, spec, rng, progress)
+    if progress is not None:
+        progress("cover", 0, 1)
+    chosen = _cover(offered, len(surface), spec.coverage, spec.speed)
+    reachable = np.zeros(len(surface), dtype=bool)
+    for p in offered:
+        reachable[p.sees] = True
+    mission, which = _tour(safe, launch, chosen, join, jobs, progress)
+    waypoints, yaw, tilt, capture, video = mission
+    if progress is not None:
+        progress("re-check and score", 0, 1)
+    if not safe.path_free(waypoints):
+        raise PierGuardError("the inspection tour failed the exact collision re-check; it is not returned")
+    seen = rescore(safe, surface, camera, waypoints, yaw, tilt, capture, video)
+    flown_order = [chosen[w[0]] for k, w in enumerate(which) if w[0] >= 0 and (k == 0 or which[k - 1][0] != w[0])]
+    report = _report(scene, spec, launch, offered, chosen, mission, (seen, reachable, framed))
+    report["planning_s"] = round(time.perf_counter() - began, 2)
     return Inspection(waypoints, yaw, tilt, capture, video, flown_order, surface, seen, reachable, report)
 
 
