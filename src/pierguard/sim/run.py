@@ -28,7 +28,7 @@ from pierguard.progress import Progress
 from pierguard.sim.camera_log import VIDEO_SPACING, Camera
 from pierguard.sim.current import Current
 from pierguard.sim.failsafe import check_policy, companion_parameters, link_loss_actions
-from pierguard.sim.faults import SENSOR_FAULTS, Fault
+from pierguard.sim.faults import Fault, fault_effects
 from pierguard.sim.frames import enu_to_ned, map_yaw_to_heading, ned_to_enu, rotation
 from pierguard.sim.guidance import MAX_SPEED, Gains, LineOfSight, control
 from pierguard.sim.hull import check_hull
@@ -188,11 +188,9 @@ def _set_up(grid: OccupancyGrid, route: Route, scenario: Scenario,
     currents, current_rates = current.series(capacity, period, rng)
     sensors = Sensors(CONTROL_RATE, rng, scenario.vehicle.water_density)
     faults = scenario.faults
-    for fault in faults:
-        if fault.kind in SENSOR_FAULTS:
-            which, kind = SENSOR_FAULTS[fault.kind]
-            sensors.faults[which] = (kind, fault.time)
-    comm_loss = min((f.time for f in faults if f.kind == "comm-loss"), default=np.inf)
+    effects = fault_effects(tuple(faults))
+    sensors.faults.update(effects.sensors)
+    comm_loss = effects.comm_loss
     lo, hi = grid.bounds
     limits = scenario.limits or SafetyLimits()
     monitor = SafetyMonitor(limits, depth_range=(grid.surface_z - hi[2] - 1.0, grid.surface_z - lo[2] + 1.0))
