@@ -57,3 +57,11 @@ def test_variants_trained_side_by_side_on_ray_give_the_rows_of_a_sequential_run(
     assert [r["loss"] for r in spread] == ["bce", "path", "haus", "total", "none"] and spread == alone
     for kind in ("bce", "total"):
         assert (tmp_path / "ray" / kind / "model.onnx").read_bytes() == (tmp_path / "alone" / kind / "model.onnx").read_bytes()
+
+
+def test_the_spec_takes_its_fields_one_by_one_and_refuses_others(tmp_path):
+    from pierguard.bench.ablation import AblationSpec
+
+    assert AblationSpec(problems=1).seeds == AblationSpec().seeds
+    with pytest.raises(TypeError):
+        run_ablation(tmp_path, TrainConfig.from_dict(CONFIG), tmp_path, runs=3)

@@ -44,6 +44,17 @@ REFERENCE_ITERATIONS = 30000
 LABELS = {"bce": "L_BCE", "path": "L_path", "haus": "L_haus", "total": "L_total", "none": "no region"}
 
 
+@dataclasses.dataclass(frozen=True)
+class AblationSpec:
+    """What the ablation measures: the first ``problems`` test problems of ``family`` (None: any), ``seeds`` runs each
+    of at most ``max_iterations`` iterations."""
+
+    problems: int = 10
+    seeds: int = 5
+    max_iterations: int = 20000
+    family: str | None = "map1"
+
+
 def held_out_problems(folder: str | os.PathLike, count: int, family: str | None = "map1") -> list[Problem]:
     """The first ``count`` test problems of ``family`` (None: any) as problems on the stored inflated maps."""
     spec = ds.read_manifest(folder)["spec"]
@@ -85,19 +96,21 @@ def planning_metrics(model: HeuristicModel | None, problems: list[Problem], targ
             "solved": len(initial) / runs, "optimal_reached": len(optimal) / runs, "runs": runs}
 
 
-def run_ablation(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *, problems: int = 10,
-                 seeds: int = 5, max_iterations: int = 20000, family: str | None = "map1",
-                 progress: Callable[[str, int, int], None] | None = None, jobs: int = 1,
-                 ray: str | None = None) -> list[dict]:
+def run_ablation(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, *,
+                 spec: AblationSpec = AblationSpec(), progress: Callable[[str, int, int], None] | None = None,
+                 jobs: int = 1, ray: str | None = None, **options) -> list[dict]:
     """Train the four variants (or resume them), measure them and the run with no region; write ``ablation.json``
-    and ``ablation.md``.
+    and ``ablation.md``. ``options`` are fields of ``spec`` given one by one (``problems=1``, ``seeds=2``); they
+    replace the spec's.
 
     With ``jobs > 1`` or ``ray`` the variants train and plan side by side, on local processes or on Ray's workers
     (:class:`pierguard.workers.Workers`); each variant's folder under ``out`` must then be on storage its worker
     sees (it resumes from it). Training and planning are seeded, so the rows are those of a sequential run.
     """
     out = Path(out)
-    chosen = held_out_problems(data, problems, family)
+    spec = dataclasses.replace(spec, **options)
+    seeds, max_iterations = spec.seeds, spec.max_iterations
+    chosen = held_out_problems(data, spec.problems, spec.family)
     targets = [OPTIMAL_FACTOR * reference_cost(p) for p in chosen]
     common = (str(data), config, str(out), chosen, targets, seeds, max_iterations)
     inline = jobs == 1 and ray is None

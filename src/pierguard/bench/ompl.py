@@ -65,28 +65,10 @@ def _modules():
     return base, geometric, util
 
 
-def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: float) -> tuple[dict, np.ndarray]:
-    """One OMPL run: the metrics a suite row holds (metres and seconds, ``None`` where OMPL
-    has none) and the cost trace, shape (n, 4): iteration (NaN where OMPL does not count),
-    NaN nodes, time and cost at each improvement the stop condition saw.
-
-    Parameters
-    ----------
-    problem : Problem
-    name : str
-        One of :data:`OMPL_PLANNERS`, with or without the ``ompl:`` prefix.
-    seed : int
-    budget : Budget
-        Its time limit (and iteration limit, for planners that count iterations).
-    target : float
-        Cost in metres at which the run counts as optimal and stops.
-    """
-    ob, og, ou = _modules()
-    name = name.removeprefix(PREFIX)
-    if name not in OMPL_PLANNERS:
-        raise PierGuardError(f"unknown OMPL planner {name!r}; known: {', '.join(OMPL_PLANNERS)}")
+def _setup(problem: Problem, name: str, ob, og):
+    """OMPL's space, problem definition and planner ``name`` for ``problem`` over its inflated voxels; also the
+    validity check and the start state."""
     grid, blocked = problem.grid, problem.checker.blocked
-    ou.RNG.setSeed(int(seed) + 1)
     space = ob.RealVectorStateSpace(3)
     bounds = ob.RealVectorBounds(3)
     for axis, n in enumerate(grid.shape):
@@ -114,65 +96,105 @@ def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: flo
         planner.setRange(default_step(problem) / grid.resolution)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    count = getattr(planner, "numIterations", None) or (lambda: None)
-    target_voxels = target / grid.resolution
-    seen: dict[str, float] = {}
-    trace: list[tuple[float, float, float, float]] = []
-    valid(start)
-    began = time.perf_counter()
+    return pdef, planner, valid, start
 
-    def best() -> float:
+
+class _Watch:
+    """The stop condition of one run: it reads the best cost and the clock, and records the first solution, the
+    first reach of the target and every improvement (``seen``, ``trace``)."""
+
+    def __init__(self, name: str, planner, pdef, budget: Budget, target: float, resolution: float) -> None:
+        self.name, self.planner, self.pdef, self.budget = name, planner, pdef, budget
+        self.target, self.target_voxels, self.resolution = target, target / resolution, resolution
+        self.count = getattr(planner, "numIterations", None) or (lambda: None)
+        self.seen: dict[str, float] = {}
+        self.trace: list[tuple[float, float, float, float]] = []
+        self.began = time.perf_counter()
+
+    def best(self) -> float:
         """Length (voxels) of the best solution so far.
 
         The optimising planners keep it in ``bestCost`` while they run (RRTstar hands
         its path to the problem definition only when ``solve`` returns); RRTConnect
         has none and reads the problem definition.
         """
-        if hasattr(planner, "bestCost"):
-            cost = float(planner.bestCost().value())
+        if hasattr(self.planner, "bestCost"):
+            cost = float(self.planner.bestCost().value())
             return cost if cost < 1e300 else np.inf
-        return float(pdef.getSolutionPath().length()) if pdef.hasExactSolution() else np.inf
+        return float(self.pdef.getSolutionPath().length()) if self.pdef.hasExactSolution() else np.inf
 
-    def improved(iterations: int | None, now: float, metres: float) -> None:
-        if not trace or metres < trace[-1][3]:
-            trace.append((np.nan if iterations is None else iterations, np.nan, now, metres))
+    def improved(self, iterations: int | None, now: float, metres: float) -> None:
+        if not self.trace or metres < self.trace[-1][3]:
+            self.trace.append((np.nan if iterations is None else iterations, np.nan, now, metres))
 
-    def stop() -> bool:
-        now = time.perf_counter() - began
-        cost = best()
-        iterations = count()
+    def stop(self) -> bool:
+        """Whether the run should stop now (OMPL's termination condition)."""
+        now = time.perf_counter() - self.began
+        cost = self.best()
+        iterations = self.count()
+        seen, budget = self.seen, self.budget
         if np.isfinite(cost):
-            improved(iterations, now, cost * grid.resolution)
+            self.improved(iterations, now, cost * self.resolution)
         if np.isfinite(cost) and "initial_time_s" not in seen:
-            seen.update(initial_time_s=now, initial_cost=cost * grid.resolution, initial_iteration=iterations)
-        if np.isfinite(cost) and cost <= target_voxels:
+            seen.update(initial_time_s=now, initial_cost=cost * self.resolution, initial_iteration=iterations)
+        if np.isfinite(cost) and cost <= self.target_voxels:
             if "optimal_time_s" not in seen:
                 seen.update(optimal_time_s=now, optimal_iteration=iterations)
             return True
         if budget.max_iterations is not None and iterations is not None and iterations >= budget.max_iterations:
             return True
-        return (budget.max_time_s is not None and now > budget.max_time_s) or (name == "RRTConnect" and "initial_time_s" in seen)
+        return (budget.max_time_s is not None and now > budget.max_time_s) or (self.name == "RRTConnect"
+                                                                               and "initial_time_s" in seen)
 
-    planner.solve(ob.PlannerTerminationCondition(stop))
-    elapsed = time.perf_counter() - began
-    solved = pdef.hasExactSolution()
-    path = None
-    if solved:
-        voxels = np.array([[q[0], q[1], q[2]] for q in pdef.getSolutionPath().getStates()])
+    def solved(self, grid, elapsed: float) -> tuple[np.ndarray, float]:
+        """The solution's path in metres and its length, recorded as the stop condition records a cost."""
+        voxels = np.array([[q[0], q[1], q[2]] for q in self.pdef.getSolutionPath().getStates()])
         path = grid.origin + grid.resolution * voxels
         cost = path_length(path)
-        improved(count(), elapsed, cost)
-        if "initial_time_s" not in seen:
-            seen.update(initial_time_s=elapsed, initial_cost=cost, initial_iteration=count())
-        if "optimal_time_s" not in seen and cost <= target:
-            seen.update(optimal_time_s=elapsed, optimal_iteration=count())
+        self.improved(self.count(), elapsed, cost)
+        if "initial_time_s" not in self.seen:
+            self.seen.update(initial_time_s=elapsed, initial_cost=cost, initial_iteration=self.count())
+        if "optimal_time_s" not in self.seen and cost <= self.target:
+            self.seen.update(optimal_time_s=elapsed, optimal_iteration=self.count())
+        return path, cost
+
+
+def run_ompl(problem: Problem, name: str, seed: int, budget: Budget, target: float) -> tuple[dict, np.ndarray]:
+    """One OMPL run: the metrics a suite row holds (metres and seconds, ``None`` where OMPL
+    has none) and the cost trace, shape (n, 4): iteration (NaN where OMPL does not count),
+    NaN nodes, time and cost at each improvement the stop condition saw.
+
+    Parameters
+    ----------
+    problem : Problem
+    name : str
+        One of :data:`OMPL_PLANNERS`, with or without the ``ompl:`` prefix.
+    seed : int
+    budget : Budget
+        Its time limit (and iteration limit, for planners that count iterations).
+    target : float
+        Cost in metres at which the run counts as optimal and stops.
+    """
+    ob, og, ou = _modules()
+    name = name.removeprefix(PREFIX)
+    if name not in OMPL_PLANNERS:
+        raise PierGuardError(f"unknown OMPL planner {name!r}; known: {', '.join(OMPL_PLANNERS)}")
+    grid = problem.grid
+    ou.RNG.setSeed(int(seed) + 1)
+    pdef, planner, valid, start = _setup(problem, name, ob, og)
+    valid(start)
+    watch = _Watch(name, planner, pdef, budget, target, grid.resolution)
+    planner.solve(ob.PlannerTerminationCondition(watch.stop))
+    elapsed = time.perf_counter() - watch.began
+    solved = pdef.hasExactSolution()
+    path, cost = watch.solved(grid, elapsed) if solved else (None, None)
     row = {
-        "status": "solved" if solved else "no_solution", "cost": cost if solved else None,
-        **{column: seen.get(column) for column in RUN_COLUMNS},  # nodes and checks: OMPL does not count them
-        "iterations": count(), "time_s": elapsed, "heuristic_time_s": 0.0, "heuristic_ready_s": None,
+        "status": "solved" if solved else "no_solution", "cost": cost,
+        **{column: watch.seen.get(column) for column in RUN_COLUMNS},  # nodes and checks: OMPL does not count them
+        "iterations": watch.count(), "time_s": elapsed, "heuristic_time_s": 0.0, "heuristic_ready_s": None,
         "path_valid": bool(problem.checker.path_free(path)) if solved else None,
     }
-    return row, np.array(trace, dtype=np.float64).reshape(-1, 4)
+    return row, np.array(watch.trace, dtype=np.float64).reshape(-1, 4)
 
 
 def _child(pipe, args) -> None:

@@ -194,7 +194,8 @@ def train(data: str | os.PathLike, config: TrainConfig, out: str | os.PathLike, 
             group.stop()
 
 
-def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) -> list[dict]:
+def _check_resume(out: Path, config: TrainConfig, resume: bool) -> Path:
+    """The run's checkpoint path, refusing a run in ``out`` without ``resume`` or one trained with another config."""
     checkpoint = out / "checkpoint.pt"
     if checkpoint.exists() and not resume:
         raise TrainError(f"{out} holds a run; pass --resume to continue it or choose another --out")
@@ -204,6 +205,56 @@ def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) 
         held["train"]["epochs"] = wanted["train"]["epochs"]
         if held != wanted:
             raise TrainError(f"{out} was trained with another config; resume it with that config (only epochs may grow)")
+    return checkpoint
+
+
+def _check_group(group, samples: int, batch_size: int) -> None:
+    """Refuse a distributed run whose batches cannot be split over its processes."""
+    if samples % batch_size and samples % batch_size < group.world:
+        raise TrainError(f"--distributed: the last batch holds {samples % batch_size} samples, fewer "
+                         f"than the {group.world} processes; change batch_size or max_train")
+    if batch_size < group.world:
+        raise TrainError(f"--distributed: batch_size {batch_size} is smaller than the {group.world} processes")
+
+
+def _epoch(net, optimiser, train_set, config: TrainConfig, epoch: int, progress, group) -> float:
+    """One epoch over ``train_set`` in a seeded order; returns the summed loss (over all processes)."""
+    opt = config.train
+    batches = -(-len(train_set) // opt.batch_size)
+    order = np.random.default_rng(np.random.SeedSequence([opt.seed, epoch])).permutation(len(train_set))
+    net.train()
+    total = 0.0
+    for b in range(batches):
+        rows = order[b * opt.batch_size:(b + 1) * opt.batch_size]
+        mine = rows if group is None else group.rows(rows)
+        e1, e2, y, d = train_set.batch(mine)
+        if group is not None:
+            e1, e2, y, d = (t.to(group.device) for t in (e1, e2, y, d))
+        value = loss(net(e1, e2), y, d, config.loss)
+        share = 1.0 if group is None else group.world * len(mine) / len(rows)  # DDP averages: the batch's mean
+        optimiser.zero_grad()
+        (value * share).backward()
+        optimiser.step()
+        total += value.item() * len(mine)
+        if progress is not None:
+            progress(f"epoch {epoch + 1}/{opt.epochs}", b + 1, batches)
+    return total if group is None else group.total(total)
+
+
+def _write_epoch(out: Path, plain, optimiser, history: list[dict], manifest: dict, config: TrainConfig) -> None:
+    """Export the network after an epoch, and write the checkpoint and the metrics so far."""
+    epoch = history[-1]["epoch"]
+    export_onnx(plain, out / "model.onnx", {"threshold": DEFAULT_THRESHOLD,
+                                            "dilation": manifest["spec"]["dilation"],
+                                            "loss": config.loss.kind, "epochs": epoch,
+                                            "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"],
+                                            "families": ",".join(manifest["spec"].get("families", ds.FAMILIES))})
+    _save_checkpoint(out / "checkpoint.pt", plain, optimiser, epoch, history)
+    atomic_write_text(out / "metrics.jsonl", "".join(json.dumps(m, sort_keys=True) + "\n" for m in history))
+
+
+def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) -> list[dict]:
+    checkpoint = _check_resume(out, config, resume)
     manifest = ds.read_manifest(data)
     opt = config.train
     torch.manual_seed(opt.seed)
@@ -226,11 +277,7 @@ def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) 
         history = json.loads(state["history"])
     leader = group is None or group.leader
     if group is not None:
-        if len(train_set) % opt.batch_size and len(train_set) % opt.batch_size < group.world:
-            raise TrainError(f"--distributed: the last batch holds {len(train_set) % opt.batch_size} samples, fewer "
-                             f"than the {group.world} processes; change batch_size or max_train")
-        if opt.batch_size < group.world:
-            raise TrainError(f"--distributed: batch_size {opt.batch_size} is smaller than the {group.world} processes")
+        _check_group(group, len(train_set), opt.batch_size)
         net = group.wrap(net)
     module = net.module if group is not None else net
     optimiser = torch.optim.Adam(net.parameters(), lr=opt.learning_rate)
@@ -239,28 +286,9 @@ def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) 
     if leader:
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "config.json", json.dumps(config.to_dict(), indent=1, sort_keys=True))
-    batches = -(-len(train_set) // opt.batch_size)
     for epoch in range(first_epoch, opt.epochs):
         started = time.perf_counter()
-        order = np.random.default_rng(np.random.SeedSequence([opt.seed, epoch])).permutation(len(train_set))
-        net.train()
-        total = 0.0
-        for b in range(batches):
-            rows = order[b * opt.batch_size:(b + 1) * opt.batch_size]
-            mine = rows if group is None else group.rows(rows)
-            e1, e2, y, d = train_set.batch(mine)
-            if group is not None:
-                e1, e2, y, d = (t.to(group.device) for t in (e1, e2, y, d))
-            value = loss(net(e1, e2), y, d, config.loss)
-            share = 1.0 if group is None else group.world * len(mine) / len(rows)  # DDP averages: the batch's mean
-            optimiser.zero_grad()
-            (value * share).backward()
-            optimiser.step()
-            total += value.item() * len(mine)
-            if progress is not None:
-                progress(f"epoch {epoch + 1}/{opt.epochs}", b + 1, batches)
-        if group is not None:
-            total = group.total(total)
+        total = _epoch(net, optimiser, train_set, config, epoch, progress, group)
         seconds = time.perf_counter() - started
         if leader:
             plain = make()
@@ -270,13 +298,7 @@ def _train(data, config: TrainConfig, out: Path, resume: bool, progress, group) 
             if group is not None:
                 metrics["processes"] = group.world
             history.append(metrics)
-            export_onnx(plain, out / "model.onnx", {"threshold": DEFAULT_THRESHOLD,
-                                                    "dilation": manifest["spec"]["dilation"],
-                                                    "loss": config.loss.kind, "epochs": epoch + 1,
-                                                    "blob_sigma": BLOB_SIGMA, "network": config.to_dict()["model"],
-                                                    "families": ",".join(manifest["spec"].get("families", ds.FAMILIES))})
-            _save_checkpoint(checkpoint, plain, optimiser, epoch + 1, history)
-            atomic_write_text(out / "metrics.jsonl", "".join(json.dumps(m, sort_keys=True) + "\n" for m in history))
+            _write_epoch(out, plain, optimiser, history, manifest, config)
         if group is not None:
             group.barrier()
     return history
