@@ -567,3 +567,14 @@ def test_a_planner_solving_twice_repeats_its_run_across_the_handover():
     assert runs[0].solved and np.array_equal(runs[0].path, runs[1].path)
     assert (runs[0].metrics.nodes, runs[0].metrics.collision_checks) == (runs[1].metrics.nodes,
                                                                        runs[1].metrics.collision_checks)
+
+
+def test_a_spheroids_frame_is_read_by_field():
+    from pierguard.sampling.kernels import FRAME, Frame, _frame
+
+    lo, hi = np.full(3, -10.0), np.full(3, 10.0)
+    direct, frame = _frame(np.zeros(3), np.array([4.0, 0.0, 0.0]), 5.0, lo, hi)
+    assert direct and isinstance(frame, Frame) and FRAME == len(frame) == 15
+    assert (frame.l0, frame.l1, frame.l2) == (2.5, 1.5, 1.5) and (frame.x0, frame.y0, frame.z0) == (2.0, 0.0, 0.0)
+    assert (frame.c00, frame.c10, frame.c20) == (1.0, 0.0, 0.0)
+    assert _frame(np.zeros(3), np.array([4.0, 0.0, 0.0]), 3.0, lo, hi) == (False, Frame(*[0.0] * 15))

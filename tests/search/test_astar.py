@@ -259,3 +259,14 @@ def test_a_strided_map_is_searched_as_its_copy():
     copied = astar(view_copy, (0, 0, 0), (17, 19, 14))
     assert strided.found and strided.expansions == copied.expansions
     assert np.array_equal(strided.path, copied.path)
+
+
+def test_the_counters_are_a_named_record_the_search_resumes_from():
+    from pierguard.search.astar import COUNTERS
+
+    assert COUNTERS.names == ("open", "expansions", "pool_used", "bucket", "touched")
+    blocked = np.zeros((24, 24, 24), bool)
+    blocked[12, 1:, :] = True
+    tight = astar(blocked, (0, 0, 0), (23, 23, 23), heap_capacity=32)
+    roomy = astar(blocked, (0, 0, 0), (23, 23, 23), heap_capacity=1 << 16)
+    assert tight.expansions == roomy.expansions and np.array_equal(tight.path, roomy.path)
