@@ -1,9 +1,10 @@
 """``pierguard list``: every family's entries from its registry, as text or Markdown."""
 
 import pytest
-from cli_helpers import one_line_error, run
 
 from pierguard.catalogue import FAMILIES
+
+from cli_helpers import one_line_error, run
 
 
 @pytest.mark.parametrize("family", list(FAMILIES))
