@@ -161,7 +161,7 @@ class Suite:
         if "builtin" in entry:
             return [builtin_problem(str(entry["builtin"]), clearance)]
         if "scene" in entry:
-            scene = scenes.SCENES.get(entry["scene"])
+            scene = scenes.SCENES.get(entry["scene"], None)
             if scene is None:
                 raise SuiteError(f"problem {entry['name']}: unknown scene {entry['scene']!r}; known: {', '.join(scenes.SCENES)}")
             shape = tuple(entry["shape"]) if "shape" in entry else None
