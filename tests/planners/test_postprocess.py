@@ -1,7 +1,9 @@
 import numpy as np
+import pytest
 
 from pierguard.collision.safemap import SafeMap
-from pierguard.planners.postprocess import dwa_refine, shortcut_path, smooth_path
+from pierguard.errors import PierGuardError
+from pierguard.planners.postprocess import POSTPROCESS, dwa_refine, shortcut_path, smooth_path
 from pierguard.world.grid import OccupancyGrid
 
 
@@ -60,3 +62,21 @@ def test_dwa_gives_up_when_boxed_in():
     checker = SafeMap(OccupancyGrid(occ, 1.0), clearance=0.0)
     path = np.array([[5.5, 5.5, 5.5], [5.6, 5.5, 5.5], [15.5, 15.5, 15.5]])
     assert dwa_refine(checker, path) is path
+
+
+@pytest.mark.parametrize("name", list(POSTPROCESS))
+def test_every_post_processing_step_returns_a_free_path_with_the_same_ends(name):
+    checker = pillar_world()
+    path = np.array([[2.0, 2.0, 2.0], [2.0, 15.0, 2.0], [15.0, 15.0, 2.0], [17.0, 2.0, 2.0]])
+    done = POSTPROCESS[name].apply(checker, path)
+    assert checker.path_free(done) and POSTPROCESS[name].description
+    assert np.array_equal(done[0], path[0]) and np.array_equal(done[-1], path[-1])
+
+
+def test_plan_refuses_an_unknown_post_processing_step_naming_the_steps():
+    from pierguard.planners.api import plan
+    from pierguard.problems.problem import Problem
+
+    problem = Problem(pillar_world().grid, (1.0, 1.0, 1.0), (18.0, 18.0, 1.0), clearance=0.5)
+    with pytest.raises(PierGuardError, match="unknown post-processing 'polish': one of none, shortcut, smooth"):
+        plan(problem, "rrt_star", postprocess="polish")
