@@ -1,0 +1,33 @@
+"""The documentation site builds with warnings as errors, and holds its key pages."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+PAGES = ["index.html", "getting-started/index.html", "tutorials/scan-to-mission/index.html",
+         "tutorials/inspect-and-fly/index.html", "tutorials/plan-between-points/index.html",
+         "tutorials/python-api/index.html", "tutorials/benchmark-your-planner/index.html",
+         "tutorials/train-a-heuristic/index.html", "concepts/world-and-clearance/index.html",
+         "concepts/contact-rule/index.html", "concepts/beyond-the-paper/index.html", "concepts/safety/index.html",
+         "concepts/real-size/index.html", "cli/index.html", "results/index.html", "results-history/index.html",
+         "contributing/index.html", "changelog/index.html"]
+SUBPACKAGES = ["world", "collision", "problems", "search", "sampling", "planners", "heuristic", "inspection", "mission",
+               "sim", "bench", "viz"]
+
+
+@pytest.mark.slow
+def test_the_site_builds_strict(tmp_path):
+    pytest.importorskip("mkdocs", reason="the site needs the docs extra: pip install -e '.[docs]'")
+    site = tmp_path / "site"
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-5000:]
+    for page in PAGES + [f"api/{name}/index.html" for name in SUBPACKAGES]:
+        assert (site / page).is_file(), page
+    cli = (site / "cli" / "index.html").read_text(encoding="utf-8")
+    assert all(f"pierguard {name}" in cli for name in ("plan", "inspect", "export", "simulate", "dataset build"))
+    planners = (site / "api" / "planners" / "index.html").read_text(encoding="utf-8")
+    assert "PlanResult" in planners and "Budget" in planners
