@@ -5,6 +5,7 @@ site_description: Fast, safe, collision-free 3D path planning for underwater rob
 docs_dir: docs
 exclude_docs: |
   hooks.py
+  griffe_roles.py
 theme:
   name: material
   features:
@@ -31,6 +32,9 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              - docs/griffe_roles.py:SphinxRoles
+            show_attribute_values: false
             docstring_style: numpy
             show_source: false
             show_root_heading: true
