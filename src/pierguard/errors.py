@@ -7,6 +7,11 @@ class PierGuardError(Exception):
     """Base class of every error PierGuard reports to a user."""
 
 
+class InputError(PierGuardError, ValueError):
+    """A value a user gave (an option, a setting) is out of range or malformed; a :class:`ValueError` too, for
+    callers of the library."""
+
+
 class MapFormatError(PierGuardError):
     """A map file is missing, truncated, malformed or of an unsupported kind."""
 

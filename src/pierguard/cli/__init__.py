@@ -5,8 +5,9 @@ has sub-commands, ``GROUPS`` (name -> Typer); this module registers them all the
 way. Area modules share only :mod:`pierguard.cli.common`, never each other's commands.
 
 Exit status: 0 on success, 1 when no path exists, 2 for bad input (a bad file,
-option or start/goal), 3 for an internal error, 130 when interrupted. Errors are one
-line on standard error.
+option or start/goal: :class:`~pierguard.errors.PierGuardError`, or a file that cannot be
+read or written), 3 for an internal error (any other exception, a ``ValueError`` included),
+130 when interrupted. Errors are one line on standard error.
 """
 
 from __future__ import annotations
@@ -101,14 +102,20 @@ app = typer.Typer(cls=LazyCommands, help=HELP, no_args_is_help=True, pretty_exce
 
 def _version(show: bool) -> None:
     if show:
-        import pierguard
+        from importlib import metadata
 
-        print(f"pierguard {pierguard.__version__}")
+        try:
+            version = metadata.version("pierguard")
+        except metadata.PackageNotFoundError:  # a source tree that was never installed
+            import pierguard
+
+            version = pierguard.__version__
+        print(f"pierguard {version}")
         raise typer.Exit()
 
 
 @app.callback()
-def _top(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+def _top(version: bool = typer.Option(False, "--version", "-V", callback=_version, is_eager=True,
                                       help="Print the version and exit.")) -> None:
     """PierGuard: plan fast, safe, collision-free 3D paths under coastal piers."""
 
@@ -157,7 +164,7 @@ def main() -> None:
             raise
         error(f"this command needs {exc.name}: pip install 'pierguard[{extra}]'")
         sys.exit(2)
-    except (PierGuardError, ValueError, OSError) as exc:
+    except (PierGuardError, OSError) as exc:  # bad input; a ValueError is a bug (exit 3)
         error(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         sys.exit(2)
     except KeyboardInterrupt:

@@ -65,7 +65,15 @@ def clearance_of(grid: OccupancyGrid, option: float | None) -> tuple[float, str]
             raise PierGuardError(f"--clearance must be a non-negative number of metres, got {option:g}")
         return float(option), "option"
     if "clearance" in grid.metadata:
-        return float(grid.metadata["clearance"]), "map"
+        recorded = grid.metadata["clearance"]
+        try:
+            value = float(recorded)
+        except (TypeError, ValueError):
+            value = float("nan")
+        if not np.isfinite(value) or value < 0:
+            raise PierGuardError(f"the map records a clearance of {recorded!r}, not a non-negative number of metres; "
+                                 "give --clearance")
+        return value, "map"
     return DEFAULT_CLEARANCE, "default"
 
 

@@ -7,6 +7,8 @@ from enum import Enum
 
 import numpy as np
 
+from pierguard.errors import InputError
+
 
 class Status(str, Enum):
     """How a planning run ended."""
@@ -54,13 +56,13 @@ class Budget:
 
     def __post_init__(self) -> None:
         if self.max_iterations is None and self.max_time_s is None and self.target_cost is None:
-            raise ValueError("a budget needs at least one limit")
+            raise InputError("a budget needs at least one limit")
         if self.max_iterations is not None and self.max_iterations < 1:
-            raise ValueError(f"iteration limit must be at least 1, got {self.max_iterations}")
+            raise InputError(f"iteration limit must be at least 1, got {self.max_iterations}")
         if self.max_time_s is not None and not self.max_time_s > 0:
-            raise ValueError(f"time limit must be a positive number of seconds, got {self.max_time_s:g}")
+            raise InputError(f"time limit must be a positive number of seconds, got {self.max_time_s:g}")
         if self.target_cost is not None and not (np.isfinite(self.target_cost) and self.target_cost > 0):
-            raise ValueError(f"target cost must be a positive number of metres, got {self.target_cost:g}")
+            raise InputError(f"target cost must be a positive number of metres, got {self.target_cost:g}")
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pierguard.errors import InputError
 from pierguard.sim.frames import enu_to_ned
 
 DEFAULT_GUST_STD = 0.05
@@ -35,9 +36,9 @@ class Current:
     def __post_init__(self) -> None:
         mean = np.asarray(self.mean, dtype=np.float64).reshape(-1)
         if mean.shape != (3,) or not np.all(np.isfinite(mean)):
-            raise ValueError(f"--current must be three finite numbers of m/s, got {self.mean}")
+            raise InputError(f"--current must be three finite numbers of m/s, got {self.mean}")
         if not (np.isfinite(self.gust_std) and self.gust_std >= 0 and self.time_constant > 0):
-            raise ValueError("the current's disturbance needs a non-negative deviation and a positive time constant")
+            raise InputError("the current's disturbance needs a non-negative deviation and a positive time constant")
         object.__setattr__(self, "mean", tuple(float(v) for v in mean))
 
     def series(self, steps: int, dt: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

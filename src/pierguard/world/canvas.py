@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from pierguard.errors import InputError
 from pierguard.world.grid import OccupancyGrid
 
 PAPER_WIDTH_UNITS = 64.0
@@ -130,9 +131,9 @@ def _unit_field(canvas: _Canvas, rng: np.random.Generator, sigma_units: float, v
 def _check_shape(shape: tuple[int, int, int], resolution: float) -> tuple[tuple[int, int, int], float]:
     shape = tuple(int(n) for n in shape)
     if len(shape) != 3 or min(shape) < 4:
-        raise ValueError(f"a scene needs at least 4 voxels along each axis, got {shape}")
+        raise InputError(f"a scene needs at least 4 voxels along each axis, got {shape}")
     if not np.isfinite(resolution) or resolution <= 0:
-        raise ValueError(f"resolution must be a positive number of metres, got {resolution}")
+        raise InputError(f"resolution must be a positive number of metres, got {resolution}")
     return shape, float(resolution)  # type: ignore[return-value]
 
 

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
+from pierguard.errors import InputError
 from pierguard.limits import check_memory
 from pierguard.world.inflation import BYTES_PER_VOXEL as INFLATION_KERNEL_BYTES
 from pierguard.world.inflation import inflate_cubes
@@ -57,15 +58,15 @@ class OccupancyGrid:
     def __post_init__(self) -> None:
         occ = np.asarray(self.occupancy)
         if occ.ndim != 3 or min(occ.shape) < 1:
-            raise ValueError(f"occupancy must be a non-empty 3-D array, got shape {occ.shape}")
+            raise InputError(f"occupancy must be a non-empty 3-D array, got shape {occ.shape}")
         if occ.dtype != np.bool_:
-            raise ValueError(f"occupancy must be boolean, got dtype {occ.dtype}")
+            raise InputError(f"occupancy must be boolean, got dtype {occ.dtype}")
         res = float(self.resolution)
         if not np.isfinite(res) or res <= 0:
-            raise ValueError(f"resolution must be a positive number of metres, got {self.resolution}")
+            raise InputError(f"resolution must be a positive number of metres, got {self.resolution}")
         origin = np.array(self.origin, dtype=np.float64).reshape(-1)
         if origin.shape != (3,) or not np.all(np.isfinite(origin)):
-            raise ValueError(f"origin must be three finite numbers, got {self.origin}")
+            raise InputError(f"origin must be three finite numbers, got {self.origin}")
         occ = np.ascontiguousarray(occ)
         occ.flags.writeable = False
         origin.flags.writeable = False
@@ -119,7 +120,7 @@ class OccupancyGrid:
         lo, hi = self.bounds
         surface_z = float(surface_z)
         if not np.isfinite(surface_z) or not lo[2] < surface_z <= hi[2]:
-            raise ValueError(f"--surface-z {surface_z:g} m lies outside the map's height range {lo[2]:g} .. {hi[2]:g} m")
+            raise InputError(f"--surface-z {surface_z:g} m lies outside the map's height range {lo[2]:g} .. {hi[2]:g} m")
         tops = self.origin[2] + self.resolution * (np.arange(self.shape[2]) + 1)
         occupancy = self.occupancy.copy()
         occupancy[:, :, tops > surface_z + 1e-9 * self.resolution] = True
@@ -155,14 +156,14 @@ class OccupancyGrid:
         """
         lo, size = (np.asarray(v, dtype=np.int64).reshape(-1) for v in (lo, shape))
         if lo.shape != (3,) or size.shape != (3,):
-            raise ValueError("a crop needs three voxel indices and three voxel counts")
+            raise InputError("a crop needs three voxel indices and three voxel counts")
         if np.any(lo < 0) or np.any(size < 1) or np.any(lo + size > np.array(self.shape)):
             dims = " x ".join(map(str, self.shape))
-            raise ValueError(f"crop {' '.join(map(str, size))} voxels from {' '.join(map(str, lo))} "
+            raise InputError(f"crop {' '.join(map(str, size))} voxels from {' '.join(map(str, lo))} "
                              f"does not lie inside the {dims} map")
         clearance = float(clearance)
         if not np.isfinite(clearance) or clearance < 0:
-            raise ValueError(f"clearance must be a non-negative number of metres, got {clearance:g}")
+            raise InputError(f"clearance must be a non-negative number of metres, got {clearance:g}")
         hi = lo + size
         occupancy = self.occupancy[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]].copy()
         if clearance > 0:
@@ -283,7 +284,7 @@ class OccupancyGrid:
         """
         radius = float(radius)
         if not np.isfinite(radius) or radius < 0:
-            raise ValueError(f"clearance must be a non-negative number of metres, got {radius:g}")
+            raise InputError(f"clearance must be a non-negative number of metres, got {radius:g}")
         if radius == 0:
             inflated = self.occupancy
         else:

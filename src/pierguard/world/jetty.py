@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pierguard.errors import InputError
 from pierguard.world.canvas import _Canvas
 from pierguard.world.grid import OccupancyGrid
 
@@ -58,9 +59,9 @@ def jetty(rng: int | np.random.Generator | None = None, *, length: float = 150.0
         Voxel edge, m.
     """
     if not (np.isfinite(length) and 20.0 <= length <= 500.0):
-        raise ValueError(f"a jetty is 20-500 m long, got {length:g}")
+        raise InputError(f"a jetty is 20-500 m long, got {length:g}")
     if not (np.isfinite(resolution) and 0 < resolution <= 1.0):
-        raise ValueError(f"a jetty's resolution is a positive number of metres up to 1, got {resolution:g}")
+        raise InputError(f"a jetty's resolution is a positive number of metres up to 1, got {resolution:g}")
     seed = rng if isinstance(rng, (int, np.integer)) else None
     rng = np.random.default_rng(rng)
     shape = jetty_shape(length, resolution)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pierguard.errors import InputError
 from pierguard.registry import Registry
 from pierguard.world.canvas import (  # noqa: F401  (the canvas's names stay importable from here)
     CYLINDERS_PER_UNIT2,
@@ -162,9 +163,9 @@ def random_map(
         Voxel edge in metres; 1 m keeps the default clearance inside one voxel.
     """
     if int(size) < 4:
-        raise ValueError(f"size must be at least 4 voxels, got {size}")
+        raise InputError(f"size must be at least 4 voxels, got {size}")
     if not 0.0 <= float(density) <= 0.6:
-        raise ValueError(f"density must lie in [0, 0.6], got {density}")
+        raise InputError(f"density must lie in [0, 0.6], got {density}")
     _check_shape((size, size, size), resolution)
     seed = rng if isinstance(rng, (int, np.integer)) else None
     rng = np.random.default_rng(rng)
