@@ -170,6 +170,9 @@ def plan(
     compiling_notice()
     with PlanProgress(err) as progress:
         route = _route(problem, points, options, progress)
+    if route.interrupted and not route.solved:  # stopped on a leg before the goal: no route to write
+        err.print("interrupted: nothing written")
+        raise typer.Exit(130)
     _emit({**route.to_dict(trees), **_record(problem, str(map_path))}, as_json, output)
     if route.interrupted:
         err.print(f"interrupted: {'wrote the best path so far to ' + str(output) if output and route.solved else 'nothing written'}")

@@ -146,7 +146,9 @@ class RouteResult:
             a, b = self.points[len(self.legs) - 1], self.points[len(self.legs)]
             where = ", ".join(f"{v:g}" for v in a) + " -> " + ", ".join(f"{v:g}" for v in b)
             last = reports[-1]
-            return {**last, "message": f"no path on the leg {where}: {last.get('message') or last['status']}"}
+            why = "interrupted" if self.legs[-1].interrupted else (last.get("message") or last["status"])
+            return {**last, "status": "no_solution" if last["status"] == "solved" else last["status"], "path": [],
+                    "cost": None, "message": f"no path on the leg {where}: {why}"}
         keys = dict.fromkeys(key for report in reports for key in report["metrics"])
         metrics = {k: (round(sum(r["metrics"].get(k) or 0 for r in reports), 6) if k in ADDITIVE else None)
                    for k in keys}
@@ -186,7 +188,7 @@ def plan_route(safe: SafeMap, points, options: RouteOptions, progress=None) -> R
         try:
             Problem.on(safe, point, point).validate()
         except InvalidProblemError as exc:
-            raise InvalidProblemError(str(exc).replace("start", f"via {number}", 1)) from None
+            raise InvalidProblemError(str(exc).replace("start", f"via {number}", 1), "via") from None
     legs = []
     for a, b in zip(points[:-1], points[1:]):
         leg = plan_leg(Problem.on(safe, a, b).validate(), options, progress)
