@@ -2,7 +2,6 @@
 
 import html as html_module
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -18,14 +17,11 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
 
 @pytest.fixture(scope="module")
 def chromium():
-    """Debian's Chromium, installed with apt-get where it is missing and this user may."""
+    """The Chromium on the PATH (installs nothing): these tests fail in one line saying how to get it."""
     found = shutil.which("chromium") or shutil.which("chromium-browser")
-    if found is None and shutil.which("apt-get") and os.geteuid() == 0:
-        env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
-        subprocess.run(["apt-get", "update", "-q"], env=env, capture_output=True)
-        subprocess.run(["apt-get", "install", "-y", "-q", "chromium"], env=env, capture_output=True)
-        found = shutil.which("chromium")
-    assert found, "these tests need Chromium: apt-get install chromium"
+    if found is None:
+        pytest.fail("these tests need Chromium on the PATH: apt-get install chromium (.ci/run installs it)",
+                    pytrace=False)
     return found
 
 
