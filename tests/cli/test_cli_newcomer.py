@@ -107,3 +107,11 @@ def test_a_map_recording_a_bad_clearance_is_bad_input(monkeypatch, capsys, tmp_p
     path = save_grid(OccupancyGrid(np.zeros((6, 6, 6), bool), 1.0, (0, 0, 0), {"clearance": "wide"}), tmp_path / "m.npz")
     code, _, err = run(monkeypatch, capsys, "problems", path, "-n", 1)
     assert "records a clearance of 'wide'" in one_line_error(code, err)
+
+
+def test_a_plan_recording_a_bad_clearance_is_bad_input(monkeypatch, capsys, room, tmp_path):
+    plan = tmp_path / "plan.json"
+    assert run(monkeypatch, capsys, "plan", room, *POINTS, "-o", plan)[0] == 0
+    plan.write_text(json.dumps({**json.loads(plan.read_text()), "clearance": "wide"}))
+    code, _, err = run(monkeypatch, capsys, "export", plan, "--format", "csv", "-o", tmp_path / "m.csv")
+    assert "the clearance 'wide' is not a non-negative number of metres" in one_line_error(code, err)

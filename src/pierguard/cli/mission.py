@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -53,7 +54,7 @@ def export(
         raise PierGuardError("--surface-z goes with --lat and --lon (a geo origin); without them the plan's own is used")
     options = {"acceptance_radius": acceptance} | ({"speed": speed} if speed is not None else {})
     mission = Mission.from_plan(plan, origin, **options)
-    safe = SafeMap(grid, float(plan.get("clearance", DEFAULT_CLEARANCE)))
+    safe = SafeMap(grid, _clearance(plan, plan_path))
     checked = mission.checked(safe)
     files = written_files(checked, fmt.value, output)
     if fmt.value != "rosbag":  # a bag is a new folder, made by its writer
@@ -68,6 +69,18 @@ def export(
                   f"starting where the last ended; {detail}) and {files[-1].name}: load the .param file first")
     else:
         out.print(f"wrote {' and '.join(str(f) for f in files)} ({detail})")
+
+
+def _clearance(plan: dict, source: Path) -> float:
+    """The clearance the plan records (the default where it records none), refused when it is not one."""
+    recorded = plan.get("clearance", DEFAULT_CLEARANCE)
+    try:
+        value = float(recorded)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not math.isfinite(value) or value < 0:
+        raise PierGuardError(f"{source}: the clearance {recorded!r} is not a non-negative number of metres")
+    return value
 
 
 def _map_of(plan: dict, given: Path | None) -> Path:
