@@ -115,3 +115,19 @@ def test_a_plan_recording_a_bad_clearance_is_bad_input(monkeypatch, capsys, room
     plan.write_text(json.dumps({**json.loads(plan.read_text()), "clearance": "wide"}))
     code, _, err = run(monkeypatch, capsys, "export", plan, "--format", "csv", "-o", tmp_path / "m.csv")
     assert "the clearance 'wide' is not a non-negative number of metres" in one_line_error(code, err)
+
+
+@pytest.mark.parametrize("command, message", [
+    (["import", "MAP", "-o", "OUT/i.npz", "--clearance", -1], "--clearance must be a non-negative number of metres"),
+    (["import", "MAP", "-o", "OUT/i.npz", "--resolution", "nan"], "--resolution must be a positive number of metres"),
+    (["view", "MAP", "-o", "OUT/v.html", "--clearance", "nan"], "--clearance must be a non-negative number of metres"),
+    (["generate", "random", "--size", 2, "-o", "OUT/g.npz"], "size must be at least 4 voxels"),
+    (["generate", "map1", "--shape", 2, 2, 2, "-o", "OUT/g.npz"], "at least 4 voxels along each axis"),
+    (["generate", "jetty", "--resolution", 2, "-o", "OUT/g.npz"], "a jetty's resolution"),
+    (["crop", "MAP", "--lo", -1, 0, 0, "--shape", 3, 3, 3, "-o", "OUT/c.npz"], "does not lie inside"),
+    (["georef", "MAP", "--lat", 1, "--lon", 2, "--surface-z", 1000, "-o", "OUT/g.npz"], "--surface-z 1000 m lies outside"),
+])
+def test_values_the_library_checks_are_bad_input(monkeypatch, capsys, room, tmp_path, command, message):
+    args = [room if a == "MAP" else str(a).replace("OUT", str(tmp_path)) for a in command]
+    assert message in one_line_error(*run(monkeypatch, capsys, *args)[::2])
+    assert not [p for p in tmp_path.iterdir() if p.name != room.name]

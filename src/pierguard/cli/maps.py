@@ -121,6 +121,10 @@ def import_source(
 
     if output.suffix.lower() != ".npz":
         raise PierGuardError(f"{output}: imported maps are written as .npz")
+    if not (np.isfinite(resolution) and resolution > 0):
+        raise PierGuardError(f"--resolution must be a positive number of metres, got {resolution:g}")
+    if not (np.isfinite(clearance) and clearance >= 0):
+        raise PierGuardError(f"--clearance must be a non-negative number of metres, got {clearance:g}")
     output_file(output, source)
     water = WaterModel(seabed, surface_z, None if bounds is None else np.reshape(bounds, (2, 3)))
     grid = import_map(source, resolution, clearance, min_points=min_points, water=water, max_memory_mb=max_memory_mb,

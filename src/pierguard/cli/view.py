@@ -5,9 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Optional
 
+import numpy as np
 import typer
 
 from pierguard.cli.common import out, output_file
+from pierguard.errors import PierGuardError
 from pierguard.mission.plan_io import read_plan
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.sim.logs import read_run
@@ -26,6 +28,8 @@ def view(
                                                               "the executed trajectory by cross-track error, and safety events.")] = None,
 ) -> None:
     """Write an interactive 3D view of a map, its heuristic region, the trees, the path and a simulated run."""
+    if not (np.isfinite(clearance) and clearance >= 0):
+        raise PierGuardError(f"--clearance must be a non-negative number of metres, got {clearance:g}")
     output_file(output, map_path, plan)
     output_file(png, map_path, plan)
     grid = load_map(map_path)
