@@ -146,6 +146,8 @@ class LineOfSight:
         self.leg = 0
         self.command = np.zeros(3)
         self.yaw = self._leg_heading(0, 0.0)
+        self.legs = Legs(self.waypoints, self.tangents, self.lengths, self.corner_speed)
+        self.profile = Profile(self.speed, self.acceptance, self.lookahead, self.acceleration, self.lag)
 
     def _leg_heading(self, leg: int, current: float) -> float:
         if self.headings is not None:
@@ -159,9 +161,8 @@ class LineOfSight:
 
     def step(self, position: np.ndarray, dt: float) -> tuple[np.ndarray, float, bool]:
         """Desired NED velocity (3,), heading and whether the route is finished, for the vehicle at ``position``."""
-        legs = Legs(self.waypoints, self.tangents, self.lengths, self.corner_speed)
-        profile = Profile(self.speed, self.acceptance, self.lookahead, self.acceleration, self.lag)
-        self.leg, done = los_command(legs, profile, self.leg, np.asarray(position, dtype=np.float64), self.command, dt)
+        self.leg, done = los_command(self.legs, self.profile, self.leg, np.asarray(position, dtype=np.float64),
+                                     self.command, dt)
         if done:
             return self.command.copy(), self.yaw, True
         self.yaw = self._leg_heading(self.leg, self.yaw)

@@ -32,7 +32,7 @@ from pierguard.errors import PierGuardError
 from pierguard.sim.aiding import Dvl, DvlSpec, Usbl, UsblSpec, dvl_spec, usbl_spec
 from pierguard.sim.frames import enu_to_ned, euler_rates, ned_to_enu, rotation
 from pierguard.sim.sensors import ACCEL_NOISE_DENSITY, BIAS_WALK, PRESSURE_RANGE, Reading
-from pierguard.sim.vehicle import GRAVITY
+from pierguard.sim.vehicle import ATTITUDE, GRAVITY, POSITION, RATES, VELOCITY
 
 MODES = ("ekf", "ideal")
 """``--navigation``: the estimator (default) or the true state (the controller knows where it is)."""
@@ -184,12 +184,12 @@ class Estimator:
     def __init__(self, x: np.ndarray, surface_z: float, rate: float) -> None:
         self.surface_z = float(surface_z)
         self.dt = 1.0 / rate
-        self.attitude = np.array(x[3:6], dtype=np.float64)
+        self.attitude = np.array(x[ATTITUDE], dtype=np.float64)
         self.rates = np.zeros(3)
         R = rotation(*self.attitude)
         self.s = np.zeros(9)
-        self.s[0:3] = x[0:3]
-        self.s[3:6] = R @ x[6:9]
+        self.s[0:3] = x[POSITION]
+        self.s[3:6] = R @ x[VELOCITY]
         self.P = np.diag([0.01] * 3 + [1e-4] * 3 + [1e-4] * 3)
         self.q_velocity = ACCEL_NOISE_DENSITY**2 + ATTITUDE_ACCEL_NOISE**2
         self.q_bias = (BIAS_WALK[0] ** 2) / 100.0
@@ -202,6 +202,8 @@ class Estimator:
         self.rejected = dict.fromkeys(REJECTIONS, 0)
         self.acceleration = np.zeros(3)
         self.last_velocity = self.s[3:6].copy()
+        self.filter = AttitudeFilter(self.attitude, self.rates, self.acceleration, self.last_velocity)  # shared arrays
+        self.noise = ProcessNoise(self.dt, self.q_velocity, self.q_bias)
 
     def predict(self, t: float, reading: Reading) -> None:
         """One IMU sample: attitude filter and state propagation (a non-finite IMU leaves both coasting)."""
@@ -213,9 +215,7 @@ class Estimator:
         self.healthy = bool(np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))) and self.repeats < FROZEN_REPEATS
         if not self.healthy:  # a failed IMU is not integrated: the estimate coasts on its aiding
             accel, gyro = np.full(3, np.nan), np.full(3, np.nan)
-        filt = AttitudeFilter(self.attitude, self.rates, self.acceleration, self.last_velocity)
-        noise = ProcessNoise(self.dt, self.q_velocity, self.q_bias)
-        self.s, self.P = propagate(filt, self.s, self.P, accel, gyro, float(reading.heading), noise)
+        self.s, self.P = propagate(self.filter, self.s, self.P, accel, gyro, float(reading.heading), self.noise)
         self.history.append((t + self.dt, self.s[0:3].copy()))  # the state propagated to the next sample
         in_range = PRESSURE_RANGE[0] < reading.pressure < PRESSURE_RANGE[1]  # a reading at its limit is no depth
         if np.isfinite(reading.depth) and in_range and t + 1e-9 >= self.next_depth:
@@ -259,10 +259,10 @@ class Estimator:
     def state(self, x: np.ndarray) -> np.ndarray:
         """The state (20,) the controller sees: the estimate in the true state's layout (thrusts: as commanded)."""
         est = x.copy()
-        est[0:3] = self.s[0:3]
-        est[3:6] = self.attitude
-        est[6:9] = rotation(*self.attitude).T @ self.s[3:6]
-        est[9:12] = self.rates
+        est[POSITION] = self.s[0:3]
+        est[ATTITUDE] = self.attitude
+        est[VELOCITY] = rotation(*self.attitude).T @ self.s[3:6]
+        est[RATES] = self.rates
         return est
 
     @property
@@ -291,10 +291,10 @@ class NavigationSystem:
         if estimator is None:
             return x
         estimator.predict(t, reading)
-        if self.dvl is not None and (v := self.dvl.sample(t, ned_to_enu(x[0:3]), R, x[6:9])) is not None:
+        if self.dvl is not None and (v := self.dvl.sample(t, ned_to_enu(x[POSITION]), R, x[VELOCITY])) is not None:
             estimator.dvl_period = 1.0 / self.dvl.spec.rate(self.dvl.altitude)
             estimator.fuse_dvl(v, self.dvl.spec.noise, self.dvl.spec.scale_sigma)
-        if self.usbl is not None and (fix := self.usbl.sample(t, ned_to_enu(x[0:3]))) is not None:
+        if self.usbl is not None and (fix := self.usbl.sample(t, ned_to_enu(x[POSITION]))) is not None:
             estimator.fuse_fix(fix[0], fix[1], self.usbl.sigma(fix[1]))
         return estimator.state(x)
 

@@ -53,13 +53,14 @@ from pierguard.sim.step import (
 )
 from pierguard.sim.thrusters import NOMINAL_VOLTS, allocate, allocation_inverse, electrical_power, thrust_limits
 from pierguard.sim.vehicle import (
+    ATTITUDE,
     BLUEROV2_HEAVY,
+    POSITION,
     STATE_SIZE,
     VehicleParams,
     holdable_current,
     rk4,
     state_array,
-    state_records,
 )
 from pierguard.world.grid import OccupancyGrid
 
@@ -195,8 +196,7 @@ def _set_up(grid: OccupancyGrid, route: Route, scenario: Scenario,
     limits = scenario.limits or SafetyLimits()
     monitor = SafetyMonitor(limits, depth_range=(grid.surface_z - hi[2] - 1.0, grid.surface_z - lo[2] + 1.0))
     x = np.zeros(STATE_SIZE)
-    true = state_records(x)
-    true["position"], true["attitude"][2] = waypoints[0], guidance.yaw
+    x[POSITION], x[ATTITUDE][2] = waypoints[0], guidance.yaw
     topside = np.array([route.waypoints[0, 0], route.waypoints[0, 1], grid.surface_z - 0.5])
     nav = NavigationSystem(scenario.navigation, grid, x, topside, CONTROL_RATE, rng)
     setup = Setup(grid, route, faults, limits, scenario.vehicle.model(), allocation_inverse(scenario.vehicle.allocation),

@@ -38,7 +38,18 @@ from pierguard.sim.safety import CommandLimiter, Event, SafetyLimits, SafetyMoni
 from pierguard.sim.sensors import IMU_DTYPE, Reading, Sensors, specific_force
 from pierguard.sim.simrun import MODES
 from pierguard.sim.thrusters import allocate, electrical_power, thrust_limits
-from pierguard.sim.vehicle import STATE_DTYPE, Model, derivative, rk4, state_array, state_records
+from pierguard.sim.vehicle import (
+    ATTITUDE,
+    POSITION,
+    RATES,
+    STATE_DTYPE,
+    THRUST,
+    VELOCITY,
+    Model,
+    derivative,
+    rk4,
+    state_array,
+)
 from pierguard.world.grid import OccupancyGrid
 
 __all__ = ["CONTROL_RATE", "ESCAPE_SPEED", "FAILSAFE_WATCH", "GUARD_MARGIN", "HEARTBEAT_RATE", "PHYSICS_STEP",
@@ -168,8 +179,8 @@ class Sample(NamedTuple):
     """The true body-to-NED rotation (3, 3)."""
     reading: Reading
     est: np.ndarray
-    """The state (20,) the controller and monitor see; by name in ``believed``."""
-    believed: np.ndarray
+    """The state (20,) the controller and monitor see (read by the named slices of
+    :data:`~pierguard.sim.vehicle.STATE_FIELDS`, as the true one)."""
     position: np.ndarray
     """The true map position (3,)."""
     est_position: np.ndarray
@@ -198,7 +209,7 @@ class Log:
         """Log sample ``n``."""
         self.times[n], self._flat[n], self.modes[n] = sample.t, flight.x, flight.mode
         self.track[n] = sample.deviation if flight.mode == MISSION else np.nan
-        self.estimates[n, :3], self.estimates[n, 3:] = sample.est_position, sample.believed["attitude"]
+        self.estimates[n, :3], self.estimates[n, 3:] = sample.est_position, sample.est[ATTITUDE]
         self.imu[n] = sample.reading.record()
 
 
@@ -225,24 +236,20 @@ def sense(setup: Setup, flight: FlightState, n: int) -> Sample:
     """Period ``n``'s sensor reading and estimate (the heartbeat sent while the link holds)."""
     t = n * setup.period
     x, monitor = flight.x, setup.monitor
-    true = state_records(x)
-    R = rotation(*true["attitude"])
-    rates = derivative(setup.model, x, flight.command, flight.external, setup.currents[n], setup.current_rates[n], 1.0)
-    force = specific_force(rates[6:9], true["velocity"], true["rates"], R)
-    reading = setup.sensors.sample(t, force, true["rates"], setup.surface_z + true["position"][2],
-                                   true["attitude"][2])
+    R = rotation(*x[ATTITUDE])
+    dx = derivative(setup.model, x, flight.command, flight.external, setup.currents[n], setup.current_rates[n], 1.0)
+    force = specific_force(dx[VELOCITY], x[VELOCITY], x[RATES], R)
+    reading = setup.sensors.sample(t, force, x[RATES], setup.surface_z + x[POSITION][2], x[ATTITUDE][2])
     est = setup.nav.step(t, x, R, reading)
     if t < setup.comm_loss and t - monitor.last_heartbeat >= 1.0 / HEARTBEAT_RATE - 1e-9:
         monitor.heartbeat(t)
-    believed = state_records(est)
-    deviation = flight.guidance.cross_track(believed["position"]) if flight.mode == MISSION else 0.0
-    return Sample(t, R, reading, est, believed, ned_to_enu(true["position"]), ned_to_enu(believed["position"]),
-                  deviation)
+    deviation = flight.guidance.cross_track(est[POSITION]) if flight.mode == MISSION else 0.0
+    return Sample(t, R, reading, est, ned_to_enu(x[POSITION]), ned_to_enu(est[POSITION]), deviation)
 
 
 def touched(setup: Setup, flight: FlightState, log: Log, n: int, sample: Sample) -> bool:
     """Whether the true hull, swept since the last sample, touched the map (the run's contact)."""
-    attitude = state_records(flight.x)["attitude"]
+    attitude = flight.x[ATTITUDE]
     previous = flight.previous
     pad = 0.0 if previous is None else (float(np.linalg.norm(sample.position - previous[0]))
                                         + _HULL_REACH * float(np.max(np.abs(attitude - previous[1]))))
@@ -264,7 +271,7 @@ def answer(setup: Setup, flight: FlightState, sample: Sample) -> bool:
         watch(setup, flight, sample)
     pending = flight.pending
     if pending is not None and pending.response.persist is not None and not _persists(setup, pending.response.persist,
-                                                                                      sample.believed):
+                                                                                      sample.est):
         flight.events.append(Event(sample.t, "failsafe-cleared", f"{pending.response.parameter}: the condition "
                                    f"cleared within {pending.response.delay:g} s", tuple(sample.position)))
         pending.record["action"] = CONTINUE
@@ -286,13 +293,13 @@ def answer(setup: Setup, flight: FlightState, sample: Sample) -> bool:
 def watch(setup: Setup, flight: FlightState, sample: Sample) -> None:
     """One update of the safety monitor on the estimate; a trigger's response is recorded and, unless it is to
     fly on, left pending."""
-    t, believed, monitor = sample.t, sample.believed, setup.monitor
-    R_est = rotation(*believed["attitude"])
-    contact_in = predicted_contact(setup.grid, sample.est_position, R_est, ned_to_enu(R_est @ believed["velocity"]),
+    t, est, monitor = sample.t, sample.est, setup.monitor
+    R_est = rotation(*est[ATTITUDE])
+    contact_in = predicted_contact(setup.grid, sample.est_position, R_est, ned_to_enu(R_est @ est[VELOCITY]),
                                    setup.limits.contact_horizon, GUARD_MARGIN) if flight.mode == MISSION else np.inf
     inside = contact_in == 0.0
     sigma = setup.nav.estimator.horizontal_sigma if setup.nav.estimator is not None else 0.0
-    event = monitor.update(t, sample.reading, believed["attitude"][:2], sample.deviation, sample.position, inside,
+    event = monitor.update(t, sample.reading, est[ATTITUDE][:2], sample.deviation, sample.position, inside,
                            contact_in if contact_in > 0 else np.inf, sigma)
     if not event:
         return
@@ -308,11 +315,11 @@ def watch(setup: Setup, flight: FlightState, sample: Sample) -> None:
         flight.pending = Pending(t + chosen.delay, chosen, record)
 
 
-def _persists(setup: Setup, condition: str, believed: np.ndarray) -> bool:
+def _persists(setup: Setup, condition: str, est: np.ndarray) -> bool:
     """Whether the firmware's condition for a pending failsafe still holds
     (see :class:`~pierguard.sim.failsafe.Response`)."""
     if condition == "crash":
-        roll, pitch, _ = believed["attitude"]
+        roll, pitch, _ = est[ATTITUDE]
         return max(abs(float(roll)), abs(float(pitch))) > CRASH_ANGLE
     estimator = setup.nav.estimator
     return estimator is not None and (not estimator.healthy
@@ -345,8 +352,7 @@ def act(setup: Setup, flight: FlightState, sample: Sample) -> bool:
     elif chosen.action in ACTION_MODES:
         if flight.mode_name not in ("disarmed", "manual") or chosen.action == DISARM:
             flight.mode = MODES.index(ACTION_MODES[chosen.action])
-            believed = sample.believed
-            flight.hold_z, flight.hold_yaw = float(believed["position"][2]), float(believed["attitude"][2])
+            flight.hold_z, flight.hold_yaw = float(sample.est[POSITION][2]), float(sample.est[ATTITUDE][2])
             flight.deadline = t + FAILSAFE_WATCH
             flight.events.append(Event(t, f"mode:{flight.mode_name}", f"ArduSub: {flight.mode_name}", position))
     return False
@@ -354,7 +360,7 @@ def act(setup: Setup, flight: FlightState, sample: Sample) -> bool:
 
 def ended(setup: Setup, flight: FlightState, t: float) -> bool:
     """Whether a floating or climbing vehicle has surfaced, or the run's time (or a failsafe's watch) is up."""
-    if flight.mode_name in ("disarmed", "manual", "surface") and flight.x[2] + setup.surface_z <= SURFACED:
+    if flight.mode_name in ("disarmed", "manual", "surface") and flight.x[POSITION][2] + setup.surface_z <= SURFACED:
         flight.outcome = "surfaced"
         return True
     if t >= flight.deadline:
@@ -377,13 +383,12 @@ def steer(setup: Setup, flight: FlightState, log: Log, n: int, sample: Sample) -
 
 def _hold_wrench(setup: Setup, flight: FlightState, est: np.ndarray) -> np.ndarray:
     """The body wrench (6,) of AUTO's end (hold the last waypoint), SURFACE or depth hold (no surge or sway)."""
-    believed = state_records(est)
     if flight.mode == DONE:
-        velocity = np.clip(HOLD_GAIN * (flight.end_point - believed["position"]), -MAX_HOLD_RATE, MAX_HOLD_RATE)
+        velocity = np.clip(HOLD_GAIN * (flight.end_point - est[POSITION]), -MAX_HOLD_RATE, MAX_HOLD_RATE)
         wrench, flight.integral = control(setup.model, est, velocity, flight.hold_yaw, flight.integral, setup.period,
                                           setup.gains)
         return wrench
-    velocity = _failsafe_velocity(SURFACE if flight.mode_name == "surface" else DEPTH_HOLD, believed, flight.hold_z,
+    velocity = _failsafe_velocity(SURFACE if flight.mode_name == "surface" else DEPTH_HOLD, est, flight.hold_z,
                                   setup.climb)
     wrench, flight.integral = control(setup.model, est, velocity, flight.hold_yaw, flight.integral, setup.period,
                                       setup.gains)
@@ -391,30 +396,28 @@ def _hold_wrench(setup: Setup, flight: FlightState, est: np.ndarray) -> np.ndarr
     return wrench
 
 
-def _failsafe_velocity(action: str, believed: np.ndarray, hold_z: float, climb: float) -> np.ndarray:
+def _failsafe_velocity(action: str, est: np.ndarray, hold_z: float, climb: float) -> np.ndarray:
     """NED velocity (3,) ArduSub's SURFACE or depth hold asks for: its own estimate horizontally (no horizontal
     thrust but the drag's feed-forward, removed by the caller), vertical from the mode."""
-    R = rotation(*believed["attitude"])
-    velocity = R @ believed["velocity"]
+    R = rotation(*est[ATTITUDE])
+    velocity = R @ est[VELOCITY]
     if action == SURFACE:
         velocity[2] = -climb
     else:
-        velocity[2] = float(np.clip(HOLD_GAIN * (hold_z - believed["position"][2]), -MAX_HOLD_RATE, MAX_HOLD_RATE))
+        velocity[2] = float(np.clip(HOLD_GAIN * (hold_z - est[POSITION][2]), -MAX_HOLD_RATE, MAX_HOLD_RATE))
     return velocity
 
 
 def _follow(setup: Setup, flight: FlightState, log: Log, n: int, sample: Sample) -> bool:
     """Guidance along the mission or the escape, limited and allocated; whether the run ends at the route's end."""
     t, est, position = sample.t, sample.est, tuple(sample.position)
-    believed = sample.believed
-    desired, yaw, finished = flight.guidance.step(believed["position"], setup.period)
+    desired, yaw, finished = flight.guidance.step(est[POSITION], setup.period)
     if setup.runner is not None and flight.mode == MISSION:
-        setup.camera.record(setup.runner, t, sample.position, float(flight.x[5]))
+        setup.camera.record(setup.runner, t, sample.position, float(flight.x[ATTITUDE][2]))
     if finished:
         flight.outcome = "arrived" if flight.mode == MISSION else "surfaced"
         if flight.mode == MISSION and (flight.pending is not None or flight.link_due_by(flight.deadline)):
-            flight.mode, flight.end_point = DONE, believed["position"].copy()
-            flight.hold_yaw = float(believed["attitude"][2])
+            flight.mode, flight.end_point, flight.hold_yaw = DONE, est[POSITION].copy(), float(est[ATTITUDE][2])
         else:
             log.modes[n] = DONE
             return True
@@ -435,5 +438,5 @@ def advance(setup: Setup, flight: FlightState, n: int) -> None:
     """The physics over one control period under this period's command, then the pack's draw over it."""
     flight.x = rk4(setup.model, flight.x, flight.command, flight.external, setup.currents[n], setup.current_rates[n],
                    PHYSICS_STEP, setup.substeps, 1.0)
-    power = float(electrical_power(state_records(flight.x)["thrust"])) + HOTEL_LOAD_W
+    power = float(electrical_power(flight.x[THRUST])) + HOTEL_LOAD_W
     flight.limits = thrust_limits(flight.pack.draw(power, setup.period))
