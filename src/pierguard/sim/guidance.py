@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from pierguard.sim.frames import rotation
+from pierguard.sim.vehicle import ATTITUDE, TWIST
 
 DEFAULT_LOOKAHEAD = 0.5
 """m: lookahead distance ``D`` of the line-of-sight law."""
@@ -49,8 +50,8 @@ def control(model, x, v_desired, yaw_desired, integral, dt, gains):
 
     ``integral`` (3,) accumulates the NED velocity error in metres, clamped to ``gains.integral_limit``.
     """
-    roll, pitch, yaw = x[3], x[4], x[5]
-    nu = x[6:12]
+    roll, pitch, yaw = x[ATTITUDE]
+    nu = x[TWIST]
     R = rotation(roll, pitch, yaw)
     error_ned = v_desired - R @ nu[:3]
     integral = np.minimum(np.maximum(integral + error_ned * dt, -gains.integral_limit), gains.integral_limit)

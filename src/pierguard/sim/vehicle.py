@@ -45,6 +45,9 @@ STATE_DTYPE = np.dtype([(name, np.float64, (len(parts),)) for name, parts in STA
 STATE_SIZE = STATE_DTYPE.itemsize // 8
 POSITION, ATTITUDE, VELOCITY, RATES, THRUST = (
     slice(STATE_DTYPE.fields[name][1] // 8, STATE_DTYPE.fields[name][1] // 8 + len(parts)) for name, parts in STATE_FIELDS)
+"""Each field's slice of a flat state (20,) (the compiled kernels read the state by these)."""
+TWIST = slice(VELOCITY.start, RATES.stop)
+"""The body velocity ``nu`` (6,) of Fossen's equations: linear then angular."""
 
 
 def state_records(x: np.ndarray) -> np.ndarray:
@@ -187,9 +190,9 @@ def derivative(model, x, command, external, current, current_rate, damping_on):
 
     ``damping_on`` 0 switches damping off (for the energy check).
     """
-    roll, pitch, yaw = x[3], x[4], x[5]
-    nu = x[6:12]
-    thrust = x[12:20]
+    roll, pitch, yaw = x[ATTITUDE]
+    nu = x[TWIST]
+    thrust = x[THRUST]
     R = rotation(roll, pitch, yaw)
     Rt = np.ascontiguousarray(R.T)
     w = nu[3:]
@@ -204,11 +207,11 @@ def derivative(model, x, command, external, current, current_rate, damping_on):
     tau = model.allocation @ thrust + external
     rhs = (tau - coriolis_rigid(model, nu) - coriolis_added(model, nu_r) - damping - restoring(model, roll, pitch)
            + model.added * current_accel)
-    out = np.empty(20)
-    out[:3] = R @ nu[:3]
-    out[3:6] = euler_rates(roll, pitch) @ w
-    out[6:12] = model.inverse_mass @ rhs
-    out[12:20] = (command - thrust) / model.thrust_tau
+    out = np.empty(STATE_SIZE)
+    out[POSITION] = R @ nu[:3]
+    out[ATTITUDE] = euler_rates(roll, pitch) @ w
+    out[TWIST] = model.inverse_mass @ rhs
+    out[THRUST] = (command - thrust) / model.thrust_tau
     return out
 
 
