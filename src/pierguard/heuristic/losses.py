@@ -32,6 +32,7 @@ import torch
 import torch.nn.functional as F
 from scipy import ndimage
 
+from pierguard.errors import InputError
 from pierguard.registry import Registry
 
 
@@ -46,7 +47,7 @@ class LossConfig:
 
     def __post_init__(self) -> None:
         if self.kind not in LOSSES:
-            raise ValueError(f"loss kind must be one of {', '.join(LOSSES)}, got {self.kind!r}")
+            raise InputError(f"loss kind must be one of {', '.join(LOSSES)}, got {self.kind!r}")
 
 
 def path_weights(distance: torch.Tensor, lam: float) -> torch.Tensor:
