@@ -1,5 +1,6 @@
 """The documentation site builds with warnings as errors, and holds its key pages."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -23,7 +24,7 @@ def test_the_site_builds_strict(tmp_path):
     pytest.importorskip("mkdocs", reason="the site needs the docs extra: pip install -e '.[docs]'")
     site = tmp_path / "site"
     done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=600)
+                          env=dict(os.environ, NO_MKDOCS_2_WARNING="1"), capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-5000:]
     for page in PAGES + [f"api/{name}/index.html" for name in SUBPACKAGES]:
         assert (site / page).is_file(), page

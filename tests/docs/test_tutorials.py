@@ -52,6 +52,13 @@ def test_every_walk_has_blocks_and_no_unknown_fences():
         assert languages <= {"bash", "console", "python", "text", "toml"}, (page.name, languages)
 
 
+def test_the_api_tour_imports_only_the_public_subpackages():
+    code = "".join(c for language, c, _ in blocks((DOCS / "tutorials" / "python-api.md").read_text(encoding="utf-8"))
+                   if language == "python")
+    deep = [line for line in code.splitlines() if line.startswith("from pierguard.")]
+    assert deep and all(line.split()[1].count(".") == 1 for line in deep), deep  # pierguard.<subpackage> only
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("page", WALKS, ids=[p.stem for p in WALKS])
 def test_walk_runs(page, tmp_path, monkeypatch):
