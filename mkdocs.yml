@@ -85,6 +85,7 @@ nav:
   - Results:
       - Current results: results.md
       - How the benchmarks are run: concepts/benchmark-method.md
+      - The benchmark scripts: benchmark-scripts.md
       - Results history: results-history.md
   - Project:
       - Contributing: contributing.md

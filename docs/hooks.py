@@ -1,5 +1,8 @@
 """MkDocs hooks: the repository's own records (results, contributing, changelog) as pages of the site.
 
+The benchmark scripts' page (``benchmark-scripts.md``) is made the same way, from each
+script's module docstring.
+
 ``benchmarks/RESULTS.md``, ``CONTRIBUTING.md`` and ``CHANGELOG.md`` live where the
 project keeps them; each becomes a page at the root of the site, read when the site is
 built, so the site never holds a stale copy. A file not written yet becomes a short
@@ -11,6 +14,7 @@ path in code.
 
 from __future__ import annotations
 
+import ast
 import posixpath
 import re
 from pathlib import Path
@@ -59,8 +63,24 @@ def rewrite_links(source: str, text: str, images: set[str]) -> str:
     return LINK.sub(replace, text)
 
 
+def scripts_page() -> str:
+    """A page listing every ``benchmarks/*.py`` with the first paragraph of its docstring and how to run it."""
+    lines = ["# The benchmark scripts", "",
+             "Each script in `benchmarks/` says in its module docstring what it measures and how to run it;",
+             "this page lists them, read from those docstrings when the site is built.", ""]
+    for path in sorted((ROOT / "benchmarks").glob("*.py")):
+        doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+        paragraphs = [p.strip() for p in doc.split("\n\n") if p.strip()]
+        run = next((p for p in paragraphs if p.startswith("Run:")), None)
+        lines += [f"## `{path.name}`", "", paragraphs[0] if paragraphs else "", ""]
+        if run is not None and run is not paragraphs[0]:
+            lines += [run, ""]
+    return "\n".join(lines)
+
+
 def on_files(files, config):
-    """Add the records as pages, and the images they show."""
+    """Add the records and the benchmark scripts' page, and the images they show."""
+    files.append(File.generated(config, "benchmark-scripts.md", content=scripts_page()))
     images: set[str] = set()
     for page, (source, title) in RECORDS.items():
         path = ROOT / source
