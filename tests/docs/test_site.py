@@ -14,7 +14,7 @@ PAGES = ["index.html", "getting-started/index.html", "tutorials/scan-to-mission/
          "tutorials/train-a-heuristic/index.html", "concepts/world-and-clearance/index.html",
          "concepts/contact-rule/index.html", "concepts/beyond-the-paper/index.html", "concepts/safety/index.html",
          "concepts/real-size/index.html", "cli/index.html", "results/index.html", "results-history/index.html",
-         "contributing/index.html", "changelog/index.html"]
+         "contributing/index.html", "changelog/index.html", "benchmark-scripts/index.html"]
 SUBPACKAGES = ["world", "collision", "problems", "search", "sampling", "planners", "heuristic", "inspection", "mission",
                "sim", "bench", "viz"]
 
@@ -30,5 +30,9 @@ def test_the_site_builds_strict(tmp_path):
         assert (site / page).is_file(), page
     cli = (site / "cli" / "index.html").read_text(encoding="utf-8")
     assert all(f"pierguard {name}" in cli for name in ("plan", "inspect", "export", "simulate", "dataset build"))
+    for page, source in (("results", "benchmarks/RESULTS.md"), ("contributing", "CONTRIBUTING.md"),
+                         ("changelog", "CHANGELOG.md")):  # the records themselves where they exist
+        shown = (site / page / "index.html").read_text(encoding="utf-8")
+        assert ("has not been written yet" in shown) != (ROOT / source).is_file(), page
     planners = (site / "api" / "planners" / "index.html").read_text(encoding="utf-8")
     assert "PlanResult" in planners and "Budget" in planners
