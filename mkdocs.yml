@@ -70,6 +70,7 @@ nav:
   - CLI reference: cli.md
   - API reference:
       - api/index.md
+      - Registries: registries.md
       - world: api/world.md
       - collision: api/collision.md
       - problems: api/problems.md

@@ -1,7 +1,8 @@
 """MkDocs hooks: the repository's own records (results, contributing, changelog) as pages of the site.
 
 The benchmark scripts' page (``benchmark-scripts.md``) is made the same way, from each
-script's module docstring.
+script's module docstring, and the registries' page (``registries.md``) from
+:func:`pierguard.catalogue.markdown`, the tables ``pierguard list`` prints.
 
 ``benchmarks/RESULTS.md``, ``CONTRIBUTING.md`` and ``CHANGELOG.md`` live where the
 project keeps them; each becomes a page at the root of the site, read when the site is
@@ -78,9 +79,19 @@ def scripts_page() -> str:
     return "\n".join(lines)
 
 
+def registries_page() -> str:
+    """Every registry of the package as a table per family (what ``pierguard list`` prints)."""
+    from pierguard.catalogue import markdown
+
+    return ("# Registries\n\nEvery pluggable family (planners, samplers, scenes, importers, exporters, ...) is one\n"
+            "registry of name -> spec, built in one place; `pierguard list [FAMILY]` prints the same tables.\n"
+            "[CONTRIBUTING.md](contributing.md) says how to add an entry.\n\n" + markdown())
+
+
 def on_files(files, config):
-    """Add the records and the benchmark scripts' page, and the images they show."""
+    """Add the records, the benchmark scripts' and the registries' pages, and the images they show."""
     files.append(File.generated(config, "benchmark-scripts.md", content=scripts_page()))
+    files.append(File.generated(config, "registries.md", content=registries_page()))
     images: set[str] = set()
     for page, (source, title) in RECORDS.items():
         path = ROOT / source

@@ -14,7 +14,7 @@ PAGES = ["index.html", "getting-started/index.html", "tutorials/scan-to-mission/
          "tutorials/train-a-heuristic/index.html", "concepts/world-and-clearance/index.html",
          "concepts/contact-rule/index.html", "concepts/beyond-the-paper/index.html", "concepts/safety/index.html",
          "concepts/real-size/index.html", "cli/index.html", "results/index.html", "results-history/index.html",
-         "contributing/index.html", "changelog/index.html", "benchmark-scripts/index.html"]
+         "contributing/index.html", "changelog/index.html", "benchmark-scripts/index.html", "registries/index.html"]
 SUBPACKAGES = ["world", "collision", "problems", "search", "sampling", "planners", "heuristic", "inspection", "mission",
                "sim", "bench", "viz"]
 
