@@ -20,6 +20,7 @@ from pierguard.world.formats import described
 from pierguard.world.grid import INFLATION_BYTES_PER_VOXEL, OccupancyGrid, check_grid_size
 from pierguard.world.io import load_map, save_grid
 from pierguard.world.movingai import write_3dmap
+from pierguard.world.summary import brief, map_facts
 
 SceneKind = Enum("SceneKind", {name: name for name in scenes.SCENES}, type=str)
 
@@ -78,18 +79,7 @@ def info(
 ) -> None:
     """Print a map's size, resolution, occupancy and free volume."""
     grid = load_map(map_path)
-    lo, hi = grid.bounds
-    facts = {
-        "map": str(map_path),
-        "shape": list(grid.shape),
-        "voxels": int(np.prod(grid.shape)),
-        "resolution_m": grid.resolution,
-        "origin_m": grid.origin.tolist(),
-        "extent_m": (hi - lo).tolist(),
-        "occupied_fraction": round(grid.occupied_fraction, 6),
-        "free_volume_m3": round(grid.free_volume, 6),
-        "metadata": grid.metadata,
-    }
+    facts = map_facts(grid, str(map_path))
     if clearance is not None:
         clearance, _ = clearance_of(grid, clearance)
         inflated = grid.inflate(clearance)
@@ -100,7 +90,10 @@ def info(
         return
     table = Table(title=str(map_path), show_header=False)
     for key, value in facts.items():
-        table.add_row(key, str(value))
+        if key != "metadata":
+            table.add_row(key, str(value))
+    for key, value in facts["metadata"].items():  # whole in --json, one short line each here
+        table.add_row(f"metadata.{key}", brief(value))
     out.print(table)
 
 
