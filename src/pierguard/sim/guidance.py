@@ -102,6 +102,11 @@ class Profile(NamedTuple):
     lag: float
 
 
+PROFILE_DTYPE = np.dtype([(name, np.float64) for name in Profile._fields])
+"""A :class:`Profile` as the compiled guidance takes it: a record array (1,) (an array argument is typed faster than
+a tuple)."""
+
+
 @dataclass
 class LineOfSight:
     """Line-of-sight guidance along a polyline route (NED metres) with a speed profile.
@@ -148,7 +153,8 @@ class LineOfSight:
         self.command = np.zeros(3)
         self.yaw = self._leg_heading(0, 0.0)
         self.legs = Legs(self.waypoints, self.tangents, self.lengths, self.corner_speed)
-        self.profile = Profile(self.speed, self.acceptance, self.lookahead, self.acceleration, self.lag)
+        self.profile = np.array([Profile(self.speed, self.acceptance, self.lookahead, self.acceleration, self.lag)],
+                                dtype=PROFILE_DTYPE)
 
     def _leg_heading(self, leg: int, current: float) -> float:
         if self.headings is not None:
@@ -184,10 +190,11 @@ def cross_track(waypoints, tangents, lengths, position):
 
 @njit(cache=True)
 def los_command(legs, profile, leg, position, command, dt):
-    """One step of :class:`LineOfSight` along ``legs`` (:class:`Legs`) under ``profile`` (:class:`Profile`) from
-    leg ``leg``: updates ``command`` (3,) in place; returns the leg and whether it finished."""
+    """One step of :class:`LineOfSight` along ``legs`` (:class:`Legs`) under ``profile`` (a :data:`PROFILE_DTYPE`
+    record array (1,)) from leg ``leg``: updates ``command`` (3,) in place; returns the leg and whether it finished."""
     waypoints, tangents, lengths, corner_speed = legs
-    speed, acceptance, lookahead, acceleration, lag = profile
+    p = profile[0]
+    speed, acceptance, lookahead, acceleration, lag = p.speed, p.acceptance, p.lookahead, p.acceleration, p.lag
     last_leg = lengths.shape[0] - 1
     while True:
         a, t, length = waypoints[leg], tangents[leg], lengths[leg]

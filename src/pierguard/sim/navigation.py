@@ -111,11 +111,16 @@ class ProcessNoise(NamedTuple):
     """(m/s^2)^2 / s: accelerometer bias walk."""
 
 
+NOISE_DTYPE = np.dtype([(name, np.float64) for name in ProcessNoise._fields])
+"""A :class:`ProcessNoise` as the compiled prediction takes it: a record array (1,) (an array argument is typed
+faster than a tuple)."""
+
+
 @njit(cache=True)
 def ekf_predict(s, P, accel_ned, R, noise):
-    """Propagate ``s`` (9,) and ``P`` (9, 9) by ``noise.dt`` (:class:`ProcessNoise`) with the bias-corrected NED
-    acceleration ``accel_ned`` (3,)."""
-    dt, q_velocity, q_bias = noise
+    """Propagate ``s`` (9,) and ``P`` (9, 9) by the step of ``noise`` (a :data:`NOISE_DTYPE` record array (1,)) with
+    the bias-corrected NED acceleration ``accel_ned`` (3,)."""
+    dt, q_velocity, q_bias = noise[0].dt, noise[0].q_velocity, noise[0].q_bias
     F = np.eye(9)
     for i in range(3):
         F[i, 3 + i] = dt
@@ -151,7 +156,7 @@ def propagate(filt, s, P, accel, gyro, heading, noise):
     """One IMU sample (specific force, rates (3,), heading) through the attitude filter ``filt``
     (:class:`AttitudeFilter`, updated in place) and :func:`ekf_predict`; the new state (9,) and covariance (9, 9)."""
     attitude, rates, acceleration, last_velocity = filt
-    dt = noise.dt
+    dt = noise[0].dt
     acceleration += ((s[3:6] - last_velocity) / dt - acceleration) * (dt / ACCELERATION_WINDOW)
     last_velocity[:] = s[3:6]
     ok = np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))
@@ -203,7 +208,7 @@ class Estimator:
         self.acceleration = np.zeros(3)
         self.last_velocity = self.s[3:6].copy()
         self.filter = AttitudeFilter(self.attitude, self.rates, self.acceleration, self.last_velocity)  # shared arrays
-        self.noise = ProcessNoise(self.dt, self.q_velocity, self.q_bias)
+        self.noise = np.array([ProcessNoise(self.dt, self.q_velocity, self.q_bias)], dtype=NOISE_DTYPE)
 
     def predict(self, t: float, reading: Reading) -> None:
         """One IMU sample: attitude filter and state propagation (a non-finite IMU leaves both coasting)."""

@@ -203,7 +203,7 @@ def _set_up(grid: OccupancyGrid, route: Route, scenario: Scenario,
                   scenario.gains, parameters, scenario.response,
                   min(float(parameters.get("WPNAV_SPEED_UP", 250.0)) / 100.0, MAX_SPEED), currents, current_rates,
                   sensors, nav, monitor, CommandLimiter(MAX_SPEED), Camera(), guidance if plan is not None else None,
-                  comm_loss, escape_allowance)
+                  comm_loss, escape_allowance, grid.surface_z)
     link = link_loss_actions(comm_loss, np.ceil(comm_loss * HEARTBEAT_RATE - 1e-9) / HEARTBEAT_RATE - 1.0 / HEARTBEAT_RATE,
                              parameters) if scenario.response == "ardusub" and np.isfinite(comm_loss) else []
     return setup, FlightState(x, guidance, max_time, waypoints[-1], link), capacity

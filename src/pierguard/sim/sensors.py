@@ -92,8 +92,8 @@ class Sensors:
         self.last: Reading | None = None
         self.noise = np.empty((0, NOISE_WIDTH))
         self.row = 0
-        self.scales = NoiseScales(float(self.bias_step[0]), float(self.bias_step[1]), float(self.accel_std),
-                                  float(self.gyro_std), PRESSURE_NOISE, HEADING_NOISE, float(self.density))
+        self.scales = np.array([NoiseScales(self.bias_step[0], self.bias_step[1], self.accel_std, self.gyro_std,
+                                            PRESSURE_NOISE, HEADING_NOISE, self.density)], dtype=NOISE_DTYPE)
 
     def sample(self, t: float, specific_force: np.ndarray, angular_rate: np.ndarray, depth: float,
                heading: float) -> Reading:
@@ -151,6 +151,11 @@ class NoiseScales(NamedTuple):
     """kg/m^3: the water's, for the pressure at depth."""
 
 
+NOISE_DTYPE = np.dtype([(name, np.float64) for name in NoiseScales._fields])
+"""A :class:`NoiseScales` as the compiled reading takes it: a record array (1,) (an array argument is typed faster
+than a tuple)."""
+
+
 NOISE_BLOCK = 4096
 NOISE_WIDTH = 14
 """Standard normals per sample: accelerometer and gyroscope bias steps (3 + 3), their white noise (3 + 3),
@@ -161,18 +166,19 @@ pressure (1) and heading (1)."""
 def read_sensors(force, rate, depth, heading, accel_bias, gyro_bias, noise, scales):
     """A clean reading (9,) in the order of :data:`IMU_FIELDS`: specific force (3), rates (3), pressure mbar, depth m,
     heading rad; the biases (3,) walk in place. ``noise`` (14,) standard normals (see :data:`NOISE_WIDTH`),
-    ``scales`` a :class:`NoiseScales`."""
+    ``scales`` a :data:`NOISE_DTYPE` record array (1,)."""
+    scale = scales[0]
     out = np.empty(9)
     for i in range(3):
-        accel_bias[i] += scales.accel_walk * noise[i]
-        gyro_bias[i] += scales.gyro_walk * noise[3 + i]
-        out[i] = min(max(force[i] + accel_bias[i] + scales.accel_std * noise[6 + i], -ACCEL_RANGE), ACCEL_RANGE)
-        out[3 + i] = min(max(rate[i] + gyro_bias[i] + scales.gyro_std * noise[9 + i], -GYRO_RANGE), GYRO_RANGE)
-    pressure = ATMOSPHERE + scales.density * GRAVITY * depth / 100.0 + scales.pressure_std * noise[12]
+        accel_bias[i] += scale.accel_walk * noise[i]
+        gyro_bias[i] += scale.gyro_walk * noise[3 + i]
+        out[i] = min(max(force[i] + accel_bias[i] + scale.accel_std * noise[6 + i], -ACCEL_RANGE), ACCEL_RANGE)
+        out[3 + i] = min(max(rate[i] + gyro_bias[i] + scale.gyro_std * noise[9 + i], -GYRO_RANGE), GYRO_RANGE)
+    pressure = ATMOSPHERE + scale.density * GRAVITY * depth / 100.0 + scale.pressure_std * noise[12]
     pressure = min(max(pressure, PRESSURE_RANGE[0]), PRESSURE_RANGE[1])
     out[6] = pressure
-    out[7] = (pressure - ATMOSPHERE) * 100.0 / (scales.density * GRAVITY)
-    out[8] = (heading + scales.heading_std * noise[13] + np.pi) % (2 * np.pi) - np.pi
+    out[7] = (pressure - ATMOSPHERE) * 100.0 / (scale.density * GRAVITY)
+    out[8] = (heading + scale.heading_std * noise[13] + np.pi) % (2 * np.pi) - np.pi
     return out
 
 

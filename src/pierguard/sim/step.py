@@ -111,12 +111,10 @@ class Setup:
     """s: when the tether is lost (inf: never)."""
     escape_allowance: float
     """s: how long the planned escape may take."""
+    surface_z: float
+    """The map's height of the water surface, m."""
     period: float = 1.0 / CONTROL_RATE
     substeps: int = int(round(1.0 / CONTROL_RATE / PHYSICS_STEP))
-
-    @property
-    def surface_z(self) -> float:
-        return self.grid.surface_z
 
 
 class Pending(NamedTuple):
