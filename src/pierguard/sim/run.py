@@ -144,8 +144,8 @@ def simulate(grid: OccupancyGrid, route: Route, *, current: Current | None = Non
     parameters : dict, optional
         ArduSub parameters, name -> value (ArduSub's defaults for the rest).
     """
-    scenario = Scenario(current, faults, limits, vehicle, gains, max_time, plan, radius, navigation, response,
-                        parameters)
+    scenario = Scenario(current=current, faults=faults, limits=limits, vehicle=vehicle, gains=gains, max_time=max_time,
+                        plan=plan, radius=radius, navigation=navigation, response=response, parameters=parameters)
     route.check(grid)
     rng = np.random.default_rng(rng)
     setup, flight, capacity = _set_up(grid, route, scenario, rng)
