@@ -21,11 +21,10 @@ SUBPACKAGES = ["world", "collision", "problems", "search", "sampling", "planners
 
 @pytest.mark.slow
 def test_the_site_builds_strict(tmp_path):
-    pytest.importorskip("mkdocs", reason="the site needs the docs extra: pip install -e '.[docs]'")
     site = tmp_path / "site"
     done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)], cwd=ROOT,
                           env=dict(os.environ, NO_MKDOCS_2_WARNING="1"), capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr[-5000:]
+    assert done.returncode == 0, done.stderr[-5000:] + "\n(the site needs the docs extra: pip install -e '.[docs]')"
     for page in PAGES + [f"api/{name}/index.html" for name in SUBPACKAGES]:
         assert (site / page).is_file(), page
     cli = (site / "cli" / "index.html").read_text(encoding="utf-8")
