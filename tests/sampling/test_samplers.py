@@ -578,3 +578,44 @@ def test_a_spheroids_frame_is_read_by_field():
     assert (frame.l0, frame.l1, frame.l2) == (2.5, 1.5, 1.5) and (frame.x0, frame.y0, frame.z0) == (2.0, 0.0, 0.0)
     assert (frame.c00, frame.c10, frame.c20) == (1.0, 0.0, 0.0)
     assert _frame(np.zeros(3), np.array([4.0, 0.0, 0.0]), 3.0, lo, hi) == (False, Frame(*[0.0] * 15))
+
+
+def test_a_switch_waits_for_its_region_no_later_than_the_budget_s_end(problem):
+    import threading
+    import time
+
+    release = threading.Event()
+
+    def slow():
+        release.wait()
+        return PlaneSampler(problem)
+
+    deferred = DeferredSampler(problem, slow, UniformSampler(problem), start_after=0, switch_after=0)
+    deferred.limit_waits(time.perf_counter() - 1.0)  # the budget is already spent
+    out, state, path = np.empty((16, 3)), seed_state(0), np.zeros((0, 3))
+    deferred.fill(out, state, np.inf, path)  # returns, from the waiting sampler, though the region is not ready
+    assert not np.allclose(out[:, 2], deferred.start[2]) and "deferred_samples" not in deferred._report
+    release.set()
+    deferred.limit_waits(None)
+    deferred.fill(out, state, np.inf, path)
+    assert np.allclose(out[:, 2], deferred.start[2]) and deferred.finish()["deferred_samples"] == 16
+
+
+def test_a_region_planner_keeps_its_time_budget_while_its_region_is_computed():
+    import time
+
+    from pierguard.planners.api import plan
+    from pierguard.planners.result import Budget
+    from pierguard.problems.generate import sample_problems
+    from pierguard.world import scenes
+
+    problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
+
+    def slow_region():
+        time.sleep(2.0)  # a stand-in for a slow network: the search's budget must not wait for it
+        return np.ones(problem.grid.shape)
+
+    result = plan(problem, "pierguard", budget=Budget(max_time_s=0.05), rng=0, heuristic=slow_region, switch_after=0)
+    report = result.metrics.sampler
+    assert "deferred_samples" not in report and "region sampled" not in result.message
+    assert result.metrics.time_s < report["deferred_build_s"]  # the search ended before the region was built

@@ -292,6 +292,7 @@ class _Run:
         interrupted = False
         self._warm_up()
         began = time.perf_counter()
+        self.sampler.limit_waits(None if self.budget.max_time_s is None else began + self.budget.max_time_s)
         self.sampler.begin()
         try:
             self._grow(began, progress, trace, notes)

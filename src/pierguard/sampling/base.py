@@ -105,6 +105,12 @@ class Sampler(ABC):
         for part in self.parts:
             part.begin()
 
+    def limit_waits(self, deadline: float | None) -> None:
+        """Wait for nothing past the clock reading ``deadline`` (:func:`time.perf_counter`, the end of the run's time
+        budget; ``None``: no bound), passed on to :attr:`parts`. Called before :meth:`begin`."""
+        for part in self.parts:
+            part.limit_waits(deadline)
+
     def finish(self) -> dict:
         """Called when the run ends; what the sampler has to report (its :attr:`parts`' reports by default)."""
         report: dict = {}

@@ -159,10 +159,17 @@ class DeferredSampler(Sampler):
             raise ValueError(f"start_after and switch_after must be non-negative, got {start_after}, {switch_after}")
         self.make, self.waiting = make, waiting
         self.start_after, self.switch_after = start_after, switch_after
+        self._deadline: float | None = None
         self.begin()
 
     def warm_up(self, state: np.ndarray) -> None:
         self.waiting.warm_up(state)
+
+    def limit_waits(self, deadline: float | None) -> None:
+        """A switch that must wait for ``make`` waits no later than ``deadline``: the run's time budget ends the wait,
+        and the run ends at its next budget check having drawn from ``waiting`` meanwhile."""
+        self._deadline = deadline
+        self.waiting.limit_waits(deadline)
 
     def begin(self) -> None:
         self.active: Sampler | None = None
@@ -185,6 +192,11 @@ class DeferredSampler(Sampler):
         ready = self._future.done()
         if (self.switch_after is None and not ready) or (self.switch_after is not None and self._drawn < self.switch_after):
             return self.waiting
+        if not ready and self._deadline is not None:
+            try:
+                self._future.result(timeout=max(0.0, self._deadline - time.perf_counter()))
+            except TimeoutError:  # the budget ran out first: nothing is switched to, the run stops at its next check
+                return self.waiting
         self.active = self._future.result()[0]
         self._report = {"deferred_samples": self._drawn, "deferred_ready_s": time.perf_counter() - self._began,
                         "deferred_waited": not ready}
