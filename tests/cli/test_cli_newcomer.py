@@ -131,3 +131,35 @@ def test_values_the_library_checks_are_bad_input(monkeypatch, capsys, room, tmp_
     args = [room if a == "MAP" else str(a).replace("OUT", str(tmp_path)) for a in command]
     assert message in one_line_error(*run(monkeypatch, capsys, *args)[::2])
     assert not [p for p in tmp_path.iterdir() if p.name != room.name]
+
+
+def test_a_plan_recording_a_bad_clearance_is_bad_input_to_simulate_too(monkeypatch, capsys, room, tmp_path):
+    plan = tmp_path / "plan.json"
+    assert run(monkeypatch, capsys, "plan", room, *POINTS, "-o", plan)[0] == 0
+    for recorded in ("wide", None):
+        plan.write_text(json.dumps({**json.loads(plan.read_text()), "clearance": recorded}))
+        code, _, err = run(monkeypatch, capsys, "simulate", plan, "--map", room, "-o", tmp_path / "run")
+        assert f"the clearance {recorded!r} is not a non-negative number of metres" in one_line_error(code, err)
+
+
+@pytest.mark.parametrize("command, message", [
+    (["generate", "map1", "--seed", -1, "-o", "OUT/g.npz"], "--seed"),
+    (["plan", "MAP", *POINTS, "--seed", -5], "--seed"),
+    (["problems", "MAP", "--seed", -1], "--seed"),
+    (["info", "MAP", "--clearance", 1e6], "exceeds the map's own diagonal"),
+    (["plan", "MAP", *POINTS[:-4], "--clearance", 1e6], "exceeds the map's own diagonal"),
+])
+def test_negative_seeds_and_clearances_past_the_map_are_bad_input(monkeypatch, capsys, room, tmp_path, command,
+                                                                  message):
+    args = [room if a == "MAP" else str(a).replace("OUT", str(tmp_path)) for a in command]
+    code, _, err = run(monkeypatch, capsys, *args)
+    assert code == 2 and message in err and "internal error" not in err and "Traceback" not in err
+    assert not [p for p in tmp_path.iterdir() if p.name != room.name]
+
+
+def test_a_heuristic_volume_with_no_weight_in_free_water_is_bad_input(monkeypatch, capsys, room, tmp_path):
+    volume = load_map(room).occupancy.astype(np.float32)  # weight on the blocked voxels only
+    np.save(tmp_path / "blocked.npy", volume)
+    code, _, err = run(monkeypatch, capsys, "plan", room, *POINTS, "--planner", "pierguard", "--heuristic",
+                       tmp_path / "blocked.npy")
+    assert "no weight in free water" in one_line_error(code, err)

@@ -76,7 +76,7 @@ def inspect(
     box: Annotated[Optional[tuple[float, float, float, float, float, float]], typer.Option("--box", help="Inspect structures inside X0 Y0 Z0 X1 Y1 Z1.")] = None,
     list_piles: Annotated[bool, typer.Option("--list-piles", help="Print the piles found in the map (position, height, room around each) and stop.")] = False,
     clearance: ClearanceOpt = None,
-    seed: Annotated[int, typer.Option(help="Seed of the still-viewpoint sampling.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the still-viewpoint sampling.")] = 0,
     jobs: Annotated[int, typer.Option(help="Processes planning tour segments (0: all cores).")] = 0,
     fly: Annotated[bool, typer.Option("--fly/--no-fly", help="Fly the mission once in the simulator (still water, as "
                                                              "ArduSub runs its items) and report its flight time, "

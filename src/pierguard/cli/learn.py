@@ -21,7 +21,7 @@ def dataset_build(
     out_dir: Annotated[Path, typer.Option("--out", help="Dataset folder; a finished part found there is kept.")],
     samples: Annotated[int, typer.Option(help="Number of labelled problems.")] = 30000,
     size: Annotated[int, typer.Option(help="Map edge in voxels (cubic maps at 0.5 m).")] = 64,
-    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Random seed.")] = 0,
     dilation: Annotated[int, typer.Option(help="Label dilation in voxels.")] = ds.DEFAULT_DILATION,
     jobs: Annotated[int, typer.Option(help="Worker processes (0: all local cores).")] = 0,
     families: Annotated[str, typer.Option(help=f"Comma-separated map families, from {', '.join(ds.FAMILY_BUILDERS)}; "

@@ -44,7 +44,7 @@ def _write(output: Path, grid: OccupancyGrid) -> None:
 def generate(
     kind: Annotated[SceneKind, typer.Argument(help="; ".join(f"{s.name}: {s.description}" for s in scenes.SCENES.values()) + ".")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Destination .npz (or .3dmap).")],
-    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same map.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Random seed; the same seed gives the same map.")] = 0,
     shape: Annotated[Optional[tuple[int, int, int]], typer.Option(help="Voxels along x y z (map1, map2).")] = None,
     resolution: Annotated[Optional[float], typer.Option(help="Voxel edge in metres (0.5 for map1/map2, 1 for random).")] = None,
     size: Annotated[int, typer.Option(help="Cube edge in voxels (random).")] = 64,

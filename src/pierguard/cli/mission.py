@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Optional
@@ -17,7 +16,7 @@ from pierguard.mission.formats import EXPORTERS, FORMATS, written_files
 from pierguard.mission.formats import export as write_mission
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_ACCEPTANCE, DEFAULT_SPEED, MAX_SPEED, MIN_LEG, Mission
-from pierguard.mission.plan_io import check_plan_fits, read_plan
+from pierguard.mission.plan_io import check_plan_fits, read_plan, recorded_clearance
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.world.io import load_map
 
@@ -54,7 +53,7 @@ def export(
         raise PierGuardError("--surface-z goes with --lat and --lon (a geo origin); without them the plan's own is used")
     options = {"acceptance_radius": acceptance} | ({"speed": speed} if speed is not None else {})
     mission = Mission.from_plan(plan, origin, **options)
-    safe = SafeMap(grid, _clearance(plan, plan_path))
+    safe = SafeMap(grid, recorded_clearance(plan, str(plan_path), DEFAULT_CLEARANCE))
     checked = mission.checked(safe)
     files = written_files(checked, fmt.value, output)
     if fmt.value != "rosbag":  # a bag is a new folder, made by its writer
@@ -69,18 +68,6 @@ def export(
                   f"starting where the last ended; {detail}) and {files[-1].name}: load the .param file first")
     else:
         out.print(f"wrote {' and '.join(str(f) for f in files)} ({detail})")
-
-
-def _clearance(plan: dict, source: Path) -> float:
-    """The clearance the plan records (the default where it records none), refused when it is not one."""
-    recorded = plan.get("clearance", DEFAULT_CLEARANCE)
-    try:
-        value = float(recorded)
-    except (TypeError, ValueError):
-        value = float("nan")
-    if not math.isfinite(value) or value < 0:
-        raise PierGuardError(f"{source}: the clearance {recorded!r} is not a non-negative number of metres")
-    return value
 
 
 def _map_of(plan: dict, given: Path | None) -> Path:

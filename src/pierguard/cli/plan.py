@@ -133,7 +133,7 @@ def plan(
     max_iter: Annotated[Optional[int], typer.Option("--max-iter", min=1, help=f"Iteration budget (default {DEFAULT_MAX_ITERATIONS:,}, or none when --time is given).")] = None,
     time_s: Annotated[Optional[float], typer.Option("--time", help="Wall-time budget in seconds; alone, the run lasts this long.")] = None,
     target_cost: Annotated[Optional[float], typer.Option("--target-cost", help="Stop once the cost is at most this (m).")] = None,
-    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same path.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Random seed; the same seed gives the same path.")] = 0,
     heuristic: Annotated[Optional[str], typer.Option(help="Heuristic region for neural_rrt_star and pierguard: 'model' (the shipped network at the map's own resolution, default), 'whole-map' (the paper's network on the whole map), 'corridor' (dilated A* path), an .onnx model or an .npy volume.")] = None,
     postprocess: Annotated[PostProcess, typer.Option(help="Shortcut, or shortcut then B-spline smoothing.")] = PostProcess("shortcut"),
     voxel: VoxelOpt = False,
@@ -207,7 +207,7 @@ def planners() -> None:
 def problems(
     map_path: MapArg,
     count: Annotated[int, typer.Option("-n", "--count", min=1, help="Number of problems.")] = 5,
-    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Random seed.")] = 0,
     hard: Annotated[bool, typer.Option(help="Blocked straight line, >= 2 % detour.")] = False,
     clearance: ClearanceOpt = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON list instead of the table: an object per "
@@ -231,7 +231,7 @@ def problems(
 def demo(
     out_dir: Annotated[Path, typer.Option("--out", help="Folder for the demo's files (created when missing).")] = Path("pierguard-demo"),
     clearance: Annotated[Optional[float], typer.Option(help=f"Robot radius plus safety margin in metres (default {DEFAULT_CLEARANCE:g}).")] = None,
-    seed: Annotated[int, typer.Option(help="Random seed of the planner.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Random seed of the planner.")] = 0,
 ) -> None:
     """The main job: build the demo pier, plan across it, write the path, a summary and a 3D view."""
     grid = scenes.demo_pier()

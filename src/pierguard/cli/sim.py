@@ -45,7 +45,7 @@ def simulate(
                                                                  "summary.json, run.tlog).")],
     current: Annotated[tuple[float, float, float], typer.Option("--current", help="Mean water current VX VY VZ, m/s, map frame.")] = (0.0, 0.0, 0.0),
     fault: Annotated[Optional[list[str]], typer.Option("--fault", help=f"Inject KIND@SECONDS (repeatable); KIND: {', '.join(FAULTS)}.")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the current's disturbance and the sensor noise.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the current's disturbance and the sensor noise.")] = 0,
     speed: Annotated[Optional[float], typer.Option(help="Cruise speed, m/s (default: the mission's WPNAV_SPEED or speed, else "
                                                         f"{DEFAULT_SPEED:g}).")] = None,
     lat: Annotated[Optional[float], typer.Option(help="Latitude of the map origin an exported mission was written with.")] = None,

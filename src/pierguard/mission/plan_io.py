@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 from pathlib import Path
 
@@ -52,6 +53,24 @@ def read_plan(path: str | os.PathLike) -> dict:
     if not isinstance(plan, dict) or ("path" not in plan and not (plan.get("kind") == "inspection" and "waypoints" in plan)):
         raise PierGuardError(f"{path}: not a plan JSON file (no 'path')")
     return plan
+
+
+def recorded_clearance(plan: dict, source: str, default: float) -> float:
+    """The clearance (m) a plan or mission document records, ``default`` where it records none.
+
+    Raises
+    ------
+    PierGuardError
+        When the recorded value is not a non-negative number of metres.
+    """
+    recorded = plan.get("clearance", default)
+    try:
+        value = float(recorded)
+    except (TypeError, ValueError):
+        value = float("nan")
+    if not math.isfinite(value) or value < 0:
+        raise PierGuardError(f"{source}: the clearance {recorded!r} is not a non-negative number of metres")
+    return value
 
 
 def check_plan_fits(grid: OccupancyGrid, plan: dict, source: str = "the plan") -> None:

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from pierguard.errors import InputError
 from pierguard.problems.problem import Problem
 from pierguard.sampling import kernels
 from pierguard.sampling.base import Sampler
@@ -144,29 +145,29 @@ class RegionSampler(Sampler):
             return
         volume = np.asarray(volume)
         if volume.shape != problem.grid.shape:
-            raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
+            raise InputError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
         if volume.dtype.kind not in "biuf":
             raise ValueError(f"region volume must hold numbers, got dtype {volume.dtype}")
         if volume.dtype != np.float32:  # one compiled kernel for the network's float32, one for the rest
             volume = volume.astype(np.float64, copy=False)
         self.cells, self.weights, bad = kernels.weighted_cells(np.ascontiguousarray(volume), problem.checker.blocked)
         if bad:
-            raise ValueError("region volume must be finite and non-negative")
+            raise InputError("region volume must be finite and non-negative")
         self._finish(power)
 
     @staticmethod
     def _sparse(problem: Problem, volume: SparseVolume) -> tuple[np.ndarray, np.ndarray]:
         if tuple(volume.shape) != tuple(problem.grid.shape):
-            raise ValueError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
+            raise InputError(f"region volume has shape {volume.shape}, the map {problem.grid.shape}")
         weights = np.asarray(volume.weights, dtype=np.float64)
         if not np.all(np.isfinite(weights)) or np.any(weights < 0):
-            raise ValueError("region volume must be finite and non-negative")
+            raise InputError("region volume must be finite and non-negative")
         keep = (weights > 0) & ~problem.checker.blocked.reshape(-1)[volume.flat]
         return volume.cells[keep], weights[keep]
 
     def _finish(self, power: float) -> None:
         if len(self.cells) == 0:
-            raise ValueError("region volume has no weight in free space")
+            raise InputError("the heuristic region has no weight in free water")
         if power != 1.0:
             with np.errstate(over="ignore", under="ignore"):
                 self.weights = self.weights ** power

@@ -26,7 +26,8 @@ from pierguard.mission.ardusub import FlightPlan, acceptance_radius, interpret, 
 from pierguard.mission.formats import MISSION_SUFFIXES, read_mission_file
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED, Mission
-from pierguard.mission.plan_io import check_plan_fits, read_plan
+from pierguard.mission.plan_io import check_plan_fits, read_plan, recorded_clearance
+from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.sim.navigation import Navigation
 from pierguard.sim.run import Route, simulate
 from pierguard.world.grid import OccupancyGrid
@@ -90,11 +91,11 @@ def flight_of(document: dict, grid: OccupancyGrid, origin: GeoOrigin, speed: flo
         route = Route.from_document(document, speed if speed is not None else DEFAULT_SPEED)
         return Flight(route, None, 0.2, Camera())
     mission = Mission.from_plan(document, origin, **({"speed": speed} if speed is not None else {}))
-    mission = mission.checked(SafeMap(grid, float(document.get("clearance", clearance))))
+    mission = mission.checked(SafeMap(grid, recorded_clearance(document, "the mission", clearance)))
     camera = Camera(**document["camera"]) if isinstance(document.get("camera"), dict) else Camera()
     radius = acceptance_radius(mission)
     return _items_flight(mission_items(mission), origin, radius, mission.speed,
-                         float(document.get("clearance", clearance)), name, camera, vehicle_parameters(mission, radius))
+                         recorded_clearance(document, "the mission", clearance), name, camera, vehicle_parameters(mission, radius))
 
 
 def _items_flight(items, origin: GeoOrigin, radius: float, speed: float, clearance: float, name: str,
@@ -109,7 +110,8 @@ def _items_flight(items, origin: GeoOrigin, radius: float, speed: float, clearan
 def fly_mission(grid: OccupancyGrid, document: dict, progress=None) -> dict:
     """An inspection mission document flown once in still water as ArduSub runs its items (seed 0), navigating on
     its own estimate (IMU, Bar30, compass and a DVL): the figures a mission reports of its flight (JSON-ready)."""
-    flight = flight_of(document, grid, origin_of(grid, None, None, None), None, float(document["clearance"]))
+    flight = flight_of(document, grid, origin_of(grid, None, None, None), None,
+                       recorded_clearance(document, "the mission", DEFAULT_CLEARANCE))
     run = simulate(grid, flight.route, plan=flight.plan, radius=flight.radius, rng=0, progress=progress,
                    navigation=Navigation.of(), response="ardusub", parameters=flight.parameters)
     summary = run.summary()

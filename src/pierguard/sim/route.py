@@ -10,6 +10,7 @@ from pierguard.collision.safemap import SafeMap
 from pierguard.errors import PierGuardError
 from pierguard.mission.geo import GeoOrigin
 from pierguard.mission.mission import DEFAULT_SPEED
+from pierguard.mission.plan_io import recorded_clearance
 from pierguard.problems.problem import DEFAULT_CLEARANCE
 from pierguard.sim.guidance import MAX_SPEED
 from pierguard.world.grid import OccupancyGrid
@@ -64,7 +65,7 @@ class Route:
         except (TypeError, ValueError):
             raise SimError("the route's waypoints are not a list of [x, y, z] points") from None
         origin = GeoOrigin.from_dict(document["geo_origin"]) if document.get("geo_origin") else None
-        clearance = float(document.get("clearance", DEFAULT_CLEARANCE))
+        clearance = recorded_clearance(document, "the plan", DEFAULT_CLEARANCE)
         return cls(points, yaw, speed, clearance, str(document.get("planner", document.get("name", "route"))), origin)
 
     def check(self, grid: OccupancyGrid) -> None:

@@ -285,6 +285,9 @@ class OccupancyGrid:
         radius = float(radius)
         if not np.isfinite(radius) or radius < 0:
             raise InputError(f"clearance must be a non-negative number of metres, got {radius:g}")
+        diagonal = float(np.linalg.norm(np.asarray(self.shape, dtype=np.float64))) * self.resolution
+        if radius > diagonal:  # outside the map is blocked too: no water would be left
+            raise InputError(f"a clearance of {radius:g} m exceeds the map's own diagonal ({diagonal:.1f} m)")
         if radius == 0:
             inflated = self.occupancy
         else:
