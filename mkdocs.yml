@@ -67,6 +67,7 @@ nav:
       - What PierGuard adds to the paper: concepts/beyond-the-paper.md
       - The safety protocol: concepts/safety.md
       - Maps of real size: concepts/real-size.md
+      - The architecture: concepts/architecture.md
   - CLI reference: cli.md
   - API reference:
       - api/index.md

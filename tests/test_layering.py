@@ -1,6 +1,6 @@
-"""The package's layering, enforced: no module imports against the architecture guide's table.
+"""The package's layering, enforced: no module imports against the table of docs/concepts/architecture.md.
 
-The table below is the allowed-import table of ``ARCHITECTURE.md`` as data (with the
+The table below is that page's allowed-import table as data (with the
 bottom tier ``errors``, ``fileio``, ``progress``, ``limits``, ``workers``, ``registry`` and
 ``_numba_cache`` open to every package; ``catalogue``, the listing of every registry, sits
 beside ``cli``). Every module of the package is parsed with ``ast``; an import of another
@@ -8,11 +8,14 @@ top-level part that its own part may not use fails the test and names it.
 """
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "pierguard"
+LAZY = re.compile(r"pierguard(\.[a-z_0-9]+)+:[A-Za-z_0-9]+")
+"""A ``"module:function"`` reference, imported on first use, that the table covers as an import."""
 BOTTOM = {"errors", "fileio", "progress", "limits", "workers", "_numba_cache", "registry"}
 BELOW_BENCH = {"world", "collision", "search", "problems", "sampling", "planners", "heuristic", "inspection",
                "mission", "sim"}
@@ -60,6 +63,9 @@ def imported_parts(tree: ast.AST) -> list[tuple[int, str]]:
             parts = name.split(".")
             if parts[0] == "pierguard" and len(parts) > 1:
                 found.append((node.lineno, parts[1]))
+    for node in ast.walk(tree):  # "pierguard.part.module:function", a registry's entry imported on first use
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and LAZY.fullmatch(node.value):
+            found.append((node.lineno, node.value.split(".")[1].split(":")[0]))
     return found
 
 
@@ -88,6 +94,7 @@ def test_every_import_follows_the_layering_table():
     ("planners/extra.py", "import pierguard.heuristic.runtime", "planners may not import heuristic"),
     ("errors.py", "from pierguard.world.grid import OccupancyGrid", "errors may not import world"),
     ("heuristic/extra.py", "from pierguard import planners", "heuristic may not import planners"),
+    ("world/extra.py", "READER = 'pierguard.sim.run:simulate'", "world may not import sim"),
 ])
 def test_a_forbidden_import_is_caught(tmp_path, module, line, message):
     target = tmp_path / "pierguard" / module

@@ -6,13 +6,13 @@ is a frozen dataclass with at least ``name``, ``description`` and the callable t
 does the work; the registry maps names to specs, refuses a second spec of the same
 name and reports an unknown name with the names it knows::
 
-    SCENES = Registry("scene", [SceneSpec("empty", "open water", build_empty), ...])
-    SCENES["empty"].build(...)          # a Mapping: [], in, iteration, len
-    SCENES.get("emtpy")                 # PierGuardError: unknown scene 'emtpy': one of empty, ...
+    EXPORTERS = Registry("exporter", [Exporter("csv", ...), Exporter("json", ...), ...])
+    EXPORTERS["csv"]                    # a Mapping: [], in, iteration, len
+    EXPORTERS.get("cvs")                # PierGuardError: unknown exporter 'cvs': one of csv, json, ...
 
 Tests add an entry for the length of a ``with`` block::
 
-    with SCENES.temporarily(SceneSpec("toy", "a toy", build_toy)):
+    with EXPORTERS.temporarily(Exporter("kml", ...)):
         ...
 """
 

@@ -29,8 +29,8 @@ def test_suite_errors():
     assert Suite.from_dict({**SUITE, "budget": {"max_time_s": 2.0}}).budget.max_iterations is None
     with pytest.raises(SuiteError, match="unknown budget key"):
         Suite.from_dict({**SUITE, "budget": {"max_iter": 5}})
-    with pytest.raises(SuiteError, match="unknown scene"):
-        Suite.from_dict({**SUITE, "problems": [{"name": "x", "scene": "atlantis"}]}).problems()
+    with pytest.raises(SuiteError, match="unknown scene 'atlantis'"):  # on loading, before a results folder exists
+        Suite.from_dict({**SUITE, "problems": [{"name": "x", "scene": "atlantis"}]})
 
 
 def test_scenario_and_map_problems(tmp_path):

@@ -27,7 +27,7 @@ def test_every_pattern_builds_a_collision_free_scored_mission(world, name):
     assert safe.path_free(inspection.waypoints) and inspection.report["seen"] > 0
     assert inspection.video.any() or inspection.capture.any()
     assert len(inspection.yaw) == len(inspection.waypoints) == len(inspection.capture)
-    assert spec.description and inspection.report["mode"] in (name, "video")
+    assert spec.description and inspection.report["mode"] == ("video" if name == "coverage" else name)  # its default mode
 
 
 @pytest.mark.parametrize("name", [n for n, s in PATTERNS.items() if s.needs_piles])

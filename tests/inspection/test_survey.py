@@ -175,3 +175,16 @@ def test_anchored_candidates_look_at_their_anchor_from_the_close_standoffs(pier,
     yaw, tilt = look_angles(surface.centres[anchor] - views.positions)
     np.testing.assert_allclose(np.cos(views.yaw - yaw), 1.0, atol=1e-9)  # positions are rounded to the micrometre
     np.testing.assert_allclose(views.tilt, tilt, atol=1e-5)
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"mode": "sideways"}, "--mode 'sideways'"), ({"speed": 0.0}, "--speed must be a positive"),
+    ({"speed": float("nan")}, "--speed must be a positive"), ({"coverage": 1.5}, "--coverage must lie in"),
+    ({"overlap": 1.0}, "--overlap must lie in"), ({"standoff": 1e3}, "lies outside the camera's range"),
+])
+def test_an_inspection_spec_refuses_what_cannot_be_flown(options, message):
+    from pierguard.inspection.spec import InspectionSpec
+
+    with pytest.raises(PierGuardError, match=message):
+        InspectionSpec(**options).check(Camera(), 0.5)
+    InspectionSpec().check(Camera(), 0.5)  # the defaults fly

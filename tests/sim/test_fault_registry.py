@@ -41,3 +41,12 @@ def test_each_kind_is_one_entry_with_its_effect():
     with pytest.raises(PierGuardError, match="KIND one of comm-loss, attitude"):
         Fault.parse("lights-out@4")
     assert isinstance(fault_effects(()), Effects)
+
+
+def test_a_kind_registered_anew_is_read_anew():
+    first = FaultKind("lights-out", "the topside loses power", "comm-loss", lambda e, start: setattr(e, "comm_loss", 1.0))
+    later = FaultKind("lights-out", "the topside loses power", "comm-loss", lambda e, start: setattr(e, "comm_loss", 100.0))
+    with FAULTS.temporarily(first):
+        assert fault_effects((Fault("lights-out", 0.0),)).comm_loss == 1.0
+    with FAULTS.temporarily(later):
+        assert fault_effects((Fault("lights-out", 0.0),)).comm_loss == 100.0

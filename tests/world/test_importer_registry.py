@@ -120,3 +120,16 @@ def test_a_new_importer_is_one_entry(tmp_path):
         assert import_map(tmp_path / "row.grid", 1.0, 0.0).occupancy.ravel().tolist() == [True, False, False, True]
         assert load_map(tmp_path / "row.grid").shape == (1, 1, 4)
     assert "grid-text" not in MAP_FORMATS
+
+
+def test_a_ply_mesh_s_vertices_are_its_points_and_an_unended_header_is_a_mesh_s(tmp_path):
+    from pierguard.world.formats import _ply_has_faces
+    from pierguard.world.pointclouds import read_points
+
+    BOX.export(tmp_path / "mesh.ply")
+    assert np.allclose(np.sort(read_points(tmp_path / "mesh.ply"), axis=0), np.sort(np.asarray(BOX.vertices), axis=0))
+    head = b"ply\nformat ascii 1.0\n" + b"comment a long header\n" * 4000  # no end_header within the head read
+    assert _ply_has_faces(head) and not _ply_has_faces(b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n")
+    with pytest.raises(MapFormatError, match="hold no point cloud"):
+        BOX.export(tmp_path / "mesh.stl")
+        read_points(tmp_path / "mesh.stl")

@@ -121,7 +121,7 @@ def _warmed(planner: str | PlannerSpec, threads: int = 1) -> None:
     while the clock runs, so without this the first timed run of a region planner would
     pay for compiling its region's kernels (the corridor's A* search, the region
     sampler's build) and for the first inference of a fresh onnxruntime session,
-    several times slower than the rest.
+    slower than every later one.
     """
     blocked = np.zeros((8, 8, 8), bool)
     blocked[3:5, 3:5, :] = True

@@ -118,6 +118,10 @@ class Suite:
         names = [e.get("name") for e in entries]
         if None in names or len(set(names)) != len(names):
             raise SuiteError("every [[problems]] entry needs a unique name")
+        for entry in entries:  # refused here, before any folder is made for the runs
+            if "scene" in entry and entry["scene"] not in scenes.SCENES:
+                raise SuiteError(f"problem {entry['name']}: unknown scene {entry['scene']!r}; known: "
+                                 f"{', '.join(scenes.SCENES)}")
         try:
             limits = data.get("budget", {"max_iterations": 20000})
             unknown_limits = set(limits) - {"max_iterations", "max_time_s"}

@@ -93,8 +93,6 @@ def inspect(
     if output.suffix.lower() != ".json":
         raise PierGuardError(f"{output}: the mission is a .json file")
     output_file(output, map_path, camera_file, targets)
-    if mode not in MODES:
-        raise PierGuardError(f"--mode {mode!r}: choose one of {', '.join(MODES)}")
     if not (np.isfinite(speed) and 0 < speed <= MAX_SPEED):
         raise PierGuardError(f"--speed must lie in (0, {MAX_SPEED:g}] m/s, got {speed:g}")
     if PATTERNS[pattern.value].needs_piles and piles is None:

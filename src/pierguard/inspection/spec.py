@@ -35,12 +35,14 @@ class InspectionSpec:
     def check(self, camera: Camera, clearance: float) -> None:
         """Raise :class:`PierGuardError` unless the options suit ``camera`` and the map's ``clearance``."""
         if self.mode not in MODES:
-            raise PierGuardError(f"unknown inspection mode {self.mode!r}; choose one of {', '.join(MODES)}")
+            raise PierGuardError(f"--mode {self.mode!r}: choose one of {', '.join(MODES)}")
         if not (np.isfinite(self.coverage) and 0 < self.coverage <= 1):
             raise PierGuardError(f"--coverage must lie in (0, 1], got {self.coverage:g}")
         if not camera.min_range <= self.standoff <= camera.max_range:
             raise PierGuardError(f"--standoff {self.standoff:g} m lies outside the camera's range "
                                  f"{camera.min_range:g}..{camera.max_range:g} m")
+        if not (np.isfinite(self.speed) and self.speed > 0):
+            raise PierGuardError(f"--speed must be a positive number of m/s, got {self.speed:g}")
         if not 0 <= self.overlap < 1:
             raise PierGuardError(f"--overlap must lie in [0, 1), got {self.overlap:g}")
         if camera.max_range <= clearance:

@@ -141,7 +141,7 @@ def _draw(out, s, state, direct, frame, foci, c, box):
     box if rejection fails); ``foci`` and ``box`` as :func:`_foci` and :func:`_box` give them.
 
     Inlined and on scalars: called once per sample, a compiled call with a dozen array
-    arguments and a row view cost several times the draw itself (so the arguments stay flat).
+    arguments and a row view would cost more than the draw itself (so the arguments stay flat).
     """
     x, y, z = 0.0, 0.0, 0.0
     found = False

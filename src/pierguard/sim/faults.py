@@ -132,12 +132,18 @@ class Fault:
         return f"{self.kind}@{self.time:g}"
 
 
-@functools.lru_cache(maxsize=64)
 def fault_effects(faults: tuple[Fault, ...]) -> Effects:
     """What ``faults`` do to a run, each kind's effect applied from its start time (shared: read, never modify)."""
+    return _effects(tuple(faults), tuple(FAULTS[fault.kind] for fault in faults))
+
+
+@functools.lru_cache(maxsize=64)
+def _effects(faults: tuple[Fault, ...], kinds: tuple) -> Effects:
+    """:func:`fault_effects`, kept per faults and the registered kinds they name (a kind registered anew is read
+    anew)."""
     effects = Effects()
-    for fault in faults:
-        FAULTS[fault.kind].effect(effects, fault.time)
+    for fault, kind in zip(faults, kinds):
+        kind.effect(effects, fault.time)
     return effects
 
 

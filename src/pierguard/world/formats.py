@@ -105,6 +105,11 @@ class MapFormat:
         return _resolve(self.reader)
 
     @property
+    def suffix(self) -> str:
+        """The first of :attr:`suffixes`."""
+        return self.suffixes[0]
+
+    @property
     def read_points(self) -> Callable[[MapSource], object]:
         """A cloud's point parser (see :attr:`points`)."""
         if self.points is None:
@@ -118,14 +123,12 @@ def _resolve(reference: str | Callable) -> Callable:
     module, _, attr = reference.partition(":")
     return getattr(importlib.import_module(module), attr)
 
-    @property
-    def suffix(self) -> str:
-        """The first of :attr:`suffixes`."""
-        return self.suffixes[0]
-
 
 def _ply_has_faces(head: bytes) -> bool:
-    """Whether a PLY header declares at least one face."""
+    """Whether a PLY header declares at least one face; a header that does not end within ``head`` is taken for a
+    mesh's (its surfaces are then never read as free water)."""
+    if b"end_header" not in head:
+        return True
     for line in head.split(b"end_header", 1)[0].splitlines():
         words = line.split()
         if len(words) == 3 and words[0] == b"element" and words[1] == b"face":
@@ -138,7 +141,8 @@ MAP_FORMATS: Registry[MapFormat] = Registry("importer", (
     MapFormat("npz", "PierGuard map", (".npz",), "map", "pierguard.world.io:read_npz"),
     MapFormat("3dmap", "Moving AI 3-D voxel map (1 m voxels)", (".3dmap",), "map", "pierguard.world.movingai:read_3dmap"),
     MapFormat("mesh", "STL, Wavefront OBJ or Collada mesh", (".stl", ".obj", ".dae"), "mesh", f"{_SCAN}:read_mesh"),
-    MapFormat("ply-mesh", "PLY mesh (a header declaring faces)", (".ply",), "mesh", f"{_SCAN}:read_mesh", _ply_has_faces),
+    MapFormat("ply-mesh", "PLY mesh (a header declaring faces)", (".ply",), "mesh", f"{_SCAN}:read_mesh", _ply_has_faces,
+              points=f"{_CLOUD}:ply_points"),
     MapFormat("ply-cloud", "PLY point cloud (vertices only)", (".ply",), "cloud", f"{_SCAN}:read_cloud",
               points=f"{_CLOUD}:ply_points"),
     MapFormat("pcd", "PCD point cloud (ASCII or binary)", (".pcd",), "cloud", f"{_SCAN}:read_cloud",

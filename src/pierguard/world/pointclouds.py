@@ -93,10 +93,10 @@ def ply_points(source: MapSource) -> np.ndarray:
 
 
 def read_points(path: str | os.PathLike | MapSource) -> np.ndarray:
-    """Points (n, 3) of a point-cloud file, by its cloud importer; see the module notes."""
+    """Points (n, 3) of a point-cloud file (or a PLY mesh's vertices), by its importer; see the module notes."""
     source = MapSource.of(path)
     try:
-        points = find_format(source, ("cloud",)).read_points(source)
+        points = find_format(source, ("cloud", "mesh")).read_points(source)
     except (UnicodeDecodeError, OSError) as exc:
         raise MapFormatError(f"{source.path}: unreadable point cloud ({exc})") from None
     if len(points) == 0:
