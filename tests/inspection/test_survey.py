@@ -112,7 +112,7 @@ def test_a_spec_plans_what_its_fields_given_one_by_one_plan(pier, safe, structur
     np.testing.assert_array_equal(by_spec.waypoints, by_field.waypoints)
     with pytest.raises(TypeError):
         plan_inspection(safe, default_targets(pier, structure), zoom=2.0, **common)
-    with pytest.raises(PierGuardError, match="unknown inspection mode"):
+    with pytest.raises(PierGuardError, match="--mode 'photos': choose one of video, stills"):
         plan_inspection(safe, default_targets(pier, structure), mode="photos", **common)
 
 
