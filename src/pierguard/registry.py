@@ -104,7 +104,11 @@ class Registry(Mapping, Generic[Spec]):
         try:
             yield spec
         finally:
-            del self._entries[spec.name]
+            del self._home()[spec.name]
+
+    def _home(self) -> dict:
+        """The entries :meth:`register` adds to."""
+        return self._entries
 
     def describe(self) -> list[tuple[str, str]]:
         """``(name, description)`` of every entry, in order."""
@@ -130,10 +134,5 @@ class ChainedRegistry(Registry):
             raise PierGuardError(f"{self.family} {spec.name!r} is already registered")
         return self.parts[-1].register(spec)
 
-    @contextmanager
-    def temporarily(self, spec: Spec) -> Iterator[Spec]:
-        self.register(spec)
-        try:
-            yield spec
-        finally:
-            del self.parts[-1]._entries[spec.name]
+    def _home(self) -> dict:
+        return self.parts[-1]._entries
