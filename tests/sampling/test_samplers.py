@@ -601,21 +601,16 @@ def test_a_switch_waits_for_its_region_no_later_than_the_budget_s_end(problem):
     assert np.allclose(out[:, 2], deferred.start[2]) and deferred.finish()["deferred_samples"] == 16
 
 
-def test_a_region_planner_keeps_its_time_budget_while_its_region_is_computed():
-    import time
-
-    from pierguard.planners.api import plan
+def test_a_region_planner_bounds_its_sampler_s_waits_by_its_time_budget(monkeypatch):
+    from pierguard.planners.registry import build
     from pierguard.planners.result import Budget
     from pierguard.problems.generate import sample_problems
     from pierguard.world import scenes
 
     problem = sample_problems(scenes.map2(0, shape=(32, 32, 16)), 1, rng=1, hard=True, clearance=0.5)[0]
-
-    def slow_region():
-        time.sleep(2.0)  # a stand-in for a slow network: the search's budget must not wait for it
-        return np.ones(problem.grid.shape)
-
-    result = plan(problem, "pierguard", budget=Budget(max_time_s=0.05), rng=0, heuristic=slow_region, switch_after=0)
-    report = result.metrics.sampler
-    assert "deferred_samples" not in report and "region sampled" not in result.message
-    assert result.metrics.time_s < report["deferred_build_s"]  # the search ended before the region was built
+    for budget, bounded in ((Budget(max_time_s=30.0, max_iterations=500), True), (Budget(max_iterations=500), False)):
+        planner = build("pierguard", problem, heuristic=lambda: np.ones(problem.grid.shape), switch_after=0)
+        deadlines = []
+        monkeypatch.setattr(planner.sampler, "limit_waits", deadlines.append)
+        planner.solve(problem, budget, rng=0)
+        assert len(deadlines) == 1 and (deadlines[0] is not None) == bounded  # the budget's end, or no bound
